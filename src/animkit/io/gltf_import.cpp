@@ -1,0 +1,513 @@
+#define TINYGLTF_NO_STB_IMAGE
+#define TINYGLTF_NO_STB_IMAGE_WRITE
+#define TINYGLTF_NO_EXTERNAL_IMAGE
+#include <tiny_gltf.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+
+#include "animkit/core/error.h"
+#include "animkit/core/file_io.h"
+#include "animkit/deform/blend_shapes.h"
+#include "animkit/io/gltf.h"
+
+namespace animkit {
+namespace {
+
+using tinygltf::Model;
+
+std::string idx(const char* what, size_t i) { return std::string(what) + "[" + std::to_string(i) + "]"; }
+
+int component_count(int type) {
+  switch (type) {
+    case TINYGLTF_TYPE_SCALAR: return 1;
+    case TINYGLTF_TYPE_VEC2: return 2;
+    case TINYGLTF_TYPE_VEC3: return 3;
+    case TINYGLTF_TYPE_VEC4: return 4;
+    case TINYGLTF_TYPE_MAT2: return 4;
+    case TINYGLTF_TYPE_MAT3: return 9;
+    case TINYGLTF_TYPE_MAT4: return 16;
+    default: return 0;
+  }
+}
+
+int component_size(int ct) {
+  switch (ct) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_INT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+    default: return 0;
+  }
+}
+
+// Decodes one component to float; normalised integers as glTF 2.0 §3.11 says.
+double decode(const unsigned char* p, int ct, bool normalized) {
+  switch (ct) {
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: { float f; std::memcpy(&f, p, 4); return f; }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? p[0] / 255.0 : p[0];
+    case TINYGLTF_COMPONENT_TYPE_BYTE: {
+      const auto v = static_cast<int8_t>(p[0]);
+      return normalized ? std::max(v / 127.0, -1.0) : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { uint16_t v; std::memcpy(&v, p, 2); return normalized ? v / 65535.0 : v; }
+    case TINYGLTF_COMPONENT_TYPE_SHORT: {
+      int16_t v; std::memcpy(&v, p, 2);
+      return normalized ? std::max(v / 32767.0, -1.0) : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: { uint32_t v; std::memcpy(&v, p, 4); return v; }
+    case TINYGLTF_COMPONENT_TYPE_INT: { int32_t v; std::memcpy(&v, p, 4); return v; }
+  }
+  return 0;
+}
+
+// An upper bound on decoded elements, so that a corrupt count cannot ask for gigabytes.
+constexpr size_t kMaxElements = size_t(1) << 27;
+
+class Reader {
+ public:
+  Reader(const Model& m, std::string file) : m_(m), file_(std::move(file)) {}
+  const std::string& file() const { return file_; }
+
+  [[noreturn]] void fail(const std::string& where, const std::string& what) const { throw InputError(file_, where, what); }
+
+  const tinygltf::Accessor& accessor(int i, const std::string& user) const {
+    if (i < 0 || static_cast<size_t>(i) >= m_.accessors.size())
+      fail(user, "accessor index " + std::to_string(i) + " out of range (the file has " +
+                     std::to_string(m_.accessors.size()) + ")");
+    return m_.accessors[i];
+  }
+
+  // Points into a buffer view for `count` elements of `elem_size` bytes at `stride`, after
+  // checking that every byte lies inside the view and the view inside its buffer.
+  const unsigned char* view_data(int view_index, size_t offset, size_t count, size_t elem_size, size_t* stride,
+                                 const std::string& where) const {
+    if (view_index < 0 || static_cast<size_t>(view_index) >= m_.bufferViews.size())
+      fail(where, "bufferView " + std::to_string(view_index) + " out of range");
+    const tinygltf::BufferView& bv = m_.bufferViews[view_index];
+    const std::string vwhere = idx("bufferViews", view_index);
+    if (bv.buffer < 0 || static_cast<size_t>(bv.buffer) >= m_.buffers.size())
+      fail(vwhere, "buffer " + std::to_string(bv.buffer) + " out of range");
+    const auto& data = m_.buffers[bv.buffer].data;
+    if (bv.byteOffset > data.size() || bv.byteLength > data.size() - bv.byteOffset)
+      fail(vwhere, "byte range " + std::to_string(bv.byteOffset) + "+" + std::to_string(bv.byteLength) +
+                       " exceeds buffer " + std::to_string(bv.buffer) + " of " + std::to_string(data.size()) + " bytes");
+    size_t s = bv.byteStride ? bv.byteStride : elem_size;
+    if (s < elem_size) fail(vwhere, "byteStride " + std::to_string(s) + " is smaller than an element (" + std::to_string(elem_size) + " bytes)");
+    *stride = s;
+    if (count > 0) {
+      const size_t last = offset + (count - 1) * s + elem_size;  // count ≤ kMaxElements: no overflow
+      if (last > bv.byteLength)
+        fail(where, "reads bytes up to " + std::to_string(last) + " but bufferView " + std::to_string(view_index) +
+                        " is " + std::to_string(bv.byteLength) + " bytes long");
+    }
+    return data.data() + bv.byteOffset + offset;
+  }
+
+  // Decodes an accessor to doubles, count × components, sparse substitution applied.
+  std::vector<double> read(int ai, const std::string& user, int want_components = 0) const {
+    const tinygltf::Accessor& a = accessor(ai, user);
+    const std::string where = idx("accessors", ai);
+    const int nc = component_count(a.type);
+    const int cs = component_size(a.componentType);
+    if (nc == 0) fail(where, "unknown accessor type " + std::to_string(a.type));
+    if (cs == 0) fail(where, "unknown componentType " + std::to_string(a.componentType));
+    if (want_components && nc != want_components)
+      fail(where, "has " + std::to_string(nc) + " components per element, " + user + " needs " + std::to_string(want_components));
+    if (a.count > kMaxElements) fail(where, "count " + std::to_string(a.count) + " is implausibly large");
+    std::vector<double> out(a.count * nc, 0.0);
+    const size_t elem = static_cast<size_t>(nc) * cs;
+    if (a.bufferView >= 0) {
+      size_t stride = 0;
+      const unsigned char* p = view_data(a.bufferView, a.byteOffset, a.count, elem, &stride, where);
+      for (size_t i = 0; i < a.count; ++i)
+        for (int c = 0; c < nc; ++c) out[i * nc + c] = decode(p + i * stride + c * cs, a.componentType, a.normalized);
+    }
+    if (a.sparse.isSparse) {
+      const auto& sp = a.sparse;
+      const std::string swhere = where + ".sparse";
+      if (sp.count < 0 || static_cast<size_t>(sp.count) > a.count) fail(swhere, "count " + std::to_string(sp.count) + " exceeds the accessor's count");
+      const int ics = component_size(sp.indices.componentType);
+      if (ics == 0 || sp.indices.componentType == TINYGLTF_COMPONENT_TYPE_BYTE || sp.indices.componentType == TINYGLTF_COMPONENT_TYPE_SHORT)
+        fail(swhere + ".indices", "componentType must be an unsigned integer type");
+      size_t istride = 0, vstride = 0;
+      const unsigned char* ip = view_data(sp.indices.bufferView, std::max(0, sp.indices.byteOffset), sp.count, ics, &istride, swhere + ".indices");
+      const unsigned char* vp = view_data(sp.values.bufferView, std::max(0, sp.values.byteOffset), sp.count, elem, &vstride, swhere + ".values");
+      istride = ics;  // sparse indices and values are tightly packed
+      vstride = elem;
+      for (int k = 0; k < sp.count; ++k) {
+        const double di = decode(ip + k * istride, sp.indices.componentType, false);
+        const size_t i = static_cast<size_t>(di);
+        if (i >= a.count) fail(swhere + ".indices", "index " + std::to_string(i) + " at position " + std::to_string(k) + " is outside the accessor (count " + std::to_string(a.count) + ")");
+        for (int c = 0; c < nc; ++c) out[i * nc + c] = decode(vp + k * vstride + c * cs, a.componentType, a.normalized);
+      }
+    }
+    return out;
+  }
+
+  size_t count(int ai, const std::string& user) const { return accessor(ai, user).count; }
+
+  std::vector<float> read_floats(int ai, const std::string& user, int want_components = 0, bool finite = true) const {
+    std::vector<double> d = read(ai, user, want_components);
+    std::vector<float> f(d.size());
+    for (size_t i = 0; i < d.size(); ++i) {
+      if (finite && !std::isfinite(d[i]))
+        fail(idx("accessors", ai), "element " + std::to_string(i / std::max(1, want_components)) + " is not finite (used by " + user + ")");
+      f[i] = static_cast<float>(d[i]);
+    }
+    return f;
+  }
+
+  Points read_points(int ai, const std::string& user) const {
+    std::vector<float> f = read_floats(ai, user, 3);
+    Points p(f.size() / 3, 3);
+    std::copy(f.begin(), f.end(), p.data());
+    return p;
+  }
+
+ private:
+  const Model& m_;
+  std::string file_;
+};
+
+Transform node_trs(const tinygltf::Node& n) {
+  Transform t;
+  if (n.translation.size() == 3) t.translation = Vec3(n.translation[0], n.translation[1], n.translation[2]);
+  if (n.rotation.size() == 4) t.rotation = Quat(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]).normalized();
+  if (n.scale.size() == 3) t.scale = Vec3(n.scale[0], n.scale[1], n.scale[2]);
+  return t;
+}
+
+void read_nodes(const Model& m, const Reader& r, Scene& s) {
+  const size_t n = m.nodes.size();
+  s.nodes.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const tinygltf::Node& gn = m.nodes[i];
+    Node& node = s.nodes[i];
+    node.name = gn.name;
+    const std::string where = idx("nodes", i);
+    if (gn.matrix.size() == 16) {
+      Mat4 mat;
+      for (int k = 0; k < 16; ++k) {
+        if (!std::isfinite(gn.matrix[k])) r.fail(where + ".matrix", "is not finite");
+        mat.data()[k] = static_cast<float>(gn.matrix[k]);
+      }
+      node.matrix = mat;
+      node.local = Transform::from_matrix(mat);
+    } else {
+      for (double v : gn.translation) if (!std::isfinite(v)) r.fail(where + ".translation", "is not finite");
+      for (double v : gn.rotation) if (!std::isfinite(v)) r.fail(where + ".rotation", "is not finite");
+      for (double v : gn.scale) if (!std::isfinite(v)) r.fail(where + ".scale", "is not finite");
+      node.local = node_trs(gn);
+    }
+    if (gn.mesh >= 0 && static_cast<size_t>(gn.mesh) >= m.meshes.size()) r.fail(where + ".mesh", "mesh index " + std::to_string(gn.mesh) + " out of range");
+    if (gn.skin >= 0 && static_cast<size_t>(gn.skin) >= m.skins.size()) r.fail(where + ".skin", "skin index " + std::to_string(gn.skin) + " out of range");
+    node.mesh = gn.mesh;
+    node.skin = gn.skin;
+    node.weights.assign(gn.weights.begin(), gn.weights.end());
+  }
+  std::vector<int> parent(n, -1);
+  for (size_t i = 0; i < n; ++i)
+    for (size_t c = 0; c < m.nodes[i].children.size(); ++c) {
+      const int ch = m.nodes[i].children[c];
+      const std::string where = idx("nodes", i) + ".children[" + std::to_string(c) + "]";
+      if (ch < 0 || static_cast<size_t>(ch) >= n) r.fail(where, "node index " + std::to_string(ch) + " out of range");
+      if (static_cast<size_t>(ch) == i) r.fail(where, "a node cannot be its own child");
+      if (parent[ch] >= 0) r.fail(where, "node " + std::to_string(ch) + " already has parent " + std::to_string(parent[ch]));
+      parent[ch] = static_cast<int>(i);
+    }
+  for (size_t i = 0; i < n; ++i) s.nodes[i].parent = parent[i];
+}
+
+std::vector<uint32_t> triangle_indices(const tinygltf::Primitive& p, const Reader& r, size_t vertex_count,
+                                       const std::string& where) {
+  std::vector<uint32_t> idxs;
+  if (p.indices >= 0) {
+    const std::vector<double> d = r.read(p.indices, where + ".indices", 1);
+    idxs.reserve(d.size());
+    for (size_t k = 0; k < d.size(); ++k) {
+      if (d[k] < 0 || d[k] >= static_cast<double>(vertex_count))
+        r.fail(where + ".indices", "index " + std::to_string(static_cast<long long>(d[k])) + " at position " + std::to_string(k) +
+                                       " is outside the " + std::to_string(vertex_count) + " vertices");
+      idxs.push_back(static_cast<uint32_t>(d[k]));
+    }
+  } else {
+    idxs.resize(vertex_count);
+    for (size_t k = 0; k < vertex_count; ++k) idxs[k] = static_cast<uint32_t>(k);
+  }
+  const int mode = p.mode < 0 ? TINYGLTF_MODE_TRIANGLES : p.mode;
+  std::vector<uint32_t> tris;
+  if (mode == TINYGLTF_MODE_TRIANGLES) {
+    tris.assign(idxs.begin(), idxs.end() - idxs.size() % 3);
+  } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+    for (size_t k = 2; k < idxs.size(); ++k) {
+      if (k % 2 == 0) tris.insert(tris.end(), {idxs[k - 2], idxs[k - 1], idxs[k]});
+      else tris.insert(tris.end(), {idxs[k - 1], idxs[k - 2], idxs[k]});
+    }
+  } else if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {
+    for (size_t k = 2; k < idxs.size(); ++k) tris.insert(tris.end(), {idxs[0], idxs[k - 1], idxs[k]});
+  }  // points and lines: no triangles, the vertices are still posed
+  return tris;
+}
+
+struct WeightReport {
+  size_t renormalised = 0;
+  std::string first_where;
+};
+
+void read_influences(const tinygltf::Primitive& gp, const Reader& r, size_t nv, const std::string& where,
+                     Primitive& prim, WeightReport& report) {
+  int sets = 0;
+  while (gp.attributes.count("JOINTS_" + std::to_string(sets)) && gp.attributes.count("WEIGHTS_" + std::to_string(sets))) ++sets;
+  if (sets == 0) return;
+  prim.influences.per_vertex = 4 * sets;
+  const int K = 4 * sets;
+  prim.influences.joints.assign(nv * K, 0);
+  prim.influences.weights.assign(nv * K, 0.0f);
+  for (int s = 0; s < sets; ++s) {
+    const std::string jn = "JOINTS_" + std::to_string(s), wn = "WEIGHTS_" + std::to_string(s);
+    const int ja = gp.attributes.at(jn), wa = gp.attributes.at(wn);
+    const std::vector<double> J = r.read(ja, where + ".attributes." + jn, 4);
+    const std::vector<double> W = r.read(wa, where + ".attributes." + wn, 4);
+    if (J.size() != nv * 4) r.fail(where + ".attributes." + jn, "has " + std::to_string(J.size() / 4) + " elements, POSITION has " + std::to_string(nv));
+    if (W.size() != nv * 4) r.fail(where + ".attributes." + wn, "has " + std::to_string(W.size() / 4) + " elements, POSITION has " + std::to_string(nv));
+    for (size_t v = 0; v < nv; ++v)
+      for (int c = 0; c < 4; ++c) {
+        const double j = J[v * 4 + c], w = W[v * 4 + c];
+        if (!(j >= 0 && j <= 65535)) r.fail(where + ".attributes." + jn, "vertex " + std::to_string(v) + " has joint index " + std::to_string(j));
+        if (!std::isfinite(w) || w < 0)
+          r.fail(where + ".attributes." + wn, "vertex " + std::to_string(v) + " has weight " + std::to_string(w) + " (weights must be finite and non-negative)");
+        prim.influences.joints[v * K + s * 4 + c] = static_cast<uint16_t>(j);
+        prim.influences.weights[v * K + s * 4 + c] = static_cast<float>(w);
+      }
+  }
+  // glTF: weights SHOULD sum to 1 (validator tolerance 2e-7 per non-zero weight). Renormalise
+  // anything further off, and say so once per file.
+  for (size_t v = 0; v < nv; ++v) {
+    float* w = &prim.influences.weights[v * K];
+    double sum = 0;
+    int nonzero = 0;
+    for (int k = 0; k < K; ++k) { sum += w[k]; nonzero += w[k] != 0; }
+    if (std::abs(sum - 1.0) <= 2e-6 * std::max(1, nonzero)) continue;
+    if (report.renormalised++ == 0) report.first_where = where + " vertex " + std::to_string(v) + " (sum " + std::to_string(sum) + ")";
+    if (sum > 0) {
+      for (int k = 0; k < K; ++k) w[k] = static_cast<float>(w[k] / sum);
+    } else {
+      w[0] = 1.0f;  // no weight at all: follow the first listed joint rather than collapse to the origin
+    }
+  }
+}
+
+void read_meshes(const Model& m, const Reader& r, Scene& s, WeightReport& report) {
+  s.meshes.resize(m.meshes.size());
+  for (size_t mi = 0; mi < m.meshes.size(); ++mi) {
+    const tinygltf::Mesh& gm = m.meshes[mi];
+    Mesh& mesh = s.meshes[mi];
+    mesh.name = gm.name;
+    size_t ntargets = gm.primitives.empty() ? 0 : gm.primitives[0].targets.size();
+    std::vector<std::string> target_names;
+    if (gm.extras.Has("targetNames") && gm.extras.Get("targetNames").IsArray()) {
+      const auto& tn = gm.extras.Get("targetNames");
+      for (size_t k = 0; k < tn.ArrayLen(); ++k)
+        target_names.push_back(tn.Get(static_cast<int>(k)).IsString() ? tn.Get(static_cast<int>(k)).Get<std::string>() : "");
+    }
+    for (size_t pi = 0; pi < gm.primitives.size(); ++pi) {
+      const tinygltf::Primitive& gp = gm.primitives[pi];
+      const std::string where = idx("meshes", mi) + ".primitives[" + std::to_string(pi) + "]";
+      Primitive& prim = mesh.primitives.emplace_back();
+      auto pos = gp.attributes.find("POSITION");
+      if (pos == gp.attributes.end()) r.fail(where + ".attributes", "has no POSITION");
+      prim.positions = r.read_points(pos->second, where + ".attributes.POSITION");
+      const size_t nv = prim.vertex_count();
+      if (auto nrm = gp.attributes.find("NORMAL"); nrm != gp.attributes.end()) {
+        prim.normals = r.read_points(nrm->second, where + ".attributes.NORMAL");
+        if (static_cast<size_t>(prim.normals.rows()) != nv) r.fail(where + ".attributes.NORMAL", "count differs from POSITION");
+      }
+      prim.indices = triangle_indices(gp, r, nv, where);
+      read_influences(gp, r, nv, where, prim, report);
+      if (gp.targets.size() != ntargets)
+        r.fail(where + ".targets", "has " + std::to_string(gp.targets.size()) + " morph targets, primitive 0 has " + std::to_string(ntargets));
+      for (size_t ti = 0; ti < gp.targets.size(); ++ti) {
+        const auto& tgt = gp.targets[ti];
+        const std::string twhere = where + ".targets[" + std::to_string(ti) + "]";
+        Points dp = Points::Zero(nv, 3), dn;
+        if (auto it = tgt.find("POSITION"); it != tgt.end()) {
+          dp = r.read_points(it->second, twhere + ".POSITION");
+          if (static_cast<size_t>(dp.rows()) != nv) r.fail(twhere + ".POSITION", "count differs from the primitive's POSITION");
+        }
+        if (auto it = tgt.find("NORMAL"); it != tgt.end() && prim.normals.rows()) {
+          dn = r.read_points(it->second, twhere + ".NORMAL");
+          if (static_cast<size_t>(dn.rows()) != nv) r.fail(twhere + ".NORMAL", "count differs from the primitive's POSITION");
+        }
+        prim.targets.push_back(make_sparse_target(dp, dn, ti < target_names.size() ? target_names[ti] : ""));
+      }
+    }
+    mesh.default_weights.assign(gm.weights.begin(), gm.weights.end());
+    if (!mesh.default_weights.empty() && mesh.default_weights.size() != ntargets)
+      r.fail(idx("meshes", mi) + ".weights", "has " + std::to_string(mesh.default_weights.size()) + " weights for " + std::to_string(ntargets) + " morph targets");
+    mesh.default_weights.resize(ntargets, 0.0f);
+  }
+}
+
+void read_skins(const Model& m, const Reader& r, Scene& s) {
+  s.skins.resize(m.skins.size());
+  for (size_t si = 0; si < m.skins.size(); ++si) {
+    const tinygltf::Skin& gs = m.skins[si];
+    Skin& skin = s.skins[si];
+    const std::string where = idx("skins", si);
+    skin.name = gs.name;
+    skin.skeleton = gs.skeleton;
+    if (gs.joints.empty()) r.fail(where + ".joints", "is empty");
+    for (size_t k = 0; k < gs.joints.size(); ++k) {
+      const int j = gs.joints[k];
+      if (j < 0 || static_cast<size_t>(j) >= s.nodes.size()) r.fail(where + ".joints[" + std::to_string(k) + "]", "node index " + std::to_string(j) + " out of range");
+      skin.joints.push_back(j);
+    }
+    skin.inverse_bind.assign(gs.joints.size(), Mat4::Identity());
+    if (gs.inverseBindMatrices >= 0) {
+      const std::vector<float> f = r.read_floats(gs.inverseBindMatrices, where + ".inverseBindMatrices", 16);
+      if (f.size() / 16 < gs.joints.size())
+        r.fail(where + ".inverseBindMatrices", "has " + std::to_string(f.size() / 16) + " matrices for " + std::to_string(gs.joints.size()) + " joints");
+      for (size_t k = 0; k < gs.joints.size(); ++k) std::copy_n(f.data() + 16 * k, 16, skin.inverse_bind[k].data());
+    }
+  }
+  // Joint indices of every skinned primitive must address the skin its node uses.
+  for (size_t ni = 0; ni < s.nodes.size(); ++ni) {
+    const Node& n = s.nodes[ni];
+    if (n.mesh < 0 || n.skin < 0) continue;
+    const size_t nj = s.skins[n.skin].joints.size();
+    const Mesh& mesh = s.meshes[n.mesh];
+    for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
+      const Influences& inf = mesh.primitives[pi].influences;
+      for (size_t k = 0; k < inf.joints.size(); ++k)
+        if (inf.joints[k] >= nj)
+          r.fail(idx("meshes", n.mesh) + ".primitives[" + std::to_string(pi) + "].attributes.JOINTS_" + std::to_string((k % inf.per_vertex) / 4),
+                 "vertex " + std::to_string(k / inf.per_vertex) + " uses joint " + std::to_string(inf.joints[k]) + " but skin " +
+                     std::to_string(n.skin) + " (used by node " + std::to_string(ni) + ") has " + std::to_string(nj) + " joints");
+    }
+  }
+}
+
+void read_animations(const Model& m, const Reader& r, Scene& s) {
+  size_t ignored = 0;
+  for (size_t ai = 0; ai < m.animations.size(); ++ai) {
+    const tinygltf::Animation& ga = m.animations[ai];
+    Clip& clip = s.clips.emplace_back();
+    clip.name = ga.name.empty() ? "animation_" + std::to_string(ai) : ga.name;
+    for (size_t ci = 0; ci < ga.channels.size(); ++ci) {
+      const tinygltf::AnimationChannel& ch = ga.channels[ci];
+      const std::string cwhere = idx("animations", ai) + ".channels[" + std::to_string(ci) + "]";
+      if (ch.target_node < 0) {  // spec: a channel without target.node is ignored (extensions may use it)
+        ++ignored;
+        continue;
+      }
+      if (static_cast<size_t>(ch.target_node) >= s.nodes.size()) r.fail(cwhere + ".target.node", "node index " + std::to_string(ch.target_node) + " out of range");
+      if (ch.sampler < 0 || static_cast<size_t>(ch.sampler) >= ga.samplers.size()) r.fail(cwhere + ".sampler", "sampler index " + std::to_string(ch.sampler) + " out of range");
+      const tinygltf::AnimationSampler& gsmp = ga.samplers[ch.sampler];
+      const std::string swhere = idx("animations", ai) + ".samplers[" + std::to_string(ch.sampler) + "]";
+      Track tr;
+      tr.target = s.joint_of_node[ch.target_node];
+      const Node& node = s.nodes[ch.target_node];
+      if (ch.target_path == "translation") { tr.path = TrackPath::Translation; tr.width = 3; }
+      else if (ch.target_path == "rotation") { tr.path = TrackPath::Rotation; tr.width = 4; }
+      else if (ch.target_path == "scale") { tr.path = TrackPath::Scale; tr.width = 3; }
+      else if (ch.target_path == "weights") {
+        tr.path = TrackPath::Weights;
+        if (node.mesh < 0) r.fail(cwhere + ".target", "animates weights of node " + std::to_string(ch.target_node) + ", which has no mesh");
+        tr.width = static_cast<int>(s.meshes[node.mesh].target_count());
+        if (tr.width == 0) r.fail(cwhere + ".target", "animates weights of mesh " + std::to_string(node.mesh) + ", which has no morph targets");
+      } else {
+        r.fail(cwhere + ".target.path", "unknown path \"" + ch.target_path + "\"");
+      }
+      if (node.matrix && tr.path != TrackPath::Weights)
+        r.fail(cwhere + ".target", "animates node " + std::to_string(ch.target_node) + ", which is given by a matrix (glTF forbids this)");
+      if (gsmp.interpolation.empty() || gsmp.interpolation == "LINEAR") tr.interpolation = Interpolation::Linear;
+      else if (gsmp.interpolation == "STEP") tr.interpolation = Interpolation::Step;
+      else if (gsmp.interpolation == "CUBICSPLINE") tr.interpolation = Interpolation::CubicSpline;
+      else r.fail(swhere + ".interpolation", "unknown interpolation \"" + gsmp.interpolation + "\"");
+      tr.times = r.read_floats(gsmp.input, swhere + ".input", 1, false);
+      const int out_components = tr.path == TrackPath::Weights ? 1 : tr.width;
+      tr.values = r.read_floats(gsmp.output, swhere + ".output", out_components, false);
+      // Name the accessors in the messages: that is where the data is wrong.
+      try {
+        tr.validate(r.file(), swhere);
+      } catch (const InputError& e) {
+        const bool about_times = e.problem().find("key") != std::string::npos && e.problem().find("output") == std::string::npos;
+        r.fail(swhere + (about_times ? ".input (accessors[" + std::to_string(gsmp.input) + "])"
+                                     : ".output (accessors[" + std::to_string(gsmp.output) + "])"),
+               e.problem());
+      }
+      clip.tracks.push_back(std::move(tr));
+    }
+  }
+  if (ignored) warn(r.file() + ": ignored " + std::to_string(ignored) + " animation channel(s) without target.node");
+}
+
+Scene convert(const Model& m, const std::string& file, const std::string& format) {
+  Reader r(m, file);
+  Scene s;
+  s.source = file;
+  s.format = format;
+  read_nodes(m, r, s);
+  s.build_skeleton();
+  WeightReport report;
+  read_meshes(m, r, s, report);
+  read_skins(m, r, s);
+  read_animations(m, r, s);
+  if (report.renormalised)
+    warn(file + ": " + std::to_string(report.renormalised) + " vertex weight set(s) did not sum to 1 and were normalised (first: " +
+         report.first_where + ")");
+  return s;
+}
+
+bool no_image_loader(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
+  return true;  // images are not decoded: animkit never needs their pixels
+}
+
+std::string first_line_of(const std::string& s) {
+  std::string t = s;
+  while (!t.empty() && (t.back() == '\n' || t.back() == '\r')) t.pop_back();
+  for (char& c : t) if (c == '\n') c = ';';
+  return t;
+}
+
+}  // namespace
+
+Scene load_gltf_from_memory(const unsigned char* bytes, size_t size, const std::string& name, const std::string& base_dir) {
+  if (size > 0xFFFFFFFFu) throw InputError(name, "", "file larger than 4 GiB");
+  tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(&no_image_loader, nullptr);
+  Model model;
+  std::string err, warn_msg;
+  const bool glb = size >= 4 && std::memcmp(bytes, "glTF", 4) == 0;
+  bool ok;
+  if (glb) {
+    if (size < 20) throw InputError(name, "byte 0", "truncated GLB: " + std::to_string(size) + " bytes, the header and first chunk header need 20");
+    uint32_t declared;
+    std::memcpy(&declared, bytes + 8, 4);
+    if (declared > size)
+      throw InputError(name, "byte 8", "truncated GLB: header declares " + std::to_string(declared) + " bytes, the file has " + std::to_string(size));
+    ok = loader.LoadBinaryFromMemory(&model, &err, &warn_msg, bytes, static_cast<unsigned>(size), base_dir);
+  } else {
+    ok = loader.LoadASCIIFromString(&model, &err, &warn_msg, reinterpret_cast<const char*>(bytes), static_cast<unsigned>(size), base_dir);
+  }
+  if (!ok) throw InputError(name, glb ? "GLB container" : "JSON", first_line_of(err.empty() ? "tinygltf could not parse the file" : err));
+  // tinygltf reports some problems (e.g. a channel target without "node", as in pre-release
+  // glTF 2.0 drafts) in `err` yet succeeds, dropping the element: pass them on as warnings.
+  if (!err.empty()) warn(name + ": " + first_line_of(err) + " (element ignored)");
+  if (model.asset.version.rfind("2.", 0) != 0)
+    throw InputError(name, "asset.version", "\"" + model.asset.version + "\" is not glTF 2.x");
+  return convert(model, name, glb ? "glTF 2.0 binary (.glb)" : "glTF 2.0 (.gltf)");
+}
+
+Scene load_gltf(const std::string& path) {
+  const std::vector<unsigned char> bytes = read_file_bytes(path);
+  std::string base = std::filesystem::path(path).parent_path().string();
+  return load_gltf_from_memory(bytes.data(), bytes.size(), path, base);
+}
+
+}  // namespace animkit

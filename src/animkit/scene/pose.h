@@ -1,0 +1,53 @@
+#pragma once
+// The posing pipeline: sample a clip → local transforms → FK → morph → skin, for every node
+// and mesh instance of a scene. Scene is the static model, PoseWorkspace the reusable buffers
+// (Pinocchio's Model/Data split); pose_scene() allocates nothing once the workspace is warm.
+#include <vector>
+
+#include "animkit/clips/clip.h"
+#include "animkit/deform/skinning.h"
+#include "animkit/scene/scene.h"
+
+namespace animkit {
+
+struct PosedPrimitive {
+  Points positions;  ///< world space
+  Points normals;    ///< world space, unit length; empty if the primitive has none
+};
+
+struct PosedMesh {
+  int node = -1;
+  int mesh = -1;
+  std::vector<PosedPrimitive> primitives;
+};
+
+struct PosedScene {
+  std::vector<Mat4> node_world;   ///< per node, file order
+  std::vector<PosedMesh> meshes;  ///< mesh instances, node order
+};
+
+struct PoseWorkspace {
+  SamplingCursor cursor;
+  const Clip* cursor_clip = nullptr;
+  std::vector<Transform> locals;
+  std::vector<std::vector<float>> weights;  ///< animated morph weights per joint
+  std::vector<Mat4> local_matrices, joint_world;
+  std::vector<SkinMatrix> palette;
+  Points morphed_positions, morphed_normals;
+};
+
+struct PoseOptions {
+  Extrapolation extrapolation = Extrapolation::Clamp;
+  SkinningMethod skinning = SkinningMethod::Linear;
+  bool meshes = true;  ///< false: node transforms only
+};
+
+/// Poses `scene` at time t of `clip` (nullptr: the rest pose).
+void pose_scene(const Scene& scene, const Clip* clip, float t, const PoseOptions& options, PoseWorkspace& ws,
+                PosedScene& out);
+
+/// Morph weights that apply to a node's mesh when nothing animates them: node.weights, else
+/// mesh.weights, else zeros.
+std::vector<float> default_morph_weights(const Scene& scene, int node);
+
+}  // namespace animkit

@@ -1,0 +1,70 @@
+#pragma once
+// The in-memory scene every reader produces and every writer consumes: a node hierarchy (its
+// skeleton), meshes with morph targets and skin influences, skins and clips. It mirrors glTF's
+// model, so glTF round-trips, and BVH/other readers fill the parts they have.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "animkit/clips/clip.h"
+#include "animkit/core/transform.h"
+#include "animkit/deform/mesh_data.h"
+#include "animkit/skeleton/skeleton.h"
+
+namespace animkit {
+
+struct Primitive {
+  Points positions;               ///< bind-pose positions
+  Points normals;                 ///< same rows as positions, or empty
+  std::vector<uint32_t> indices;  ///< triangle list (3 per triangle); empty if not triangles
+  Influences influences;          ///< empty for an unskinned primitive
+  std::vector<MorphTarget> targets;
+
+  size_t vertex_count() const { return static_cast<size_t>(positions.rows()); }
+  size_t triangle_count() const { return indices.size() / 3; }
+};
+
+struct Mesh {
+  std::string name;
+  std::vector<Primitive> primitives;
+  std::vector<float> default_weights;  ///< mesh.weights (morph weights), or zeros
+  size_t target_count() const { return primitives.empty() ? 0 : primitives[0].targets.size(); }
+};
+
+struct Skin {
+  std::string name;
+  std::vector<int> joints;          ///< node indices
+  std::vector<Mat4> inverse_bind;   ///< one per joint
+  int skeleton = -1;                ///< node index of the skeleton root, if given
+};
+
+struct Node {
+  std::string name;
+  int parent = -1;                  ///< node index, -1 for a root
+  Transform local;                  ///< rest TRS (decomposed from `matrix` when that is given)
+  std::optional<Mat4> matrix;       ///< glTF `matrix`: used as is (such nodes are never animated)
+  int mesh = -1;
+  int skin = -1;
+  std::vector<float> weights;       ///< node's morph weights override, or empty
+};
+
+struct Scene {
+  std::string source;   ///< the file it came from
+  std::string format;   ///< e.g. "glTF 2.0 binary (.glb)"
+  std::vector<Node> nodes;  ///< in the file's order
+  std::vector<Mesh> meshes;
+  std::vector<Skin> skins;
+  std::vector<Clip> clips;  ///< track targets are skeleton joint indices (see below)
+
+  /// The node hierarchy ordered parent-before-child, for FK. Built by build_skeleton().
+  Skeleton skeleton;
+  std::vector<int> joint_of_node;  ///< node index → skeleton joint
+  std::vector<int> node_of_joint;  ///< skeleton joint → node index
+
+  /// (Re)builds skeleton and the index maps from `nodes`. Throws InputError on a cycle.
+  void build_skeleton();
+  /// A clip by exact name, or by decimal index; throws InputError listing the clips otherwise.
+  int find_clip(const std::string& name_or_index) const;
+};
+
+}  // namespace animkit

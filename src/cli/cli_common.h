@@ -1,0 +1,22 @@
+#pragma once
+// Shared pieces of the animkit command-line verbs.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "animkit/scene/scene.h"
+
+namespace animkit::cli {
+
+/// Each verb registers its options on a subcommand and returns the function that runs it
+/// (returning the process exit code: 0 ok, 1 error; usage errors are CLI11's, exit 2).
+using Runner = std::function<int()>;
+
+Runner add_info(CLI::App& app);
+Runner add_pose(CLI::App& app);
+Runner add_demo(CLI::App& app);
+
+/// Mat4 as 16 numbers, column-major.
+nlohmann::json matrix_json(const Mat4& m);
+
+}  // namespace animkit::cli

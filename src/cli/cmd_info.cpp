@@ -1,0 +1,87 @@
+// animkit info FILE [--json]
+#include <cstdio>
+
+#include "animkit/io/load.h"
+#include "cli_common.h"
+
+namespace animkit::cli {
+
+nlohmann::json matrix_json(const Mat4& m) {
+  nlohmann::json a = nlohmann::json::array();
+  for (int k = 0; k < 16; ++k) a.push_back(m.data()[k]);
+  return a;
+}
+
+static nlohmann::json describe(const Scene& s) {
+  using nlohmann::json;
+  json j;
+  j["file"] = s.source;
+  j["format"] = s.format;
+  std::vector<char> is_joint(s.nodes.size(), 0);
+  for (const Skin& sk : s.skins)
+    for (int n : sk.joints) is_joint[n] = 1;
+  json nodes = json::array();
+  for (size_t i = 0; i < s.nodes.size(); ++i) {
+    const Node& n = s.nodes[i];
+    json jn = {{"index", i}, {"name", n.name}, {"parent", n.parent}, {"joint", bool(is_joint[i])}};
+    if (n.mesh >= 0) jn["mesh"] = n.mesh;
+    if (n.skin >= 0) jn["skin"] = n.skin;
+    nodes.push_back(jn);
+  }
+  j["nodes"] = nodes;
+  j["node_count"] = s.nodes.size();
+  j["joint_count"] = std::count(is_joint.begin(), is_joint.end(), 1);
+  json skins = json::array();
+  for (const Skin& sk : s.skins) skins.push_back({{"name", sk.name}, {"joints", sk.joints.size()}});
+  j["skins"] = skins;
+  json clips = json::array();
+  for (const Clip& c : s.clips)
+    clips.push_back({{"name", c.name}, {"start", c.start_time()}, {"end", c.end_time()}, {"duration", c.duration()},
+                     {"channels", c.tracks.size()}});
+  j["clips"] = clips;
+  json meshes = json::array();
+  for (size_t mi = 0; mi < s.meshes.size(); ++mi) {
+    const Mesh& m = s.meshes[mi];
+    size_t nv = 0, nt = 0;
+    int max_influences = 0;
+    for (const Primitive& p : m.primitives) {
+      nv += p.vertex_count();
+      nt += p.triangle_count();
+      max_influences = std::max(max_influences, p.influences.per_vertex);
+    }
+    bool skinned = false;
+    for (const Node& n : s.nodes) skinned |= n.mesh == static_cast<int>(mi) && n.skin >= 0;
+    meshes.push_back({{"name", m.name}, {"primitives", m.primitives.size()}, {"vertices", nv}, {"triangles", nt},
+                      {"morph_targets", m.target_count()}, {"skinned", skinned}, {"influence_slots", max_influences}});
+  }
+  j["meshes"] = meshes;
+  return j;
+}
+
+Runner add_info(CLI::App& app) {
+  struct Opts { std::string file; bool json = false; };
+  auto o = std::make_shared<Opts>();
+  app.add_option("FILE", o->file, "Scene file (.gltf, .glb)")->required();
+  app.add_flag("--json", o->json, "Print one JSON object");
+  return [o]() {
+    const Scene s = load_scene(o->file);
+    const nlohmann::json j = describe(s);
+    if (o->json) {
+      std::printf("%s\n", j.dump(2).c_str());
+      return 0;
+    }
+    std::printf("%s: %s\n", s.source.c_str(), s.format.c_str());
+    std::printf("nodes: %zu (%d joints in %zu skin(s))\n", s.nodes.size(), j["joint_count"].get<int>(), s.skins.size());
+    for (size_t i = 0; i < s.clips.size(); ++i)
+      std::printf("clip %zu \"%s\": %.4g s (%.4g to %.4g), %zu channels\n", i, s.clips[i].name.c_str(), s.clips[i].duration(),
+                  s.clips[i].start_time(), s.clips[i].end_time(), s.clips[i].tracks.size());
+    for (const auto& m : j["meshes"])
+      std::printf("mesh \"%s\": %zu primitive(s), %zu vertices, %zu triangles, %zu morph targets, %s\n",
+                  m["name"].get<std::string>().c_str(), m["primitives"].get<size_t>(), m["vertices"].get<size_t>(),
+                  m["triangles"].get<size_t>(), m["morph_targets"].get<size_t>(),
+                  m["skinned"].get<bool>() ? "skinned" : "not skinned");
+    return 0;
+  };
+}
+
+}  // namespace animkit::cli

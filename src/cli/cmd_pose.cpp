@@ -1,0 +1,69 @@
+// animkit pose FILE [--clip NAME|INDEX] --time SECONDS [--loop] [--json] [--out POSED.obj]
+#include <cmath>
+#include <cstdio>
+
+#include "animkit/core/error.h"
+#include "animkit/core/file_io.h"
+#include "animkit/io/load.h"
+#include "animkit/io/obj.h"
+#include "animkit/scene/pose.h"
+#include "cli_common.h"
+
+namespace animkit::cli {
+
+Runner add_pose(CLI::App& app) {
+  struct Opts {
+    std::string file, clip, out;
+    double time = 0;
+    bool json = false, loop = false;
+  };
+  auto o = std::make_shared<Opts>();
+  app.add_option("FILE", o->file, "Scene file (.gltf, .glb)")->required();
+  app.add_option("--clip", o->clip, "Clip name or index (default: the first clip, if any)");
+  app.add_option("--time", o->time, "Time in seconds")->required();
+  app.add_flag("--loop", o->loop, "Wrap the time into the clip's range instead of clamping");
+  app.add_flag("--json", o->json, "Print the posed nodes and meshes as one JSON object");
+  app.add_option("--out", o->out, "Write the posed geometry as OBJ");
+  return [o]() {
+    if (!std::isfinite(o->time)) throw InputError("", "--time", "must be a finite number of seconds");
+    if (!o->out.empty() && file_extension(o->out) != ".obj")
+      throw InputError(o->out, "--out", "pose writes .obj files");
+    const Scene s = load_scene(o->file);
+    const Clip* clip = nullptr;
+    if (!o->clip.empty()) clip = &s.clips[s.find_clip(o->clip)];
+    else if (!s.clips.empty()) clip = &s.clips[0];
+    PoseOptions opt;
+    opt.extrapolation = o->loop ? Extrapolation::Loop : Extrapolation::Clamp;
+    PoseWorkspace ws;
+    PosedScene posed;
+    pose_scene(s, clip, static_cast<float>(o->time), opt, ws, posed);
+    if (!o->out.empty()) save_posed_obj(s, posed, o->out);
+    if (o->json) {
+      using nlohmann::json;
+      json j;
+      j["clip"] = clip ? json(clip->name) : json(nullptr);
+      j["time"] = o->time;
+      json nodes = json::array();
+      for (size_t i = 0; i < s.nodes.size(); ++i)
+        nodes.push_back({{"name", s.nodes[i].name}, {"parent", s.nodes[i].parent}, {"world", matrix_json(posed.node_world[i])}});
+      j["nodes"] = nodes;
+      json meshes = json::array();
+      for (const PosedMesh& pm : posed.meshes) {
+        json prims = json::array();
+        for (const PosedPrimitive& pp : pm.primitives) {
+          std::vector<float> flat(pp.positions.data(), pp.positions.data() + pp.positions.size());
+          prims.push_back({{"positions", flat}});
+        }
+        meshes.push_back({{"node", pm.node}, {"mesh", pm.mesh}, {"primitives", prims}});
+      }
+      j["meshes"] = meshes;
+      std::printf("%s\n", j.dump().c_str());
+    } else if (o->out.empty()) {
+      std::printf("posed %zu nodes and %zu mesh instance(s) at t = %g s%s; use --json or --out to see them\n",
+                  s.nodes.size(), posed.meshes.size(), o->time, clip ? (" of \"" + clip->name + "\"").c_str() : "");
+    }
+    return 0;
+  };
+}
+
+}  // namespace animkit::cli

@@ -1,0 +1,26 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Shared data (third-party assets) lives beside the repository, never inside it.
+get_filename_component(ANIMKIT_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" ABSOLUTE)
+
+# One test binary per module, mirroring src/animkit/<module>.
+function(animkit_module_tests module)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
+  if(NOT srcs)
+    return()
+  endif()
+  add_executable(${module}_tests ${srcs})
+  target_link_libraries(${module}_tests PRIVATE animkit GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_include_directories(${module}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${module}_tests PRIVATE
+    ANIMKIT_SHARED_DIR="${ANIMKIT_SHARED_DIR}"
+    ANIMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ANIMKIT_CLI_PATH="$<TARGET_FILE:animkit_cli>")
+  add_dependencies(${module}_tests animkit_cli)
+  gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
+endfunction()
+
+foreach(m curves clips skeleton deform scene io cli)
+  animkit_module_tests(${m})
+endforeach()
