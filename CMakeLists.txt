@@ -41,7 +41,7 @@ animkit_module(curves DEPS animkit_core)
 animkit_module(skeleton DEPS animkit_core)
 animkit_module(clips DEPS animkit_curves animkit_skeleton)
 animkit_module(deform DEPS animkit_core)
-animkit_module(scene DEPS animkit_clips animkit_skeleton animkit_deform)
+animkit_module(scene DEPS animkit_clips animkit_curves animkit_skeleton animkit_deform)
 animkit_module(io DEPS animkit_scene nlohmann_json::nlohmann_json)
 target_include_directories(animkit_io PRIVATE ${TINYGLTF_INCLUDE_DIR} ${STB_INCLUDE_DIR})
 

@@ -17,6 +17,6 @@ Runner add_pose(CLI::App& app);
 Runner add_demo(CLI::App& app);
 
 /// Mat4 as 16 numbers, column-major.
-nlohmann::json matrix_json(const Mat4& m);
+nlohmann::ordered_json matrix_json(const Mat4& m);
 
 }  // namespace animkit::cli

@@ -1,10 +1,55 @@
-// animkit demo [--out DIR]  (filled in with the procedural character)
+// animkit demo [--out DIR] [--json]: the built-in character, written as .glb plus posed .obj.
+#include <cstdio>
+#include <filesystem>
+
+#include "animkit/core/error.h"
+#include "animkit/io/gltf.h"
+#include "animkit/io/obj.h"
+#include "animkit/scene/pose.h"
+#include "animkit/scene/procedural_character.h"
 #include "cli_common.h"
 
 namespace animkit::cli {
+
 Runner add_demo(CLI::App& app) {
-  auto out = std::make_shared<std::string>("demo-out");
-  app.add_option("--out", *out, "Output directory");
-  return [out]() { return 1; };
+  struct Opts {
+    std::string out = "demo-out";
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  app.add_option("--out", o->out, "Output directory (created if missing)")->capture_default_str();
+  app.add_flag("--json", o->json, "Print what was written as JSON");
+  return [o]() {
+    std::error_code ec;
+    std::filesystem::create_directories(o->out, ec);
+    if (ec) throw InputError(o->out, "--out", "cannot create the directory: " + ec.message());
+    const Scene scene = make_procedural_character();
+    const std::string glb = (std::filesystem::path(o->out) / "character.glb").string();
+    save_gltf(scene, glb);
+    std::vector<std::string> objs;
+    PoseWorkspace ws;
+    PosedScene posed;
+    const Clip& walk = scene.clips[0];
+    for (float t : {0.0f, 0.25f, 0.5f, 0.75f}) {
+      pose_scene(scene, &walk, t, {}, ws, posed);
+      char name[64];
+      std::snprintf(name, sizeof name, "character_t%.2f.obj", t);
+      objs.push_back((std::filesystem::path(o->out) / name).string());
+      save_posed_obj(scene, posed, objs.back());
+    }
+    const Primitive& prim = scene.meshes[0].primitives[0];
+    if (o->json) {
+      nlohmann::ordered_json j = {{"glb", glb}, {"obj", objs}, {"joints", scene.skins[0].joints.size()},
+                                  {"vertices", prim.vertex_count()}, {"triangles", prim.triangle_count()},
+                                  {"clip", walk.name}, {"duration", walk.duration()}};
+      std::printf("%s\n", j.dump(2).c_str());
+    } else {
+      std::printf("wrote %s (%zu joints, %zu vertices, %zu triangles, 1 blend shape, clip \"%s\" %.2f s)\n", glb.c_str(),
+                  scene.skins[0].joints.size(), prim.vertex_count(), prim.triangle_count(), walk.name.c_str(), walk.duration());
+      for (const std::string& f : objs) std::printf("wrote %s\n", f.c_str());
+    }
+    return 0;
+  };
 }
+
 }  // namespace animkit::cli

@@ -6,14 +6,14 @@
 
 namespace animkit::cli {
 
-nlohmann::json matrix_json(const Mat4& m) {
-  nlohmann::json a = nlohmann::json::array();
+nlohmann::ordered_json matrix_json(const Mat4& m) {
+  nlohmann::ordered_json a = nlohmann::ordered_json::array();
   for (int k = 0; k < 16; ++k) a.push_back(m.data()[k]);
   return a;
 }
 
-static nlohmann::json describe(const Scene& s) {
-  using nlohmann::json;
+static nlohmann::ordered_json describe(const Scene& s) {
+  using json = nlohmann::ordered_json;
   json j;
   j["file"] = s.source;
   j["format"] = s.format;
@@ -65,7 +65,7 @@ Runner add_info(CLI::App& app) {
   app.add_flag("--json", o->json, "Print one JSON object");
   return [o]() {
     const Scene s = load_scene(o->file);
-    const nlohmann::json j = describe(s);
+    const nlohmann::ordered_json j = describe(s);
     if (o->json) {
       std::printf("%s\n", j.dump(2).c_str());
       return 0;

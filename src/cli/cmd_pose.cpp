@@ -39,7 +39,7 @@ Runner add_pose(CLI::App& app) {
     pose_scene(s, clip, static_cast<float>(o->time), opt, ws, posed);
     if (!o->out.empty()) save_posed_obj(s, posed, o->out);
     if (o->json) {
-      using nlohmann::json;
+      using json = nlohmann::ordered_json;
       json j;
       j["clip"] = clip ? json(clip->name) : json(nullptr);
       j["time"] = o->time;

@@ -22,10 +22,13 @@ void check_slope(const Eigen::RowVectorXd& slope, Eigen::Index dim, const char* 
 // the fly from 1/h; end rows are natural (2 m + m' = 3 d) unless a clamped slope is given. The
 // forward sweep writes the modified right-hand side into `m`, the back substitution overwrites
 // it with the slopes, so the only scratch arrays are 1/h and the inverse pivots.
-Eigen::MatrixXd solve_slopes(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const Eigen::RowVectorXd* start,
-                             const Eigen::RowVectorXd* end) {
+void solve_slopes(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const Eigen::RowVectorXd* start,
+                  const Eigen::RowVectorXd* end, Eigen::MatrixXd& m, SplineWorkspace& ws) {
   const Eigen::Index n = t.size(), dim = y.cols();
-  Eigen::VectorXd r(n - 1), inv_beta(n);
+  ws.inv_h.resize(n - 1);
+  ws.inv_pivot.resize(n);
+  double* r = ws.inv_h.data();
+  double* inv_beta = ws.inv_pivot.data();
   for (Eigen::Index i = 0; i + 1 < n; ++i) r[i] = 1.0 / (t[i + 1] - t[i]);
 
   // Factorisation (shared by all columns). Row 0: natural [2r0, r0 | 3 r0 d0], clamped [1, 0 | m0].
@@ -40,7 +43,7 @@ Eigen::MatrixXd solve_slopes(const Eigen::VectorXd& t, const Eigen::MatrixXd& y,
   }
   inv_beta[n - 1] = 1.0 / (b_last - a_last * c_prev * inv_beta[n - 2]);
 
-  Eigen::MatrixXd m(n, dim);
+  m.resize(n, dim);
   for (Eigen::Index k = 0; k < dim; ++k) {
     const double* p = y.col(k).data();
     double* x = m.col(k).data();
@@ -60,22 +63,38 @@ Eigen::MatrixXd solve_slopes(const Eigen::VectorXd& t, const Eigen::MatrixXd& y,
   }
   // Knots closer than the reciprocal can represent overflow 1/h: report instead of returning NaN.
   if (!m.allFinite()) detail::fail("knots", "knot spacing too small or values too large: spline slopes are not finite");
-  return m;
 }
 
 }  // namespace
 
-Eigen::MatrixXd natural_spline_slopes(const Eigen::VectorXd& times, const Eigen::MatrixXd& values) {
+void natural_spline_slopes(const Eigen::VectorXd& times, const Eigen::MatrixXd& values, Eigen::MatrixXd& slopes,
+                           SplineWorkspace& workspace) {
   check_inputs(times, values, "a natural cubic spline");
-  return solve_slopes(times, values, nullptr, nullptr);
+  solve_slopes(times, values, nullptr, nullptr, slopes, workspace);
+}
+
+void clamped_spline_slopes(const Eigen::VectorXd& times, const Eigen::MatrixXd& values,
+                           const Eigen::RowVectorXd& start_slope, const Eigen::RowVectorXd& end_slope,
+                           Eigen::MatrixXd& slopes, SplineWorkspace& workspace) {
+  check_inputs(times, values, "a clamped cubic spline");
+  check_slope(start_slope, values.cols(), "start_slope");
+  check_slope(end_slope, values.cols(), "end_slope");
+  solve_slopes(times, values, &start_slope, &end_slope, slopes, workspace);
+}
+
+Eigen::MatrixXd natural_spline_slopes(const Eigen::VectorXd& times, const Eigen::MatrixXd& values) {
+  Eigen::MatrixXd m;
+  SplineWorkspace ws;
+  natural_spline_slopes(times, values, m, ws);
+  return m;
 }
 
 Eigen::MatrixXd clamped_spline_slopes(const Eigen::VectorXd& times, const Eigen::MatrixXd& values,
                                       const Eigen::RowVectorXd& start_slope, const Eigen::RowVectorXd& end_slope) {
-  check_inputs(times, values, "a clamped cubic spline");
-  check_slope(start_slope, values.cols(), "start_slope");
-  check_slope(end_slope, values.cols(), "end_slope");
-  return solve_slopes(times, values, &start_slope, &end_slope);
+  Eigen::MatrixXd m;
+  SplineWorkspace ws;
+  clamped_spline_slopes(times, values, start_slope, end_slope, m, ws);
+  return m;
 }
 
 HermiteSpline natural_cubic_spline(const Eigen::VectorXd& times, const Eigen::MatrixXd& values,

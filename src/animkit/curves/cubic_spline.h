@@ -13,6 +13,12 @@
 
 namespace animkit::curves {
 
+/// Scratch arrays of the slope solve (1/h and inverse pivots, n doubles each). Reusing one
+/// across builds avoids allocating and first-touching fresh memory every time.
+struct SplineWorkspace {
+  Eigen::VectorXd inv_h, inv_pivot;
+};
+
 /// Knot slopes (n×dim) of the natural cubic spline through `values` (n×dim) at `times`.
 /// Needs n >= 2 (two knots give the straight line). Throws InputError on bad input.
 Eigen::MatrixXd natural_spline_slopes(const Eigen::VectorXd& times, const Eigen::MatrixXd& values);
@@ -21,6 +27,14 @@ Eigen::MatrixXd natural_spline_slopes(const Eigen::VectorXd& times, const Eigen:
 /// `end_slope` at times[n-1] (each 1×dim). Needs n >= 2.
 Eigen::MatrixXd clamped_spline_slopes(const Eigen::VectorXd& times, const Eigen::MatrixXd& values,
                                       const Eigen::RowVectorXd& start_slope, const Eigen::RowVectorXd& end_slope);
+
+/// As above, writing into `slopes` (resized to n×dim; no allocation when already that size)
+/// and using `workspace` for scratch.
+void natural_spline_slopes(const Eigen::VectorXd& times, const Eigen::MatrixXd& values, Eigen::MatrixXd& slopes,
+                           SplineWorkspace& workspace);
+void clamped_spline_slopes(const Eigen::VectorXd& times, const Eigen::MatrixXd& values,
+                           const Eigen::RowVectorXd& start_slope, const Eigen::RowVectorXd& end_slope,
+                           Eigen::MatrixXd& slopes, SplineWorkspace& workspace);
 
 /// The natural cubic spline through (times[i], values.row(i)).
 HermiteSpline natural_cubic_spline(const Eigen::VectorXd& times, const Eigen::MatrixXd& values,

@@ -33,7 +33,9 @@ HermiteSpline::HermiteSpline(Eigen::VectorXd times, Eigen::MatrixXd values, Eige
 }
 
 // Writes dim entries at out[0], out[stride], ... so rows of a column-major matrix can be filled.
-void HermiteSpline::eval_into(double t, int order, Eigen::Index& hint, double* out, Eigen::Index stride) const {
+template <int Order>
+inline void HermiteSpline::eval_into(double t, Eigen::Index& hint, double* out, Eigen::Index stride) const {
+  constexpr int order = Order;
   detail::check_time(t);
   const Eigen::Index n = times_.size(), dim = values_.cols();
   const double* p = values_.data();
@@ -57,12 +59,11 @@ void HermiteSpline::eval_into(double t, int order, Eigen::Index& hint, double* o
   const Eigen::Index i = hint;
   const double h = times_[i + 1] - times_[i];
   const double s = (t - times_[i]) / h;
-  const auto b = hermite_basis(s, order);
+  const auto b = hermite_basis<Order>(s);
   // d/dt = (1/h) d/ds: values pick up 1/h^order, tangents (already scaled by h) 1/h^(order-1).
   const double inv_h = 1.0 / h;
-  double wp = 1.0, wm = h;
-  if (order == 1) wp = inv_h, wm = 1.0;
-  if (order == 2) wp = inv_h * inv_h, wm = inv_h;
+  const double wp = order == 0 ? 1.0 : order == 1 ? inv_h : inv_h * inv_h;
+  const double wm = order == 0 ? h : order == 1 ? 1.0 : inv_h;
   const double c0 = wp * b[0], c1 = wm * b[1], c2 = wp * b[2], c3 = wm * b[3];
   for (Eigen::Index d = 0; d < dim; ++d) {
     const Eigen::Index o = d * n + i;
@@ -70,22 +71,32 @@ void HermiteSpline::eval_into(double t, int order, Eigen::Index& hint, double* o
   }
 }
 
+template <int Order>
+void HermiteSpline::eval_many(std::span<const double> t, Eigen::MatrixXd& out) const {
+  const auto m = static_cast<Eigen::Index>(t.size());
+  out.resize(m, values_.cols());
+  Eigen::Index hint = 0;
+  for (Eigen::Index k = 0; k < m; ++k) eval_into<Order>(t[k], hint, out.data() + k, m);
+}
+
 Eigen::RowVectorXd HermiteSpline::evaluate(double t, int order) const {
   check_order(order);
   if (times_.size() == 0) throw std::logic_error("HermiteSpline::evaluate on an empty curve");
   Eigen::RowVectorXd r(values_.cols());
   Eigen::Index hint = -1;
-  eval_into(t, order, hint, r.data(), 1);
+  if (order == 0) eval_into<0>(t, hint, r.data(), 1);
+  if (order == 1) eval_into<1>(t, hint, r.data(), 1);
+  if (order == 2) eval_into<2>(t, hint, r.data(), 1);
   return r;
 }
 
 void HermiteSpline::evaluate(std::span<const double> t, Eigen::MatrixXd& out, int order) const {
   check_order(order);
   if (times_.size() == 0) throw std::logic_error("HermiteSpline::evaluate on an empty curve");
-  const auto m = static_cast<Eigen::Index>(t.size());
-  out.resize(m, values_.cols());
-  Eigen::Index hint = 0;
-  for (Eigen::Index k = 0; k < m; ++k) eval_into(t[k], order, hint, out.data() + k, m);
+  // One loop per order so the basis is inlined and the order branch leaves the sample loop.
+  if (order == 0) eval_many<0>(t, out);
+  if (order == 1) eval_many<1>(t, out);
+  if (order == 2) eval_many<2>(t, out);
 }
 
 }  // namespace animkit::curves

@@ -14,16 +14,24 @@
 
 namespace animkit::curves {
 
-/// Cubic Hermite basis (h00, h10, h01, h11) at s in [0, 1], or its `order`-th derivative in s
-/// (order 0, 1 or 2).
-template <class S>
-std::array<S, 4> hermite_basis(S s, int order = 0) {
+/// Cubic Hermite basis (h00, h10, h01, h11) at s in [0, 1], or its Order-th derivative in s
+/// (Order 0, 1 or 2).
+template <int Order, class S>
+std::array<S, 4> hermite_basis(S s) {
+  static_assert(Order >= 0 && Order <= 2, "Hermite basis derivatives of order 0, 1, 2");
   const S s2 = s * s, s3 = s2 * s;
-  switch (order) {
-    case 0: return {S(2) * s3 - S(3) * s2 + S(1), s3 - S(2) * s2 + s, S(3) * s2 - S(2) * s3, s3 - s2};
-    case 1: return {S(6) * (s2 - s), S(3) * s2 - S(4) * s + S(1), S(6) * (s - s2), S(3) * s2 - S(2) * s};
-    default: return {S(12) * s - S(6), S(6) * s - S(4), S(6) - S(12) * s, S(6) * s - S(2)};
-  }
+  if constexpr (Order == 0)
+    return {S(2) * s3 - S(3) * s2 + S(1), s3 - S(2) * s2 + s, S(3) * s2 - S(2) * s3, s3 - s2};
+  else if constexpr (Order == 1)
+    return {S(6) * (s2 - s), S(3) * s2 - S(4) * s + S(1), S(6) * (s - s2), S(3) * s2 - S(2) * s};
+  else
+    return {S(12) * s - S(6), S(6) * s - S(4), S(6) - S(12) * s, S(6) * s - S(2)};
+}
+
+/// Runtime-order form of hermite_basis (order 0, 1 or 2).
+template <class S>
+std::array<S, 4> hermite_basis(S s, int order) {
+  return order == 0 ? hermite_basis<0>(s) : order == 1 ? hermite_basis<1>(s) : hermite_basis<2>(s);
 }
 
 /// A piecewise cubic Hermite curve with one row per knot (n×dim values and tangents).
@@ -60,7 +68,10 @@ class HermiteSpline {
   void evaluate(std::span<const double> t, Eigen::MatrixXd& out, int order = 0) const;
 
  private:
-  void eval_into(double t, int order, Eigen::Index& hint, double* out, Eigen::Index stride) const;
+  template <int Order>
+  void eval_into(double t, Eigen::Index& hint, double* out, Eigen::Index stride) const;
+  template <int Order>
+  void eval_many(std::span<const double> t, Eigen::MatrixXd& out) const;
 
   Eigen::VectorXd times_;
   Eigen::MatrixXd values_, out_, in_;  // in_ is empty when in == out

@@ -25,12 +25,13 @@ void validate_knots(std::span<const double> knots, std::size_t min_count, const 
   if (knots.size() < min_count)
     detail::fail("knots", what + " needs at least " + std::to_string(min_count) + " keys, got " +
                               std::to_string(knots.size()));
+  // Fast scan first; the messages are only built for the offending knot.
   for (std::size_t i = 0; i < knots.size(); ++i) {
+    if (std::isfinite(knots[i]) && (i == 0 || knots[i] > knots[i - 1])) continue;
     const std::string where = "knot " + std::to_string(i);
     if (!std::isfinite(knots[i])) detail::fail(where, "time " + num(knots[i]) + " is not finite");
-    if (i > 0 && !(knots[i] > knots[i - 1]))
-      detail::fail(where, "time " + num(knots[i]) + " is not greater than knot " + std::to_string(i - 1) +
-                              " (" + num(knots[i - 1]) + "): knots must be strictly increasing");
+    detail::fail(where, "time " + num(knots[i]) + " is not greater than knot " + std::to_string(i - 1) + " (" +
+                            num(knots[i - 1]) + "): knots must be strictly increasing");
   }
 }
 

@@ -392,6 +392,22 @@ void read_skins(const Model& m, const Reader& r, Scene& s) {
   }
 }
 
+// Rotation keys must be unit quaternions, but files round them (0.707 literals, normalised
+// integers): normalise them once here so every sampler interpolates unit quaternions.
+// CUBICSPLINE tangents are derivatives, not rotations, and stay as they are.
+void normalize_rotation_keys(Track& tr) {
+  const bool cubic = tr.interpolation == Interpolation::CubicSpline;
+  const size_t stride = cubic ? 12 : 4, offset = cubic ? 4 : 0;
+  for (size_t k = 0; k < tr.times.size(); ++k) {
+    float* q = tr.values.data() + k * stride + offset;
+    const float n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    if (n > 0)
+      for (int c = 0; c < 4; ++c) q[c] /= n;
+    else
+      q[0] = q[1] = q[2] = 0, q[3] = 1;
+  }
+}
+
 void read_animations(const Model& m, const Reader& r, Scene& s) {
   size_t ignored = 0;
   for (size_t ai = 0; ai < m.animations.size(); ++ai) {
@@ -441,6 +457,7 @@ void read_animations(const Model& m, const Reader& r, Scene& s) {
                                      : ".output (accessors[" + std::to_string(gsmp.output) + "])"),
                e.problem());
       }
+      if (tr.path == TrackPath::Rotation) normalize_rotation_keys(tr);
       clip.tracks.push_back(std::move(tr));
     }
   }

@@ -18,15 +18,22 @@ void Scene::build_skeleton() {
   skeleton = Skeleton();
   joint_of_node.assign(n, -1);
   node_of_joint.clear();
-  // Breadth-first from the roots, roots and children in file order: parents come first and
-  // the order is stable.
-  std::vector<int> queue = roots;
+  // Files that already list parents first keep their order (joint j = node j); otherwise
+  // breadth-first from the roots, roots and children in file order, which is stable.
+  bool parent_first = true;
+  for (int i = 0; i < n; ++i) parent_first &= nodes[i].parent < i;
+  std::vector<int> queue;
+  if (parent_first)
+    for (int i = 0; i < n; ++i) queue.push_back(i);
+  else
+    queue = roots;
   for (size_t q = 0; q < queue.size(); ++q) {
     const int i = queue[q];
     const int parent_joint = nodes[i].parent < 0 ? -1 : joint_of_node[nodes[i].parent];
     joint_of_node[i] = skeleton.add_joint(nodes[i].name, parent_joint, nodes[i].local);
     node_of_joint.push_back(i);
-    for (int c : children[i]) queue.push_back(c);
+    if (!parent_first)
+      for (int c : children[i]) queue.push_back(c);
   }
   if (static_cast<int>(queue.size()) != n) {
     for (int i = 0; i < n; ++i)
