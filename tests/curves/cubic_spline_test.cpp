@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <random>
 #include <vector>
@@ -80,6 +81,58 @@ TEST(NaturalSpline, SlopesSolveTheDenseSystem) {
     c[i] = i + 1 < n ? A(i, i + 1) : 0.0;
   }
   EXPECT_LT((solve_tridiagonal<double>(a, b, c, rhs) - ref).cwiseAbs().maxCoeff(), 1e-9 * ref.cwiseAbs().maxCoeff());
+}
+
+TEST(NaturalSpline, ScalarFastPathMatchesGenericSolverOnManyKnots) {
+  // 20k knots with spacings over six orders of magnitude exercise the minor rescaling.
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-1, 1), e(-6, 0);
+  const int n = 20000;
+  Eigen::VectorXd t(n);
+  t[0] = 0;
+  for (int i = 1; i < n; ++i) t[i] = t[i - 1] + std::pow(10.0, e(rng));
+  Eigen::MatrixXd y(n, 1);
+  for (int i = 0; i < n; ++i) y(i, 0) = u(rng);
+  Eigen::VectorXd a(n), b(n), c(n);
+  Eigen::MatrixXd rhs(n, 1);
+  for (int i = 0; i < n; ++i) {
+    const double rl = i > 0 ? 1.0 / (t[i] - t[i - 1]) : 0.0, rr = i + 1 < n ? 1.0 / (t[i + 1] - t[i]) : 0.0;
+    a[i] = rl, b[i] = 2 * (rl + rr), c[i] = rr;
+    rhs(i, 0) = 3 * ((i > 0 ? rl * rl * (y(i, 0) - y(i - 1, 0)) : 0.0) + (i + 1 < n ? rr * rr * (y(i + 1, 0) - y(i, 0)) : 0.0));
+  }
+  const Eigen::MatrixXd ref = solve_tridiagonal<double>(a, b, c, rhs);
+  Eigen::MatrixXd m;
+  SplineWorkspace ws;
+  natural_spline_slopes(t, y, m, ws);
+  EXPECT_LT(((m - ref).array().abs() / (1.0 + ref.array().abs())).maxCoeff(), 1e-10);
+  // Reusing the buffers gives the same answer.
+  Eigen::MatrixXd again;
+  natural_spline_slopes(t, y, again, ws);
+  EXPECT_EQ(again, m);
+}
+
+TEST(ClampedSpline, MatchesDenseSystemWithBothEndsFixed) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const int n = 15;
+  const Eigen::VectorXd t = random_knots(n, rng, 0.01, 2.0);
+  Eigen::MatrixXd y(n, 3);
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k) y(i, k) = u(rng);
+  Eigen::RowVectorXd s0(3), s1(3);
+  s0 << 1, -2, 0.5;
+  s1 << 0, 3, -1;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n), rhs(n, 3);
+  A(0, 0) = A(n - 1, n - 1) = 1;
+  rhs.row(0) = s0;
+  rhs.row(n - 1) = s1;
+  for (int i = 1; i + 1 < n; ++i) {
+    const double rl = 1.0 / (t[i] - t[i - 1]), rr = 1.0 / (t[i + 1] - t[i]);
+    A(i, i - 1) = rl, A(i, i) = 2 * (rl + rr), A(i, i + 1) = rr;
+    rhs.row(i) = 3 * (rl * rl * (y.row(i) - y.row(i - 1)) + rr * rr * (y.row(i + 1) - y.row(i)));
+  }
+  const Eigen::MatrixXd ref = A.partialPivLu().solve(rhs);
+  EXPECT_LT((clamped_spline_slopes(t, y, s0, s1) - ref).cwiseAbs().maxCoeff(), 1e-10);
 }
 
 TEST(NaturalSpline, TwoKnotsIsTheLine) {
@@ -203,7 +256,7 @@ TEST(CubicSpline, BadInputThrows) {
   // Knots so close that 1/h overflows: an error, not NaN slopes.
   Eigen::VectorXd tiny(3);
   tiny << 0, 1e-320, 1;
-  test::expect_input_error([&] { natural_cubic_spline(tiny, y); }, {"not finite"});
+  test::expect_input_error([&] { natural_cubic_spline(tiny, y); }, {"knots", "knot spacing"});
 }
 
 }  // namespace

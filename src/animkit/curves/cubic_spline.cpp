@@ -1,6 +1,8 @@
 #include "animkit/curves/cubic_spline.h"
 
 #include <cmath>
+#include <limits>
+#include <vector>
 #include <utility>
 
 namespace animkit::curves {
@@ -18,51 +20,98 @@ void check_slope(const Eigen::RowVectorXd& slope, Eigen::Index dim, const char* 
   if (!slope.allFinite()) detail::fail(name, "end slope is not finite");
 }
 
-// Solves the slope system (see the header) by Thomas' algorithm. Interior rows are computed on
-// the fly from 1/h; end rows are natural (2 m + m' = 3 d) unless a clamped slope is given. The
-// forward sweep writes the modified right-hand side into `m`, the back substitution overwrites
-// it with the slopes, so the only scratch arrays are 1/h and the inverse pivots.
-void solve_slopes(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const Eigen::RowVectorXd* start,
-                  const Eigen::RowVectorXd* end, Eigen::MatrixXd& m, SplineWorkspace& ws) {
-  const Eigen::Index n = t.size(), dim = y.cols();
-  ws.inv_h.resize(n - 1);
-  ws.inv_pivot.resize(n);
-  double* r = ws.inv_h.data();
-  double* inv_beta = ws.inv_pivot.data();
-  for (Eigen::Index i = 0; i + 1 < n; ++i) r[i] = 1.0 / (t[i + 1] - t[i]);
-
-  // Factorisation (shared by all columns). Row 0: natural [2r0, r0 | 3 r0 d0], clamped [1, 0 | m0].
-  const double b0 = start ? 1.0 : 2.0 * r[0], c0 = start ? 0.0 : r[0];
-  const double a_last = end ? 0.0 : r[n - 2], b_last = end ? 1.0 : 2.0 * r[n - 2];
-  inv_beta[0] = 1.0 / b0;
-  double c_prev = c0;  // super-diagonal of the previous row
-  for (Eigen::Index i = 1; i + 1 < n; ++i) {
-    const double a = r[i - 1];
-    inv_beta[i] = 1.0 / (2.0 * (r[i - 1] + r[i]) - a * c_prev * inv_beta[i - 1]);
-    c_prev = r[i];
-  }
-  inv_beta[n - 1] = 1.0 / (b_last - a_last * c_prev * inv_beta[n - 2]);
-
+// Solves the slope system (see the header) by Thomas' algorithm in two passes: a forward pass
+// that computes 1/h, the pivots and the forward-eliminated right-hand sides together, and back
+// substitution. End rows are natural (2 m + m' = 3 d) unless a clamped slope is given.
+//
+// Speed: the textbook pivot recurrence beta_i = b_i - a_i c_{i-1} / beta_{i-1} puts a division
+// on the loop-carried chain (~20 cycles per knot). Instead we carry the leading principal minors
+// theta_i = b_i theta_{i-1} - a_i c_{i-1} theta_{i-2} (multiply and subtract only) and take
+// 1/beta_i = theta_{i-1} / theta_i off the chain; theta is rescaled when it leaves
+// [1e-150, 1e150] (scaling both minors keeps their ratio). `x` holds d'_i / beta_i and the
+// scratch g_i = c_i / beta_i, so back substitution is the two-operation x_i -= g_i x_{i+1}.
+// Dim is the compile-time column count (1, the common scalar track) or 0 for dynamic.
+template <int Dim>
+void solve_slopes_impl(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const Eigen::RowVectorXd* start,
+                       const Eigen::RowVectorXd* end, Eigen::MatrixXd& m, SplineWorkspace& ws) {
+  const Eigen::Index n = t.size(), dim = Dim ? Dim : y.cols();
+  ws.scratch.resize(n);
   m.resize(n, dim);
+  double* g = ws.scratch.data();
+  const double* tt = t.data();
+  const double* p = y.data();
+  double* x = m.data();
+  constexpr int kMaxInline = 8;  // columns kept in registers/stack; more go to a heap buffer
+  double dp_small[kMaxInline], e_small[kMaxInline];
+  std::vector<double> dp_big, e_big;
+  if (dim > kMaxInline) dp_big.resize(dim), e_big.resize(dim);
+  double* dp = dim > kMaxInline ? dp_big.data() : dp_small;      // d'_{i-1} per column
+  double* e_prev = dim > kMaxInline ? e_big.data() : e_small;   // 3 r_{i-1} d_{i-1} per column
+
+  // Row 0: natural [2r0, r0 | 3 r0 d0], clamped [1, 0 | m0]; the last row mirrored.
+  double r_prev = 1.0 / (tt[1] - tt[0]);
+  const double r_last = 1.0 / (tt[n - 1] - tt[n - 2]);
+  const double b0 = start ? 1.0 : 2.0 * r_prev, c0 = start ? 0.0 : r_prev;
+  const double a_last = end ? 0.0 : r_last, b_last = end ? 1.0 : 2.0 * r_last;
+  double th2 = 1.0, th1 = b0, inv_beta_prev = 1.0 / b0, c_prev = c0;
+  g[0] = c0 * inv_beta_prev;
   for (Eigen::Index k = 0; k < dim; ++k) {
-    const double* p = y.col(k).data();
-    double* x = m.col(k).data();
-    // Forward sweep: x_i = rhs_i - a_i / beta_{i-1} * x_{i-1}, with 3 r^2 (p_{i+1} - p_i) = 3 r d.
-    double e_prev = 3.0 * r[0] * r[0] * (p[1] - p[0]);  // 3 r_{i-1} d_{i-1}
-    x[0] = start ? (*start)[k] : e_prev;
-    for (Eigen::Index i = 1; i + 1 < n; ++i) {
-      const double e = 3.0 * r[i] * r[i] * (p[i + 1] - p[i]);
-      x[i] = e_prev + e - r[i - 1] * inv_beta[i - 1] * x[i - 1];
-      e_prev = e;
+    e_prev[k] = 3.0 * r_prev * r_prev * (p[k * n + 1] - p[k * n]);
+    dp[k] = start ? (*start)[k] : e_prev[k];
+    x[k * n] = dp[k] * inv_beta_prev;
+  }
+  // Rare: only when the minors drift out of [1e-150, 1e150]. False if the system is singular.
+  auto rescale = [&](double th) {
+    if (!std::isfinite(th) || th == 0.0) return false;
+    th2 *= 1.0 / th;
+    th1 = 1.0;
+    return true;
+  };
+  bool ok = true;
+  for (Eigen::Index i = 1; i + 1 < n && ok; ++i) {
+    const double r = 1.0 / (tt[i + 1] - tt[i]);
+    const double th = 2.0 * (r_prev + r) * th1 - (r_prev * c_prev) * th2;
+    const double inv_beta = th1 / th;
+    const double l = r_prev * inv_beta_prev;
+    for (Eigen::Index k = 0; k < dim; ++k) {
+      const double e = 3.0 * r * r * (p[k * n + i + 1] - p[k * n + i]);
+      dp[k] = (e_prev[k] + e) - l * dp[k];
+      x[k * n + i] = dp[k] * inv_beta;
+      e_prev[k] = e;
     }
-    x[n - 1] = (end ? (*end)[k] : e_prev) - a_last * inv_beta[n - 2] * x[n - 2];
-    // Back substitution: x_i = (x_i - c_i x_{i+1}) / beta_i, c_i = r_i except clamped row 0.
-    x[n - 1] *= inv_beta[n - 1];
-    for (Eigen::Index i = n - 2; i >= 1; --i) x[i] = (x[i] - r[i] * x[i + 1]) * inv_beta[i];
-    x[0] = (x[0] - c0 * x[1]) * inv_beta[0];
+    g[i] = r * inv_beta;
+    th2 = th1;
+    th1 = th;
+    if (!(std::abs(th) < 1e150 && std::abs(th) > 1e-150)) ok = rescale(th);
+    r_prev = r;
+    c_prev = r;
+    inv_beta_prev = inv_beta;
+  }
+  if (!ok) detail::fail("knots", "knot spacing too small or too large: the spline system is singular");
+  {
+    const Eigen::Index i = n - 1;
+    const double th = b_last * th1 - (a_last * c_prev) * th2;
+    const double inv_beta = th1 / th;
+    const double l = a_last * inv_beta_prev;
+    for (Eigen::Index k = 0; k < dim; ++k) {
+      const double rhs = end ? (*end)[k] : e_prev[k];
+      x[k * n + i] = (rhs - l * dp[k]) * inv_beta;
+    }
+  }
+  for (Eigen::Index k = 0; k < dim; ++k) {
+    double* xk = x + k * n;
+    for (Eigen::Index i = n - 2; i >= 0; --i) xk[i] -= g[i] * xk[i + 1];
   }
   // Knots closer than the reciprocal can represent overflow 1/h: report instead of returning NaN.
   if (!m.allFinite()) detail::fail("knots", "knot spacing too small or values too large: spline slopes are not finite");
+}
+
+void solve_slopes(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const Eigen::RowVectorXd* start,
+                  const Eigen::RowVectorXd* end, Eigen::MatrixXd& m, SplineWorkspace& ws) {
+  if (y.cols() == 1)
+    solve_slopes_impl<1>(t, y, start, end, m, ws);
+  else
+    solve_slopes_impl<0>(t, y, start, end, m, ws);
 }
 
 }  // namespace

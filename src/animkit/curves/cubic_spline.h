@@ -13,10 +13,10 @@
 
 namespace animkit::curves {
 
-/// Scratch arrays of the slope solve (1/h and inverse pivots, n doubles each). Reusing one
-/// across builds avoids allocating and first-touching fresh memory every time.
+/// Scratch of the slope solve (n doubles). Reusing one across builds avoids allocating and
+/// first-touching fresh memory every time.
 struct SplineWorkspace {
-  Eigen::VectorXd inv_h, inv_pivot;
+  Eigen::VectorXd scratch;
 };
 
 /// Knot slopes (n×dim) of the natural cubic spline through `values` (n×dim) at `times`.

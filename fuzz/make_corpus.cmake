@@ -1,0 +1,22 @@
+# Seeds for gltf_fuzz: the real glTF assets (≤ 400 kB) and their truncations at 1/8, 3/8 and
+# 7/8 of their length, written to OUT (cmake -P; deterministic). libFuzzer mutates from there.
+file(REMOVE_RECURSE ${OUT})
+file(MAKE_DIRECTORY ${OUT})
+file(GLOB_RECURSE assets ${SHARED}/data/gltf/*.glb ${SHARED}/data/gltf/*.gltf)
+if(NOT assets)
+  message(FATAL_ERROR "no glTF assets under ${SHARED}/data/gltf: the shared data is missing")
+endif()
+set(i 0)
+foreach(a ${assets})
+  file(SIZE ${a} size)
+  if(size GREATER 400000)
+    continue()  # libFuzzer's -max_len; BrainStem would only slow the run
+  endif()
+  math(EXPR i "${i} + 1")
+  configure_file(${a} ${OUT}/seed_${i} COPYONLY)
+  foreach(frac 1 3 7)
+    math(EXPR cut "${size} * ${frac} / 8")
+    execute_process(COMMAND head -c ${cut} ${a} OUTPUT_FILE ${OUT}/seed_${i}_cut${frac})
+  endforeach()
+endforeach()
+message(STATUS "gltf corpus: ${i} assets and their truncations in ${OUT}")

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Installs the Debian packages animkit needs, only those missing, and the npm tools used by the
+# tests (the independent glTF reference and the Khronos validator). Safe to run repeatedly.
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+
+packages=(
+  cmake g++ make            # build
+  libeigen3-dev             # linear algebra, quaternions
+  libtinygltf-dev libstb-dev nlohmann-json3-dev  # glTF container + JSON
+  libcli11-dev              # command line
+  libgtest-dev libbenchmark-dev  # tests, benchmarks
+  clang libclang-rt-14-dev  # libFuzzer + sanitizers for the parser tests
+  nodejs npm                # reference poser (three.js) and gltf-validator, test-only
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "animkit: installing Debian packages: ${missing[*]}" >&2
+  sudo_cmd=()
+  [ "$(id -u)" = 0 ] || sudo_cmd=(sudo)
+  "${sudo_cmd[@]}" apt-get update -q
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+if [ "${1:-}" = "--with-node-tools" ]; then
+  bash "$here/tools/reference/check_setup.sh"
+fi
