@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "animkit/core/error.h"
 #include "animkit/core/file_io.h"
@@ -485,6 +486,33 @@ bool no_image_loader(tinygltf::Image*, const int, std::string*, std::string*, in
   return true;  // images are not decoded: animkit never needs their pixels
 }
 
+// tinygltf reports a missing external buffer without saying which one; check them first so the
+// message names buffers[i].uri and the directory searched.
+void check_external_buffers(const unsigned char* bytes, size_t size, const std::string& name, const std::string& base_dir) {
+  const nlohmann::json j = nlohmann::json::parse(bytes, bytes + size, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object() || !j.contains("buffers") || !j["buffers"].is_array()) return;
+  const auto& buffers = j["buffers"];
+  for (size_t i = 0; i < buffers.size(); ++i) {
+    if (!buffers[i].is_object() || !buffers[i].contains("uri") || !buffers[i]["uri"].is_string()) continue;
+    const std::string uri = buffers[i]["uri"].get<std::string>();
+    if (uri.rfind("data:", 0) == 0) continue;
+    std::string decoded;  // URIs are percent-encoded ("my%20file.bin")
+    for (size_t k = 0; k < uri.size(); ++k) {
+      if (uri[k] == '%' && k + 2 < uri.size() && std::isxdigit(static_cast<unsigned char>(uri[k + 1])) &&
+          std::isxdigit(static_cast<unsigned char>(uri[k + 2]))) {
+        decoded += static_cast<char>(std::stoi(uri.substr(k + 1, 2), nullptr, 16));
+        k += 2;
+      } else {
+        decoded += uri[k];
+      }
+    }
+    const std::filesystem::path p = std::filesystem::path(base_dir.empty() ? "." : base_dir) / decoded;
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(p, ec))
+      throw InputError(name, idx("buffers", i) + ".uri", "external buffer \"" + uri + "\" not found (looked for " + p.string() + ")");
+  }
+}
+
 std::string first_line_of(const std::string& s) {
   std::string t = s;
   while (!t.empty() && (t.back() == '\n' || t.back() == '\r')) t.pop_back();
@@ -510,6 +538,7 @@ Scene load_gltf_from_memory(const unsigned char* bytes, size_t size, const std::
       throw InputError(name, "byte 8", "truncated GLB: header declares " + std::to_string(declared) + " bytes, the file has " + std::to_string(size));
     ok = loader.LoadBinaryFromMemory(&model, &err, &warn_msg, bytes, static_cast<unsigned>(size), base_dir);
   } else {
+    check_external_buffers(bytes, size, name, base_dir);
     ok = loader.LoadASCIIFromString(&model, &err, &warn_msg, reinterpret_cast<const char*>(bytes), static_cast<unsigned>(size), base_dir);
   }
   if (!ok) throw InputError(name, glb ? "GLB container" : "JSON", first_line_of(err.empty() ? "tinygltf could not parse the file" : err));
