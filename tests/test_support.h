@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -106,6 +107,85 @@ inline std::string base64_encode(const std::vector<unsigned char>& in) {
   }
   return out;
 }
+
+inline std::vector<unsigned char> base64_decode(const std::string& in) {
+  auto val = [](char c) -> int {
+    if (c >= 'A' && c <= 'Z') return c - 'A';
+    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+    if (c >= '0' && c <= '9') return c - '0' + 52;
+    if (c == '+') return 62;
+    if (c == '/') return 63;
+    return -1;
+  };
+  std::vector<unsigned char> out;
+  unsigned acc = 0;
+  int bits = 0;
+  for (char c : in) {
+    const int v = val(c);
+    if (v < 0) continue;  // padding, whitespace
+    acc = (acc << 6) | v;
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out.push_back(static_cast<unsigned char>((acc >> bits) & 0xFF));
+    }
+  }
+  return out;
+}
+
+/// A .gltf file's JSON and its buffers (data URIs or files beside it), read without animkit or
+/// tinygltf: an independent decoder for small checks (float accessors only, strides honoured).
+struct RawGltf {
+  nlohmann::json json;
+  std::vector<std::vector<unsigned char>> buffers;
+
+  static RawGltf load(const std::string& path) {
+    RawGltf g;
+    g.json = read_json(path);
+    for (const auto& b : g.json["buffers"]) {
+      const std::string uri = b["uri"];
+      const auto comma = uri.find(',');
+      if (uri.rfind("data:", 0) == 0)
+        g.buffers.push_back(base64_decode(uri.substr(comma + 1)));
+      else
+        g.buffers.push_back(read_bytes((fs::path(path).parent_path() / uri).string()));
+    }
+    return g;
+  }
+  /// Components per element of an accessor type.
+  static int components(const std::string& type) {
+    if (type == "SCALAR") return 1;
+    if (type == "VEC2") return 2;
+    if (type == "VEC3") return 3;
+    if (type == "VEC4") return 4;
+    if (type == "MAT4") return 16;
+    throw std::runtime_error("unsupported type " + type);
+  }
+  /// A float accessor's values, count × components.
+  std::vector<float> floats(int accessor) const {
+    const auto& a = json["accessors"][accessor];
+    if (a["componentType"] != 5126) throw std::runtime_error("not a float accessor");
+    const auto& bv = json["bufferViews"][a["bufferView"].get<int>()];
+    const int nc = components(a["type"]);
+    const size_t stride = bv.value("byteStride", nc * 4);
+    const size_t base = bv.value("byteOffset", 0) + a.value("byteOffset", 0);
+    const auto& buf = buffers[bv["buffer"].get<int>()];
+    std::vector<float> out;
+    for (size_t i = 0; i < a["count"].get<size_t>(); ++i)
+      for (int c = 0; c < nc; ++c) {
+        float f;
+        std::memcpy(&f, buf.data() + base + i * stride + 4 * c, 4);
+        out.push_back(f);
+      }
+    return out;
+  }
+  /// Byte offset of an accessor's first element inside its buffer.
+  size_t byte_offset(int accessor) const {
+    const auto& a = json["accessors"][accessor];
+    const auto& bv = json["bufferViews"][a["bufferView"].get<int>()];
+    return bv.value("byteOffset", size_t(0)) + a.value("byteOffset", size_t(0));
+  }
+};
 
 // ------------------------------------------------------------------------------------------
 // Commands.

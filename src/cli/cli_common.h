@@ -15,6 +15,7 @@ using Runner = std::function<int()>;
 Runner add_info(CLI::App& app);
 Runner add_pose(CLI::App& app);
 Runner add_demo(CLI::App& app);
+Runner add_convert(CLI::App& app);
 
 /// Mat4 as 16 numbers, column-major.
 nlohmann::ordered_json matrix_json(const Mat4& m);

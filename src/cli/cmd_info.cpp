@@ -1,6 +1,8 @@
 // animkit info FILE [--json]
 #include <cstdio>
 
+#include "animkit/core/file_io.h"
+#include "animkit/io/bvh.h"
 #include "animkit/io/load.h"
 #include "cli_common.h"
 
@@ -58,12 +60,39 @@ static nlohmann::ordered_json describe(const Scene& s) {
   return j;
 }
 
+static int info_bvh(const std::string& path, bool as_json) {
+  const BvhData b = load_bvh(path);
+  int joints = 0, end_sites = 0;
+  nlohmann::ordered_json jj = nlohmann::ordered_json::array();
+  for (const BvhJoint& j : b.joints) {
+    (j.end_site ? end_sites : joints)++;
+    std::string ch;
+    for (BvhChannel c : j.channels) {
+      static const char* names[] = {"Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"};
+      ch += (ch.empty() ? "" : " ") + std::string(names[static_cast<int>(c)]);
+    }
+    jj.push_back({{"name", j.name}, {"parent", j.parent}, {"end_site", j.end_site}, {"channels", ch}});
+  }
+  const double duration = b.frame_count() > 0 ? (b.frame_count() - 1) * b.frame_time : 0.0;
+  if (as_json) {
+    nlohmann::ordered_json j = {{"file", path}, {"format", "BVH"}, {"joint_count", joints}, {"end_sites", end_sites},
+                                {"channels", b.channel_count}, {"frames", b.frame_count()}, {"frame_time", b.frame_time},
+                                {"fps", 1.0 / b.frame_time}, {"duration", duration}, {"joints", jj}};
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    std::printf("%s: BVH\njoints: %d (+%d End Sites), channels: %d\nframes: %d at %.7g s (%.4g fps), duration %.4g s\n",
+                path.c_str(), joints, end_sites, b.channel_count, b.frame_count(), b.frame_time, 1.0 / b.frame_time, duration);
+  }
+  return 0;
+}
+
 Runner add_info(CLI::App& app) {
   struct Opts { std::string file; bool json = false; };
   auto o = std::make_shared<Opts>();
-  app.add_option("FILE", o->file, "Scene file (.gltf, .glb)")->required();
+  app.add_option("FILE", o->file, "Scene file (.gltf, .glb, .bvh)")->required();
   app.add_flag("--json", o->json, "Print one JSON object");
   return [o]() {
+    if (file_extension(o->file) == ".bvh") return info_bvh(o->file, o->json);
     const Scene s = load_scene(o->file);
     const nlohmann::ordered_json j = describe(s);
     if (o->json) {

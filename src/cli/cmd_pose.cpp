@@ -15,12 +15,19 @@ Runner add_pose(CLI::App& app) {
   struct Opts {
     std::string file, clip, out;
     double time = 0;
+    int frame = -1;
     bool json = false, loop = false;
   };
   auto o = std::make_shared<Opts>();
-  app.add_option("FILE", o->file, "Scene file (.gltf, .glb)")->required();
+  app.add_option("FILE", o->file, "Scene file (.gltf, .glb, .bvh)")->required();
   app.add_option("--clip", o->clip, "Clip name or index (default: the first clip, if any)");
-  app.add_option("--time", o->time, "Time in seconds")->required();
+  auto* time = app.add_option("--time", o->time, "Time in seconds");
+  auto* frame = app.add_option("--frame", o->frame, "Frame number (frame-based files such as BVH: time = frame × frame time)")->check(CLI::NonNegativeNumber);
+  time->excludes(frame);
+  frame->excludes(time);
+  app.callback([time, frame]() {
+    if (time->count() + frame->count() == 0) throw CLI::RequiredError("--time or --frame");
+  });
   app.add_flag("--loop", o->loop, "Wrap the time into the clip's range instead of clamping");
   app.add_flag("--json", o->json, "Print the posed nodes and meshes as one JSON object");
   app.add_option("--out", o->out, "Write the posed geometry as OBJ");
@@ -32,6 +39,11 @@ Runner add_pose(CLI::App& app) {
     const Clip* clip = nullptr;
     if (!o->clip.empty()) clip = &s.clips[s.find_clip(o->clip)];
     else if (!s.clips.empty()) clip = &s.clips[0];
+    if (o->frame >= 0) {
+      if (!clip || !(clip->sample_period > 0))
+        throw InputError(o->file, "--frame", "the file is not frame-based; use --time");
+      o->time = clip->start_time() + o->frame * static_cast<double>(clip->sample_period);
+    }
     PoseOptions opt;
     opt.extrapolation = o->loop ? Extrapolation::Loop : Extrapolation::Clamp;
     PoseWorkspace ws;

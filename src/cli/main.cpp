@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
   };
   add("info", "Describe a scene file: nodes, joints, clips, meshes", animkit::cli::add_info);
   add("pose", "Pose a file at a time of a clip; print JSON and/or write OBJ", animkit::cli::add_pose);
+  add("convert", "Convert between BVH and glTF (.glb/.gltf); resample, trim, rescale, change up axis",
+      animkit::cli::add_convert);
   add("demo", "Generate the built-in rigged, animated character (.glb + posed .obj)", animkit::cli::add_demo);
   try {
     app.parse(argc, argv);

@@ -17,6 +17,9 @@ constexpr float kPi = std::numbers::pi_v<float>;
 
 Quat axis_angle(float radians, const Vec3& axis) { return Quat(Eigen::AngleAxisf(radians, axis.normalized())); }
 
+Vec3 origin(const Mat4& m) { return m.block<3, 1>(0, 3); }
+Vec3 x_axis(const Mat4& m) { return m.block<3, 1>(0, 0); }
+
 Transform make_trs(const Vec3& t, const Quat& q, const Vec3& s) {
   Transform x;
   x.translation = t;
@@ -139,13 +142,13 @@ TEST(Skeleton, ForwardKinematicsTwoBoneArm) {
   const std::vector<Mat4> world = rest_model_matrices(sk);
   ASSERT_EQ(world.size(), 3u);
   // shoulder x axis points along +y: elbow at (0, 1, 0); elbow's x axis along −x: hand at (−1, 1, 0).
-  EXPECT_TRUE(world[0].block<3, 1>(0, 3).isZero(1e-6f));
-  EXPECT_TRUE(world[1].block<3, 1>(0, 3).isApprox(Vec3(0, 1, 0), 1e-6f)) << world[1].block<3, 1>(0, 3).transpose();
-  EXPECT_NEAR((world[2].block<3, 1>(0, 3) - Vec3(-1, 1, 0)).norm(), 0, 1e-6f) << world[2].block<3, 1>(0, 3).transpose();
+  EXPECT_TRUE(origin(world[0]).isZero(1e-6f));
+  EXPECT_TRUE(origin(world[1]).isApprox(Vec3(0, 1, 0), 1e-6f)) << origin(world[1]).transpose();
+  EXPECT_NEAR((origin(world[2]) - Vec3(-1, 1, 0)).norm(), 0, 1e-6f) << origin(world[2]).transpose();
   // The hand frame is rotated 180° about z: its x axis is −x.
-  EXPECT_NEAR((world[2].block<3, 1>(0, 0) - Vec3(-1, 0, 0)).norm(), 0, 1e-6f);
+  EXPECT_NEAR((x_axis(world[2]) - Vec3(-1, 0, 0)).norm(), 0, 1e-6f);
   // Bone lengths are preserved by rigid transforms.
-  EXPECT_NEAR((world[2].block<3, 1>(0, 3) - world[1].block<3, 1>(0, 3)).norm(), 1, 1e-6f);
+  EXPECT_NEAR((origin(world[2]) - origin(world[1])).norm(), 1, 1e-6f);
 
   // Now bend the elbow the other way (−90°) through local_matrices/local_to_model.
   std::vector<Transform> locals = sk.rest;
@@ -153,7 +156,7 @@ TEST(Skeleton, ForwardKinematicsTwoBoneArm) {
   std::vector<Mat4> lm(3), mm(3);
   local_matrices(locals, lm);
   local_to_model(sk.parents, lm, mm);
-  EXPECT_NEAR((mm[2].block<3, 1>(0, 3) - Vec3(1, 1, 0)).norm(), 0, 1e-6f) << mm[2].block<3, 1>(0, 3).transpose();
+  EXPECT_NEAR((origin(mm[2]) - Vec3(1, 1, 0)).norm(), 0, 1e-6f) << origin(mm[2]).transpose();
 }
 
 TEST(Skeleton, ForwardKinematicsWithScaleAndSeveralRoots) {
@@ -163,9 +166,9 @@ TEST(Skeleton, ForwardKinematicsWithScaleAndSeveralRoots) {
   sk.add_joint("child", 0, make_trs(Vec3(1, 0, 0), Quat::Identity(), Vec3::Ones()));
   sk.add_joint("child2", 1, make_trs(Vec3(0, 1, 0), Quat::Identity(), Vec3::Ones()));
   const std::vector<Mat4> world = rest_model_matrices(sk);
-  EXPECT_TRUE(world[2].block<3, 1>(0, 3).isApprox(Vec3(2, 0, 5), 1e-6f));  // parent scale applies to the offset
-  EXPECT_TRUE(world[3].block<3, 1>(0, 3).isApprox(Vec3(3, 1, 0), 1e-6f));
-  EXPECT_NEAR(world[2].block<3, 1>(0, 0).norm(), 2, 1e-6f);                  // and is inherited
+  EXPECT_TRUE(origin(world[2]).isApprox(Vec3(2, 0, 5), 1e-6f));  // parent scale applies to the offset
+  EXPECT_TRUE(origin(world[3]).isApprox(Vec3(3, 1, 0), 1e-6f));
+  EXPECT_NEAR(x_axis(world[2]).norm(), 2, 1e-6f);                  // and is inherited
 }
 
 TEST(Skeleton, RestModelMatricesMatchChainedProducts) {

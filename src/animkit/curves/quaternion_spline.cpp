@@ -77,7 +77,8 @@ void QuaternionSpline::build() {
   }
 }
 
-Eigen::Quaterniond QuaternionSpline::value_at(double t, Eigen::Index& hint) const {
+// inline: only used in this file; lets GCC inline it into the batch loop even under -fPIC.
+inline Eigen::Quaterniond QuaternionSpline::value_at(double t, Eigen::Index& hint) const {
   detail::check_time(t);
   const Eigen::Index n = times_.size();
   if (n == 1 || t <= times_[0]) return keys_.front();

@@ -42,10 +42,12 @@ Eigen::Matrix<S, 3, 1> quat_log(const Eigen::Quaternion<S>& q) {
 template <class S>
 Eigen::Quaternion<S> quat_exp(const Eigen::Matrix<S, 3, 1>& r) {
   const S a = r.norm();
+  // sin and cos of the same argument, unconditionally, so the compiler emits one sincos.
+  const S sn = std::sin(a / S(2)), cs = std::cos(a / S(2));
   // sin(a/2)/a, with its series near zero (relative error a^4/1920 < 1e-19 there).
-  const S k = a < S(1e-4) ? S(0.5) - a * a / S(48) : std::sin(a / S(2)) / a;
+  const S k = a < S(1e-4) ? S(0.5) - a * a / S(48) : sn / a;
   Eigen::Quaternion<S> q;
-  q.w() = std::cos(a / S(2));
+  q.w() = cs;
   q.vec() = k * r;
   return q;
 }

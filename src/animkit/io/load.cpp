@@ -1,7 +1,10 @@
 #include "animkit/io/load.h"
 
+#include <filesystem>
+
 #include "animkit/core/error.h"
 #include "animkit/core/file_io.h"
+#include "animkit/io/bvh.h"
 #include "animkit/io/gltf.h"
 
 namespace animkit {
@@ -9,7 +12,24 @@ namespace animkit {
 Scene load_scene(const std::string& path) {
   const std::string ext = file_extension(path);
   if (ext == ".gltf" || ext == ".glb") return load_gltf(path);
-  throw InputError(path, "", "unknown file type \"" + ext + "\" (animkit reads .gltf and .glb)");
+  if (ext == ".bvh") {
+    Scene s = bvh_to_scene(load_bvh(path), std::filesystem::path(path).stem().string());
+    s.source = path;
+    return s;
+  }
+  throw InputError(path, "", "unknown file type \"" + ext + "\" (animkit reads .gltf, .glb and .bvh)");
+}
+
+void save_scene(const Scene& scene, const Clip* clip, const std::string& path, const std::string& euler_order, double fps) {
+  const std::string ext = file_extension(path);
+  if (ext == ".gltf" || ext == ".glb") return save_gltf(scene, path);
+  if (ext == ".bvh") {
+    BvhExportOptions o;
+    o.euler_order = euler_order;
+    o.fps = fps;
+    return save_bvh(scene_to_bvh(scene, clip, o), path);
+  }
+  throw InputError(path, "", "unknown output type \"" + ext + "\" (animkit writes .gltf, .glb and .bvh)");
 }
 
 }  // namespace animkit

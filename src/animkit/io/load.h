@@ -1,13 +1,18 @@
 #pragma once
-// Format dispatch: one entry point for every scene file animkit reads.
+// Format dispatch: one entry point for every scene file animkit reads or writes.
 #include <string>
 
 #include "animkit/scene/scene.h"
 
 namespace animkit {
 
-/// Loads a scene, choosing the reader by content (GLB magic) and extension (.gltf, .glb).
+/// Loads a scene by extension: .gltf/.glb (glTF 2.0), .bvh (one clip named after the file).
 /// Throws InputError for an unknown format or a malformed file.
 Scene load_scene(const std::string& path);
+
+/// Writes a scene by extension: .gltf/.glb (all clips) or .bvh (`clip` sampled at `fps`,
+/// 0 = its own rate, rotations as Euler angles in `euler_order`).
+void save_scene(const Scene& scene, const Clip* clip, const std::string& path, const std::string& euler_order = "ZXY",
+                double fps = 0);
 
 }  // namespace animkit

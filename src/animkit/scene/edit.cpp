@@ -1,0 +1,60 @@
+#include "animkit/scene/edit.h"
+
+namespace animkit {
+
+void scale_scene(Scene& scene, float s) {
+  for (Node& n : scene.nodes) {
+    n.local.translation *= s;
+    if (n.matrix) n.matrix->block<3, 1>(0, 3) *= s;
+  }
+  for (Transform& t : scene.skeleton.rest) t.translation *= s;
+  for (Clip& c : scene.clips)
+    for (Track& t : c.tracks)
+      if (t.path == TrackPath::Translation)
+        for (float& v : t.values) v *= s;  // values and tangents are both lengths
+  for (Mesh& m : scene.meshes)
+    for (Primitive& p : m.primitives) {
+      p.positions *= s;
+      for (MorphTarget& t : p.targets) t.position_deltas *= s;
+    }
+  for (Skin& k : scene.skins)
+    for (Mat4& ibm : k.inverse_bind) ibm.block<3, 1>(0, 3) *= s;
+}
+
+Quat z_up_to_y_up() { return Quat(Eigen::AngleAxisf(-static_cast<float>(EIGEN_PI) / 2, Vec3::UnitX())); }
+
+void rotate_scene(Scene& scene, const Quat& r) {
+  const Mat4 R = Transform{Vec3::Zero(), r, Vec3::Ones()}.matrix();
+  for (Node& n : scene.nodes) {
+    if (n.parent >= 0) continue;
+    if (n.matrix) {
+      *n.matrix = R * *n.matrix;
+      n.local = Transform::from_matrix(*n.matrix);
+    } else {
+      n.local.translation = r * n.local.translation;
+      n.local.rotation = (r * n.local.rotation).normalized();
+    }
+  }
+  for (int j = 0; j < scene.skeleton.size(); ++j)
+    if (scene.skeleton.parents[j] < 0) scene.skeleton.rest[j] = scene.nodes[scene.node_of_joint[j]].local;
+  for (Clip& c : scene.clips)
+    for (Track& t : c.tracks) {
+      if (scene.skeleton.parents[t.target] >= 0) continue;
+      const size_t elems = t.values.size() / t.width;
+      for (size_t e = 0; e < elems; ++e) {
+        float* v = &t.values[e * t.width];
+        if (t.path == TrackPath::Translation) {
+          const Vec3 x = r * Vec3(v[0], v[1], v[2]);
+          v[0] = x.x(); v[1] = x.y(); v[2] = x.z();
+        } else if (t.path == TrackPath::Rotation) {
+          // Left-multiplying by r is linear in q, so it applies to CUBICSPLINE tangents as well.
+          const Quat q = r * Quat(v[3], v[0], v[1], v[2]);
+          v[0] = q.x(); v[1] = q.y(); v[2] = q.z(); v[3] = q.w();
+        }
+      }
+    }
+  // Skinned meshes need nothing more: world'(joint) = R·world(joint), so with the inverse bind
+  // matrices unchanged every skinned vertex becomes R·p, which is the rotated scene.
+}
+
+}  // namespace animkit
