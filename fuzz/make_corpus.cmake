@@ -1,22 +1,26 @@
-# Seeds for gltf_fuzz: the real glTF assets (≤ 400 kB) and their truncations at 1/8, 3/8 and
-# 7/8 of their length, written to OUT (cmake -P; deterministic). libFuzzer mutates from there.
+# Seeds for a fuzz target (cmake -P; deterministic): the real assets matching GLOBS under
+# SHARED, each cut to at most 400 kB (libFuzzer's -max_len), plus cuts at 1/8, 3/8 and 7/8 of
+# that length, written to OUT. libFuzzer mutates from there.
 file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
-file(GLOB_RECURSE assets ${SHARED}/data/gltf/*.glb ${SHARED}/data/gltf/*.gltf)
+set(assets "")
+foreach(g ${GLOBS})
+  file(GLOB_RECURSE found ${SHARED}/${g})
+  list(APPEND assets ${found})
+endforeach()
 if(NOT assets)
-  message(FATAL_ERROR "no glTF assets under ${SHARED}/data/gltf: the shared data is missing")
+  message(FATAL_ERROR "no seeds for ${GLOBS} under ${SHARED}: the shared data is missing")
 endif()
 set(i 0)
 foreach(a ${assets})
   file(SIZE ${a} size)
   if(size GREATER 400000)
-    continue()  # libFuzzer's -max_len; BrainStem would only slow the run
+    set(size 400000)
   endif()
   math(EXPR i "${i} + 1")
-  configure_file(${a} ${OUT}/seed_${i} COPYONLY)
-  foreach(frac 1 3 7)
+  foreach(frac 1 3 7 8)
     math(EXPR cut "${size} * ${frac} / 8")
-    execute_process(COMMAND head -c ${cut} ${a} OUTPUT_FILE ${OUT}/seed_${i}_cut${frac})
+    execute_process(COMMAND head -c ${cut} ${a} OUTPUT_FILE ${OUT}/seed_${i}_${frac})
   endforeach()
 endforeach()
-message(STATUS "gltf corpus: ${i} assets and their truncations in ${OUT}")
+message(STATUS "corpus: ${i} assets and their truncations in ${OUT}")

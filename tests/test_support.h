@@ -230,6 +230,36 @@ inline std::string command_stdout(const std::string& command, int* exit_code = n
 inline CommandResult run_cli(const std::string& args) { return run_command(shell_quote(cli_path()) + " " + args); }
 
 // ------------------------------------------------------------------------------------------
+// The independent reference (tools/reference: three.js poser, Khronos validator).
+
+/// Empty if `node` and tools/reference/node_modules are there; otherwise what is missing.
+inline std::string reference_tool_problem() {
+  if (std::system("command -v node >/dev/null 2>&1") != 0) return "node (Node.js) is not on PATH";
+  for (const char* m : {"three", "gltf-validator"})
+    if (!fs::exists(source_path(std::string("tools/reference/node_modules/") + m + "/package.json")))
+      return std::string("tools/reference/node_modules/") + m + " is missing";
+  return {};
+}
+
+inline bool skip_reference_requested() {
+  const char* s = std::getenv("ANIMKIT_SKIP_REFERENCE");
+  return s && std::string(s) == "1";
+}
+
+/// In a test body: FAIL if the reference tool is missing (CI installs it; a silent skip would
+/// hide regressions), or GTEST_SKIP when ANIMKIT_SKIP_REFERENCE=1 says so.
+#define ANIMKIT_REQUIRE_REFERENCE_TOOL()                                                                    \
+  do {                                                                                                      \
+    const std::string why_ = ::animkit::test::reference_tool_problem();                                     \
+    if (!why_.empty()) {                                                                                    \
+      if (::animkit::test::skip_reference_requested())                                                      \
+        GTEST_SKIP() << "reference tool unavailable (" << why_ << ") and ANIMKIT_SKIP_REFERENCE=1 is set"; \
+      FAIL() << "reference tool unavailable: " << why_                                                      \
+             << ". Run `bash tools/reference/check_setup.sh` (or set ANIMKIT_SKIP_REFERENCE=1 to skip).";   \
+    }                                                                                                       \
+  } while (0)
+
+// ------------------------------------------------------------------------------------------
 // Geometry.
 
 /// Bounding box of N×3 data.

@@ -268,3 +268,13 @@ TEST(Bvh, GltfToBvhPosesIdentically) {
     }
   }
 }
+
+// Found by the fuzzer: a finite but huge value overflowed the number formatter.
+TEST(Bvh, HugeFiniteValuesFormat) {
+  BvhData b = parse(one_joint("Xrotation Yrotation Zrotation", "1e300 -1.7e308 3"));
+  const std::string text = format_bvh(b);
+  EXPECT_GT(text.size(), 600u);  // two numbers of ~300 digits each
+  const BvhData back = parse(text);
+  EXPECT_DOUBLE_EQ(back.frames[0], 1e300);
+  EXPECT_DOUBLE_EQ(back.frames[1], -1.7e308);
+}

@@ -11,6 +11,8 @@
 namespace animkit {
 namespace {
 
+Vec3 origin(const Mat4& m) { return m.block<3, 1>(0, 3); }
+
 using test::expect_input_error;
 constexpr float kPi = std::numbers::pi_v<float>;
 
@@ -46,8 +48,8 @@ TEST(BuildSkeleton, ReordersChildrenListedBeforeTheirParents) {
   for (size_t i = 0; i < s.nodes.size(); ++i) EXPECT_EQ(s.node_of_joint[s.joint_of_node[i]], static_cast<int>(i));
   // Poses come back in node (file) order.
   const PosedScene p = test::rest_pose(s);
-  EXPECT_TRUE(p.node_world[0].block<3, 1>(0, 3).isApprox(Vec3(1, 1, 1)));
-  EXPECT_TRUE(p.node_world[2].block<3, 1>(0, 3).isApprox(Vec3(1, 1, 0)));
+  EXPECT_TRUE(origin(p.node_world[0]).isApprox(Vec3(1, 1, 1)));
+  EXPECT_TRUE(origin(p.node_world[2]).isApprox(Vec3(1, 1, 0)));
 }
 
 TEST(BuildSkeleton, RejectsCyclesAndBadParents) {
@@ -206,7 +208,7 @@ TEST(PoseScene, MatrixNodesKeepTheirMatrix) {
   s.build_skeleton();
   const PosedScene p = test::rest_pose(s);
   EXPECT_TRUE(p.node_world[0].isApprox(m));
-  EXPECT_TRUE(p.node_world[1].block<3, 1>(0, 3).isApprox(Vec3(2, 5, 0)));
+  EXPECT_TRUE(origin(p.node_world[1]).isApprox(Vec3(2, 5, 0)));
 }
 
 TEST(PoseScene, WorkspaceReuseAcrossClipsGivesFreshResults) {

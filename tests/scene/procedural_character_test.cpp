@@ -11,6 +11,8 @@
 namespace animkit {
 namespace {
 
+Vec3 origin(const Mat4& m) { return m.block<3, 1>(0, 3); }
+
 class ProceduralCharacter : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { scene_ = new Scene(make_procedural_character()); }
@@ -129,7 +131,7 @@ TEST_F(ProceduralCharacter, WalkActuallyMovesTheLegsAndBreathes) {
   const int foot = s.skeleton.find("LeftFoot");
   ASSERT_GE(foot, 0);
   const int foot_node = s.node_of_joint[foot];
-  EXPECT_GT((a.node_world[foot_node].block<3, 1>(0, 3) - b.node_world[foot_node].block<3, 1>(0, 3)).norm(), 0.1f);
+  EXPECT_GT((origin(a.node_world[foot_node]) - origin(b.node_world[foot_node])).norm(), 0.1f);
   pose_scene(s, &s.clips[0], 0.5f, {}, ws, a);
   const int body = s.joint_of_node[s.nodes.size() - 1];
   ASSERT_EQ(ws.weights[body].size(), 1u);

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the reference tool's npm dependencies (three, gltf-validator) from the committed
 # package-lock.json if node_modules/ is missing. Nothing is downloaded at run time afterwards.
+# The BVH reference (bvh_pose.mjs, compare_bvh.mjs) needs only `three` (its BVHLoader).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
 command -v node >/dev/null || { echo "check_setup.sh: node not found" >&2; exit 1; }

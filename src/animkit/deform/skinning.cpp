@@ -9,7 +9,6 @@
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(ANIMKIT_NO_MULTIVERSION)
 #define ANIMKIT_X86_DISPATCH 1
-#define ANIMKIT_SKIN_GATHER 1
 #include <immintrin.h>
 #endif
 
@@ -180,6 +179,9 @@ bool SkinningJob::Validate(std::string* why, bool check_joint_indices) const {
 // stores, so every vertex gets bit-identical results whichever range it is part of (Run and
 // run_parallel agree exactly). Outputs of large ranges are written with streaming stores, which
 // skip the read-for-ownership of the output lines (the kernel is memory bound).
+#ifndef PREFETCH_STEPS
+#define PREFETCH_STEPS 16
+#endif
 #define ANIMKIT_AVX512 __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl,fma")))
 
 // GCC 12's AVX-512 headers initialise _mm512_undefined_*() from themselves, which trips
@@ -196,7 +198,6 @@ constexpr size_t kStreamMinVertices = size_t(1) << 16;  // ≥ 1.5 MiB of output
 
 struct alignas(64) PaletteTables {
   float t[12][64];
-  const float* pal;
 };
 
 struct alignas(64) PermuteIndices {
@@ -343,24 +344,12 @@ ANIMKIT_AVX512 inline void skin16(const PaletteTables& T, const uint16_t* J, con
     const __mmask16 hi = _mm512_test_epi32_mask(best, bit5);
     for (int e = 0; e < 12; ++e) m[e] = lookup(T.t[e], best, hi);
   } else {
-#ifdef ANIMKIT_SKIN_GATHER
-    const float* base = T.pal;
-    const __m512i lo16 = _mm512_set1_epi32(0xFFFF);
-    for (int k = 0; k < 4; ++k) {
-      const __m512i off = _mm512_mullo_epi32(_mm512_and_si512(idx[k], lo16), _mm512_set1_epi32(12));
-      for (int e = 0; e < 12; ++e) {
-        const __m512 g = _mm512_i32gather_ps(off, base + e, 4);
-        m[e] = k == 0 ? _mm512_mul_ps(w[0], g) : _mm512_fmadd_ps(w[k], g, m[e]);
-      }
-    }
-#else
     const __mmask16 hi0 = _mm512_test_epi32_mask(idx[0], bit5);
     for (int e = 0; e < 12; ++e) m[e] = _mm512_mul_ps(w[0], lookup(T.t[e], idx[0], hi0));
     for (int k = 1; k < 4; ++k) {
       const __mmask16 hi = _mm512_test_epi32_mask(idx[k], bit5);
       for (int e = 0; e < 12; ++e) m[e] = _mm512_fmadd_ps(w[k], lookup(T.t[e], idx[k], hi), m[e]);
     }
-#endif
   }
   __m512 x, y, z;
   load_xyz<Partial>(P, count, x, y, z);
@@ -374,6 +363,26 @@ ANIMKIT_AVX512 inline void skin16(const PaletteTables& T, const uint16_t* J, con
   }
 }
 
+// Software prefetch of the inputs of the step `ahead` vertices on: 16 vertices are 3 lines of
+// positions, 3 of normals, 2 of joints and 4 of weights. (Prefetches never fault, so reading
+// past the end is harmless.)
+constexpr size_t kPrefetchVertices = 16 * PREFETCH_STEPS;
+
+template <bool Normals>
+ANIMKIT_AVX512 inline void prefetch_inputs(const uint16_t* J, const float* W, const float* P, const float* N,
+                                           size_t v) {
+  const char* p = reinterpret_cast<const char*>(P + 3 * v);
+  const char* j = reinterpret_cast<const char*>(J + 4 * v);
+  const char* w = reinterpret_cast<const char*>(W + 4 * v);
+  for (int i = 0; i < 192; i += 64) _mm_prefetch(p + i, _MM_HINT_T0);
+  if (Normals) {
+    const char* n = reinterpret_cast<const char*>(N + 3 * v);
+    for (int i = 0; i < 192; i += 64) _mm_prefetch(n + i, _MM_HINT_T0);
+  }
+  for (int i = 0; i < 128; i += 64) _mm_prefetch(j + i, _MM_HINT_T0);
+  for (int i = 0; i < 256; i += 64) _mm_prefetch(w + i, _MM_HINT_T0);
+}
+
 template <bool Rigid, bool Normals>
 ANIMKIT_AVX512 void skin4_avx512(const SkinMatrix* pal, size_t np, const uint16_t* J, const float* W,
                                  const float* P, const float* N, float* PO, float* NO, size_t begin, size_t end) {
@@ -381,7 +390,6 @@ ANIMKIT_AVX512 void skin4_avx512(const SkinMatrix* pal, size_t np, const uint16_
   std::memset(&T, 0, sizeof T);
   for (size_t j = 0; j < np; ++j)
     for (int e = 0; e < 12; ++e) T.t[e][j] = pal[j].m[e];
-  T.pal = reinterpret_cast<const float*>(pal);
 #define ANIMKIT_STEP(v, count, partial, stream)                                                          \
   skin16<Rigid, Normals, partial, stream>(T, J + 4 * (v), W + 4 * (v), P + 3 * (v), N ? N + 3 * (v) : nullptr, \
                                           PO + 3 * (v), NO ? NO + 3 * (v) : nullptr, count)
@@ -401,7 +409,10 @@ ANIMKIT_AVX512 void skin4_avx512(const SkinMatrix* pal, size_t np, const uint16_
   const bool po_aligned = (reinterpret_cast<uintptr_t>(PO + 3 * v) & 63) == 0;
   const bool no_aligned = !NO || (reinterpret_cast<uintptr_t>(NO + 3 * v) & 63) == 0;
   if (stream && po_aligned && no_aligned) {
-    for (; v + 16 <= end; v += 16) ANIMKIT_STEP(v, 16, false, true);
+    for (; v + 16 <= end; v += 16) {
+      prefetch_inputs<Normals>(J, W, P, N, v + kPrefetchVertices);
+      ANIMKIT_STEP(v, 16, false, true);
+    }
     _mm_sfence();  // streaming stores are weakly ordered: make them visible before returning
   } else {
     for (; v + 16 <= end; v += 16) ANIMKIT_STEP(v, 16, false, false);

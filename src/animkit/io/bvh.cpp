@@ -1,5 +1,6 @@
 #include "animkit/io/bvh.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -260,10 +261,12 @@ BvhData load_bvh(const std::string& path) {
 }
 
 namespace {
+// Fixed six decimals, as BVH files are usually written; |v| up to DBL_MAX needs 309 digits
+// before the point (found by the fuzzer), so the buffer is sized for the worst case.
 void append_number(std::string& out, double v) {
-  char buf[64];
+  char buf[400];
   const int n = std::snprintf(buf, sizeof buf, "%.6f", v);
-  out.append(buf, n);
+  out.append(buf, static_cast<size_t>(std::clamp(n, 0, static_cast<int>(sizeof buf) - 1)));
 }
 }  // namespace
 

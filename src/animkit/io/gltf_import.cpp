@@ -513,6 +513,22 @@ void check_external_buffers(const unsigned char* bytes, size_t size, const std::
   }
 }
 
+// GLB header and chunk headers (glTF 2.0 §4.4), checked here so that a corrupt container is
+// reported at its byte offset; tinygltf only says "Invalid glTF binary" (or accepts version 1).
+void check_glb_chunks(const unsigned char* bytes, uint32_t declared, const std::string& name) {
+  auto u32 = [&](size_t at) { uint32_t v; std::memcpy(&v, bytes + at, 4); return v; };
+  if (u32(4) != 2) throw InputError(name, "byte 4", "GLB version " + std::to_string(u32(4)) + ", expected 2");
+  if (declared < 20)
+    throw InputError(name, "byte 8", "header declares " + std::to_string(declared) + " bytes, less than the 20 of the header and first chunk header");
+  const uint32_t json_length = u32(12);
+  if (json_length > declared - 20)
+    throw InputError(name, "byte 12", "JSON chunk length " + std::to_string(json_length) + " exceeds the " + std::to_string(declared - 20) + " bytes after its header");
+  if (u32(16) != 0x4E4F534Au) throw InputError(name, "byte 16", "the first chunk is not the JSON chunk");
+  const size_t bin = 20 + static_cast<size_t>(json_length);
+  if (bin + 8 <= declared && u32(bin) > declared - bin - 8)
+    throw InputError(name, "byte " + std::to_string(bin), "BIN chunk length " + std::to_string(u32(bin)) + " exceeds the " + std::to_string(declared - bin - 8) + " bytes after its header");
+}
+
 std::string first_line_of(const std::string& s) {
   std::string t = s;
   while (!t.empty() && (t.back() == '\n' || t.back() == '\r')) t.pop_back();
@@ -524,6 +540,7 @@ std::string first_line_of(const std::string& s) {
 
 Scene load_gltf_from_memory(const unsigned char* bytes, size_t size, const std::string& name, const std::string& base_dir) {
   if (size > 0xFFFFFFFFu) throw InputError(name, "", "file larger than 4 GiB");
+  if (size == 0) throw InputError(name, "byte 0", "empty file");
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(&no_image_loader, nullptr);
   Model model;
@@ -536,6 +553,7 @@ Scene load_gltf_from_memory(const unsigned char* bytes, size_t size, const std::
     std::memcpy(&declared, bytes + 8, 4);
     if (declared > size)
       throw InputError(name, "byte 8", "truncated GLB: header declares " + std::to_string(declared) + " bytes, the file has " + std::to_string(size));
+    check_glb_chunks(bytes, declared, name);
     ok = loader.LoadBinaryFromMemory(&model, &err, &warn_msg, bytes, static_cast<unsigned>(size), base_dir);
   } else {
     check_external_buffers(bytes, size, name, base_dir);

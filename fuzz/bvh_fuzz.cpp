@@ -1,0 +1,25 @@
+// libFuzzer target: the BVH reader (and its conversion to a posable Scene) must turn any byte
+// string into data or an InputError: no crash, hang, leak or undefined behaviour.
+#include <cstddef>
+#include <cstdint>
+
+#include "animkit/core/error.h"
+#include "animkit/io/bvh.h"
+#include "animkit/scene/pose.h"
+
+static void quiet(const std::string&) {}
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  animkit::set_warning_sink(&quiet);
+  try {
+    const animkit::BvhData b = animkit::parse_bvh(reinterpret_cast<const char*>(data), size, "fuzz-input");
+    if (b.frame_count() > 2000) return 0;  // valid but long: the reader is what is fuzzed
+    const animkit::Scene s = animkit::bvh_to_scene(b, "fuzz");
+    animkit::PoseWorkspace ws;
+    animkit::PosedScene posed;
+    animkit::pose_scene(s, &s.clips[0], 0.05f, {}, ws, posed);
+    (void)animkit::format_bvh(b);
+  } catch (const animkit::InputError&) {
+  }
+  return 0;
+}
