@@ -42,7 +42,8 @@ Runner add_pose(CLI::App& app) {
     if (o->frame >= 0) {
       if (!clip || !(clip->sample_period > 0))
         throw InputError(o->file, "--frame", "the file is not frame-based; use --time");
-      o->time = clip->start_time() + o->frame * static_cast<double>(clip->sample_period);
+      // Exactly the key time: keys were made as float(f · period), so compute it the same way.
+      o->time = o->frame * clip->sample_period;
     }
     PoseOptions opt;
     opt.extrapolation = o->loop ? Extrapolation::Loop : Extrapolation::Clamp;

@@ -98,8 +98,11 @@ TEST(MiniGltf, TheUncorruptedFileLoadsAndPoses) {
   PosedScene p;
   pose_scene(s, &s.clips[0], 1.0f, {}, ws, p);
   EXPECT_TRUE(p.meshes[0].primitives[0].positions.row(2).isApprox(Eigen::RowVector3f(0, 1, 0), 1e-6f));
-  // vertex 1 follows J0 only: unchanged.
-  EXPECT_TRUE(p.meshes[0].primitives[0].positions.row(1).isApprox(Eigen::RowVector3f(1, 0, 0), 1e-6f));
+  // vertex 1 follows J1 only: (1, 0, 0) is (1, −1, 0) from J1, turned to (1, 1, 0), plus (0, 1, 0).
+  EXPECT_TRUE(p.meshes[0].primitives[0].positions.row(1).isApprox(Eigen::RowVector3f(1, 2, 0), 1e-6f))
+      << p.meshes[0].primitives[0].positions.row(1);
+  // vertex 0 follows J0 only, which does not move.
+  EXPECT_TRUE(p.meshes[0].primitives[0].positions.row(0).isZero(1e-6f));
 }
 
 TEST(BadInput, NaNKeyTime) {

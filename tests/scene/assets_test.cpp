@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
 
 #include "../test_support.h"
@@ -421,9 +422,19 @@ TEST(BoxAnimated, RotationHoldsItsFirstKeyBeforeItsSamplerStarts) {
 
 // --- Blender: CUBICSPLINE/STEP export vs per-frame LINEAR bake ------------------------------
 
-// Blender sampled the same animation at every frame (30 fps) for the "sampled" file, so at the
-// frame times the two must agree up to float rounding of the baked keys and Blender's own
-// evaluation (Bézier F-curves vs the glTF Hermite form of them).
+// Blender baked the same animation at every frame (30 fps) for the "sampled" file, so at the
+// frame times the two files should agree. Measured (Blender 3.4 export, this data):
+//  * at the 5 key frames (1, 9, 25, 40, 61): 1e-7 of the model size, float rounding; there
+//    the Hermite curve passes through the key values exactly, as does the STEP track;
+//  * between the keys: up to 2.6e-4 of the model size (frame 33, clip "Reach"; the morph-weight
+//    clip "KeyAction" agrees to 1.4e-8). That residual is in the data, not in animkit: the
+//    baked keys are Blender's own evaluation of its F-curves, and the CUBICSPLINE export only
+//    approximates those (Bézier handles that are not at thirds of the non-uniform key
+//    intervals, per-component quaternion curves); animkit's sampling of the cubic file itself
+//    agrees with three.js to 1.5e-7 (io/reference_test.cpp).
+// Tolerances: 1e-5 at the key frames (sampler errors such as a missing t_d factor or a STEP
+// that does not hold show up there as 1e-2 and more), 1e-3 between them (the brief's ~1e-3;
+// 4x the measured 2.6e-4, which is a property of the export and will not grow).
 TEST(BlenderArm, CubicAgreesWithSampledAtFrameTimes) {
   const Scene cubic = load_gltf(gltf_asset("blender/blender_arm_cubic.glb"));
   const Scene sampled = load_gltf(gltf_asset("blender/blender_arm_sampled.glb"));
@@ -431,39 +442,47 @@ TEST(BlenderArm, CubicAgreesWithSampledAtFrameTimes) {
   for (size_t i = 0; i < cubic.nodes.size(); ++i) EXPECT_EQ(cubic.nodes[i].name, sampled.nodes[i].name);
   // The cubic file really has the interesting samplers.
   bool cubic_rotation = false, step_translation = false, cubic_weights = false;
+  std::vector<float> key_times;
   for (const Clip& c : cubic.clips)
     for (const Track& t : c.tracks) {
       cubic_rotation |= t.path == TrackPath::Rotation && t.interpolation == Interpolation::CubicSpline;
       step_translation |= t.path == TrackPath::Translation && t.interpolation == Interpolation::Step;
       cubic_weights |= t.path == TrackPath::Weights && t.interpolation == Interpolation::CubicSpline;
+      key_times = t.times;
     }
   EXPECT_TRUE(cubic_rotation);
   EXPECT_TRUE(step_translation);
   EXPECT_TRUE(cubic_weights);
+  ASSERT_EQ(key_times.size(), 5u);
   for (const Clip& c : sampled.clips)
     for (const Track& t : c.tracks) EXPECT_EQ(t.interpolation, Interpolation::Linear);
 
   const double size = test::bbox_diagonal(test::rest_pose(sampled));
   ASSERT_GT(size, 0);
+  const std::vector<int> key_frames = {1, 9, 25, 40, 61};
+  for (size_t k = 0; k < 5; ++k) EXPECT_NEAR(key_times[k] * 30, key_frames[k], 1e-4);
   for (size_t ci = 0; ci < cubic.clips.size(); ++ci) {
     ASSERT_EQ(cubic.clips[ci].name, sampled.clips[ci].name);
     PoseWorkspace wa, wb;
     PosedScene a, b;
-    double worst = 0;
+    double worst_key = 0, worst_between = 0;
     int worst_frame = 0;
     for (int frame = 1; frame <= 61; ++frame) {
       const float t = frame / 30.0f;
       pose_scene(cubic, &cubic.clips[ci], t, {}, wa, a);
       pose_scene(sampled, &sampled.clips[ci], t, {}, wb, b);
-      const double d = test::max_pose_difference(a, b);
-      if (d > worst) worst = d, worst_frame = frame;
+      const double d = test::max_pose_difference(a, b) / size;
+      if (std::find(key_frames.begin(), key_frames.end(), frame) != key_frames.end()) {
+        worst_key = std::max(worst_key, d);
+      } else if (d > worst_between) {
+        worst_between = d;
+        worst_frame = frame;
+      }
     }
-    std::printf("[ measured ] blender_arm clip %s: cubic vs sampled at frame times: %.3g (%.3g of the model size %.3g) at frame %d\n",
-                cubic.clips[ci].name.c_str(), worst, worst / size, size, worst_frame);
-    // Measured 3.6e-7 of the model size (float rounding of the baked keys): the exports agree
-    // exactly at the frames; 1e-5 leaves room for rounding but catches any sampler error (a
-    // wrong t_d factor or a STEP that does not hold gives 1e-2 and more).
-    EXPECT_LT(worst / size, 1e-5) << cubic.clips[ci].name << " frame " << worst_frame;
+    std::printf("[ measured ] blender_arm %s, cubic vs sampled (of the model size %.3g): at key frames %.2g, "
+                "between keys %.2g (frame %d)\n", cubic.clips[ci].name.c_str(), size, worst_key, worst_between, worst_frame);
+    EXPECT_LT(worst_key, 1e-5) << cubic.clips[ci].name;
+    EXPECT_LT(worst_between, 1e-3) << cubic.clips[ci].name << " frame " << worst_frame;
   }
 }
 

@@ -67,9 +67,8 @@ float Clip::end_time() const {
   return e;
 }
 
-float clip_local_time(const Clip& clip, float t, Extrapolation mode) {
-  if (mode == Extrapolation::Clamp) return t;
-  const float s = clip.start_time(), d = clip.duration();
+// Wraps t into [s, s + d] (Loop): shared by clip_local_time and sample_clip.
+static inline float wrap_time(float s, float d, float t) {
   if (!(d > 0)) return s;
   float u = std::fmod(t - s, d);
   if (u < 0) u += d;
@@ -77,6 +76,11 @@ float clip_local_time(const Clip& clip, float t, Extrapolation mode) {
   // playback at t = end_time matches clamped playback there.
   if (u == 0 && t > s) u = d;
   return s + u;
+}
+
+float clip_local_time(const Clip& clip, float t, Extrapolation mode) {
+  if (mode == Extrapolation::Clamp) return t;
+  return wrap_time(clip.start_time(), clip.duration(), t);
 }
 
 // Finds k with times[k] <= t < times[k+1], starting at the hint: forward playback moves the
@@ -165,37 +169,187 @@ void sample_track(const Track& track, float t, int& key_hint, float* out) {
   }
 }
 
+// ---------------------------------------------------------------------------------------------
+// sample_clip: LINEAR rotations between two keys (the bulk of a clip's work) are collected into
+// batches of 16 and slerped together in SoA form, so the weights series, the blend and the
+// normalisation run as 16-wide vector code (target_clones: AVX-512, AVX2, baseline). The result
+// per track is the same slerp as sample_track's to float precision (same series, coefficients
+// folded into constants, reciprocal square root normalisation), and it does not depend on a
+// track's position in the batch, so cursor and fresh sampling agree bit for bit.
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(ANIMKIT_NO_MULTIVERSION)
+#define ANIMKIT_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#else
+#define ANIMKIT_CLONES
+#endif
+
+namespace {
+
+constexpr int kBatch = 16;
+
+struct alignas(64) RotationBatch {
+  float a[4][kBatch];  // key k (x, y, z, w)
+  float b[4][kBatch];  // key k + 1
+  float s[kBatch];     // interpolation parameter in [0, 1)
+  float out[4][kBatch];
+  Quat* dst[kBatch];
+  int n = 0;
+};
+
+// sin(t·a)/sin(a) as a function of x = cos(a): curves::slerp_weight_series with the 9
+// coefficient divisions folded into constants, c_i = t² u_i − v_i, u_i = 1/(i(2i+1)),
+// v_i = i/(2i+1).
+struct SeriesCoefficients {
+  float u[10], v[10];
+};
+constexpr SeriesCoefficients make_series() {
+  SeriesCoefficients c{};
+  for (int i = 1; i <= 9; ++i) {
+    c.u[i] = static_cast<float>(1.0 / (i * (2.0 * i + 1)));
+    c.v[i] = static_cast<float>(i / (2.0 * i + 1));
+  }
+  return c;
+}
+constexpr SeriesCoefficients kSeries = make_series();
+
+ANIMKIT_CLONES
+void slerp_batch(RotationBatch& B) {
+  // Lanes past n hold copies of lane 0's inputs (filled by the caller) and are not written.
+  float w0[kBatch], w1[kBatch];
+  int exact = 0;
+  for (int l = 0; l < kBatch; ++l) {
+    float d = B.a[0][l] * B.b[0][l] + B.a[1][l] * B.b[1][l] + B.a[2][l] * B.b[2][l] + B.a[3][l] * B.b[3][l];
+    const float sign = d < 0 ? -1.0f : 1.0f;
+    d = std::abs(d);
+    exact |= d < 0.7f ? 1 : 0;
+    const float y = d - 1.0f;
+    const float t1 = B.s[l], t0 = 1.0f - t1;
+    const float t02 = t0 * t0, t12 = t1 * t1;
+    float acc0 = 1.0f, acc1 = 1.0f;
+    for (int i = 9; i >= 1; --i) {
+      acc0 = 1.0f + (t02 * kSeries.u[i] - kSeries.v[i]) * y * acc0;
+      acc1 = 1.0f + (t12 * kSeries.u[i] - kSeries.v[i]) * y * acc1;
+    }
+    w0[l] = t0 * acc0;
+    w1[l] = sign * (t1 * acc1);
+  }
+  alignas(64) float n2[kBatch];
+  for (int l = 0; l < kBatch; ++l) {
+    for (int c = 0; c < 4; ++c) B.out[c][l] = w0[l] * B.a[c][l] + w1[l] * B.b[c][l];
+    n2[l] = B.out[0][l] * B.out[0][l] + B.out[1][l] * B.out[1][l] + B.out[2][l] * B.out[2][l] +
+            B.out[3][l] * B.out[3][l];
+  }
+  // 1/|q| through Eigen's packet sqrt: std::sqrt's errno handling keeps GCC from vectorising it.
+  using Lanes = Eigen::Array<float, kBatch, 1>;
+  Eigen::Map<Lanes, Eigen::Aligned64> n2v(n2);
+  n2v = n2v.sqrt().inverse();
+  for (int l = 0; l < kBatch; ++l)
+    for (int c = 0; c < 4; ++c) B.out[c][l] *= n2[l];
+  if (!exact) return;
+  // Arcs wider than ~45° between keys: the exact slerp, lane by lane.
+  for (int l = 0; l < B.n; ++l) {
+    const float d = B.a[0][l] * B.b[0][l] + B.a[1][l] * B.b[1][l] + B.a[2][l] * B.b[2][l] + B.a[3][l] * B.b[3][l];
+    if (!(std::abs(d) < 0.7f)) continue;
+    const Quat q0(B.a[3][l], B.a[0][l], B.a[1][l], B.a[2][l]), q1(B.b[3][l], B.b[0][l], B.b[1][l], B.b[2][l]);
+    const Quat q = curves::slerp(q0, q1, B.s[l]);
+    B.out[0][l] = q.x(); B.out[1][l] = q.y(); B.out[2][l] = q.z(); B.out[3][l] = q.w();
+  }
+}
+
+void flush(RotationBatch& B) {
+  if (B.n == 0) return;
+  for (int l = B.n; l < kBatch; ++l) {  // pad with lane 0 (finite inputs, results unused)
+    for (int c = 0; c < 4; ++c) {
+      B.a[c][l] = B.a[c][0];
+      B.b[c][l] = B.b[c][0];
+    }
+    B.s[l] = B.s[0];
+  }
+  slerp_batch(B);
+  for (int l = 0; l < B.n; ++l) *B.dst[l] = Quat(B.out[3][l], B.out[0][l], B.out[1][l], B.out[2][l]);
+  B.n = 0;
+}
+
+}  // namespace
+
 void sample_clip(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor,
                  std::span<Transform> locals, std::span<std::vector<float>> weights) {
   if (cursor.keys.size() != clip.tracks.size()) cursor.reset(clip);
-  const float u = clip_local_time(clip, t, mode);
+  float u = t;
+  if (mode == Extrapolation::Loop && !clip.tracks.empty()) {
+    // clip_local_time, with start and end found in one pass.
+    float s = clip.tracks[0].times.front(), e = clip.tracks[0].times.back();
+    for (const Track& tr : clip.tracks) {
+      s = std::min(s, tr.times.front());
+      e = std::max(e, tr.times.back());
+    }
+    u = wrap_time(s, e - s, t);
+  } else if (mode == Extrapolation::Loop) {
+    u = clip_local_time(clip, t, mode);
+  }
+  RotationBatch batch;
   float buf[4];
+  int* hints = cursor.keys.data();
   for (size_t i = 0; i < clip.tracks.size(); ++i) {
     const Track& tr = clip.tracks[i];
     assert(tr.target >= 0 && static_cast<size_t>(tr.target) < locals.size());
     Transform& x = locals[tr.target];
+    // Fast path: LINEAR between two keys (strictly inside the track's range).
+    const float* times = tr.times.data();
+    const int n = static_cast<int>(tr.times.size());
+    if (tr.interpolation == Interpolation::Linear && tr.path != TrackPath::Weights && n >= 2 && u > times[0] &&
+        u < times[n - 1]) {
+      const int k = find_key(tr.times, u, hints[i]);
+      hints[i] = k;
+      const float t0 = times[k], t1 = times[k + 1];
+      const float sk = (u - t0) / (t1 - t0);
+      const float* v = tr.values.data();
+      if (tr.path == TrackPath::Rotation) {
+        const float* a = v + 4 * static_cast<size_t>(k);
+        const float* b = a + 4;
+        const int l = batch.n++;
+        for (int c = 0; c < 4; ++c) {
+          batch.a[c][l] = a[c];
+          batch.b[c][l] = b[c];
+        }
+        batch.s[l] = sk;
+        batch.dst[l] = &x.rotation;
+        if (batch.n == kBatch) flush(batch);
+      } else {
+        const float* a = v + 3 * static_cast<size_t>(k);
+        const float* b = a + 3;
+        const Vec3 r(a[0] + sk * (b[0] - a[0]), a[1] + sk * (b[1] - a[1]), a[2] + sk * (b[2] - a[2]));
+        if (tr.path == TrackPath::Translation)
+          x.translation = r;
+        else
+          x.scale = r;
+      }
+      continue;
+    }
     switch (tr.path) {
       case TrackPath::Translation:
-        sample_track(tr, u, cursor.keys[i], buf);
+        sample_track(tr, u, hints[i], buf);
         x.translation = Vec3(buf[0], buf[1], buf[2]);
         break;
       case TrackPath::Scale:
-        sample_track(tr, u, cursor.keys[i], buf);
+        sample_track(tr, u, hints[i], buf);
         x.scale = Vec3(buf[0], buf[1], buf[2]);
         break;
       case TrackPath::Rotation:
-        sample_track(tr, u, cursor.keys[i], buf);
+        flush(batch);  // keep the order of writes when two rotation tracks drive one joint
+        sample_track(tr, u, hints[i], buf);
         x.rotation = Quat(buf[3], buf[0], buf[1], buf[2]);
         break;
       case TrackPath::Weights: {
         assert(static_cast<size_t>(tr.target) < weights.size());
         std::vector<float>& wv = weights[tr.target];
         wv.resize(tr.width);
-        sample_track(tr, u, cursor.keys[i], wv.data());
+        sample_track(tr, u, hints[i], wv.data());
         break;
       }
     }
   }
+  flush(batch);
 }
 
 }  // namespace animkit

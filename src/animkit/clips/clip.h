@@ -37,7 +37,7 @@ struct Track {
 struct Clip {
   std::string name;
   std::vector<Track> tracks;
-  float sample_period = 0;  ///< seconds per frame for frame-based sources (BVH), else 0
+  double sample_period = 0;  ///< seconds per frame for frame-based sources (BVH), else 0; key f is at float(f · sample_period)
 
   /// First and last key time over all tracks (0, 0 for an empty clip).
   float start_time() const;

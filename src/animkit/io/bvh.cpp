@@ -383,7 +383,7 @@ Scene bvh_to_scene(const BvhData& bvh, const std::string& clip_name) {
   s.build_skeleton();  // BVH lists parents first: joint i is node i
   Clip clip;
   clip.name = clip_name;
-  clip.sample_period = static_cast<float>(bvh.frame_time);
+  clip.sample_period = bvh.frame_time;
   const int nf = bvh.frame_count();
   const int nc = bvh.channel_count;
   std::vector<float> times(nf);
@@ -402,7 +402,8 @@ Scene bvh_to_scene(const BvhData& bvh, const std::string& clip_name) {
     Eigen::Quaterniond prev = Eigen::Quaterniond::Identity();
     for (int f = 0; f < nf; ++f) {
       const double* v = &bvh.frames[static_cast<size_t>(f) * nc + j.first_channel];
-      Eigen::Vector3d t = j.offset;
+      // Position channels replace the offset; components without a channel are 0 (Blender).
+      Eigen::Vector3d t = has_pos ? Eigen::Vector3d::Zero() : j.offset;
       Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
       for (size_t k = 0; k < j.channels.size(); ++k) {
         const BvhChannel c = j.channels[k];

@@ -3,7 +3,7 @@
 //
 // Conventions (documented in README): Euler channels are applied in the order listed, so
 // "Zrotation Xrotation Yrotation" means R = Rz · Rx · Ry (degrees). Position channels give the
-// joint's translation relative to its parent and replace its OFFSET (as Blender reads them; for
+// joint's translation relative to its parent and replace its OFFSET, missing components 0 (as Blender reads them; for
 // the usual root with OFFSET 0 0 0 every reading agrees). Each End Site becomes a joint named
 // "<parent>_end" with no channels, placed where it appears in the file.
 #include <optional>

@@ -1,0 +1,267 @@
+#include "animkit/ik/model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "animkit/core/error.h"
+
+namespace animkit::ik {
+
+const char* to_string(JointType t) {
+  switch (t) {
+    case JointType::Fixed: return "fixed";
+    case JointType::Hinge: return "hinge";
+    case JointType::Slide: return "slide";
+    case JointType::Ball: return "ball";
+    case JointType::Free: return "free";
+  }
+  return "?";
+}
+
+int joint_nq(JointType t) {
+  switch (t) {
+    case JointType::Fixed: return 0;
+    case JointType::Hinge:
+    case JointType::Slide: return 1;
+    case JointType::Ball: return 4;
+    case JointType::Free: return 7;
+  }
+  return 0;
+}
+
+int joint_nv(JointType t) {
+  switch (t) {
+    case JointType::Fixed: return 0;
+    case JointType::Hinge:
+    case JointType::Slide: return 1;
+    case JointType::Ball: return 3;
+    case JointType::Free: return 6;
+  }
+  return 0;
+}
+
+int Model::find(std::string_view name) const {
+  for (int j = 0; j < size(); ++j)
+    if (joints[j].name == name) return j;
+  return -1;
+}
+
+int Model::add_joint(Joint j) {
+  joints.push_back(std::move(j));
+  return size() - 1;
+}
+
+bool Model::is_ancestor(int ancestor, int j) const {
+  for (; j >= 0; j = joints[j].parent)
+    if (j == ancestor) return true;
+  return false;
+}
+
+void Model::finalize() {
+  nq = nv = 0;
+  dof_joint.clear();
+  for (int j = 0; j < size(); ++j) {
+    Joint& jt = joints[j];
+    const std::string where = "joint " + std::to_string(j) + " (" + jt.name + ")";
+    if (jt.parent < -1 || jt.parent >= j)
+      throw InputError("", where, "parent " + std::to_string(jt.parent) + " does not precede it");
+    if (!jt.origin_translation.allFinite() || !jt.origin_rotation.coeffs().allFinite() ||
+        std::abs(jt.origin_rotation.norm() - 1) > 1e-6)
+      throw InputError("", where, "placement must be finite with a unit quaternion");
+    jt.origin_rotation.normalize();
+    if (jt.type == JointType::Hinge || jt.type == JointType::Slide) {
+      if (!jt.axis.allFinite() || !(jt.axis.norm() > 1e-12)) throw InputError("", where, "axis must be a non-zero vector");
+      jt.axis.normalize();
+      if (std::isnan(jt.lower) || std::isnan(jt.upper) || jt.lower > jt.upper)
+        throw InputError("", where, "lower limit " + std::to_string(jt.lower) + " exceeds upper limit " + std::to_string(jt.upper));
+    }
+    if (jt.type == JointType::Ball || jt.type == JointType::Free) {
+      const BallLimits& b = jt.ball;
+      if (b.kind == BallLimits::Kind::SwingTwist) {
+        if (!b.twist_axis.allFinite() || !(b.twist_axis.norm() > 1e-12)) throw InputError("", where, "twist axis must be a non-zero vector");
+        jt.ball.twist_axis.normalize();
+        if (!(b.swing_max >= 0) || !(b.twist_min <= b.twist_max))
+          throw InputError("", where, "swing limit must be ≥ 0 and twist_min ≤ twist_max");
+      }
+      if (b.kind == BallLimits::Kind::Euler) {
+        for (int k = 0; k < 3; ++k) {
+          if (b.euler_axes[k] < 0 || b.euler_axes[k] > 2) throw InputError("", where, "Euler axes must be 0 (X), 1 (Y) or 2 (Z)");
+          if (!(b.euler_min[k] <= b.euler_max[k])) throw InputError("", where, "Euler lower limit exceeds upper limit");
+        }
+        if (b.euler_axes[0] == b.euler_axes[1] || b.euler_axes[1] == b.euler_axes[2])
+          throw InputError("", where, "Euler order repeats an axis in succession");
+      }
+    }
+    if (jt.type == JointType::Free)
+      for (int k = 0; k < 3; ++k)
+        if (!(jt.translation_lower[k] <= jt.translation_upper[k])) throw InputError("", where, "translation lower limit exceeds upper limit");
+    jt.nq = joint_nq(jt.type);
+    jt.nv = joint_nv(jt.type);
+    jt.iq = nq;
+    jt.iv = nv;
+    nq += jt.nq;
+    nv += jt.nv;
+    for (int k = 0; k < jt.nv; ++k) dof_joint.push_back(j);
+  }
+  neutral = Eigen::VectorXd::Zero(nq);
+  dof_lower = Eigen::VectorXd::Constant(nv, -std::numeric_limits<double>::infinity());
+  dof_upper = Eigen::VectorXd::Constant(nv, std::numeric_limits<double>::infinity());
+  for (const Joint& jt : joints) {
+    if (jt.type == JointType::Ball) neutral[jt.iq + 3] = 1;
+    if (jt.type == JointType::Free) neutral[jt.iq + 6] = 1;
+    if (jt.type == JointType::Hinge || jt.type == JointType::Slide) {
+      dof_lower[jt.iv] = jt.lower;
+      dof_upper[jt.iv] = jt.upper;
+      // The neutral configuration must respect the limits: take the value nearest to 0.
+      neutral[jt.iq] = std::clamp(0.0, jt.lower, jt.upper);
+    }
+    if (jt.type == JointType::Free) {
+      dof_lower.segment<3>(jt.iv) = jt.translation_lower;
+      dof_upper.segment<3>(jt.iv) = jt.translation_upper;
+      for (int k = 0; k < 3; ++k) neutral[jt.iq + k] = std::clamp(0.0, jt.translation_lower[k], jt.translation_upper[k]);
+    }
+  }
+}
+
+Eigen::Quaterniond quaternion_from_rpy(double roll, double pitch, double yaw) {
+  return Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                            Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()));
+}
+
+Model model_from_chain(const ChainDescription& chain) {
+  Model m;
+  int parent = -1;
+  for (const ChainJoint& cj : chain.joints) {
+    Joint j;
+    j.name = cj.name;
+    j.parent = parent;
+    j.type = cj.prismatic ? JointType::Slide : JointType::Hinge;
+    j.origin_translation = cj.origin_xyz;
+    j.origin_rotation = cj.origin_rotation;
+    j.axis = cj.axis;
+    j.lower = cj.lower;
+    j.upper = cj.upper;
+    parent = m.add_joint(std::move(j));
+  }
+  Joint tip;
+  tip.name = "tip";
+  tip.parent = parent;
+  tip.type = JointType::Fixed;
+  tip.origin_translation = chain.tip_xyz;
+  tip.origin_rotation = chain.tip_rotation;
+  m.add_joint(std::move(tip));
+  m.finalize();
+  return m;
+}
+
+namespace {
+
+using json = nlohmann::json;
+
+struct JsonReader {
+  std::string file;
+
+  [[noreturn]] void fail(const std::string& where, const std::string& what) const { throw InputError(file, where, what); }
+
+  const json& member(const json& obj, const char* key, const std::string& where) const {
+    if (!obj.is_object() || !obj.contains(key)) fail(where, std::string("missing \"") + key + "\"");
+    return obj[key];
+  }
+  double number(const json& v, const std::string& where) const {
+    if (!v.is_number()) fail(where, "expected a number");
+    const double d = v.get<double>();
+    if (!std::isfinite(d)) fail(where, "expected a finite number");
+    return d;
+  }
+  Eigen::Vector3d vec3(const json& v, const std::string& where) const {
+    if (!v.is_array() || v.size() != 3) fail(where, "expected 3 numbers");
+    return {number(v[0], where + "[0]"), number(v[1], where + "[1]"), number(v[2], where + "[2]")};
+  }
+  /// A placement: quat_xyzw when given (exact), else rpy.
+  Eigen::Quaterniond rotation(const json& origin, const std::string& where) const {
+    if (origin.contains("quat_xyzw")) {
+      const json& q = origin["quat_xyzw"];
+      if (!q.is_array() || q.size() != 4) fail(where + ".quat_xyzw", "expected 4 numbers");
+      Eigen::Quaterniond r(number(q[3], where + ".quat_xyzw[3]"), number(q[0], where + ".quat_xyzw[0]"),
+                           number(q[1], where + ".quat_xyzw[1]"), number(q[2], where + ".quat_xyzw[2]"));
+      if (std::abs(r.norm() - 1) > 1e-6) fail(where + ".quat_xyzw", "not a unit quaternion");
+      return r.normalized();
+    }
+    if (origin.contains("rpy")) {
+      const Eigen::Vector3d rpy = vec3(origin["rpy"], where + ".rpy");
+      return quaternion_from_rpy(rpy[0], rpy[1], rpy[2]);
+    }
+    return Eigen::Quaterniond::Identity();
+  }
+};
+
+}  // namespace
+
+std::vector<ChainDescription> load_chains_json(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", "cannot open the file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  json doc;
+  try {
+    doc = json::parse(ss.str());
+  } catch (const json::parse_error& e) {
+    throw InputError(path, "byte " + std::to_string(e.byte), "not valid JSON");
+  }
+  JsonReader r{path};
+  const json& chains = r.member(doc, "chains", "");
+  if (!chains.is_array()) r.fail("chains", "expected an array");
+  std::vector<ChainDescription> out;
+  for (size_t c = 0; c < chains.size(); ++c) {
+    const std::string cw = "chains[" + std::to_string(c) + "]";
+    const json& cj = chains[c];
+    ChainDescription d;
+    const json& name = r.member(cj, "name", cw);
+    if (!name.is_string()) r.fail(cw + ".name", "expected a string");
+    d.name = name.get<std::string>();
+    const json& joints = r.member(cj, "joints", cw);
+    if (!joints.is_array() || joints.empty()) r.fail(cw + ".joints", "expected a non-empty array");
+    for (size_t i = 0; i < joints.size(); ++i) {
+      const std::string jw = cw + ".joints[" + std::to_string(i) + "]";
+      const json& jj = joints[i];
+      ChainJoint j;
+      if (jj.contains("name") && jj["name"].is_string()) j.name = jj["name"].get<std::string>();
+      const json& type = r.member(jj, "type", jw);
+      if (type == "revolute" || type == "continuous") j.prismatic = false;
+      else if (type == "prismatic") j.prismatic = true;
+      else r.fail(jw + ".type", "expected \"revolute\", \"continuous\" or \"prismatic\"");
+      j.axis = r.vec3(r.member(jj, "axis", jw), jw + ".axis");
+      if (!(j.axis.norm() > 1e-12)) r.fail(jw + ".axis", "zero axis");
+      j.axis.normalize();
+      if (jj.contains("origin")) {
+        const json& o = jj["origin"];
+        if (o.contains("xyz")) j.origin_xyz = r.vec3(o["xyz"], jw + ".origin.xyz");
+        j.origin_rotation = r.rotation(o, jw + ".origin");
+      }
+      if (jj.contains("lower")) j.lower = r.number(jj["lower"], jw + ".lower");
+      if (jj.contains("upper")) j.upper = r.number(jj["upper"], jw + ".upper");
+      if (!(j.lower <= j.upper)) r.fail(jw, "lower limit exceeds upper limit");
+      d.joints.push_back(std::move(j));
+    }
+    if (cj.contains("tip")) {
+      const json& t = cj["tip"];
+      if (t.contains("xyz")) d.tip_xyz = r.vec3(t["xyz"], cw + ".tip.xyz");
+      d.tip_rotation = r.rotation(t, cw + ".tip");
+    }
+    if (cj.contains("dof") && (!cj["dof"].is_number_integer() || cj["dof"].get<size_t>() != d.joints.size()))
+      r.fail(cw + ".dof", "does not match the number of joints");
+    if (cj.contains("seed_mid")) {
+      const json& s = cj["seed_mid"];
+      if (!s.is_array() || s.size() != d.joints.size()) r.fail(cw + ".seed_mid", "expected one number per joint");
+      for (size_t i = 0; i < s.size(); ++i) d.seed_mid.push_back(r.number(s[i], cw + ".seed_mid[" + std::to_string(i) + "]"));
+    }
+    if (cj.contains("targets_file") && cj["targets_file"].is_string()) d.targets_file = cj["targets_file"].get<std::string>();
+    out.push_back(std::move(d));
+  }
+  return out;
+}
+
+}  // namespace animkit::ik
