@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "animkit/clips/clip.h"
@@ -41,7 +42,9 @@ const Data& data() {
       const int parent = j == 0 ? -1 : std::max(0, j - 1 - static_cast<int>(rng() % 3));
       Transform rest;
       rest.translation = Vec3(u(rng), u(rng), u(rng)) * 0.2f;
-      d.skeleton.add_joint("j" + std::to_string(j), parent, rest);
+      std::string name = "j";
+      name += std::to_string(j);
+      d.skeleton.add_joint(name, parent, rest);
 
       Track tt, tr;
       tt.target = tr.target = j;

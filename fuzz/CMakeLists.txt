@@ -28,3 +28,5 @@ endfunction()
 
 animkit_fuzz_target(gltf GLOBS "data/gltf/*.glb" "data/gltf/*.gltf")
 animkit_fuzz_target(bvh GLOBS "data/bvh/*.bvh" "data/gltf/blender/*.bvh")
+animkit_fuzz_target(c3d GLOBS "data/markers/*.c3d")
+animkit_fuzz_target(trc GLOBS "data/markers/*.trc")

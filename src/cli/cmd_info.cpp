@@ -3,6 +3,8 @@
 
 #include "animkit/core/file_io.h"
 #include "animkit/io/bvh.h"
+#include "animkit/io/c3d.h"
+#include "animkit/io/trc.h"
 #include "animkit/io/load.h"
 #include "cli_common.h"
 
@@ -60,6 +62,34 @@ static nlohmann::ordered_json describe(const Scene& s) {
   return j;
 }
 
+static int info_markers(const std::string& path, bool as_json) {
+  const bool c3d = file_extension(path) == ".c3d";
+  C3dFile file;
+  const MarkerTrajectories m = c3d ? (file = load_c3d(path)).markers : load_trc(path);
+  int total_gaps = 0;
+  nlohmann::ordered_json markers = nlohmann::ordered_json::array();
+  for (int i = 0; i < m.marker_count(); ++i) {
+    total_gaps += m.missing(i);
+    markers.push_back({{"name", m.names[i]}, {"missing_frames", m.missing(i)}});
+  }
+  const double duration = m.frame_count() > 1 ? (m.frame_count() - 1) / m.rate : 0.0;
+  if (as_json) {
+    nlohmann::ordered_json j = {{"file", path}, {"format", c3d ? "C3D" : "TRC"}, {"markers", m.marker_count()},
+                                {"frames", m.frame_count()}, {"first_frame", m.first_frame}, {"rate", m.rate},
+                                {"duration", duration}, {"units", m.source_units}, {"gaps", total_gaps},
+                                {"marker_list", markers}};
+    if (c3d) j["processor"] = std::string(1, file.processor);
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    std::printf("%s: %s%s\nmarkers: %d, frames: %d from %d at %.6g Hz (%.4g s), units %s\ngaps: %d of %lld samples\n",
+                path.c_str(), c3d ? "C3D" : "TRC",
+                c3d ? (std::string(" (") + (file.processor == 'I' ? "Intel" : file.processor == 'D' ? "DEC" : "MIPS") + ")").c_str() : "",
+                m.marker_count(), m.frame_count(), m.first_frame, m.rate, duration, m.source_units.c_str(), total_gaps,
+                static_cast<long long>(m.frame_count()) * m.marker_count());
+  }
+  return 0;
+}
+
 static int info_bvh(const std::string& path, bool as_json) {
   const BvhData b = load_bvh(path);
   int joints = 0, end_sites = 0;
@@ -89,10 +119,12 @@ static int info_bvh(const std::string& path, bool as_json) {
 Runner add_info(CLI::App& app) {
   struct Opts { std::string file; bool json = false; };
   auto o = std::make_shared<Opts>();
-  app.add_option("FILE", o->file, "Scene file (.gltf, .glb, .bvh)")->required();
+  app.add_option("FILE", o->file, "Scene or marker file (.gltf, .glb, .bvh, .c3d, .trc)")->required();
   app.add_flag("--json", o->json, "Print one JSON object");
   return [o]() {
-    if (file_extension(o->file) == ".bvh") return info_bvh(o->file, o->json);
+    const std::string ext = file_extension(o->file);
+    if (ext == ".bvh") return info_bvh(o->file, o->json);
+    if (ext == ".c3d" || ext == ".trc") return info_markers(o->file, o->json);
     const Scene s = load_scene(o->file);
     const nlohmann::ordered_json j = describe(s);
     if (o->json) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstring>
 
 #include "animkit/core/error.h"
 #include "animkit/curves/quaternion.h"
@@ -185,11 +186,13 @@ void sample_track(const Track& track, float t, int& key_hint, float* out) {
 
 namespace {
 
-constexpr int kBatch = 16;
+// 64 lanes: the weights series is a chain of dependent multiply-adds, so a flush of one 16-lane
+// vector would be latency bound; four independent vectors per flush keep the FMA units busy.
+constexpr int kBatch = 64;
 
 struct alignas(64) RotationBatch {
-  float a[4][kBatch];  // key k (x, y, z, w)
-  float b[4][kBatch];  // key k + 1
+  float a[kBatch][4];  // key k (x, y, z, w), as stored in the track
+  float b[kBatch][4];  // key k + 1
   float s[kBatch];     // interpolation parameter in [0, 1)
   float out[4][kBatch];
   Quat* dst[kBatch];
@@ -213,12 +216,13 @@ constexpr SeriesCoefficients make_series() {
 constexpr SeriesCoefficients kSeries = make_series();
 
 ANIMKIT_CLONES
-void slerp_batch(RotationBatch& B) {
-  // Lanes past n hold copies of lane 0's inputs (filled by the caller) and are not written.
+void slerp_batch(RotationBatch& B, int m) {
+  // Lanes [n, m) hold copies of lane 0's inputs (filled by the caller) and are not written;
+  // m is n rounded up to a multiple of 16.
   float w0[kBatch], w1[kBatch];
   int exact = 0;
-  for (int l = 0; l < kBatch; ++l) {
-    float d = B.a[0][l] * B.b[0][l] + B.a[1][l] * B.b[1][l] + B.a[2][l] * B.b[2][l] + B.a[3][l] * B.b[3][l];
+  for (int l = 0; l < m; ++l) {
+    float d = B.a[l][0] * B.b[l][0] + B.a[l][1] * B.b[l][1] + B.a[l][2] * B.b[l][2] + B.a[l][3] * B.b[l][3];
     const float sign = d < 0 ? -1.0f : 1.0f;
     d = std::abs(d);
     exact |= d < 0.7f ? 1 : 0;
@@ -234,23 +238,25 @@ void slerp_batch(RotationBatch& B) {
     w1[l] = sign * (t1 * acc1);
   }
   alignas(64) float n2[kBatch];
-  for (int l = 0; l < kBatch; ++l) {
-    for (int c = 0; c < 4; ++c) B.out[c][l] = w0[l] * B.a[c][l] + w1[l] * B.b[c][l];
+  for (int l = 0; l < m; ++l) {
+    for (int c = 0; c < 4; ++c) B.out[c][l] = w0[l] * B.a[l][c] + w1[l] * B.b[l][c];
     n2[l] = B.out[0][l] * B.out[0][l] + B.out[1][l] * B.out[1][l] + B.out[2][l] * B.out[2][l] +
             B.out[3][l] * B.out[3][l];
   }
   // 1/|q| through Eigen's packet sqrt: std::sqrt's errno handling keeps GCC from vectorising it.
-  using Lanes = Eigen::Array<float, kBatch, 1>;
-  Eigen::Map<Lanes, Eigen::Aligned64> n2v(n2);
-  n2v = n2v.sqrt().inverse();
-  for (int l = 0; l < kBatch; ++l)
+  using Lanes = Eigen::Array<float, 16, 1>;
+  for (int l = 0; l < m; l += 16) {
+    Eigen::Map<Lanes, Eigen::Aligned64> n2v(n2 + l);
+    n2v = n2v.sqrt().inverse();
+  }
+  for (int l = 0; l < m; ++l)
     for (int c = 0; c < 4; ++c) B.out[c][l] *= n2[l];
   if (!exact) return;
   // Arcs wider than ~45° between keys: the exact slerp, lane by lane.
   for (int l = 0; l < B.n; ++l) {
-    const float d = B.a[0][l] * B.b[0][l] + B.a[1][l] * B.b[1][l] + B.a[2][l] * B.b[2][l] + B.a[3][l] * B.b[3][l];
+    const float d = B.a[l][0] * B.b[l][0] + B.a[l][1] * B.b[l][1] + B.a[l][2] * B.b[l][2] + B.a[l][3] * B.b[l][3];
     if (!(std::abs(d) < 0.7f)) continue;
-    const Quat q0(B.a[3][l], B.a[0][l], B.a[1][l], B.a[2][l]), q1(B.b[3][l], B.b[0][l], B.b[1][l], B.b[2][l]);
+    const Quat q0(B.a[l][3], B.a[l][0], B.a[l][1], B.a[l][2]), q1(B.b[l][3], B.b[l][0], B.b[l][1], B.b[l][2]);
     const Quat q = curves::slerp(q0, q1, B.s[l]);
     B.out[0][l] = q.x(); B.out[1][l] = q.y(); B.out[2][l] = q.z(); B.out[3][l] = q.w();
   }
@@ -258,14 +264,15 @@ void slerp_batch(RotationBatch& B) {
 
 void flush(RotationBatch& B) {
   if (B.n == 0) return;
-  for (int l = B.n; l < kBatch; ++l) {  // pad with lane 0 (finite inputs, results unused)
+  const int m = (B.n + 15) / 16 * 16;
+  for (int l = B.n; l < m; ++l) {  // pad with lane 0 (finite inputs, results unused)
     for (int c = 0; c < 4; ++c) {
-      B.a[c][l] = B.a[c][0];
-      B.b[c][l] = B.b[c][0];
+      B.a[l][c] = B.a[0][c];
+      B.b[l][c] = B.b[0][c];
     }
     B.s[l] = B.s[0];
   }
-  slerp_batch(B);
+  slerp_batch(B, m);
   for (int l = 0; l < B.n; ++l) *B.dst[l] = Quat(B.out[3][l], B.out[0][l], B.out[1][l], B.out[2][l]);
   B.n = 0;
 }
@@ -276,42 +283,79 @@ void sample_clip(const Clip& clip, float t, Extrapolation mode, SamplingCursor& 
                  std::span<Transform> locals, std::span<std::vector<float>> weights) {
   if (cursor.keys.size() != clip.tracks.size()) cursor.reset(clip);
   float u = t;
-  if (mode == Extrapolation::Loop && !clip.tracks.empty()) {
-    // clip_local_time, with start and end found in one pass.
-    float s = clip.tracks[0].times.front(), e = clip.tracks[0].times.back();
-    for (const Track& tr : clip.tracks) {
-      s = std::min(s, tr.times.front());
-      e = std::max(e, tr.times.back());
+  const size_t nt = clip.tracks.size();
+  const Track* tracks = clip.tracks.data();
+  if (mode == Extrapolation::Loop && nt > 0) {
+    // clip_local_time, with start and end found in one pass (four independent min/max chains:
+    // one chain is bound by the latency of minss/maxss).
+    float s0 = tracks[0].times.front(), e0 = tracks[0].times.back();
+    float s1 = s0, s2 = s0, s3 = s0, e1 = e0, e2 = e0, e3 = e0;
+    size_t i = 0;
+    for (; i + 4 <= nt; i += 4) {
+      s0 = std::min(s0, tracks[i].times.front());
+      s1 = std::min(s1, tracks[i + 1].times.front());
+      s2 = std::min(s2, tracks[i + 2].times.front());
+      s3 = std::min(s3, tracks[i + 3].times.front());
+      e0 = std::max(e0, tracks[i].times.back());
+      e1 = std::max(e1, tracks[i + 1].times.back());
+      e2 = std::max(e2, tracks[i + 2].times.back());
+      e3 = std::max(e3, tracks[i + 3].times.back());
     }
+    for (; i < nt; ++i) {
+      s0 = std::min(s0, tracks[i].times.front());
+      e0 = std::max(e0, tracks[i].times.back());
+    }
+    const float s = std::min(std::min(s0, s1), std::min(s2, s3));
+    const float e = std::max(std::max(e0, e1), std::max(e2, e3));
     u = wrap_time(s, e - s, t);
-  } else if (mode == Extrapolation::Loop) {
-    u = clip_local_time(clip, t, mode);
   }
   RotationBatch batch;
   float buf[4];
   int* hints = cursor.keys.data();
-  for (size_t i = 0; i < clip.tracks.size(); ++i) {
-    const Track& tr = clip.tracks[i];
+  // Tracks of one clip usually share their key times (exporters sample every channel on the
+  // same frames): the interpolation parameter of the previous track is reused when its two key
+  // times are the same, which saves a division (same inputs, so the same result).
+  float prev_t0 = 1, prev_t1 = 0, prev_s = 0;  // t0 > t1: matches no interval
+  for (size_t i = 0; i < nt; ++i) {
+    const Track& tr = tracks[i];
     assert(tr.target >= 0 && static_cast<size_t>(tr.target) < locals.size());
     Transform& x = locals[tr.target];
-    // Fast path: LINEAR between two keys (strictly inside the track's range).
+    // Fast path: LINEAR between two keys (strictly inside the track's range). The key is the
+    // unique k with times[k] <= u < times[k+1], so checking the hint and its successor first
+    // finds the same key as find_key (forward playback at 60 Hz over 30 Hz keys: always).
     const float* times = tr.times.data();
     const int n = static_cast<int>(tr.times.size());
-    if (tr.interpolation == Interpolation::Linear && tr.path != TrackPath::Weights && n >= 2 && u > times[0] &&
-        u < times[n - 1]) {
-      const int k = find_key(tr.times, u, hints[i]);
+    if (tr.interpolation == Interpolation::Linear && tr.path != TrackPath::Weights && n >= 2) {
+      int k = hints[i];
+      bool inside = false;
+      if (static_cast<unsigned>(k) < static_cast<unsigned>(n - 1)) {
+        const float a = times[k], b = times[k + 1];
+        if (a <= u && u < b) {
+          inside = k > 0 || u > a;  // at the very first key: the boundary path (key 0)
+        } else if (b <= u && k + 2 < n && u < times[k + 2]) {
+          k += 1;
+          inside = true;
+        }
+      }
+      if (!inside && u > times[0] && u < times[n - 1]) {
+        k = find_key(tr.times, u, hints[i]);
+        inside = true;
+      }
+      if (!inside) goto general;
       hints[i] = k;
       const float t0 = times[k], t1 = times[k + 1];
-      const float sk = (u - t0) / (t1 - t0);
+      if (t0 != prev_t0 || t1 != prev_t1) {
+        prev_s = (u - t0) / (t1 - t0);
+        prev_t0 = t0;
+        prev_t1 = t1;
+      }
+      const float sk = prev_s;
       const float* v = tr.values.data();
       if (tr.path == TrackPath::Rotation) {
         const float* a = v + 4 * static_cast<size_t>(k);
-        const float* b = a + 4;
         const int l = batch.n++;
-        for (int c = 0; c < 4; ++c) {
-          batch.a[c][l] = a[c];
-          batch.b[c][l] = b[c];
-        }
+        std::memcpy(batch.a[l], a, 4 * sizeof(float));
+        std::memcpy(batch.b[l], a + 4, 4 * sizeof(float));
         batch.s[l] = sk;
         batch.dst[l] = &x.rotation;
         if (batch.n == kBatch) flush(batch);
@@ -326,6 +370,7 @@ void sample_clip(const Clip& clip, float t, Extrapolation mode, SamplingCursor& 
       }
       continue;
     }
+  general:
     switch (tr.path) {
       case TrackPath::Translation:
         sample_track(tr, u, hints[i], buf);

@@ -22,7 +22,9 @@ struct SkinMatrix {
 void skinning_palette(std::span<const Mat4> joint_world, std::span<const Mat4> inverse_bind,
                       std::span<SkinMatrix> out);
 
-enum class SkinningMethod { Linear, Rigid };
+/// DualQuaternion is dual_quaternion_skinning.h's DualQuatSkinningJob (pose_scene dispatches to
+/// it); SkinningJob itself runs only Linear and Rigid.
+enum class SkinningMethod { Linear, Rigid, DualQuaternion };
 
 /// Linear blend skinning: p' = (Σ_k w_k M_{j_k}) · p; normals by the blended matrix's linear
 /// part (exact for rigid joints; with scaled joints, renormalise afterwards). Rigid skinning:

@@ -63,6 +63,7 @@ bool Model::is_ancestor(int ancestor, int j) const {
 void Model::finalize() {
   nq = nv = 0;
   dof_joint.clear();
+  dof_qindex.clear();
   for (int j = 0; j < size(); ++j) {
     Joint& jt = joints[j];
     const std::string where = "joint " + std::to_string(j) + " (" + jt.name + ")";
@@ -72,6 +73,7 @@ void Model::finalize() {
         std::abs(jt.origin_rotation.norm() - 1) > 1e-6)
       throw InputError("", where, "placement must be finite with a unit quaternion");
     jt.origin_rotation.normalize();
+    jt.origin_matrix = jt.origin_rotation.toRotationMatrix();
     if (jt.type == JointType::Hinge || jt.type == JointType::Slide) {
       if (!jt.axis.allFinite() || !(jt.axis.norm() > 1e-12)) throw InputError("", where, "axis must be a non-zero vector");
       jt.axis.normalize();
@@ -104,7 +106,11 @@ void Model::finalize() {
     jt.iv = nv;
     nq += jt.nq;
     nv += jt.nv;
-    for (int k = 0; k < jt.nv; ++k) dof_joint.push_back(j);
+    for (int k = 0; k < jt.nv; ++k) {
+      dof_joint.push_back(j);
+      const bool box = jt.type == JointType::Hinge || jt.type == JointType::Slide || (jt.type == JointType::Free && k < 3);
+      dof_qindex.push_back(box ? jt.iq + k : -1);
+    }
   }
   neutral = Eigen::VectorXd::Zero(nq);
   dof_lower = Eigen::VectorXd::Constant(nv, -std::numeric_limits<double>::infinity());

@@ -61,6 +61,7 @@ struct Joint {
   Eigen::Vector3d translation_upper = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
 
   // Set by Model::finalize().
+  Eigen::Matrix3d origin_matrix = Eigen::Matrix3d::Identity();  ///< origin_rotation as a matrix (FK hot path)
   int iq = 0, iv = 0;  ///< offsets into q and dq
   int nq = 0, nv = 0;
 };
@@ -70,6 +71,7 @@ struct Model {
   int nq = 0, nv = 0;
   Eigen::VectorXd neutral;              ///< the rest configuration (angles 0, identity rotations)
   std::vector<int> dof_joint;           ///< joint owning each tangent coordinate (size nv)
+  std::vector<int> dof_qindex;          ///< q index of each box-limited tangent coordinate (hinge, slide, free translation), else -1
   Eigen::Matrix<double, Eigen::Dynamic, 1> dof_lower, dof_upper;  ///< box limits per tangent coordinate of hinge/slide/free-translation DOFs (±inf elsewhere)
 
   int size() const { return static_cast<int>(joints.size()); }

@@ -1,6 +1,8 @@
 #pragma once
-// Wavefront OBJ output of posed geometry (one object per mesh instance, positions + normals).
+// Wavefront OBJ output of posed geometry (one object per mesh instance, positions + normals),
+// and OBJ input of plain triangle meshes (cages, meshes to embed in them).
 #include <string>
+#include <vector>
 
 #include "animkit/scene/pose.h"
 
@@ -9,5 +11,24 @@ namespace animkit {
 /// Writes every posed mesh instance as an OBJ group "node<i>_<name>" with its triangles.
 /// Written to a temporary file and renamed (no partial output on error).
 void save_posed_obj(const Scene& scene, const PosedScene& posed, const std::string& path);
+
+/// An OBJ file's geometry: every `v` (double, as written) and every `f`, fan-triangulated.
+struct ObjMesh {
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> positions;
+  std::vector<uint32_t> triangles;  ///< 3 per triangle, 0-based
+  std::vector<int> triangle_lines;  ///< the line of the `f` statement each triangle comes from
+  size_t triangle_count() const { return triangles.size() / 3; }
+};
+
+/// Reads `v` and `f` statements (`f` with v, v/vt, v//vn or v/vt/vn references, negative =
+/// relative, polygons fanned into triangles); `vn`, `vt`, `o`, `g`, `s`, `usemtl`, `mtllib`,
+/// `l`, `p` and comments are skipped, other statements skipped with one warning. Throws
+/// InputError(path, "line N", ...) for a malformed number, a face with fewer than 3 vertices or
+/// a reference to a vertex that does not exist (yet).
+ObjMesh load_obj(const std::string& path);
+ObjMesh parse_obj(const char* data, size_t size, const std::string& name);
+
+/// Writes positions and triangles (no normals) as one object `name`, atomically.
+void save_obj(const ObjMesh& mesh, const std::string& path, const std::string& name = "mesh");
 
 }  // namespace animkit

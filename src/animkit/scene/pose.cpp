@@ -1,5 +1,6 @@
 #include "animkit/scene/pose.h"
 
+#include "animkit/core/error.h"
 #include "animkit/deform/blend_shapes.h"
 
 namespace animkit {
@@ -64,6 +65,13 @@ void pose_scene(const Scene& scene, const Clip* clip, float t, const PoseOptions
       ws.palette.resize(skin->joints.size());
       for (size_t k = 0; k < skin->joints.size(); ++k)
         ws.palette[k] = SkinMatrix::from(out.node_world[skin->joints[k]] * skin->inverse_bind[k]);
+      if (options.skinning == SkinningMethod::DualQuaternion) {
+        ws.dq_palette.resize(ws.palette.size());
+        ws.dq_stretch.resize(ws.palette.size());
+        std::string why;
+        if (!dual_quaternion_palette(ws.palette, ws.dq_palette, ws.dq_stretch, &ws.dq_non_rigid, &why))
+          throw InputError(scene.source, "skins[" + std::to_string(node.skin) + "]", why);
+      }
     }
     const Mat4& M = out.node_world[ni];
     const Eigen::Matrix3f normal_matrix = M.block<3, 3>(0, 0).inverse().transpose();
@@ -82,7 +90,22 @@ void pose_scene(const Scene& scene, const Clip* clip, float t, const PoseOptions
       pp.normals.resize(N.rows(), 3);
       // 2. Skinning (joint world · inverse bind; the mesh node's own transform does not apply),
       //    or the node's world transform for an unskinned mesh.
-      if (skin && prim.influences.per_vertex > 0) {
+      if (skin && prim.influences.per_vertex > 0 && options.skinning == SkinningMethod::DualQuaternion) {
+        DualQuatSkinningJob job;
+        job.palette = ws.dq_palette;
+        if (ws.dq_non_rigid) job.stretch = ws.dq_stretch;
+        job.influences = prim.influences.per_vertex;
+        job.joints = prim.influences.joints;
+        job.weights = prim.influences.weights;
+        job.in_positions = {P.data(), static_cast<size_t>(P.size())};
+        job.out_positions = {pp.positions.data(), static_cast<size_t>(pp.positions.size())};
+        if (N.rows()) {
+          job.in_normals = {N.data(), static_cast<size_t>(N.size())};
+          job.out_normals = {pp.normals.data(), static_cast<size_t>(pp.normals.size())};
+        }
+        job.Run();
+        normalize_rows(pp.normals);
+      } else if (skin && prim.influences.per_vertex > 0) {
         SkinningJob job;
         job.method = options.skinning;
         job.palette = ws.palette;

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "animkit/clips/clip.h"
+#include "animkit/deform/dual_quaternion_skinning.h"
 #include "animkit/deform/skinning.h"
 #include "animkit/scene/scene.h"
 
@@ -33,6 +34,9 @@ struct PoseWorkspace {
   std::vector<std::vector<float>> weights;  ///< animated morph weights per joint
   std::vector<Mat4> local_matrices, joint_world;
   std::vector<SkinMatrix> palette;
+  std::vector<DualQuat> dq_palette;        ///< SkinningMethod::DualQuaternion
+  std::vector<StretchMatrix> dq_stretch;   ///< its non-rigid parts (used when dq_non_rigid)
+  bool dq_non_rigid = false;
   Points morphed_positions, morphed_normals;
 };
 

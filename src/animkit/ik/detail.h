@@ -1,0 +1,56 @@
+#pragma once
+// Pieces every solver shares (internal to the ik module): set-up and validation, the time
+// budget, convergence, and the final status with the reach test.
+#include <chrono>
+
+#include "animkit/ik/solve.h"
+
+namespace animkit::ik::detail {
+
+struct Budget {
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  double budget_us = 0;
+  bool expired() const {
+    return budget_us > 0 &&
+           std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count() >= budget_us;
+  }
+};
+
+/// Validates, sizes the workspace, fills ws.locked, projects q onto the limits, resets result.
+void begin(const Model& model, const Problem& problem, Workspace& ws, Eigen::Ref<Eigen::VectorXd> q, Result& result);
+
+inline bool converged(const Problem& problem, const SolveOptions& o, const std::vector<EffectorError>& errors) {
+  for (size_t i = 0; i < errors.size(); ++i) {
+    if (problem.effectors[i].use_position && !(errors[i].position <= o.position_tolerance)) return false;
+    if (problem.effectors[i].use_orientation && !(errors[i].orientation <= o.orientation_tolerance)) return false;
+  }
+  return true;
+}
+
+/// FK at q, the per-effector errors, cost and status (converged / unreachable / stalled).
+void finish(const Model& model, const Problem& problem, const SolveOptions& options, Workspace& ws,
+            const Eigen::Ref<const Eigen::VectorXd>& q, Result& result);
+
+/// The reference configuration (problem.reference or the model's neutral pose).
+inline const Eigen::VectorXd& reference(const Model& model, const Problem& problem) {
+  return problem.reference.size() ? problem.reference : model.neutral;
+}
+
+/// ws.J: the weighted Jacobian of every effector's residual rows (after forward_kinematics),
+/// columns of locked coordinates zero.
+void weighted_jacobian(const Model& model, const Problem& problem, Workspace& ws);
+
+/// ½ gain² |q_ref ⊖ q|² over the free coordinates, and the pull direction gain·(q_ref ⊖ q)
+/// into `out` (zero where locked).
+double reference_pull(const Model& model, const Problem& problem, const Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
+                      Eigen::Ref<Eigen::VectorXd> out);
+
+/// True if the tangent coordinate v is at a box bound and `step` pushes it further out.
+inline bool pushes_out(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& q, int v, double step) {
+  const int iq = model.dof_qindex[v];
+  if (iq < 0) return false;
+  const double tol = 1e-12 * (1 + std::abs(q[iq]));
+  return (step < 0 && q[iq] <= model.dof_lower[v] + tol) || (step > 0 && q[iq] >= model.dof_upper[v] - tol);
+}
+
+}  // namespace animkit::ik::detail
