@@ -46,11 +46,21 @@ animkit_module(skeleton DEPS animkit_core)
 animkit_module(clips DEPS animkit_curves animkit_skeleton)
 animkit_module(deform DEPS animkit_core)
 animkit_module(scene DEPS animkit_clips animkit_curves animkit_skeleton animkit_deform)
+animkit_module(ik DEPS animkit_scene nlohmann_json::nlohmann_json)
+# Motion capture: reuses the ik solvers per frame; the io readers give the markers.
+animkit_module(mocap DEPS animkit_ik animkit_io nlohmann_json::nlohmann_json)
 animkit_module(io DEPS animkit_scene nlohmann_json::nlohmann_json)
 target_include_directories(animkit_io PRIVATE ${TINYGLTF_INCLUDE_DIR} ${STB_INCLUDE_DIR})
+# Headless rendering on Mesa's OSMesa (software GL; Debian libosmesa6-dev), PNG via stb.
+find_library(OSMESA_LIBRARY OSMesa REQUIRED)
+find_path(OSMESA_INCLUDE_DIR GL/osmesa.h REQUIRED)
+find_path(STB_IMAGE_WRITE_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
+animkit_module(render DEPS animkit_scene animkit_curves)
+target_include_directories(animkit_render PRIVATE ${OSMESA_INCLUDE_DIR} ${STB_INCLUDE_DIR} ${STB_IMAGE_WRITE_INCLUDE_DIR})
+target_link_libraries(animkit_render PRIVATE ${OSMESA_LIBRARY})
 
 add_library(animkit INTERFACE)
-target_link_libraries(animkit INTERFACE animkit_io animkit_scene animkit_clips animkit_curves
+target_link_libraries(animkit INTERFACE animkit_mocap animkit_render animkit_io animkit_ik animkit_scene animkit_clips animkit_curves
                       animkit_skeleton animkit_deform animkit_core)
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS src/cli/*.cpp)

@@ -1,0 +1,98 @@
+#include "animkit/mocap/marker_set.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <unordered_set>
+
+#include "animkit/core/error.h"
+#include "animkit/core/file_io.h"
+
+namespace animkit::mocap {
+
+int MarkerSet::find(const std::string& name) const {
+  for (size_t i = 0; i < markers.size(); ++i)
+    if (markers[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+MarkerSet parse_marker_set(const std::string& text, const Skeleton& skeleton, const std::string& file) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(file, "byte " + std::to_string(e.byte), "not valid JSON");
+  }
+  if (!j.is_object() || !j.contains("markers") || !j["markers"].is_array())
+    throw InputError(file, "markers", "expected an object with a \"markers\" array");
+  MarkerSet set;
+  std::unordered_set<std::string> seen;
+  const auto& arr = j["markers"];
+  for (size_t i = 0; i < arr.size(); ++i) {
+    const std::string where = "markers[" + std::to_string(i) + "]";
+    const auto& m = arr[i];
+    if (!m.is_object() || !m.contains("name") || !m["name"].is_string() || !m.contains("joint") || !m["joint"].is_string())
+      throw InputError(file, where, "needs string fields \"name\" and \"joint\"");
+    MarkerSpec s;
+    s.name = m["name"].get<std::string>();
+    s.joint_name = m["joint"].get<std::string>();
+    if (!seen.insert(s.name).second) throw InputError(file, where + ".name", "duplicate marker \"" + s.name + "\"");
+    s.joint = skeleton.find(s.joint_name);
+    if (s.joint < 0) throw InputError(file, where + ".joint", "the skeleton has no joint \"" + s.joint_name + "\"");
+    if (m.contains("offset") && !m["offset"].is_null()) {
+      const auto& o = m["offset"];
+      if (!o.is_array() || o.size() != 3 || !o[0].is_number() || !o[1].is_number() || !o[2].is_number())
+        throw InputError(file, where + ".offset", "must be three numbers");
+      Eigen::Vector3d v(o[0].get<double>(), o[1].get<double>(), o[2].get<double>());
+      if (!v.allFinite()) throw InputError(file, where + ".offset", "must be finite");
+      s.offset = v;
+    }
+    if (m.contains("weight")) {
+      if (!m["weight"].is_number() || !(m["weight"].get<double>() >= 0) || !std::isfinite(m["weight"].get<double>()))
+        throw InputError(file, where + ".weight", "must be a non-negative number");
+      s.weight = m["weight"].get<double>();
+    }
+    set.markers.push_back(std::move(s));
+  }
+  if (set.markers.empty()) throw InputError(file, "markers", "is empty");
+  return set;
+}
+
+MarkerSet load_marker_set(const std::string& path, const Skeleton& skeleton) {
+  const auto bytes = read_file_bytes(path);
+  return parse_marker_set(std::string(bytes.begin(), bytes.end()), skeleton, path);
+}
+
+std::string format_marker_set(const MarkerSet& set) {
+  nlohmann::ordered_json arr = nlohmann::ordered_json::array();
+  for (const MarkerSpec& m : set.markers) {
+    nlohmann::ordered_json o = {{"name", m.name}, {"joint", m.joint_name}};
+    if (m.offset) {
+      // Six decimals in skeleton units: far below marker noise.
+      auto r = [](double v) { return std::round(v * 1e6) / 1e6; };
+      o["offset"] = {r(m.offset->x()), r(m.offset->y()), r(m.offset->z())};
+    }
+    o["weight"] = m.weight;
+    arr.push_back(o);
+  }
+  return nlohmann::ordered_json({{"markers", arr}}).dump(2) + "\n";
+}
+
+std::vector<int> bind_markers(const MarkerSet& set, const MarkerTrajectories& t, const std::string& file) {
+  std::vector<int> column(set.markers.size(), -1);
+  int bound = 0;
+  std::string missing;
+  for (size_t i = 0; i < set.markers.size(); ++i) {
+    column[i] = t.find(set.markers[i].name);
+    if (column[i] >= 0) ++bound;
+    else missing += (missing.empty() ? "" : ", ") + set.markers[i].name;
+  }
+  if (bound == 0) throw InputError(file, "markers", "the marker set names none of the file's markers");
+  if (!missing.empty()) warn(file + ": the file has no marker(s) " + missing + " of the marker set; they are ignored");
+  std::string unused;
+  for (const std::string& n : t.names)
+    if (set.find(n) < 0) unused += (unused.empty() ? "" : ", ") + n;
+  if (!unused.empty()) warn(file + ": marker(s) " + unused + " are not in the marker set and are ignored");
+  return column;
+}
+
+}  // namespace animkit::mocap

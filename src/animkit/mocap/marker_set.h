@@ -1,0 +1,41 @@
+#pragma once
+// A marker set: which joint each optical marker rides on, where (offset in the joint's frame,
+// skeleton units) and how much it counts. JSON:
+//   {"markers": [{"name": "LFWT", "joint": "LHipJoint", "offset": [x, y, z], "weight": 1.0}, ...]}
+// `offset` may be omitted (then it is calibrated), `weight` defaults to 1.
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "animkit/io/markers.h"
+#include "animkit/skeleton/skeleton.h"
+
+namespace animkit::mocap {
+
+struct MarkerSpec {
+  std::string name;
+  std::string joint_name;
+  int joint = -1;                           ///< skeleton joint index (resolved on load)
+  std::optional<Eigen::Vector3d> offset;    ///< joint frame, skeleton units; none: calibrate
+  double weight = 1;
+};
+
+struct MarkerSet {
+  std::vector<MarkerSpec> markers;
+  int find(const std::string& name) const;
+};
+
+/// Parses a marker-set JSON against a skeleton. A marker on an unknown joint, a duplicate
+/// marker, a bad offset or a negative weight is an InputError naming the JSON path.
+MarkerSet parse_marker_set(const std::string& json_text, const Skeleton& skeleton, const std::string& file);
+MarkerSet load_marker_set(const std::string& path, const Skeleton& skeleton);
+/// JSON text of a marker set (offsets written where known).
+std::string format_marker_set(const MarkerSet& set);
+
+/// Which trajectory column each marker of the set reads (-1: the file has no such marker).
+/// Markers of the file the set does not name, and markers of the set the file lacks, are
+/// reported once each as warnings; a set that matches nothing at all is an InputError.
+std::vector<int> bind_markers(const MarkerSet& set, const MarkerTrajectories& trajectories, const std::string& file);
+
+}  // namespace animkit::mocap

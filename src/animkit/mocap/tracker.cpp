@@ -1,0 +1,235 @@
+#include "animkit/mocap/tracker.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "animkit/core/error.h"
+#include "animkit/ik/skeleton_ik.h"
+#include "animkit/ik/solve.h"
+
+namespace animkit::mocap {
+
+MarkerTrajectories to_skeleton_frame(const MarkerTrajectories& m, double metres_per_unit, char up) {
+  MarkerTrajectories out = m;
+  const double s = 1.0 / metres_per_unit;
+  for (int f = 0; f < m.frame_count(); ++f)
+    for (int i = 0; i < m.marker_count(); ++i) {
+      Eigen::Vector3d p = m.at(f, i);
+      if (up == 'z') p = Eigen::Vector3d(p.x(), p.z(), -p.y());
+      out.positions.block<1, 3>(f, 3 * i) = (s * p).transpose();
+    }
+  out.up_axis = 'y';
+  return out;
+}
+
+Tracker::Tracker(const Skeleton& skeleton, const MarkerSet& set, std::vector<int> columns, const TrackerOptions& options)
+    : skeleton_(skeleton), set_(set), columns_(std::move(columns)), options_(options) {
+  ik::SkeletonModelOptions mo;
+  mo.root_translates = true;
+  model_ = ik::model_from_skeleton(skeleton_, {}, mo);
+  for (size_t i = 0; i < set_.markers.size(); ++i) {
+    const MarkerSpec& s = set_.markers[i];
+    if (!s.offset) throw InputError("", "marker " + s.name, "has no offset: calibrate the marker set first");
+    ik::Effector e;
+    e.joint = s.joint;
+    e.point = *s.offset;
+    e.position_weight = 0;
+    problem_.effectors.push_back(e);
+  }
+  visible_.assign(problem_.effectors.size(), 0);
+  ws_.prepare(model_, problem_);  // FK buffers for predict() before the first solve
+}
+
+void Tracker::pose(const Eigen::VectorXd& q, std::vector<Transform>& locals) const {
+  locals.assign(skeleton_.rest.begin(), skeleton_.rest.end());
+  ik::pose_from_configuration(model_, skeleton_, q, locals);
+}
+
+void Tracker::predict(const Eigen::VectorXd& q, std::vector<Eigen::Vector3d>& out) {
+  ik::forward_kinematics(model_, q, ws_);
+  out.resize(problem_.effectors.size());
+  for (size_t i = 0; i < problem_.effectors.size(); ++i) out[i] = ik::effector_position(ws_, problem_.effectors[i]);
+}
+
+// Rigid (Kabsch) fit of the rest-pose markers to the observed ones, applied to the root, so the
+// first frame's solve starts near the answer instead of across the room.
+void Tracker::align_root(const MarkerTrajectories& m, int frame, Eigen::VectorXd& q) {
+  q = model_.neutral;
+  std::vector<Eigen::Vector3d> pred;
+  predict(q, pred);
+  Eigen::Vector3d cp = Eigen::Vector3d::Zero(), co = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (size_t i = 0; i < pred.size(); ++i)
+    if (columns_[i] >= 0 && m.valid(frame, columns_[i])) {
+      cp += pred[i];
+      co += m.at(frame, columns_[i]);
+      ++n;
+    }
+  if (n == 0) return;
+  cp /= n;
+  co /= n;
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  for (size_t i = 0; i < pred.size(); ++i)
+    if (columns_[i] >= 0 && m.valid(frame, columns_[i])) H += (pred[i] - cp) * (m.at(frame, columns_[i]) - co).transpose();
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  if (n >= 3) {
+    Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const double d = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1 : 1;
+    R = svd.matrixV() * Eigen::Vector3d(1, 1, d).asDiagonal() * svd.matrixU().transpose();
+  }
+  const Eigen::Vector3d t = co - R * cp;
+  // Root world = [R_o q_r | t_o + R_o q_t]; the new world is (R, t) ∘ old.
+  const ik::Joint& root = model_.joints[0];
+  if (root.type != ik::JointType::Free) return;
+  const Eigen::Matrix3d Ro = root.origin_rotation.toRotationMatrix();
+  const Eigen::Matrix3d Rw = R * Ro;  // q_r is identity at neutral
+  const Eigen::Vector3d tw = R * root.origin_translation + t;
+  q.segment<3>(root.iq) = Ro.transpose() * (tw - root.origin_translation);
+  q.segment<4>(root.iq + 3) = Eigen::Quaterniond(Ro.transpose() * Rw).normalized().coeffs();
+}
+
+FrameReport Tracker::solve_frame(const MarkerTrajectories& m, int frame, Eigen::VectorXd& q, bool first) {
+  FrameReport rep;
+  if (first || q.size() != model_.nq) align_root(m, frame, q);
+  for (size_t i = 0; i < problem_.effectors.size(); ++i) {
+    ik::Effector& e = problem_.effectors[i];
+    const bool vis = columns_[i] >= 0 && m.valid(frame, columns_[i]);
+    e.position_weight = vis ? set_.markers[i].weight : 0.0;
+    visible_[i] = vis;
+    if (vis) e.target_position = m.at(frame, columns_[i]);
+    rep.visible += vis;
+  }
+  if (rep.visible == 0) return rep;  // nothing seen: hold the previous pose
+  problem_.regularization = first ? 0 : options_.smoothness;
+  problem_.reference = q;
+  ik::SolveOptions so;
+  so.max_iterations = first ? options_.first_frame_iterations : options_.iterations;
+  so.position_tolerance = 1e-7;  // least squares: never "met"; stop on stalled progress
+  // Robust loss by iteratively reweighted least squares with Cauchy weights
+  // w = w0 / (1 + (r/c)²): a mislabelled or swapped marker stops pulling. Between frames the
+  // residuals change little, so each frame starts from the previous frame's weights and one
+  // solve suffices; the first frame (no history) reweights `robust_passes` times.
+  const int passes = first ? options_.robust_passes + 1 : 1;
+  for (int pass = 0; pass < passes; ++pass) {
+    if (pass > 0 || !first) {
+      for (size_t i = 0; i < problem_.effectors.size(); ++i) {
+        ik::Effector& e = problem_.effectors[i];
+        if (e.position_weight == 0) continue;
+        const double r = (robust_residual_.size() > i ? robust_residual_[i] : 0.0) / options_.robust_scale;
+        e.position_weight = set_.markers[i].weight / (1 + r * r);
+      }
+    }
+    ik::solve_dls(model_, problem_, so, ws_, q, result_);
+    rep.iterations += result_.iterations;
+    robust_residual_.resize(problem_.effectors.size());
+    for (size_t i = 0; i < problem_.effectors.size(); ++i)
+      if (visible_[i]) robust_residual_[i] = result_.errors[i].position;
+  }
+  double sum = 0;
+  for (size_t i = 0; i < problem_.effectors.size(); ++i) {
+    if (!(columns_[i] >= 0 && m.valid(frame, columns_[i]))) continue;
+    const double r = result_.errors[i].position;
+    sum += r * r;
+    rep.max_error = std::max(rep.max_error, r);
+  }
+  rep.rms_error = std::sqrt(sum / rep.visible);
+  return rep;
+}
+
+TakeResult track_take(Tracker& tracker, const MarkerTrajectories& m, const std::function<void(int)>& progress) {
+  TakeResult out;
+  const auto t0 = std::chrono::steady_clock::now();
+  const int nf = m.frame_count();
+  Eigen::VectorXd q;
+  out.frames.resize(nf);
+  out.configurations.resize(nf);
+  const size_t nm = tracker.marker_count();
+  std::vector<double> sum(nm, 0.0);
+  std::vector<int> seen(nm, 0);
+  out.marker_missing.assign(nm, 0);
+  bool first = true;
+  for (int f = 0; f < nf; ++f) {
+    out.frames[f] = tracker.solve_frame(m, f, q, first);
+    if (out.frames[f].visible > 0) first = false;
+    if (q.size() != tracker.model().nq) q = tracker.model().neutral;
+    out.configurations[f] = q;
+    for (size_t i = 0; i < nm; ++i) {
+      if (out.frames[f].visible > 0 && tracker.last_visible(i)) {
+        sum[i] += tracker.last_error(i);
+        ++seen[i];
+      } else {
+        ++out.marker_missing[i];
+      }
+    }
+    if (progress) progress(f + 1);
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.marker_mean_error.resize(nm);
+  for (size_t i = 0; i < nm; ++i) out.marker_mean_error[i] = seen[i] ? sum[i] / seen[i] : 0.0;
+
+  // The clip: one LINEAR key per frame; root translation and every joint's rotation.
+  const Skeleton& sk = tracker.skeleton();
+  Clip& clip = out.clip;
+  clip.name = "mocap";
+  clip.sample_period = 1.0 / m.rate;
+  std::vector<Track> rot(sk.size()), tra(sk.size());
+  for (int j = 0; j < sk.size(); ++j) {
+    rot[j].target = tra[j].target = j;
+    rot[j].path = TrackPath::Rotation;
+    rot[j].width = 4;
+    tra[j].path = TrackPath::Translation;
+    tra[j].width = 3;
+  }
+  std::vector<Transform> locals;
+  for (int f = 0; f < nf; ++f) {
+    tracker.pose(out.configurations[f], locals);
+    const float t = static_cast<float>(f * clip.sample_period);
+    for (int j = 0; j < sk.size(); ++j) {
+      Quat r = locals[j].rotation;
+      if (!rot[j].values.empty()) {  // one hemisphere from frame to frame
+        const float* p = &rot[j].values[rot[j].values.size() - 4];
+        if (p[0] * r.x() + p[1] * r.y() + p[2] * r.z() + p[3] * r.w() < 0) r.coeffs() = -r.coeffs();
+      }
+      rot[j].times.push_back(t);
+      rot[j].values.insert(rot[j].values.end(), {r.x(), r.y(), r.z(), r.w()});
+      if (sk.parents[j] < 0) {
+        tra[j].times.push_back(t);
+        const Vec3& x = locals[j].translation;
+        tra[j].values.insert(tra[j].values.end(), {x.x(), x.y(), x.z()});
+      }
+    }
+  }
+  for (int j = 0; j < sk.size(); ++j) {
+    if (sk.parents[j] < 0 && nf > 0) clip.tracks.push_back(std::move(tra[j]));
+    if (nf > 0) clip.tracks.push_back(std::move(rot[j]));
+  }
+
+  // Per-marker statistics.
+  return out;
+}
+
+MarkerTrajectories filled_markers(Tracker& tracker, const TakeResult& take, const MarkerTrajectories& original, const MarkerSet& set,
+                                  double metres_per_unit, char up) {
+  MarkerTrajectories out;
+  out.names.clear();
+  for (const MarkerSpec& s : set.markers) out.names.push_back(s.name);
+  out.rate = original.rate;
+  out.first_frame = original.first_frame;
+  out.source_units = "m";
+  out.up_axis = up;
+  const int nf = static_cast<int>(take.configurations.size());
+  out.positions.resize(nf, 3 * out.names.size());
+  out.valid.setConstant(nf, out.names.size(), true);
+  std::vector<Eigen::Vector3d> pred;
+  for (int f = 0; f < nf; ++f) {
+    tracker.predict(take.configurations[f], pred);
+    for (size_t i = 0; i < pred.size(); ++i) {
+      Eigen::Vector3d p = pred[i] * metres_per_unit;
+      if (up == 'z') p = Eigen::Vector3d(p.x(), -p.z(), p.y());  // back to Z-up
+      out.positions.block<1, 3>(f, 3 * i) = p.transpose();
+    }
+  }
+  return out;
+}
+
+}  // namespace animkit::mocap

@@ -1,0 +1,96 @@
+#pragma once
+// Full-body motion from marker trajectories, frame by frame: each frame is an IK problem (one
+// position effector per visible marker, at its offset in its joint's frame) solved by the ik
+// module's damped least squares over every joint rotation and the root translation, warm-started
+// from the previous frame, with missing markers simply absent (weight 0), a robust loss by
+// iteratively reweighted least squares (Cauchy weights), joint limits from the ik model, and an
+// optional pull towards the previous frame's pose in the targets' null space (smoothness).
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "animkit/clips/clip.h"
+#include "animkit/ik/model.h"
+#include "animkit/ik/problem.h"
+#include "animkit/ik/kinematics.h"
+#include "animkit/io/markers.h"
+#include "animkit/mocap/marker_set.h"
+#include "animkit/skeleton/skeleton.h"
+
+namespace animkit::mocap {
+
+/// Converts trajectories in metres, `up` 'y' or 'z', into skeleton units and the skeleton's
+/// Y-up frame (Z-up data turns −90° about X: (x, y, z) → (x, z, −y)).
+MarkerTrajectories to_skeleton_frame(const MarkerTrajectories& metres, double metres_per_unit, char up);
+
+struct TrackerOptions {
+  int iterations = 4;           ///< LM iterations per frame (warm-started: few are needed)
+  int first_frame_iterations = 60;
+  int robust_passes = 2;        ///< IRLS reweightings of the first frame (later frames reuse the last residuals)
+  double robust_scale = 0.03;   ///< Cauchy scale in skeleton units: a residual this large weighs ½
+  double smoothness = 0;        ///< null-space pull towards the previous frame (0 = none, ≤ 1)
+};
+
+struct FrameReport {
+  double rms_error = 0, max_error = 0;  ///< over the frame's visible markers, skeleton units
+  int visible = 0;
+  int iterations = 0;
+};
+
+/// One solver for one skeleton and marker set (Model) with its buffers (Data): construct once,
+/// then solve frames in order. Every marker must have an offset (calibrate first otherwise).
+class Tracker {
+ public:
+  Tracker(const Skeleton& skeleton, const MarkerSet& set, std::vector<int> columns, const TrackerOptions& options = {});
+
+  /// Solves `frame` of `markers` (skeleton units, Y-up), starting from `q` (the previous
+  /// frame's answer, or anything for the first frame when `first` is true: then the root is
+  /// first aligned rigidly to the markers). q holds the answer on return; never NaN.
+  FrameReport solve_frame(const MarkerTrajectories& markers, int frame, Eigen::VectorXd& q, bool first);
+
+  /// Marker positions predicted by configuration q (skeleton units), one per marker of the set.
+  void predict(const Eigen::VectorXd& q, std::vector<Eigen::Vector3d>& out);
+
+  /// Residual of each marker of the set at the last solved frame, and whether it was visible.
+  double last_error(size_t marker) const { return result_.errors.size() > marker ? result_.errors[marker].position : 0.0; }
+  bool last_visible(size_t marker) const { return visible_[marker] != 0; }
+  size_t marker_count() const { return problem_.effectors.size(); }
+
+  const ik::Model& model() const { return model_; }
+  const Skeleton& skeleton() const { return skeleton_; }
+  /// Local transforms of configuration q (rest translations except the root's).
+  void pose(const Eigen::VectorXd& q, std::vector<Transform>& locals) const;
+
+ private:
+  void align_root(const MarkerTrajectories& markers, int frame, Eigen::VectorXd& q);
+  Skeleton skeleton_;
+  MarkerSet set_;
+  std::vector<int> columns_;
+  TrackerOptions options_;
+  ik::Model model_;
+  ik::Problem problem_;
+  ik::Workspace ws_;
+  ik::Result result_;
+  std::vector<char> visible_;
+  std::vector<double> robust_residual_;  ///< last residual of each marker (IRLS weights)
+};
+
+struct TakeResult {
+  Clip clip;                               ///< one key per marker frame, LINEAR
+  std::vector<FrameReport> frames;
+  std::vector<double> marker_mean_error;   ///< per marker of the set (visible frames only)
+  std::vector<int> marker_missing;         ///< frames where the marker was not visible
+  std::vector<Eigen::VectorXd> configurations;
+  double seconds = 0;                      ///< wall time of the solve
+};
+
+/// Solves every frame in order (warm starts), `progress` (if set) called with frames done.
+TakeResult track_take(Tracker& tracker, const MarkerTrajectories& markers, const std::function<void(int)>& progress = {});
+
+/// Marker trajectories predicted from a solved take (every frame valid), in metres and the
+/// markers' original up axis, for writing the gap-filled markers.
+MarkerTrajectories filled_markers(Tracker& tracker, const TakeResult& take, const MarkerTrajectories& original_metres,
+                                  const MarkerSet& set, double metres_per_unit, char up);
+
+}  // namespace animkit::mocap
