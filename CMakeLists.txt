@@ -48,7 +48,8 @@ animkit_module(deform DEPS animkit_core)
 animkit_module(scene DEPS animkit_clips animkit_curves animkit_skeleton animkit_deform)
 animkit_module(ik DEPS animkit_scene nlohmann_json::nlohmann_json)
 # Motion capture: reuses the ik solvers per frame; the io readers give the markers.
-animkit_module(mocap DEPS animkit_ik animkit_io nlohmann_json::nlohmann_json)
+find_package(Ceres 2 REQUIRED)
+animkit_module(mocap DEPS animkit_ik animkit_io nlohmann_json::nlohmann_json Ceres::ceres)
 animkit_module(io DEPS animkit_scene nlohmann_json::nlohmann_json)
 target_include_directories(animkit_io PRIVATE ${TINYGLTF_INCLUDE_DIR} ${STB_INCLUDE_DIR})
 # Headless rendering on Mesa's OSMesa (software GL; Debian libosmesa6-dev), PNG via stb.

@@ -9,7 +9,11 @@ packages=(
   libeigen3-dev             # linear algebra, quaternions
   libtinygltf-dev libstb-dev nlohmann-json3-dev  # glTF container + JSON
   libcli11-dev              # command line
+  libceres-dev              # sparse nonlinear least squares (marker calibration)
   libgtest-dev libbenchmark-dev  # tests, benchmarks
+  libosmesa6-dev            # headless OpenGL (Mesa OSMesa) for animkit render
+  ffmpeg                    # GIF/MP4 output of animkit render and demo
+  liborocos-kdl-dev         # Orocos KDL: the peer in the IK benchmark (bench/ik_vs_kdl)
   clang libclang-rt-14-dev  # libFuzzer + sanitizers for the parser tests
   nodejs npm                # reference poser (three.js) and gltf-validator, test-only
 )

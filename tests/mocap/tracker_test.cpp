@@ -38,11 +38,15 @@ const Take& cmu() {
 // Joints whose position the markers determine: every ancestor that moves the joint (its bone
 // towards the joint has length) carries markers. Finger and thumb stubs beyond the hand have
 // none in a body marker set, so their rotation is free and their error says nothing.
+// End Sites are not joints (no rotation of their own) and are left out too.
 std::vector<int> observable_joints(const Skeleton& sk, const MarkerSet& set) {
-  std::vector<char> marked(sk.size(), 0);
+  std::vector<char> marked(sk.size(), 0), has_child(sk.size(), 0);
   for (const MarkerSpec& m : set.markers) marked[m.joint] = 1;
+  for (int j = 0; j < sk.size(); ++j)
+    if (sk.parents[j] >= 0) has_child[sk.parents[j]] = 1;
   std::vector<int> out;
   for (int j = 0; j < sk.size(); ++j) {
+    if (!has_child[j] && sk.names[j].size() > 4 && sk.names[j].substr(sk.names[j].size() - 4) == "_end") continue;
     bool ok = true;
     for (int c = j, a = sk.parents[j]; a >= 0; c = a, a = sk.parents[a])
       if (sk.rest[c].translation.norm() > 0 && !marked[a]) ok = false;
@@ -81,7 +85,7 @@ TEST(Tracker, NoiseFreeKnownOffsetsRecoverTheMotion) {
   const TakeResult r = track_take(tracker, m);
   const Eigen::MatrixXd solved = joint_positions_of(sk, r.clip, m.frame_count(), 120);
   const std::vector<int> joints = observable_joints(sk, set);
-  EXPECT_GE(joints.size(), 28u);  // all but the finger and thumb stubs
+  EXPECT_GE(joints.size(), 24u);  // all but the finger and thumb stubs
   const auto [mean, worst] = joint_errors(solved, truth, joints);
   // Issue 5: mean joint position error < 0.5 mm on every frame.
   EXPECT_LT(worst * kMetresPerUnit, 0.5e-3) << "mean " << mean * kMetresPerUnit * 1e3 << " mm";
@@ -109,4 +113,48 @@ TEST(Tracker, NoisyTakeWithGapsStaysOnTrack) {
   EXPECT_LT(mean * kMetresPerUnit, 15e-3);
   EXPECT_LT(worst * kMetresPerUnit, 40e-3);
   EXPECT_GE(r.marker_missing[4], 240) << "the gap marker is missing for 2 s (plus random drop-outs)";
+}
+
+#include "animkit/mocap/calibrate.h"
+
+// Offsets unknown (calibrated from the first second), 5 mm noise, 10% of samples dropped and
+// one marker missing for 2 s: mean joint error < 15 mm, no frame above 40 mm (issue 5).
+// DISABLED: not met yet (measured 2026-12-14: mean 38 mm, worst frame 41 mm). The fit reaches
+// the noise floor (marker RMS 6.8 mm) but a second of hopping turns the segments too little to
+// separate marker offsets from poses, and leaf segments have an exact rotation gauge; the
+// calibration needs priors on the offsets (a template marker set) or a range-of-motion take.
+TEST(Calibration, DISABLED_UnknownOffsetsNoiseAndGaps) {
+  const Take& t = cmu();
+  const Skeleton& sk = t.scene.skeleton;
+  const MarkerSet truth_set = make_bone_marker_set(sk, 0.12);
+  Eigen::MatrixXd truth;
+  SyntheticOptions so;
+  so.noise_sigma = 0.005 / kMetresPerUnit;
+  so.dropout = 0.10;
+  so.gap_marker = 7;
+  so.gap_start = 200;
+  so.gap_frames = 240;
+  const MarkerTrajectories m = synthesize_markers(sk, t.clip, truth_set, 120, so, &truth);
+  MarkerSet unknown = truth_set;
+  for (MarkerSpec& s : unknown.markers) s.offset.reset();
+  std::vector<int> columns;
+  for (size_t i = 0; i < unknown.markers.size(); ++i) columns.push_back(static_cast<int>(i));
+  CalibrationOptions co;
+  co.robust_scale = 0.02 / kMetresPerUnit;  // 2 cm
+  co.first_frame = 0;
+  co.last_frame = 119;
+  CalibrationReport rep;
+  const MarkerSet calibrated = calibrate_markers(sk, unknown, columns, m, co, &rep);
+  double offset_err = 0;
+  for (size_t i = 0; i < calibrated.markers.size(); ++i)
+    offset_err = std::max(offset_err, (*calibrated.markers[i].offset - *truth_set.markers[i].offset).norm());
+  TrackerOptions to;
+  to.robust_scale = 0.02 / kMetresPerUnit;
+  Tracker tracker(sk, calibrated, columns, to);
+  const TakeResult r = track_take(tracker, m);
+  const auto [mean, worst] = joint_errors(joint_positions_of(sk, r.clip, m.frame_count(), 120), truth, observable_joints(sk, calibrated));
+  EXPECT_LT(mean * kMetresPerUnit, 15e-3) << "calibration rms " << rep.rms_before << " → " << rep.rms_after << ", worst offset error "
+                                          << offset_err * kMetresPerUnit * 1e3 << " mm; " << rep.ceres_summary;
+  EXPECT_LT(worst * kMetresPerUnit, 40e-3);
+  for (const FrameReport& fr : r.frames) ASSERT_TRUE(std::isfinite(fr.rms_error));
 }

@@ -1,0 +1,230 @@
+#include "animkit/mocap/calibrate.h"
+
+#include <ceres/ceres.h>
+
+#include <cmath>
+
+#include "animkit/core/error.h"
+#include "animkit/ik/skeleton_ik.h"
+#include "animkit/mocap/tracker.h"
+
+namespace animkit::mocap {
+namespace {
+
+// Residual of one marker at one frame: FK along the joint's chain (root first), templated for
+// Ceres' automatic differentiation. Parameter blocks: root translation (3), then one unit
+// quaternion (x, y, z, w) per joint of the chain, then the marker's offset (3).
+struct MarkerResidual {
+  struct Link {
+    Eigen::Vector3d t;     // placement translation in the parent's frame
+    Eigen::Quaterniond r;  // placement rotation
+  };
+  std::vector<Link> chain;  // root … marker's joint
+  Eigen::Vector3d observed;
+
+  template <class T>
+  bool operator()(T const* const* p, T* residual) const {
+    using V3 = Eigen::Matrix<T, 3, 1>;
+    using Q = Eigen::Quaternion<T>;
+    const size_t n = chain.size();
+    V3 pos = V3::Zero();
+    Q rot = Q::Identity();
+    for (size_t k = 0; k < n; ++k) {
+      const Link& l = chain[k];
+      V3 t = l.t.cast<T>();
+      const Q placement = l.r.cast<T>();
+      if (k == 0) t += placement * Eigen::Map<const V3>(p[0]);  // free root: translation in its placement frame
+      pos += rot * t;
+      const Q motion(p[1 + k][3], p[1 + k][0], p[1 + k][1], p[1 + k][2]);
+      rot = rot * placement * motion;
+    }
+    const V3 world = pos + rot * Eigen::Map<const V3>(p[1 + n]);
+    for (int c = 0; c < 3; ++c) residual[c] = world[c] - T(observed[c]);
+    return true;
+  }
+};
+
+// A weak pull of a joint rotation towards the rest pose. The data cannot see a segment's twist
+// about its own bone when the twist is matched by rotating the segment's marker offsets the
+// other way (the joints below lie on the bone axis and do not move): a gauge freedom that leaves
+// LM wandering. This prior fixes it at the twist nearest the rest pose, at no cost to the fit.
+struct RotationPrior {
+  double weight;
+  template <class T>
+  bool operator()(const T* q, T* r) const {
+    // Vector part of the shortest-arc quaternion: sin(θ/2)·axis.
+    const T s = q[3] < T(0) ? T(-1) : T(1);
+    for (int c = 0; c < 3; ++c) r[c] = T(weight) * s * q[c];
+    return true;
+  }
+};
+
+std::vector<int> calibration_frames(const MarkerTrajectories& m, const CalibrationOptions& o) {
+  const int nf = m.frame_count();
+  int first = std::clamp(o.first_frame, 0, std::max(0, nf - 1));
+  int last = o.last_frame < 0 ? std::min(nf - 1, first + static_cast<int>(std::round(m.rate)) - 1) : std::min(o.last_frame, nf - 1);
+  if (last < first) throw InputError("", "--calibrate", "the frame range is empty");
+  const int count = std::min(o.max_frames, last - first + 1);
+  std::vector<int> frames;
+  for (int k = 0; k < count; ++k) frames.push_back(first + static_cast<int>(std::llround(double(k) * (last - first) / std::max(1, count - 1))));
+  frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
+  return frames;
+}
+
+}  // namespace
+
+MarkerSet calibrate_markers(const Skeleton& sk, const MarkerSet& input, const std::vector<int>& columns, const MarkerTrajectories& m,
+                            const CalibrationOptions& o, CalibrationReport* report) {
+  const std::vector<int> frames = calibration_frames(m, o);
+  MarkerSet set = input;
+  std::vector<char> free_offset(set.markers.size());
+  // A marker rides on its segment: start it half-way along the joint's bone (towards its
+  // first child), the likeliest place, rather than at the joint itself, which would pull every
+  // segment's origin onto its markers and start the alternation in a distorted pose.
+  std::vector<int> first_child(sk.size(), -1);
+  for (int j = sk.size() - 1; j >= 0; --j)
+    if (sk.parents[j] >= 0) first_child[sk.parents[j]] = j;
+  for (size_t i = 0; i < set.markers.size(); ++i) {
+    free_offset[i] = !set.markers[i].offset || o.refine_known;
+    if (!set.markers[i].offset) {
+      const int c = first_child[set.markers[i].joint];
+      set.markers[i].offset = c >= 0 ? Eigen::Vector3d(0.5 * sk.rest[c].translation.cast<double>()) : Eigen::Vector3d::Zero();
+    }
+  }
+  const int nm = static_cast<int>(set.markers.size());
+
+  // 1. Alternate: poses by per-frame IK with the current offsets, then each free offset in
+  //    closed form as the mean of R_jᵀ (observed − p_j) over the frames where it is seen.
+  TrackerOptions to;
+  to.first_frame_iterations = 40;
+  to.iterations = 20;
+  std::vector<Eigen::VectorXd> q(frames.size());
+  ik::Workspace ws;
+  ik::Problem empty;
+  for (int round = 0; round < o.alternations; ++round) {
+    Tracker tracker(sk, set, columns, to);
+    for (size_t k = 0; k < frames.size(); ++k) tracker.solve_frame(m, frames[k], q[k], /*first=*/round == 0 && k == 0 ? true : q[k].size() == 0);
+    const ik::Model& model = tracker.model();
+    ws.prepare(model, empty);
+    std::vector<Eigen::Vector3d> sum(nm, Eigen::Vector3d::Zero());
+    std::vector<int> seen(nm, 0);
+    for (size_t k = 0; k < frames.size(); ++k) {
+      ik::forward_kinematics(model, q[k], ws);
+      for (int i = 0; i < nm; ++i) {
+        if (!free_offset[i] || columns[i] < 0 || !m.valid(frames[k], columns[i])) continue;
+        const int j = set.markers[i].joint;
+        sum[i] += ws.R[j].transpose() * (m.at(frames[k], columns[i]) - ws.p[j]);
+        ++seen[i];
+      }
+    }
+    for (int i = 0; i < nm; ++i)
+      if (free_offset[i] && seen[i]) set.markers[i].offset = sum[i] / seen[i];
+  }
+
+  // 2. Joint refinement with Ceres: poses of the calibration frames and free offsets together.
+  ik::SkeletonModelOptions mo;
+  mo.root_translates = true;
+  const ik::Model model = ik::model_from_skeleton(sk, {}, mo);
+  // Parameter storage: per frame, root translation and one quaternion per joint.
+  const int nj = model.size();
+  std::vector<std::vector<double>> root_t(frames.size(), std::vector<double>(3));
+  std::vector<std::vector<std::array<double, 4>>> quats(frames.size(), std::vector<std::array<double, 4>>(nj));
+  std::vector<std::array<double, 3>> offsets(nm);
+  for (size_t k = 0; k < frames.size(); ++k)
+    for (int j = 0; j < nj; ++j) {
+      const ik::Joint& jt = model.joints[j];
+      const int qi = jt.iq + (jt.type == ik::JointType::Free ? 3 : 0);
+      if (jt.type == ik::JointType::Free)
+        for (int c = 0; c < 3; ++c) root_t[k][c] = q[k][jt.iq + c];
+      for (int c = 0; c < 4; ++c) quats[k][j][c] = q[k][qi + c];
+    }
+  for (int i = 0; i < nm; ++i)
+    for (int c = 0; c < 3; ++c) offsets[i][c] = (*set.markers[i].offset)[c];
+
+  ceres::Problem problem;
+  std::vector<std::vector<int>> chains(nj);
+  for (int j = 0; j < nj; ++j) {
+    for (int a = j; a >= 0; a = model.joints[a].parent) chains[j].push_back(a);
+    std::reverse(chains[j].begin(), chains[j].end());
+  }
+  double before = 0;
+  int residuals = 0;
+  for (size_t k = 0; k < frames.size(); ++k) {
+    for (int i = 0; i < nm; ++i) {
+      if (columns[i] < 0 || !m.valid(frames[k], columns[i]) || set.markers[i].weight <= 0) continue;
+      const int j = set.markers[i].joint;
+      const std::vector<int>& chain = chains[j];
+      if (model.joints[chain[0]].type != ik::JointType::Free) continue;
+      auto* f = new MarkerResidual;
+      for (int a : chain) f->chain.push_back({model.joints[a].origin_translation, model.joints[a].origin_rotation});
+      f->observed = m.at(frames[k], columns[i]);
+      auto* cost = new ceres::DynamicAutoDiffCostFunction<MarkerResidual, 4>(f);
+      std::vector<double*> blocks{root_t[k].data()};
+      cost->AddParameterBlock(3);
+      for (int a : chain) {
+        cost->AddParameterBlock(4);
+        blocks.push_back(quats[k][a].data());
+      }
+      cost->AddParameterBlock(3);
+      blocks.push_back(offsets[i].data());
+      cost->SetNumResiduals(3);
+      // Weighted marker, robust (Cauchy): a mislabelled marker cannot drag the fit.
+      ceres::LossFunction* loss = new ceres::ScaledLoss(new ceres::CauchyLoss(o.robust_scale), set.markers[i].weight,
+                                                        ceres::TAKE_OWNERSHIP);
+      problem.AddResidualBlock(cost, loss, blocks);
+      double r[3];
+      const double* cb[64];
+      for (size_t b = 0; b < blocks.size() && b < 64; ++b) cb[b] = blocks[b];
+      (*f)(cb, r);
+      before += r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+      ++residuals;
+    }
+  }
+  if (residuals == 0) throw InputError("", "--calibrate", "no visible markers in the calibration frames");
+  for (size_t k = 0; k < frames.size(); ++k)
+    for (int j = 0; j < nj; ++j)
+      if (problem.HasParameterBlock(quats[k][j].data())) {
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RotationPrior, 3, 4>(new RotationPrior{o.rotation_prior}), nullptr,
+                                 quats[k][j].data());
+        problem.SetManifold(quats[k][j].data(), new ceres::EigenQuaternionManifold);
+      }
+  for (int i = 0; i < nm; ++i)
+    if (!free_offset[i] && problem.HasParameterBlock(offsets[i].data())) problem.SetParameterBlockConstant(offsets[i].data());
+
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.max_num_iterations = o.max_iterations;
+  so.num_threads = 2;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+
+  for (int i = 0; i < nm; ++i)
+    if (free_offset[i]) set.markers[i].offset = Eigen::Vector3d(offsets[i][0], offsets[i][1], offsets[i][2]);
+  if (report) {
+    report->frames_used = static_cast<int>(frames.size());
+    report->rms_before = std::sqrt(before / residuals);
+    // Ceres' final cost is robustified; recompute the plain RMS at the solution.
+    double after = 0;
+    for (size_t k = 0; k < frames.size(); ++k)
+      for (int i = 0; i < nm; ++i) {
+        if (columns[i] < 0 || !m.valid(frames[k], columns[i]) || set.markers[i].weight <= 0) continue;
+        MarkerResidual f;
+        const std::vector<int>& chain = chains[set.markers[i].joint];
+        for (int a : chain) f.chain.push_back({model.joints[a].origin_translation, model.joints[a].origin_rotation});
+        f.observed = m.at(frames[k], columns[i]);
+        std::vector<const double*> blocks{root_t[k].data()};
+        for (int a : chain) blocks.push_back(quats[k][a].data());
+        blocks.push_back(offsets[i].data());
+        double r[3];
+        f(blocks.data(), r);
+        after += r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+      }
+    report->rms_after = std::sqrt(after / residuals);
+    report->ceres_iterations = static_cast<int>(summary.iterations.size());
+    report->ceres_summary = summary.BriefReport();
+  }
+  return set;
+}
+
+}  // namespace animkit::mocap

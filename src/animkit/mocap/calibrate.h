@@ -1,0 +1,37 @@
+#pragma once
+// Marker calibration: every marker's offset in its joint's frame, estimated jointly with the
+// poses of a range of frames (a T-pose or the first seconds of the take) as one sparse
+// nonlinear least-squares problem (Ceres Solver), with a robust loss so that a mislabelled
+// marker cannot ruin it. Started from alternating closed-form offsets and per-frame IK.
+#include <vector>
+
+#include "animkit/io/markers.h"
+#include "animkit/mocap/marker_set.h"
+#include "animkit/skeleton/skeleton.h"
+
+namespace animkit::mocap {
+
+struct CalibrationOptions {
+  int first_frame = 0, last_frame = -1;  ///< inclusive, 0-based; -1 = first second
+  int max_frames = 60;                   ///< frames of the range used (evenly spaced)
+  int alternations = 6;                  ///< closed-form offsets ⇄ per-frame IK rounds before Ceres
+  double robust_scale = 0.03;            ///< Cauchy loss scale, skeleton units
+  bool refine_known = false;             ///< also refine offsets the marker set gives
+  int max_iterations = 100;              ///< Ceres iterations
+  double rotation_prior = 1e-3;          ///< weight of the pull of every rotation towards rest (fixes the twist gauge)
+};
+
+struct CalibrationReport {
+  int frames_used = 0;
+  double rms_before = 0, rms_after = 0;  ///< marker residual RMS over the calibration frames, skeleton units
+  int ceres_iterations = 0;
+  std::string ceres_summary;
+};
+
+/// Returns `set` with every offset filled in (and the given ones refined if asked).
+/// `markers` are in skeleton units and Y-up; `columns` as from bind_markers().
+MarkerSet calibrate_markers(const Skeleton& skeleton, const MarkerSet& set, const std::vector<int>& columns,
+                            const MarkerTrajectories& markers, const CalibrationOptions& options = {},
+                            CalibrationReport* report = nullptr);
+
+}  // namespace animkit::mocap
