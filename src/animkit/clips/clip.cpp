@@ -312,10 +312,6 @@ void sample_clip(const Clip& clip, float t, Extrapolation mode, SamplingCursor& 
   RotationBatch batch;
   float buf[4];
   int* hints = cursor.keys.data();
-  // Tracks of one clip usually share their key times (exporters sample every channel on the
-  // same frames): the interpolation parameter of the previous track is reused when its two key
-  // times are the same, which saves a division (same inputs, so the same result).
-  float prev_t0 = 1, prev_t1 = 0, prev_s = 0;  // t0 > t1: matches no interval
   for (size_t i = 0; i < nt; ++i) {
     const Track& tr = tracks[i];
     assert(tr.target >= 0 && static_cast<size_t>(tr.target) < locals.size());
@@ -344,12 +340,7 @@ void sample_clip(const Clip& clip, float t, Extrapolation mode, SamplingCursor& 
       if (!inside) goto general;
       hints[i] = k;
       const float t0 = times[k], t1 = times[k + 1];
-      if (t0 != prev_t0 || t1 != prev_t1) {
-        prev_s = (u - t0) / (t1 - t0);
-        prev_t0 = t0;
-        prev_t1 = t1;
-      }
-      const float sk = prev_s;
+      const float sk = (u - t0) / (t1 - t0);
       const float* v = tr.values.data();
       if (tr.path == TrackPath::Rotation) {
         const float* a = v + 4 * static_cast<size_t>(k);

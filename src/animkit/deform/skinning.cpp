@@ -179,9 +179,6 @@ bool SkinningJob::Validate(std::string* why, bool check_joint_indices) const {
 // stores, so every vertex gets bit-identical results whichever range it is part of (Run and
 // run_parallel agree exactly). Outputs of large ranges are written with streaming stores, which
 // skip the read-for-ownership of the output lines (the kernel is memory bound).
-#ifndef PREFETCH_STEPS
-#define PREFETCH_STEPS 16
-#endif
 #define ANIMKIT_AVX512 __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl,fma")))
 
 // GCC 12's AVX-512 headers initialise _mm512_undefined_*() from themselves, which trips
@@ -366,7 +363,7 @@ ANIMKIT_AVX512 inline void skin16(const PaletteTables& T, const uint16_t* J, con
 // Software prefetch of the inputs of the step `ahead` vertices on: 16 vertices are 3 lines of
 // positions, 3 of normals, 2 of joints and 4 of weights. (Prefetches never fault, so reading
 // past the end is harmless.)
-constexpr size_t kPrefetchVertices = 16 * PREFETCH_STEPS;
+constexpr size_t kPrefetchVertices = 16 * 16;  // 256 vertices (~12 KiB of input) ahead
 
 template <bool Normals>
 ANIMKIT_AVX512 inline void prefetch_inputs(const uint16_t* J, const float* W, const float* P, const float* N,
