@@ -16,6 +16,11 @@ Runner add_info(CLI::App& app);
 Runner add_pose(CLI::App& app);
 Runner add_demo(CLI::App& app);
 Runner add_convert(CLI::App& app);
+Runner add_ik(CLI::App& app);
+Runner add_cage(CLI::App& app);
+Runner add_render(CLI::App& app);
+Runner add_plot(CLI::App& app);
+Runner add_solve(CLI::App& app);
 
 /// Mat4 as 16 numbers, column-major.
 nlohmann::ordered_json matrix_json(const Mat4& m);

@@ -18,7 +18,13 @@ int main(int argc, char** argv) {
   add("pose", "Pose a file at a time of a clip; print JSON and/or write OBJ", animkit::cli::add_pose);
   add("convert", "Convert between BVH and glTF (.glb/.gltf); resample, trim, rescale, change up axis",
       animkit::cli::add_convert);
+  add("cage", "Deform an OBJ mesh with a cage (mean value or Green coordinates)", animkit::cli::add_cage);
+  add("ik", "Inverse kinematics: pose a file's skeleton so joints reach targets; print JSON, write BVH/glTF/OBJ",
+      animkit::cli::add_ik);
+  add("solve", "Motion capture: solve a skeleton's motion from marker trajectories (C3D/TRC)", animkit::cli::add_solve);
   add("demo", "Generate the built-in rigged, animated character (.glb + posed .obj)", animkit::cli::add_demo);
+  add("render", "Draw a scene (one image, GIF or MP4) without a display", animkit::cli::add_render);
+  add("plot", "Plot curves as SVG/PNG: interpolants through knots, or a clip's tracks of a joint", animkit::cli::add_plot);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,166 @@
+// animkit solve MARKERS.(c3d|trc) --skeleton SKEL.(bvh|glb|gltf) --markerset MAP.json
+//   [--skeleton-units m|cm|mm|in|METRES_PER_UNIT] [--marker-up y|z] [--calibrate FIRST:LAST]
+//   [--out MOTION.(bvh|glb)] [--report REPORT.json] [--filled-markers OUT.trc] [--json]
+#include <unistd.h>
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "animkit/core/error.h"
+#include "animkit/core/file_io.h"
+#include "animkit/io/bvh.h"
+#include "animkit/io/c3d.h"
+#include "animkit/io/gltf.h"
+#include "animkit/io/load.h"
+#include "animkit/io/trc.h"
+#include "animkit/mocap/calibrate.h"
+#include "animkit/mocap/marker_set.h"
+#include "animkit/mocap/tracker.h"
+#include "cli_common.h"
+
+namespace animkit::cli {
+
+static double parse_units(const std::string& s) {
+  if (const double u = metres_per_unit(s); u > 0) return u;
+  double v = 0;
+  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || p != s.data() + s.size() || !(v > 0) || !std::isfinite(v))
+    throw InputError("", "--skeleton-units", "\"" + s + "\" is neither m, cm, mm, in nor a positive number of metres per unit");
+  return v;
+}
+
+Runner add_solve(CLI::App& app) {
+  struct Opts {
+    std::string markers, skeleton, markerset, units = "m", up, calibrate, out, report, filled;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  app.add_option("MARKERS", o->markers, "Marker trajectories (.c3d or .trc)")->required();
+  app.add_option("--skeleton", o->skeleton, "Skeleton to solve (.bvh, .glb, .gltf: its rest pose)")->required();
+  app.add_option("--markerset", o->markerset, "Marker set JSON: marker → joint, offset, weight")->required();
+  app.add_option("--skeleton-units", o->units, "Skeleton length unit: m, cm, mm, in, or metres per unit (default m)");
+  app.add_option("--marker-up", o->up, "Up axis of the markers (y or z; default from C3D POINT:Y_SCREEN, else y)")
+      ->check(CLI::IsMember({"y", "z"}));
+  app.add_option("--calibrate", o->calibrate, "Calibrate marker offsets on frames FIRST:LAST (0-based, inclusive)");
+  app.add_option("--out", o->out, "Write the solved motion (.bvh with the skeleton's layout, or .glb/.gltf)");
+  app.add_option("--report", o->report, "Write a JSON report (errors per frame and per marker, speed)");
+  app.add_option("--filled-markers", o->filled, "Write the markers predicted by the solved skeleton, gaps filled (.trc)");
+  app.add_flag("--json", o->json, "Print the report summary as JSON");
+  return [o]() {
+    for (const std::string* f : {&o->out, &o->report, &o->filled}) {
+      if (f->empty()) continue;
+      const std::string e = file_extension(*f);
+      const bool ok = f == &o->out ? (e == ".bvh" || e == ".glb" || e == ".gltf") : f == &o->report ? e == ".json" : e == ".trc";
+      if (!ok) throw InputError(*f, "output", "unsupported extension \"" + e + "\"");
+    }
+    const double mpu = parse_units(o->units);
+    // Markers, in metres.
+    const std::string mext = file_extension(o->markers);
+    MarkerTrajectories metres;
+    if (mext == ".c3d") metres = load_c3d(o->markers).markers;
+    else if (mext == ".trc") metres = load_trc(o->markers);
+    else throw InputError(o->markers, "", "markers must be .c3d or .trc");
+    if (metres.frame_count() == 0 || metres.marker_count() == 0) throw InputError(o->markers, "", "no marker data");
+    const char up = !o->up.empty() ? o->up[0] : metres.up_axis ? metres.up_axis : 'y';
+    const MarkerTrajectories markers = mocap::to_skeleton_frame(metres, mpu, up);
+    // Skeleton.
+    const std::string sext = file_extension(o->skeleton);
+    BvhData layout;
+    const bool bvh = sext == ".bvh";
+    Scene scene = bvh ? bvh_to_scene(layout = load_bvh(o->skeleton), "skeleton") : load_scene(o->skeleton);
+    scene.source = o->skeleton;
+    const Skeleton& sk = scene.skeleton;
+    mocap::MarkerSet set = mocap::load_marker_set(o->markerset, sk);
+    const std::vector<int> columns = mocap::bind_markers(set, markers, o->markers);
+    nlohmann::ordered_json report;
+    bool need_calibration = false;
+    for (const auto& m : set.markers) need_calibration |= !m.offset;
+    if (!o->calibrate.empty() || need_calibration) {
+      mocap::CalibrationOptions co;
+      co.robust_scale = 0.02 / mpu;
+      if (!o->calibrate.empty()) {
+        const size_t colon = o->calibrate.find(':');
+        int a = -1, b = -1;
+        const char* s = o->calibrate.data();
+        if (colon == std::string::npos || std::from_chars(s, s + colon, a).ec != std::errc() ||
+            std::from_chars(s + colon + 1, s + o->calibrate.size(), b).ec != std::errc() || a < 0 || b < a)
+          throw InputError("", "--calibrate", "\"" + o->calibrate + "\" is not FIRST:LAST with 0 <= FIRST <= LAST");
+        if (a >= markers.frame_count()) throw InputError(o->markers, "--calibrate", "first frame past the take's " + std::to_string(markers.frame_count()) + " frames");
+        co.first_frame = a;
+        co.last_frame = b;
+      }
+      mocap::CalibrationReport cr;
+      set = mocap::calibrate_markers(sk, set, columns, markers, co, &cr);
+      report["calibration"] = {{"frames", cr.frames_used}, {"rms_before_m", cr.rms_before * mpu}, {"rms_after_m", cr.rms_after * mpu},
+                               {"ceres", cr.ceres_summary}};
+    }
+    mocap::TrackerOptions to;
+    to.robust_scale = 0.02 / mpu;
+    mocap::Tracker tracker(sk, set, columns, to);
+    const bool tty = isatty(STDERR_FILENO);
+    const int nf = markers.frame_count();
+    const mocap::TakeResult take = mocap::track_take(tracker, markers, [&](int done) {
+      if (tty && (done % 20 == 0 || done == nf)) {
+        const int w = 40, fill = w * done / nf;
+        std::fprintf(stderr, "\rsolving [%.*s%*s] %d/%d frames", fill, "########################################", w - fill, "", done, nf);
+        if (done == nf) std::fprintf(stderr, "\n");
+      }
+    });
+    // Outputs.
+    if (!o->out.empty()) {
+      Scene solved = scene;
+      solved.clips = {take.clip};
+      solved.clips[0].name = "solve";
+      if (file_extension(o->out) == ".bvh") {
+        BvhExportOptions bo;
+        bo.fps = markers.rate;
+        if (bvh) bo.layout = &layout;
+        save_bvh(scene_to_bvh(solved, &solved.clips[0], bo), o->out);
+      } else {
+        save_gltf(solved, o->out);
+      }
+    }
+    if (!o->filled.empty()) save_trc(mocap::filled_markers(tracker, take, metres, set, mpu, up), o->filled);
+    std::vector<double> rms, mx;
+    double rms_sum = 0, max_all = 0;
+    for (const auto& fr : take.frames) {
+      rms.push_back(fr.rms_error * mpu);
+      mx.push_back(fr.max_error * mpu);
+      rms_sum += fr.rms_error * mpu;
+      max_all = std::max(max_all, fr.max_error * mpu);
+    }
+    report["markers_file"] = o->markers;
+    report["skeleton"] = o->skeleton;
+    report["frames"] = nf;
+    report["rate"] = markers.rate;
+    report["solve_seconds"] = take.seconds;
+    report["solve_frames_per_second"] = take.seconds > 0 ? nf / take.seconds : 0.0;
+    report["mean_rms_error_m"] = nf ? rms_sum / nf : 0.0;
+    report["max_error_m_overall"] = max_all;
+    nlohmann::ordered_json per_marker = nlohmann::ordered_json::array();
+    for (size_t i = 0; i < set.markers.size(); ++i)
+      per_marker.push_back({{"name", set.markers[i].name}, {"joint", set.markers[i].joint_name},
+                            {"mean_error_m", take.marker_mean_error[i] * mpu}, {"missing_frames", take.marker_missing[i]},
+                            {"offset", {set.markers[i].offset->x(), set.markers[i].offset->y(), set.markers[i].offset->z()}}});
+    report["markers"] = per_marker;
+    if (!o->report.empty()) {
+      nlohmann::ordered_json full = report;
+      full["rms_error_m"] = rms;
+      full["max_error_m"] = mx;
+      const std::string text = full.dump(1) + "\n";
+      write_file_atomic(o->report, [&](std::ostream& out) { out << text; });
+    }
+    if (o->json) {
+      std::printf("%s\n", report.dump(2).c_str());
+    } else {
+      std::printf("solved %d frames at %.0f frames/s: marker RMS %.1f mm mean, max %.1f mm%s\n", nf,
+                  report["solve_frames_per_second"].get<double>(), 1000 * report["mean_rms_error_m"].get<double>(), 1000 * max_all,
+                  o->out.empty() ? "" : (", wrote " + o->out).c_str());
+    }
+    return 0;
+  };
+}
+
+}  // namespace animkit::cli
