@@ -5,6 +5,8 @@
 #include "animkit/core/error.h"
 #include "animkit/io/gltf.h"
 #include "animkit/io/obj.h"
+#include "animkit/render/clip_video.h"
+#include "animkit/render/video.h"
 #include "animkit/scene/pose.h"
 #include "animkit/scene/procedural_character.h"
 #include "cli_common.h"
@@ -37,16 +39,26 @@ Runner add_demo(CLI::App& app) {
       objs.push_back((std::filesystem::path(o->out) / name).string());
       save_posed_obj(scene, posed, objs.back());
     }
+    // The walk as a GIF, for the README; without ffmpeg the rest of the demo still runs.
+    std::string gif = (std::filesystem::path(o->out) / "character.gif").string();
+    if (const std::string why = render::ffmpeg_problem(); why.empty()) {
+      render::write_clip_video(scene, &walk, gif, {});
+    } else {
+      warn("not writing " + gif + ": " + why);
+      gif.clear();
+    }
     const Primitive& prim = scene.meshes[0].primitives[0];
     if (o->json) {
       nlohmann::ordered_json j = {{"glb", glb}, {"obj", objs}, {"joints", scene.skins[0].joints.size()},
                                   {"vertices", prim.vertex_count()}, {"triangles", prim.triangle_count()},
                                   {"clip", walk.name}, {"duration", walk.duration()}};
+      if (!gif.empty()) j["gif"] = gif;
       std::printf("%s\n", j.dump(2).c_str());
     } else {
       std::printf("wrote %s (%zu joints, %zu vertices, %zu triangles, 1 blend shape, clip \"%s\" %.2f s)\n", glb.c_str(),
                   scene.skins[0].joints.size(), prim.vertex_count(), prim.triangle_count(), walk.name.c_str(), walk.duration());
       for (const std::string& f : objs) std::printf("wrote %s\n", f.c_str());
+      if (!gif.empty()) std::printf("wrote %s\n", gif.c_str());
     }
     return 0;
   };

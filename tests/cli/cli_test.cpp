@@ -243,7 +243,7 @@ TEST(CliErrors, WarningsGoToStderrOnce) {
 
 // --- demo --------------------------------------------------------------------------------
 
-TEST(CliDemo, WritesTheGlbAndFourObjs) {
+TEST(CliDemo, WritesTheGlbFourObjsAndAGif) {
   TempDir dir;
   const std::string out = (dir.path() / "demo").string();  // created if missing
   const test::CommandResult r = run_cli("demo --out " + shell_quote(out) + " --json");
@@ -251,7 +251,7 @@ TEST(CliDemo, WritesTheGlbAndFourObjs) {
   std::vector<std::string> files;
   for (const auto& e : test::fs::directory_iterator(out)) files.push_back(e.path().filename().string());
   std::sort(files.begin(), files.end());
-  EXPECT_EQ(files, (std::vector<std::string>{"character.glb", "character_t0.00.obj", "character_t0.25.obj",
+  EXPECT_EQ(files, (std::vector<std::string>{"character.gif", "character.glb", "character_t0.00.obj", "character_t0.25.obj",
                                              "character_t0.50.obj", "character_t0.75.obj"}));
   const json j = json::parse(r.out);
   EXPECT_EQ(j["obj"].size(), 4u);
@@ -261,7 +261,7 @@ TEST(CliDemo, WritesTheGlbAndFourObjs) {
   const size_t nv = j["vertices"].get<size_t>();
   std::string previous;
   for (const std::string& f : files) {
-    if (f == "character.glb") continue;
+    if (f == "character.glb" || f == "character.gif") continue;
     const std::string obj = test::read_text(out + "/" + f);
     EXPECT_EQ(count_lines_starting(obj, "v "), nv) << f;
     EXPECT_EQ(count_lines_starting(obj, "f "), j["triangles"].get<size_t>()) << f;

@@ -1,0 +1,612 @@
+// OpenGL 3.3 (core subset, in Mesa's compatibility context) on OSMesa. Everything is drawn
+// into a multisampled framebuffer object and resolved, so the OSMesa "window" buffer is a
+// dummy and one context serves every image size.
+#include "animkit/render/renderer.h"
+
+#define GL_GLEXT_PROTOTYPES
+#include <GL/osmesa.h>
+#include <GL/gl.h>
+#include <GL/glext.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include "animkit/core/error.h"
+#include "animkit/render/font.h"
+
+namespace animkit::render {
+
+void validate_image_size(int width, int height, const std::string& where) {
+  if (width < 1 || height < 1 || width > kMaxImageSide || height > kMaxImageSide)
+    throw InputError("", where,
+                     "image size " + std::to_string(width) + "x" + std::to_string(height) + " is out of range (1.." +
+                         std::to_string(kMaxImageSide) + " pixels per side)");
+}
+
+std::pair<int, int> parse_image_size(const std::string& text, const std::string& where) {
+  const auto x = text.find_first_of("xX");
+  auto number = [&](const std::string& s) -> long {
+    if (s.empty() || s.size() > 9 || s.find_first_not_of("0123456789") != std::string::npos)
+      throw InputError("", where, "expected WIDTHxHEIGHT in pixels (e.g. 640x480), got \"" + text + "\"");
+    return std::stol(s);
+  };
+  if (x == std::string::npos) throw InputError("", where, "expected WIDTHxHEIGHT in pixels (e.g. 640x480), got \"" + text + "\"");
+  const long w = number(text.substr(0, x)), h = number(text.substr(x + 1));
+  validate_image_size(static_cast<int>(std::min(w, 100000L)), static_cast<int>(std::min(h, 100000L)), where);
+  return {static_cast<int>(w), static_cast<int>(h)};
+}
+
+std::vector<float> smooth_normals(std::span<const float> p, std::span<const uint32_t> idx) {
+  const size_t n = p.size() / 3;
+  std::vector<float> out(n * 3, 0.0f);
+  for (size_t t = 0; t + 2 < idx.size(); t += 3) {
+    const uint32_t a = idx[t], b = idx[t + 1], c = idx[t + 2];
+    if (a >= n || b >= n || c >= n) continue;
+    const Vec3 pa(p[3 * a], p[3 * a + 1], p[3 * a + 2]), pb(p[3 * b], p[3 * b + 1], p[3 * b + 2]),
+        pc(p[3 * c], p[3 * c + 1], p[3 * c + 2]);
+    const Vec3 f = (pb - pa).cross(pc - pa);  // length = 2 × area: area weighting for free
+    for (uint32_t v : {a, b, c})
+      for (int k = 0; k < 3; ++k) out[3 * v + k] += f[k];
+  }
+  for (size_t v = 0; v < n; ++v) {
+    Eigen::Map<Vec3> m(out.data() + 3 * v);
+    const float len = m.norm();
+    if (len > 0) m /= len;
+    else m = Vec3::UnitY();
+  }
+  return out;
+}
+
+namespace {
+
+// ---------------------------------------------------------------------------------------
+// Shaders. Lights are given in world space per frame, placed relative to the camera, so
+// every view is lit from the upper left front like a studio portrait.
+
+const char* kBackgroundVs = R"(#version 330 core
+out vec2 uv;
+void main() {
+  vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
+  uv = p;
+  gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
+})";
+const char* kBackgroundFs = R"(#version 330 core
+in vec2 uv;
+uniform vec3 top_color, bottom_color;
+out vec4 color;
+void main() {
+  vec3 c = mix(bottom_color, top_color, smoothstep(0.0, 1.0, uv.y));
+  vec2 d = uv - vec2(0.5, 0.55);
+  c *= 1.0 - 0.10 * dot(d, d);  // a faint vignette
+  color = vec4(c, 1.0);
+})";
+
+const char* kGroundVs = R"(#version 330 core
+layout(location = 0) in vec3 position;
+uniform mat4 view_projection;
+out vec3 world;
+void main() {
+  world = position;
+  gl_Position = view_projection * vec4(position, 1.0);
+})";
+const char* kGroundFs = R"(#version 330 core
+in vec3 world;
+uniform vec3 center;
+uniform float radius, spacing, ground_height, contact_radius, contact_reach;
+uniform vec3 floor_color, line_color;
+uniform int contact_count;
+uniform vec3 contacts[64];
+out vec4 color;
+float grid_line(vec2 g) {
+  vec2 w = fwidth(g);
+  vec2 a = abs(fract(g - 0.5) - 0.5) / max(w, vec2(1e-6));
+  float line = 1.0 - min(min(a.x, a.y), 1.0);
+  return line * clamp(1.5 - 3.0 * max(w.x, w.y), 0.0, 1.0);  // fade where lines would alias
+}
+void main() {
+  float r = length(world.xz - center.xz) / radius;
+  float fade = 1.0 - smoothstep(0.45, 1.0, r);
+  float minor = grid_line(world.xz / spacing);
+  float major = grid_line(world.xz / (5.0 * spacing));
+  // Contact shading: each low point darkens the floor below it, less the higher it is.
+  float occlusion = 0.0;
+  for (int i = 0; i < contact_count; ++i) {
+    vec3 c = contacts[i];
+    float h = max(c.y - ground_height, 0.0);
+    float rr = contact_radius * (1.0 + 2.0 * h / contact_reach);
+    vec2 d = world.xz - c.xz;
+    occlusion += exp(-dot(d, d) / (rr * rr)) * exp(-2.5 * h / contact_reach) / (1.0 + 2.0 * h / contact_reach);
+  }
+  occlusion = 1.0 - exp(-0.9 * occlusion);
+  vec3 c = floor_color;
+  c = mix(c, line_color, 0.45 * minor);
+  c = mix(c, line_color, 0.75 * major);
+  c *= 1.0 - 0.55 * occlusion;
+  color = vec4(c, fade);
+})";
+
+const char* kSurfaceVs = R"(#version 330 core
+layout(location = 0) in vec3 position;
+layout(location = 1) in vec3 normal;
+uniform mat4 view_projection, model;
+uniform mat3 normal_matrix;
+out vec3 world, world_normal;
+void main() {
+  vec4 w = model * vec4(position, 1.0);
+  world = w.xyz;
+  world_normal = normal_matrix * normal;
+  gl_Position = view_projection * w;
+})";
+const char* kSurfaceFs = R"(#version 330 core
+in vec3 world, world_normal;
+uniform vec3 eye, base_color, key_dir, fill_dir, rim_dir;
+uniform float specular, opacity;
+uniform int unlit;
+out vec4 color;
+void main() {
+  if (unlit != 0) { color = vec4(base_color, opacity); return; }
+  vec3 n = normalize(world_normal);
+  vec3 v = normalize(eye - world);
+  if (dot(n, v) < 0.0) n = -n;  // two-sided: back faces and flipped windings are lit too
+  float hemi = 0.5 + 0.5 * n.y;
+  vec3 ambient = mix(vec3(0.30, 0.29, 0.28), vec3(0.50, 0.52, 0.56), hemi);
+  float key = max((dot(n, key_dir) + 0.2) / 1.2, 0.0);  // slightly wrapped: softer terminator
+  float fill = max(dot(n, fill_dir), 0.0);
+  float rim = pow(1.0 - max(dot(n, v), 0.0), 3.0) * max(dot(n, rim_dir) + 0.5, 0.0);
+  vec3 h = normalize(key_dir + v);
+  float spec = specular * pow(max(dot(n, h), 0.0), 32.0);
+  vec3 c = base_color * (ambient + key * vec3(0.72, 0.70, 0.66) + fill * vec3(0.18, 0.20, 0.24)) +
+           spec * vec3(1.0) + rim * vec3(0.16, 0.17, 0.19);
+  color = vec4(min(c, vec3(1.0)), opacity);
+})";
+
+GLuint compile(GLenum type, const char* src) {
+  const GLuint s = glCreateShader(type);
+  glShaderSource(s, 1, &src, nullptr);
+  glCompileShader(s);
+  GLint ok = 0;
+  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[2048];
+    glGetShaderInfoLog(s, sizeof log, nullptr, log);
+    throw std::runtime_error(std::string("animkit render: shader compile error: ") + log);
+  }
+  return s;
+}
+
+struct Program {
+  GLuint id = 0;
+  std::map<std::string, GLint> locations;
+  void build(const char* vs, const char* fs) {
+    id = glCreateProgram();
+    const GLuint v = compile(GL_VERTEX_SHADER, vs), f = compile(GL_FRAGMENT_SHADER, fs);
+    glAttachShader(id, v);
+    glAttachShader(id, f);
+    glLinkProgram(id);
+    glDeleteShader(v);
+    glDeleteShader(f);
+    GLint ok = 0;
+    glGetProgramiv(id, GL_LINK_STATUS, &ok);
+    if (!ok) {
+      char log[2048];
+      glGetProgramInfoLog(id, sizeof log, nullptr, log);
+      throw std::runtime_error(std::string("animkit render: shader link error: ") + log);
+    }
+  }
+  GLint at(const std::string& name) {
+    auto it = locations.find(name);
+    if (it == locations.end()) it = locations.emplace(name, glGetUniformLocation(id, name.c_str())).first;
+    return it->second;
+  }
+  void set(const std::string& n, const Mat4& m) { glUniformMatrix4fv(at(n), 1, GL_FALSE, m.data()); }
+  void set(const std::string& n, const Eigen::Matrix3f& m) { glUniformMatrix3fv(at(n), 1, GL_FALSE, m.data()); }
+  void set(const std::string& n, const Vec3& v) { glUniform3f(at(n), v.x(), v.y(), v.z()); }
+  void set(const std::string& n, float f) { glUniform1f(at(n), f); }
+  void set(const std::string& n, int i) { glUniform1i(at(n), i); }
+};
+
+Vec3 to_vec(Rgb c) { return Vec3(c.r, c.g, c.b) / 255.0f; }
+
+/// A small indexed mesh in model space (bones, joints), positions and normals interleaved.
+struct Shape {
+  std::vector<float> positions, normals;
+  std::vector<uint32_t> indices;
+};
+
+/// Octahedral bone from (0,0,0) to (0,1,0), widest at 10% of its length; flat faces.
+Shape bone_shape() {
+  const float w = 0.08f;
+  const Vec3 head(0, 0, 0), tail(0, 1, 0);
+  const Vec3 ring[4] = {{w, 0.12f, 0}, {0, 0.12f, w}, {-w, 0.12f, 0}, {0, 0.12f, -w}};
+  Shape s;
+  auto tri = [&](const Vec3& a, const Vec3& b, const Vec3& c) {
+    const Vec3 n = (b - a).cross(c - a).normalized();
+    for (const Vec3* p : {&a, &b, &c}) {
+      s.indices.push_back(static_cast<uint32_t>(s.positions.size() / 3));
+      s.positions.insert(s.positions.end(), {p->x(), p->y(), p->z()});
+      s.normals.insert(s.normals.end(), {n.x(), n.y(), n.z()});
+    }
+  };
+  for (int i = 0; i < 4; ++i) {
+    const Vec3 &a = ring[i], &b = ring[(i + 1) % 4];
+    tri(head, b, a);
+    tri(a, b, tail);
+  }
+  return s;
+}
+
+/// Unit UV sphere.
+Shape sphere_shape(int slices = 16, int stacks = 10) {
+  Shape s;
+  for (int j = 0; j <= stacks; ++j) {
+    const float v = float(M_PI) * j / stacks;
+    for (int i = 0; i <= slices; ++i) {
+      const float u = 2 * float(M_PI) * i / slices;
+      const Vec3 p(std::sin(v) * std::cos(u), std::cos(v), std::sin(v) * std::sin(u));
+      s.positions.insert(s.positions.end(), {p.x(), p.y(), p.z()});
+      s.normals.insert(s.normals.end(), {p.x(), p.y(), p.z()});
+    }
+  }
+  for (int j = 0; j < stacks; ++j)
+    for (int i = 0; i < slices; ++i) {
+      const uint32_t a = j * (slices + 1) + i, b = a + slices + 1;
+      s.indices.insert(s.indices.end(), {a, b, a + 1, a + 1, b, b + 1});
+    }
+  return s;
+}
+
+/// Low points of the frame that shade the floor: the lowest point in each cell of a coarse
+/// grid over the floor, the lowest 64 of those. Deterministic (ties by cell order).
+std::vector<Vec3> contact_points(const FrameContent& content, const Ground& ground) {
+  const float cell = ground.scene_size / 24, reach = 0.35f * ground.scene_size;
+  std::map<std::pair<int, int>, Vec3> lowest;
+  auto consider = [&](const Vec3& p) {
+    if (!p.allFinite() || p.y() - ground.height > reach) return;
+    const std::pair<int, int> key{int(std::floor(p.x() / cell)), int(std::floor(p.z() / cell))};
+    auto it = lowest.find(key);
+    if (it == lowest.end()) lowest.emplace(key, p);
+    else if (p.y() < it->second.y()) it->second = p;
+  };
+  for (const MeshView& m : content.meshes)
+    for (size_t i = 0; i + 2 < m.positions.size(); i += 3) consider(Vec3(m.positions[i], m.positions[i + 1], m.positions[i + 2]));
+  if (content.meshes.empty()) {
+    for (const Vec3& j : content.joints) consider(j);
+    for (const Bone& b : content.bones)
+      for (float t : {0.25f, 0.5f, 0.75f}) consider(b.head + t * (b.tail - b.head));
+  }
+  std::vector<Vec3> pts;
+  for (const auto& [key, p] : lowest) pts.push_back(p);
+  std::stable_sort(pts.begin(), pts.end(), [](const Vec3& a, const Vec3& b) { return a.y() < b.y(); });
+  if (pts.size() > 64) pts.resize(64);
+  return pts;
+}
+
+}  // namespace
+
+struct Renderer::Impl {
+  OSMesaContext context = nullptr;
+  std::vector<uint8_t> dummy = std::vector<uint8_t>(4 * 4 * 4);
+  Program background, ground, surface;
+  GLuint vao = 0, vbo_pos = 0, vbo_nrm = 0, ebo = 0;
+  GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0, resolve_fbo = 0, resolve_color = 0;
+  int fbo_w = 0, fbo_h = 0, fbo_samples = 0, max_samples = 1;
+  Shape bone = bone_shape(), sphere = sphere_shape();
+  std::vector<float> normal_scratch;
+
+  Impl() {
+    context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
+    if (!context) throw InputError("", "render", "cannot create an OSMesa (offscreen OpenGL) context");
+    make_current();
+    background.build(kBackgroundVs, kBackgroundFs);
+    ground.build(kGroundVs, kGroundFs);
+    surface.build(kSurfaceVs, kSurfaceFs);
+    glGenVertexArrays(1, &vao);
+    glGenBuffers(1, &vbo_pos);
+    glGenBuffers(1, &vbo_nrm);
+    glGenBuffers(1, &ebo);
+    glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+  }
+  ~Impl() {
+    if (!context) return;
+    make_current();
+    glDeleteBuffers(1, &vbo_pos);
+    glDeleteBuffers(1, &vbo_nrm);
+    glDeleteBuffers(1, &ebo);
+    glDeleteVertexArrays(1, &vao);
+    release_targets();
+    OSMesaDestroyContext(context);
+  }
+  void make_current() {
+    if (!OSMesaMakeCurrent(context, dummy.data(), GL_UNSIGNED_BYTE, 4, 4))
+      throw InputError("", "render", "cannot make the OSMesa context current");
+  }
+  void release_targets() {
+    if (!msaa_fbo) return;
+    glDeleteFramebuffers(1, &msaa_fbo);
+    glDeleteFramebuffers(1, &resolve_fbo);
+    glDeleteRenderbuffers(1, &msaa_color);
+    glDeleteRenderbuffers(1, &msaa_depth);
+    glDeleteRenderbuffers(1, &resolve_color);
+    msaa_fbo = 0;
+  }
+  void ensure_targets(int w, int h, int samples) {
+    if (msaa_fbo && w == fbo_w && h == fbo_h && samples == fbo_samples) return;
+    release_targets();
+    glGenFramebuffers(1, &msaa_fbo);
+    glGenRenderbuffers(1, &msaa_color);
+    glGenRenderbuffers(1, &msaa_depth);
+    glBindRenderbuffer(GL_RENDERBUFFER, msaa_color);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_RGBA8, w, h);
+    glBindRenderbuffer(GL_RENDERBUFFER, msaa_depth);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH24_STENCIL8, w, h);
+    glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, msaa_color);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, msaa_depth);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      throw InputError("", "render", "cannot allocate a " + std::to_string(w) + "x" + std::to_string(h) + " framebuffer");
+    glGenFramebuffers(1, &resolve_fbo);
+    glGenRenderbuffers(1, &resolve_color);
+    glBindRenderbuffer(GL_RENDERBUFFER, resolve_color);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
+    glBindFramebuffer(GL_FRAMEBUFFER, resolve_fbo);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolve_color);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      throw InputError("", "render", "cannot allocate a " + std::to_string(w) + "x" + std::to_string(h) + " framebuffer");
+    fbo_w = w, fbo_h = h, fbo_samples = samples;
+  }
+
+  /// Uploads and draws one indexed mesh with the bound program.
+  void draw_indexed(std::span<const float> positions, std::span<const float> normals, std::span<const uint32_t> indices,
+                    GLenum mode = GL_TRIANGLES) {
+    glBindVertexArray(vao);
+    glBindBuffer(GL_ARRAY_BUFFER, vbo_pos);
+    glBufferData(GL_ARRAY_BUFFER, positions.size_bytes(), positions.data(), GL_STREAM_DRAW);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+    glEnableVertexAttribArray(0);
+    if (!normals.empty()) {
+      glBindBuffer(GL_ARRAY_BUFFER, vbo_nrm);
+      glBufferData(GL_ARRAY_BUFFER, normals.size_bytes(), normals.data(), GL_STREAM_DRAW);
+      glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+      glEnableVertexAttribArray(1);
+    } else {
+      glDisableVertexAttribArray(1);
+      glVertexAttrib3f(1, 0, 1, 0);
+    }
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, indices.size_bytes(), indices.data(), GL_STREAM_DRAW);
+    glDrawElements(mode, static_cast<GLsizei>(indices.size()), GL_UNSIGNED_INT, nullptr);
+  }
+  /// Redraws what draw_indexed uploaded last (same buffers), e.g. as a wireframe.
+  void redraw(size_t index_count, GLenum mode = GL_TRIANGLES) {
+    glDrawElements(mode, static_cast<GLsizei>(index_count), GL_UNSIGNED_INT, nullptr);
+  }
+  void draw_shape(const Shape& s, const Mat4& model) {
+    surface.set("model", model);
+    Eigen::Matrix3f nm = model.block<3, 3>(0, 0).inverse().transpose();
+    surface.set("normal_matrix", nm);
+    draw_indexed(s.positions, s.normals, s.indices);
+  }
+
+  Image render(const FrameContent& content, const RenderSettings& st);
+};
+
+Renderer::Renderer() : impl_(std::make_unique<Impl>()) {}
+Renderer::~Renderer() = default;
+
+std::string Renderer::gl_renderer() const {
+  impl_->make_current();
+  const GLubyte* s = glGetString(GL_RENDERER);
+  return s ? reinterpret_cast<const char*>(s) : "";
+}
+
+Image Renderer::render(const FrameContent& content, const RenderSettings& settings) { return impl_->render(content, settings); }
+
+namespace {
+/// Model matrix taking the unit bone (0,0,0)→(0,1,0) onto head→tail.
+Mat4 bone_matrix(const Vec3& head, const Vec3& tail) {
+  const Vec3 d = tail - head;
+  const float len = d.norm();
+  const Vec3 y = d / len;
+  const Vec3 helper = std::abs(y.y()) < 0.9f ? Vec3::UnitY() : Vec3::UnitX();
+  const Vec3 x = helper.cross(y).normalized(), z = x.cross(y);
+  Mat4 m = Mat4::Identity();
+  m.block<3, 1>(0, 0) = x * len;
+  m.block<3, 1>(0, 1) = d;
+  m.block<3, 1>(0, 2) = z * len;
+  m.block<3, 1>(0, 3) = head;
+  return m;
+}
+Mat4 sphere_matrix(const Vec3& c, float r) {
+  Mat4 m = Mat4::Identity();
+  m.block<3, 3>(0, 0) *= r;
+  m.block<3, 1>(0, 3) = c;
+  return m;
+}
+}  // namespace
+
+Image Renderer::Impl::render(const FrameContent& content, const RenderSettings& st) {
+  validate_image_size(st.width, st.height);
+  for (const MeshView& m : content.meshes) {
+    const size_t n = m.positions.size() / 3;
+    if (m.positions.size() % 3 || (!m.normals.empty() && m.normals.size() != m.positions.size()))
+      throw InputError("", "render", "a mesh's positions and normals must be 3 floats per vertex");
+    for (uint32_t i : m.indices)
+      if (i >= n) throw InputError("", "render", "a mesh's triangle index " + std::to_string(i) + " is out of range");
+  }
+  make_current();
+  const int samples = std::clamp(st.samples, 1, std::max(1, max_samples));
+  ensure_targets(st.width, st.height, samples);
+  glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo);
+  glViewport(0, 0, st.width, st.height);
+  glDisable(GL_CULL_FACE);
+  glEnable(GL_MULTISAMPLE);
+  glClearColor(0, 0, 0, 1);
+  glClearDepth(1.0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
+
+  const Camera& cam = st.camera;
+  const Mat4 vp = projection_matrix(cam, float(st.width) / float(st.height)) * view_matrix(cam);
+  const Vec3 back = (cam.eye - cam.target).normalized();
+  const Vec3 right = cam.up.cross(back).normalized();
+  const Vec3 up = back.cross(right);
+  const float size = st.ground.scene_size;
+
+  // Background gradient.
+  glDisable(GL_DEPTH_TEST);
+  glDepthMask(GL_FALSE);
+  glUseProgram(background.id);
+  background.set("top_color", Vec3(0.925f, 0.933f, 0.945f));
+  background.set("bottom_color", Vec3(0.765f, 0.776f, 0.796f));
+  glBindVertexArray(vao);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LEQUAL);
+  glDepthMask(GL_TRUE);
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+
+  // Ground: a square around the floor centre, faded to the background at its radius.
+  if (st.draw_ground) {
+    const Ground& g = st.ground;
+    const float r = g.radius;
+    const float quad[12] = {g.center.x() - r, g.height, g.center.z() - r, g.center.x() + r, g.height, g.center.z() - r,
+                            g.center.x() + r, g.height, g.center.z() + r, g.center.x() - r, g.height, g.center.z() + r};
+    const uint32_t idx[6] = {0, 1, 2, 0, 2, 3};
+    const std::vector<Vec3> contacts = contact_points(content, g);
+    glUseProgram(ground.id);
+    ground.set("view_projection", vp);
+    ground.set("center", g.center);
+    ground.set("radius", r);
+    ground.set("spacing", g.grid_spacing);
+    ground.set("ground_height", g.height);
+    ground.set("contact_radius", size / 28);
+    ground.set("contact_reach", 0.35f * size);
+    ground.set("floor_color", Vec3(0.86f, 0.865f, 0.875f));
+    ground.set("line_color", Vec3(0.60f, 0.62f, 0.66f));
+    ground.set("contact_count", static_cast<int>(contacts.size()));
+    if (!contacts.empty()) glUniform3fv(ground.at("contacts[0]"), static_cast<GLsizei>(contacts.size()), contacts[0].data());
+    // Depth is not written: the floor is a backdrop, and geometry dipping below it stays visible.
+    glDepthMask(GL_FALSE);
+    draw_indexed(quad, {}, idx);
+    glDepthMask(GL_TRUE);
+  }
+
+  // Meshes.
+  glUseProgram(surface.id);
+  surface.set("view_projection", vp);
+  surface.set("eye", cam.eye);
+  surface.set("key_dir", Vec3((-0.55f * right + 0.75f * up + 0.55f * back).normalized()));
+  surface.set("fill_dir", Vec3((0.7f * right + 0.1f * up + 0.5f * back).normalized()));
+  surface.set("rim_dir", Vec3((0.2f * right + 0.5f * up - 1.0f * back).normalized()));
+  surface.set("opacity", 1.0f);
+  surface.set("unlit", 0);
+  surface.set("model", Mat4(Mat4::Identity()));
+  surface.set("normal_matrix", Eigen::Matrix3f(Eigen::Matrix3f::Identity()));
+  for (const MeshView& m : content.meshes) {
+    if (m.indices.empty()) continue;
+    std::span<const float> normals = m.normals;
+    if (normals.empty()) {
+      normal_scratch = smooth_normals(m.positions, m.indices);
+      normals = normal_scratch;
+    }
+    surface.set("base_color", to_vec(st.material));
+    surface.set("specular", 0.18f);
+    surface.set("unlit", 0);
+    surface.set("opacity", 1.0f);
+    if (st.wireframe) {
+      glEnable(GL_POLYGON_OFFSET_FILL);
+      glPolygonOffset(1.0f, 1.0f);
+    }
+    draw_indexed(m.positions, normals, m.indices);
+    glDisable(GL_POLYGON_OFFSET_FILL);
+    if (st.wireframe) {
+      glPolygonMode(GL_FRONT_AND_BACK, GL_LINE);
+      surface.set("unlit", 1);
+      surface.set("base_color", Vec3(0.22f, 0.24f, 0.28f));
+      surface.set("opacity", 0.35f);
+      redraw(m.indices.size());
+      glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
+    }
+  }
+  surface.set("unlit", 0);
+  surface.set("opacity", 1.0f);
+
+  // Skeleton and markers, over the meshes when asked (x-ray), always depth-tested among themselves.
+  if (st.skeleton_in_front && !content.meshes.empty()) glClear(GL_DEPTH_BUFFER_BIT);
+  float shortest = INFINITY;
+  for (const Bone& b : content.bones) {
+    const float len = (b.tail - b.head).norm();
+    if (len > 1e-4f * size) shortest = std::min(shortest, len);
+  }
+  const float joint_radius = std::min(0.011f * size, std::isfinite(shortest) ? 0.5f * shortest + 0.004f * size : INFINITY);
+  surface.set("specular", 0.3f);
+  surface.set("base_color", Vec3(0.93f, 0.55f, 0.20f));
+  for (const Bone& b : content.bones) {
+    if (!b.head.allFinite() || !b.tail.allFinite() || (b.tail - b.head).norm() <= 1e-4f * size) continue;
+    draw_shape(bone, bone_matrix(b.head, b.tail));
+  }
+  surface.set("base_color", Vec3(0.30f, 0.32f, 0.38f));
+  for (const Vec3& j : content.joints)
+    if (j.allFinite()) draw_shape(sphere, sphere_matrix(j, joint_radius));
+
+  const MarkerFrame& mk = content.markers;
+  const float marker_radius = 0.008f * size;
+  surface.set("base_color", Vec3(0.16f, 0.45f, 0.85f));
+  for (size_t i = 0; i < mk.positions.size(); ++i)
+    if ((i >= mk.valid.size() || mk.valid[i]) && mk.positions[i].allFinite()) draw_shape(sphere, sphere_matrix(mk.positions[i], marker_radius));
+  if (!mk.solved.empty()) {
+    std::vector<float> line;
+    std::vector<uint32_t> idx;
+    for (size_t i = 0; i < mk.positions.size() && i < mk.solved.size(); ++i) {
+      if ((i < mk.valid.size() && !mk.valid[i]) || !mk.positions[i].allFinite() || !mk.solved[i].allFinite()) continue;
+      surface.set("base_color", Vec3(0.15f, 0.62f, 0.35f));
+      draw_shape(sphere, sphere_matrix(mk.solved[i], 0.6f * marker_radius));
+      idx.push_back(static_cast<uint32_t>(line.size() / 3));
+      line.insert(line.end(), {mk.positions[i].x(), mk.positions[i].y(), mk.positions[i].z()});
+      idx.push_back(static_cast<uint32_t>(line.size() / 3));
+      line.insert(line.end(), {mk.solved[i].x(), mk.solved[i].y(), mk.solved[i].z()});
+    }
+    if (!idx.empty()) {
+      surface.set("model", Mat4(Mat4::Identity()));
+      surface.set("unlit", 1);
+      surface.set("base_color", Vec3(0.85f, 0.20f, 0.25f));
+      glLineWidth(std::max(1.0f, st.height / 320.0f));
+      draw_indexed(line, {}, idx, GL_LINES);
+      glLineWidth(1.0f);
+      surface.set("unlit", 0);
+    }
+  }
+
+  // Resolve the samples and read back, bottom row first in GL, so flip.
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, msaa_fbo);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, resolve_fbo);
+  glBlitFramebuffer(0, 0, st.width, st.height, 0, 0, st.width, st.height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, resolve_fbo);
+  Image img(st.width, st.height);
+  std::vector<uint8_t> rows(static_cast<size_t>(st.width) * st.height * 3);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, st.width, st.height, GL_RGB, GL_UNSIGNED_BYTE, rows.data());
+  const GLenum err = glGetError();
+  if (err != GL_NO_ERROR) {
+    char code[16];
+    std::snprintf(code, sizeof code, "0x%04x", err);
+    throw InputError("", "render", std::string("OpenGL error ") + code);
+  }
+  const size_t stride = static_cast<size_t>(st.width) * 3;
+  for (int y = 0; y < st.height; ++y)
+    std::copy_n(rows.data() + (st.height - 1 - y) * stride, stride, img.rgb.data() + y * stride);
+
+  if (!content.caption.empty()) {
+    const int scale = std::max(1, st.height / 240);
+    const int margin = 4 * scale;
+    draw_text(img, margin, st.height - margin - text_height(scale), content.caption, {52, 56, 64}, scale, 0.9f);
+  }
+  return img;
+}
+
+}  // namespace animkit::render
