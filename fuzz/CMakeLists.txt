@@ -6,17 +6,17 @@ endif()
 get_filename_component(ANIMKIT_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" ABSOLUTE)
 set(ANIMKIT_FUZZ_SECONDS 30 CACHE STRING "Seconds of mutation per fuzz target in the test suite")
 
-# animkit_fuzz_target(name DATA_GLOB glob...): builds <name>_fuzz from <name>_fuzz.cpp and adds
+# animkit_fuzz_target(name GLOBS glob... [SEEDS script]): builds <name>_fuzz from <name>_fuzz.cpp and adds
 # two tests: fuzz.<name>.corpus (make the seeds) and fuzz.<name>.run (every seed, then
 # mutations for ANIMKIT_FUZZ_SECONDS). A crash fails the test and leaves crash-* here.
 function(animkit_fuzz_target name)
-  cmake_parse_arguments(F "" "" "GLOBS" ${ARGN})
+  cmake_parse_arguments(F "" "SEEDS" "GLOBS" ${ARGN})
   add_executable(${name}_fuzz ${name}_fuzz.cpp)
   target_link_libraries(${name}_fuzz PRIVATE animkit)
   target_link_options(${name}_fuzz PRIVATE -fsanitize=fuzzer)
   set(corpus ${CMAKE_CURRENT_BINARY_DIR}/${name}_corpus)
   add_test(NAME fuzz.${name}.corpus
-           COMMAND ${CMAKE_COMMAND} -DSHARED=${ANIMKIT_SHARED_DIR} -DOUT=${corpus} "-DGLOBS=${F_GLOBS}"
+           COMMAND ${CMAKE_COMMAND} -DSHARED=${ANIMKIT_SHARED_DIR} -DOUT=${corpus} "-DGLOBS=${F_GLOBS}" "-DSEEDS=${F_SEEDS}"
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/make_corpus.cmake)
   set_tests_properties(fuzz.${name}.corpus PROPERTIES FIXTURES_SETUP ${name}_corpus LABELS fuzz)
   add_test(NAME fuzz.${name}.run
@@ -30,3 +30,5 @@ animkit_fuzz_target(gltf GLOBS "data/gltf/*.glb" "data/gltf/*.gltf")
 animkit_fuzz_target(bvh GLOBS "data/bvh/*.bvh" "data/gltf/blender/*.bvh")
 animkit_fuzz_target(c3d GLOBS "data/markers/*.c3d")
 animkit_fuzz_target(trc GLOBS "data/markers/*.trc")
+# No OBJ files in the shared data: obj_seeds.cmake writes small cages and meshes instead.
+animkit_fuzz_target(obj GLOBS "data/*.obj" SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/obj_seeds.cmake)

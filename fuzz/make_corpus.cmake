@@ -8,7 +8,12 @@ foreach(g ${GLOBS})
   file(GLOB_RECURSE found ${SHARED}/${g})
   list(APPEND assets ${found})
 endforeach()
-if(NOT assets)
+# SEEDS (optional): a script that writes generated seeds into OUT, for formats the shared data
+# has no files of.
+if(SEEDS)
+  include(${SEEDS})
+endif()
+if(NOT assets AND NOT SEEDS)
   message(FATAL_ERROR "no seeds for ${GLOBS} under ${SHARED}: the shared data is missing")
 endif()
 set(i 0)

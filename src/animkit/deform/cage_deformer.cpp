@@ -112,13 +112,24 @@ void deform_with_cage(const CageWeightsT<Scalar>& w,
                       Eigen::Matrix<Scalar, Eigen::Dynamic, 3, Eigen::RowMajor>& out, int threads) {
   const Eigen::Index n = w.points();
   out.resize(n, 3);
+  // Dense: per row, three dot products against the controls' coordinate rows (a 3 × m copy,
+  // contiguous): each weight row is read from memory once and reused from L1, so the product
+  // streams W at memory speed (Eigen's general product would pack W first, reading it twice).
+  Eigen::Matrix<Scalar, 3, Eigen::Dynamic, Eigen::RowMajor> ct;
+  if (!w.is_sparse) ct = controls.transpose();
   // Row blocks of at least 2048 points: below that a thread costs more than it saves.
   detail::parallel_ranges(static_cast<size_t>(n), threads, 2048, [&](size_t b, size_t e) {
     const Eigen::Index rows = static_cast<Eigen::Index>(e - b);
-    if (w.is_sparse)
+    if (w.is_sparse) {
       out.middleRows(b, rows).noalias() = w.sparse.middleRows(b, rows) * controls;
-    else
-      out.middleRows(b, rows).noalias() = w.dense.middleRows(b, rows) * controls;
+      return;
+    }
+    for (size_t r = b; r < e; ++r) {
+      const auto row = w.dense.row(r);
+      out(r, 0) = row.dot(ct.row(0));
+      out(r, 1) = row.dot(ct.row(1));
+      out(r, 2) = row.dot(ct.row(2));
+    }
   });
 }
 

@@ -2,7 +2,9 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <map>
 #include <unordered_map>
 #include <vector>
 
@@ -13,6 +15,48 @@ namespace animkit {
 double cage_size(const CagePoints& V) {
   if (V.rows() == 0) return 0;
   return (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+}
+
+void box_cage(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, int n, CagePoints& V, CageFaces& F) {
+  std::map<std::array<int, 3>, int> index;  // lattice coordinates → vertex (shared edges)
+  std::vector<Eigen::Vector3d> verts;
+  std::vector<Eigen::Vector3i> faces;
+  auto vertex = [&](std::array<int, 3> g) {
+    auto [it, fresh] = index.emplace(g, static_cast<int>(verts.size()));
+    if (fresh) {
+      Eigen::Vector3d p;
+      for (int c = 0; c < 3; ++c) p[c] = lo[c] + (hi[c] - lo[c]) * g[c] / n;
+      verts.push_back(p);
+    }
+    return it->second;
+  };
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side < 2; ++side) {
+      const int a = (axis + 1) % 3, b = (axis + 2) % 3;  // (a, b, axis) is right-handed
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          auto at = [&](int di, int dj) {
+            std::array<int, 3> g;
+            g[axis] = side * n;
+            g[a] = i + di;
+            g[b] = j + dj;
+            return vertex(g);
+          };
+          const int v00 = at(0, 0), v10 = at(1, 0), v11 = at(1, 1), v01 = at(0, 1);
+          // a × b = +axis: counter-clockwise in (a, b) faces +axis, so that is the far side.
+          if (side == 1) {
+            faces.emplace_back(v00, v10, v11);
+            faces.emplace_back(v00, v11, v01);
+          } else {
+            faces.emplace_back(v00, v11, v10);
+            faces.emplace_back(v00, v01, v11);
+          }
+        }
+    }
+  V.resize(verts.size(), 3);
+  for (size_t i = 0; i < verts.size(); ++i) V.row(i) = verts[i].transpose();
+  F.resize(faces.size(), 3);
+  for (size_t i = 0; i < faces.size(); ++i) F.row(i) = faces[i].transpose();
 }
 
 static std::string face_name(Eigen::Index f) { return "face " + std::to_string(f); }

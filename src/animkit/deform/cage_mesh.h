@@ -23,6 +23,11 @@ void validate_cage(const CagePoints& V, const CageFaces& F, const std::string& f
 void check_same_cage_topology(const CagePoints& rest, const CageFaces& F_rest, const CagePoints& deformed,
                               const CageFaces& F_deformed, const std::string& file);
 
+/// The box [lo, hi] as a cage: each side cut into n × n squares of 2 triangles, outward
+/// oriented, 6n² + 2 vertices and 12n² triangles (n = 9: 488 and 972). The simplest cage to
+/// wrap around a mesh (`animkit cage --cage box:N`).
+void box_cage(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, int n, CagePoints& V, CageFaces& F);
+
 /// Diagonal of the cage's bounding box (the length scale of every tolerance).
 double cage_size(const CagePoints& V);
 

@@ -108,11 +108,14 @@ bool DualQuatSkinningJob::Validate(std::string* why, bool check_joint_indices) c
 
 // The kernel: blend (with hemisphere alignment), normalise, transform. `Stretch` adds the
 // linear blend of the stretch matrices in front (two-phase skinning).
-template <bool Stretch>
-ANIMKIT_DQS_CLONES static void dqs(const DualQuat* __restrict pal, const StretchMatrix* __restrict st, int K,
+// K is a template parameter (4, glTF's one set of influences, or 0: any count at run time) so
+// the common case unrolls completely.
+template <bool Stretch, int KFixed>
+ANIMKIT_DQS_CLONES static void dqs(const DualQuat* __restrict pal, const StretchMatrix* __restrict st, int k_runtime,
                                    const uint16_t* __restrict J, const float* __restrict W, const float* __restrict P,
                                    const float* __restrict N, float* __restrict PO, float* __restrict NO, size_t begin,
                                    size_t end) {
+  const int K = KFixed ? KFixed : k_runtime;
   for (size_t v = begin; v < end; ++v) {
     const uint16_t* j = J + K * v;
     const float* w = W + K * v;
@@ -146,12 +149,15 @@ ANIMKIT_DQS_CLONES static void dqs(const DualQuat* __restrict pal, const Stretch
       x = sx, y = sy, z = sz;
     }
     // Rotation p + 2 r_v × (r_v × p + r_w p).
-    auto rotate = [&](float& px, float& py, float& pz) {
-      const float cx = ry * pz - rz * py + rw * px, cy = rz * px - rx * pz + rw * py, cz = rx * py - ry * px + rw * pz;
-      const float ox = px + 2 * (ry * cz - rz * cy), oy = py + 2 * (rz * cx - rx * cz), oz = pz + 2 * (rx * cy - ry * cx);
-      px = ox, py = oy, pz = oz;
-    };
-    rotate(x, y, z);
+#define ANIMKIT_DQS_ROTATE(px, py, pz)                                                                   \
+  {                                                                                                      \
+    const float cx = ry * pz - rz * py + rw * px, cy = rz * px - rx * pz + rw * py,                      \
+                cz = rx * py - ry * px + rw * pz;                                                        \
+    const float ox = px + 2 * (ry * cz - rz * cy), oy = py + 2 * (rz * cx - rx * cz),                    \
+                oz = pz + 2 * (rx * cy - ry * cx);                                                       \
+    px = ox, py = oy, pz = oz;                                                                           \
+  }
+    ANIMKIT_DQS_ROTATE(x, y, z)
     PO[3 * v] = x + tx, PO[3 * v + 1] = y + ty, PO[3 * v + 2] = z + tz;
     if (N) {
       float a = N[3 * v], c = N[3 * v + 1], e = N[3 * v + 2];
@@ -165,8 +171,56 @@ ANIMKIT_DQS_CLONES static void dqs(const DualQuat* __restrict pal, const Stretch
         const float na = c00 * a + c01 * c + c02 * e, nc = c10 * a + c11 * c + c12 * e, ne = c20 * a + c21 * c + c22 * e;
         a = na, c = nc, e = ne;
       }
-      rotate(a, c, e);
+      ANIMKIT_DQS_ROTATE(a, c, e)
       NO[3 * v] = a, NO[3 * v + 1] = c, NO[3 * v + 2] = e;
+    }
+#undef ANIMKIT_DQS_ROTATE
+  }
+}
+
+// Rigid joints, 4 influences (the common case): straight-line code over flat arrays. GCC 12
+// still keeps it scalar (its cost model rejects the palette gathers); a hand-vectorised
+// kernel like the LBS one (palette tables in registers) is the next step for speed.
+ANIMKIT_DQS_CLONES static void dqs4(const float* __restrict pal, const uint16_t* __restrict J,
+                                    const float* __restrict W, const float* __restrict P, const float* __restrict N,
+                                    float* __restrict PO, float* __restrict NO, size_t begin, size_t end) {
+  for (size_t v = begin; v < end; ++v) {
+    const float w0 = W[4 * v], w1 = W[4 * v + 1], w2 = W[4 * v + 2], w3 = W[4 * v + 3];
+    const float* q0 = pal + 8 * J[4 * v];
+    const float* q1 = pal + 8 * J[4 * v + 1];
+    const float* q2 = pal + 8 * J[4 * v + 2];
+    const float* q3 = pal + 8 * J[4 * v + 3];
+    // The heaviest influence (ties: the first) sets the hemisphere.
+    float wb = w0;
+    float h0 = q0[0], h1 = q0[1], h2 = q0[2], h3 = q0[3];
+    if (w1 > wb) wb = w1, h0 = q1[0], h1 = q1[1], h2 = q1[2], h3 = q1[3];
+    if (w2 > wb) wb = w2, h0 = q2[0], h1 = q2[1], h2 = q2[2], h3 = q2[3];
+    if (w3 > wb) wb = w3, h0 = q3[0], h1 = q3[1], h2 = q3[2], h3 = q3[3];
+    const float s0 = (q0[0] * h0 + q0[1] * h1 + q0[2] * h2 + q0[3] * h3) < 0 ? -w0 : w0;
+    const float s1 = (q1[0] * h0 + q1[1] * h1 + q1[2] * h2 + q1[3] * h3) < 0 ? -w1 : w1;
+    const float s2 = (q2[0] * h0 + q2[1] * h1 + q2[2] * h2 + q2[3] * h3) < 0 ? -w2 : w2;
+    const float s3 = (q3[0] * h0 + q3[1] * h1 + q3[2] * h2 + q3[3] * h3) < 0 ? -w3 : w3;
+    float b[8];
+    for (int i = 0; i < 8; ++i) b[i] = s0 * q0[i] + s1 * q1[i] + s2 * q2[i] + s3 * q3[i];
+    const float inv = 1.0f / std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2] + b[3] * b[3]);
+    const float rx = b[0] * inv, ry = b[1] * inv, rz = b[2] * inv, rw = b[3] * inv;
+    const float dx = b[4] * inv, dy = b[5] * inv, dz = b[6] * inv, dw = b[7] * inv;
+    const float tx = 2 * (rw * dx - dw * rx + (ry * dz - rz * dy));
+    const float ty = 2 * (rw * dy - dw * ry + (rz * dx - rx * dz));
+    const float tz = 2 * (rw * dz - dw * rz + (rx * dy - ry * dx));
+    {
+      const float px = P[3 * v], py = P[3 * v + 1], pz = P[3 * v + 2];
+      const float cx = ry * pz - rz * py + rw * px, cy = rz * px - rx * pz + rw * py, cz = rx * py - ry * px + rw * pz;
+      PO[3 * v] = px + 2 * (ry * cz - rz * cy) + tx;
+      PO[3 * v + 1] = py + 2 * (rz * cx - rx * cz) + ty;
+      PO[3 * v + 2] = pz + 2 * (rx * cy - ry * cx) + tz;
+    }
+    if (N) {
+      const float px = N[3 * v], py = N[3 * v + 1], pz = N[3 * v + 2];
+      const float cx = ry * pz - rz * py + rw * px, cy = rz * px - rx * pz + rw * py, cz = rx * py - ry * px + rw * pz;
+      NO[3 * v] = px + 2 * (ry * cz - rz * cy);
+      NO[3 * v + 1] = py + 2 * (rz * cx - rx * cz);
+      NO[3 * v + 2] = pz + 2 * (rx * cy - ry * cx);
     }
   }
 }
@@ -177,12 +231,16 @@ bool DualQuatSkinningJob::Run(size_t begin, size_t end) const {
   if (begin >= end) return true;
   const float* N = out_normals.empty() ? nullptr : in_normals.data();
   float* NO = out_normals.empty() ? nullptr : out_normals.data();
-  if (stretch.empty())
-    dqs<false>(palette.data(), nullptr, influences, joints.data(), weights.data(), in_positions.data(), N,
-               out_positions.data(), NO, begin, end);
-  else
-    dqs<true>(palette.data(), stretch.data(), influences, joints.data(), weights.data(), in_positions.data(), N,
-              out_positions.data(), NO, begin, end);
+  static_assert(sizeof(DualQuat) == 8 * sizeof(float));
+  if (stretch.empty() && influences == 4) {
+    dqs4(reinterpret_cast<const float*>(palette.data()), joints.data(), weights.data(), in_positions.data(), N,
+         out_positions.data(), NO, begin, end);
+    return true;
+  }
+  auto* kernel = stretch.empty() ? (influences == 4 ? &dqs<false, 4> : &dqs<false, 0>)
+                                 : (influences == 4 ? &dqs<true, 4> : &dqs<true, 0>);
+  kernel(palette.data(), stretch.empty() ? nullptr : stretch.data(), influences, joints.data(), weights.data(),
+         in_positions.data(), N, out_positions.data(), NO, begin, end);
   return true;
 }
 

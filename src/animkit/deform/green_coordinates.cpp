@@ -44,7 +44,7 @@ double tri_int(const Eigen::Vector3d& p, const Eigen::Vector3d& v1, const Eigen:
                        (1 - 2 * c * C / (c * (1 + C) + lambda + std::sqrt(lambda * lambda + lambda * c * S * S)));
     I[k] = -sgn(S) / 2 * (first + sl * std::log(arg));
   }
-  return -1 / (4 * kPi) * std::abs(I[0] - I[1]);
+  return -1 / (4 * kPi) * std::abs(I[0] - I[1] - sc * beta);
 }
 
 void green_point(const CagePoints& V, const CageFaces& F, const std::vector<Eigen::Vector3d>& normals,

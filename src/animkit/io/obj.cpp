@@ -65,6 +65,15 @@ std::string_view next_token(std::string_view line, size_t& at) {
   return line.substr(b, at - b);
 }
 
+// "text" in quotes, cut to 40 characters (a fuzzed token can be the whole file).
+std::string quoted(std::string_view t) {
+  std::string s(1, '"');
+  s.append(t.substr(0, 40));
+  if (t.size() > 40) s.append("...");
+  s.push_back('"');
+  return s;
+}
+
 }  // namespace
 
 ObjMesh parse_obj(const char* data, size_t size, const std::string& name) {
@@ -112,7 +121,7 @@ ObjMesh parse_obj(const char* data, size_t size, const std::string& name) {
         double v;
         const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
         if (r.ec != std::errc() || r.ptr != t.data() + t.size() || !std::isfinite(v))
-          fail("\"" + std::string(t) + "\" is not a finite number");
+          fail(quoted(t) + " is not a finite number");
         xyz.push_back(v);
       }
       // An optional w (and vertex colours some tools append) are ignored.
@@ -124,7 +133,7 @@ ObjMesh parse_obj(const char* data, size_t size, const std::string& name) {
         int64_t i = 0;
         const auto r = std::from_chars(ref.data(), ref.data() + ref.size(), i);
         if (ref.empty() || r.ec != std::errc() || r.ptr != ref.data() + ref.size() || i == 0)
-          fail("\"" + std::string(t) + "\" is not a vertex reference (1-based, or negative to count back)");
+          fail(quoted(t) + " is not a vertex reference (1-based, or negative to count back)");
         const int64_t idx = i > 0 ? i - 1 : nv + i;
         if (idx < 0 || idx >= nv)
           fail("vertex " + std::to_string(i) + " does not exist (" + std::to_string(nv) + " vertices so far)");
@@ -142,8 +151,8 @@ ObjMesh parse_obj(const char* data, size_t size, const std::string& name) {
       continue;
     } else if (!warned) {
       warned = true;
-      warn(name + ": line " + std::to_string(line_no) + ": skipped the unsupported OBJ statement \"" +
-           std::string(key.substr(0, 32)) + "\" (and any others)");
+      warn(name + ": line " + std::to_string(line_no) + ": skipped the unsupported OBJ statement " + quoted(key) +
+           " (and any others)");
     }
   }
   mesh.positions.resize(static_cast<Eigen::Index>(xyz.size() / 3), 3);
