@@ -26,12 +26,13 @@ foreach(m curves clips skeleton deform scene io ik mocap cli render)
 endforeach()
 
 # BVH agreement with the independent three.js-based reference (tools/reference/README.md):
-# joint world positions within 1e-6 of the skeleton height at 24 frames of every shared BVH.
+# `animkit pose FILE.bvh --frame N --json` at 8 frames of every shared BVH within 1e-6 of the
+# skeleton height (tests/io/bvh_reference_test.cpp checks every frame through the library).
 find_program(NODE_EXECUTABLE node)
 if(NODE_EXECUTABLE)
   add_test(NAME reference.bvh_agrees_with_three_js
            COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/reference/compare_bvh.mjs $<TARGET_FILE:animkit_cli>
-                   --tol 1e-6 --per-file 24 --data ${ANIMKIT_SHARED_DIR}/data
+                   --tol 1e-6 --per-file 8 --data ${ANIMKIT_SHARED_DIR}/data
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(reference.bvh_agrees_with_three_js PROPERTIES LABELS "io;reference" TIMEOUT 300)
 else()
