@@ -278,7 +278,7 @@ TEST(CliDemo, TextOutputWithoutJson) {
   TempDir dir;
   const test::CommandResult r = run_cli("demo --out " + shell_quote(dir.path().string()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(count_lines_starting(r.out, "wrote "), 5u) << r.out;
+  EXPECT_EQ(count_lines_starting(r.out, "wrote "), 6u) << r.out;  // .glb, four .obj, .gif
 }
 
 }  // namespace
