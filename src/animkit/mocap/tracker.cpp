@@ -105,6 +105,9 @@ FrameReport Tracker::solve_frame(const MarkerTrajectories& m, int frame, Eigen::
   ik::SolveOptions so;
   so.max_iterations = first ? options_.first_frame_iterations : options_.iterations;
   so.position_tolerance = 1e-7;  // least squares: never "met"; stop on stalled progress
+  // Warm-started from the previous frame the step is nearly Gauss–Newton: start with little
+  // damping so the first step is accepted instead of spending iterations shrinking λ.
+  so.initial_damping = first ? 1e-3 : 1e-6;
   // Robust loss by iteratively reweighted least squares with Cauchy weights
   // w = w0 / (1 + (r/c)²): a mislabelled or swapped marker stops pulling. Between frames the
   // residuals change little, so each frame starts from the previous frame's weights and one

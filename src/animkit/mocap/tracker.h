@@ -25,7 +25,7 @@ namespace animkit::mocap {
 MarkerTrajectories to_skeleton_frame(const MarkerTrajectories& metres, double metres_per_unit, char up);
 
 struct TrackerOptions {
-  int iterations = 4;           ///< LM iterations per frame (warm-started: few are needed)
+  int iterations = 3;           ///< LM iterations per frame (warm-started at capture rates: few are needed)
   int first_frame_iterations = 60;
   int robust_passes = 2;        ///< IRLS reweightings of the first frame (later frames reuse the last residuals)
   double robust_scale = 0.03;   ///< Cauchy scale in skeleton units: a residual this large weighs ½

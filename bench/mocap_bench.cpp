@@ -1,0 +1,42 @@
+// Per-frame motion-capture solve: the CMU 31-joint skeleton (01_01.bvh) with markers on its
+// bones (synthetic, known offsets, 5 mm noise), solved frame by frame with warm starts.
+#include <benchmark/benchmark.h>
+
+#include "animkit/io/bvh.h"
+#include "animkit/mocap/synthetic.h"
+#include "animkit/mocap/tracker.h"
+
+namespace {
+
+using namespace animkit;
+using namespace animkit::mocap;
+
+void BM_TrackFrame(benchmark::State& state) {
+  const Scene scene = bvh_to_scene(load_bvh(std::string(ANIMKIT_BENCH_SHARED_DIR) + "/data/bvh/cmu/01_01.bvh"), "01_01");
+  const Skeleton& sk = scene.skeleton;
+  const MarkerSet set = make_bone_marker_set(sk, static_cast<double>(state.range(0)) / 100.0);
+  SyntheticOptions so;
+  so.noise_sigma = 0.005 / 0.0564444;  // 5 mm in CMU units
+  const MarkerTrajectories m = synthesize_markers(sk, scene.clips[0], set, 120, so);
+  std::vector<int> columns;
+  for (size_t i = 0; i < set.markers.size(); ++i) columns.push_back(static_cast<int>(i));
+  TrackerOptions to;
+  to.robust_scale = 0.02 / 0.0564444;
+  Tracker tracker(sk, set, columns, to);
+  Eigen::VectorXd q;
+  tracker.solve_frame(m, 0, q, true);
+  int f = 1;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(tracker.solve_frame(m, f, q, false));
+    if (++f >= m.frame_count()) f = 1;
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["markers"] = static_cast<double>(set.markers.size());
+  state.counters["frames_per_second"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+// min bone fraction 25% → 48 markers, 40% → fewer markers on the long bones only.
+BENCHMARK(BM_TrackFrame)->Arg(25)->Arg(40)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
