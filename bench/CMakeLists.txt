@@ -6,3 +6,15 @@ foreach(src ${bench_srcs})
   target_link_libraries(${name} PRIVATE animkit benchmark::benchmark)
   target_compile_definitions(${name} PRIVATE ANIMKIT_BENCH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 endforeach()
+
+# animkit's IK against Orocos KDL (Debian liborocos-kdl-dev installs a CMake config under
+# /usr/lib/<arch>/cmake/orocos_kdl that sets orocos_kdl_INCLUDE_DIRS / orocos_kdl_LIBRARIES).
+find_package(orocos_kdl QUIET)
+if(orocos_kdl_FOUND)
+  add_executable(ik_vs_kdl ik_vs_kdl.cpp)
+  target_include_directories(ik_vs_kdl PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+  target_link_libraries(ik_vs_kdl PRIVATE animkit_ik ${orocos_kdl_LIBRARIES} nlohmann_json::nlohmann_json)
+  target_compile_definitions(ik_vs_kdl PRIVATE ANIMKIT_BENCH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+else()
+  message(STATUS "orocos_kdl not found: ik_vs_kdl not built (scripts/setup-deps.sh installs liborocos-kdl-dev)")
+endif()

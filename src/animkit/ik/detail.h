@@ -45,6 +45,23 @@ void weighted_jacobian(const Model& model, const Problem& problem, Workspace& ws
 double reference_pull(const Model& model, const Problem& problem, const Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
                       Eigen::Ref<Eigen::VectorXd> out);
 
+/// Vector pairs (a → b, weight) about a pivot, for the closed-form joint updates of CCD/FABRIK.
+struct Pair {
+  Eigen::Vector3d a, b;
+  double w;
+};
+
+/// Angle about the unit axis h minimising Σ w |Rot(h, θ) a − b|².
+double best_hinge_angle(const Eigen::Vector3d& h, const Pair* pairs, int count);
+
+/// World rotation Q minimising Σ w |Q a − b|², biased slightly towards the identity so a single
+/// pair gives the minimal (twist-free) rotation (Kabsch with a small identity term).
+Eigen::Matrix3d best_rotation(const Pair* pairs, int count);
+
+/// Turns joint j (ball or free, after forward_kinematics) by the world rotation Q about its
+/// pivot, projected onto its limits: q_rot ← project(q_rot · R_jᵀ Q R_j).
+void rotate_ball_joint(const Model& model, const Workspace& ws, int j, const Eigen::Matrix3d& Q, Eigen::Ref<Eigen::VectorXd> q);
+
 /// True if the tangent coordinate v is at a box bound and `step` pushes it further out.
 inline bool pushes_out(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& q, int v, double step) {
   const int iq = model.dof_qindex[v];

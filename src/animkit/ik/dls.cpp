@@ -55,8 +55,22 @@ namespace {
 
 /// One damped step for the current ws.J / ws.e into ws.dq, using the smaller normal system:
 /// m ≤ n: (JJᵀ + λI) y = e, dq = Jᵀy;  else (JᵀJ + λI) dq = Jᵀe.
-void damped_step(Workspace& ws, int m, int n, double lambda) {
+/// The m ≤ n case with m known at compile time (one effector: 3 or 6 rows), where fixed-size
+/// Eigen types make the solve several times cheaper than the dynamic path.
+template <int M>
+void damped_step_fixed(Workspace& ws, double lambda) {
+  const auto J = ws.J.topRows<M>();
+  Eigen::Matrix<double, M, M> A = J.lazyProduct(J.transpose());
+  A.diagonal().array() += lambda;
+  const Eigen::LLT<Eigen::Matrix<double, M, M>> llt(A);
+  const Eigen::Matrix<double, M, 1> y = llt.solve(ws.e.head<M>());
+  ws.dq.noalias() = J.transpose() * y;
+}
+
+void damped_step(Workspace& ws, int m, int n, double lambda, bool keep_factor) {
   const auto J = ws.J.topRows(m);
+  if (!keep_factor && m == 6 && n >= 6) return damped_step_fixed<6>(ws, lambda);
+  if (!keep_factor && m == 3 && n >= 3) return damped_step_fixed<3>(ws, lambda);
   if (m <= n) {
     ws.A.topLeftCorner(m, m).noalias() = J * J.transpose();
     ws.A.topLeftCorner(m, m).diagonal().array() += lambda;
@@ -115,6 +129,7 @@ void solve_dls(const Model& model, const Problem& problem, const SolveOptions& o
       ws.q_best = q;
     }
     if (detail::converged(problem, o, errors)) {
+      ws.q_best = q;
       done = true;
       break;
     }
@@ -141,7 +156,7 @@ void solve_dls(const Model& model, const Problem& problem, const SolveOptions& o
         need_jacobian = false;
       }
       for (int pass = 0; pass < 4; ++pass) {
-        damped_step(ws, m, n, lambda * mu);
+        damped_step(ws, m, n, lambda * mu, use_pull);
         bool more = false;
         for (int v = 0; v < n; ++v)
           if (!ws.frozen[v] && detail::pushes_out(model, q, v, ws.dq[v])) {
@@ -182,11 +197,12 @@ void solve_dls(const Model& model, const Problem& problem, const SolveOptions& o
           ws.q_best = q;
         }
         if (detail::converged(problem, o, errors)) {
+          ws.q_best = q;
           done = true;
           break;
         }
         slow = gain < 1e-3 ? slow + 1 : 0;
-        if (slow >= 6) break;  // crawling into a local minimum: restart
+        if (slow >= 6 && attempt < o.max_restarts) break;  // crawling into a local minimum: restart
       } else {
         std::swap(ws.e, ws.e_trial);  // keep the residual at q
         use_pull = false;             // retry without the null-space term first

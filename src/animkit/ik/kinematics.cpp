@@ -69,6 +69,10 @@ void Workspace::prepare(const Model& model, const Problem& problem) {
 
 void forward_kinematics(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& q, Workspace& ws) {
   const int n = model.size();
+  if (static_cast<int>(ws.R.size()) != n) {  // a fresh workspace: size it (once)
+    ws.R.resize(n);
+    ws.p.resize(n);
+  }
   for (int j = 0; j < n; ++j) {
     const Joint& jt = model.joints[j];
     Eigen::Matrix3d Rpl;

@@ -29,6 +29,7 @@ struct Workspace {
   std::vector<int> chain;
   std::vector<Eigen::Vector3d> points, points2;
   std::vector<double> lengths;
+  std::vector<int> groups;
 
   /// Sizes the buffers for this model and problem (allocates only when they grow).
   void prepare(const Model& model, const Problem& problem);

@@ -45,7 +45,7 @@ struct SolveOptions {
   double time_budget_us = 0;            ///< wall-clock budget for the whole solve, 0 = none
   std::uint64_t seed = 0x9E3779B97F4A7C15ull;  ///< restarts' random configurations (deterministic)
   // Damped least squares.
-  double initial_damping = 1e-3;  ///< λ (scaled by the mean diagonal of JᵀJ)
+  double initial_damping = 1e-1;  ///< λ, relative to the mean diagonal of JᵀJ
   double min_damping = 1e-12, max_damping = 1e8;
   // Gradient descent / Jacobian transpose.
   double step_size = 0;  ///< 0 = adaptive (line search)
