@@ -22,6 +22,10 @@ Runner add_render(CLI::App& app);
 Runner add_plot(CLI::App& app);
 Runner add_solve(CLI::App& app);
 
+/// Metres per unit from "m", "cm", "mm", "in" or a positive number; InputError naming
+/// `option` otherwise.
+double parse_length_unit(const std::string& text, const std::string& option);
+
 /// Mat4 as 16 numbers, column-major.
 nlohmann::ordered_json matrix_json(const Mat4& m);
 

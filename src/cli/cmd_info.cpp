@@ -1,5 +1,9 @@
 // animkit info FILE [--json]
+#include <charconv>
+#include <cmath>
 #include <cstdio>
+
+#include "animkit/core/error.h"
 
 #include "animkit/core/file_io.h"
 #include "animkit/io/bvh.h"
@@ -9,6 +13,15 @@
 #include "cli_common.h"
 
 namespace animkit::cli {
+
+double parse_length_unit(const std::string& s, const std::string& option) {
+  if (const double u = metres_per_unit(s); u > 0) return u;
+  double v = 0;
+  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || p != s.data() + s.size() || !(v > 0) || !std::isfinite(v))
+    throw InputError("", option, "\"" + s + "\" is neither m, cm, mm, in nor a positive number of metres per unit");
+  return v;
+}
 
 nlohmann::ordered_json matrix_json(const Mat4& m) {
   nlohmann::ordered_json a = nlohmann::ordered_json::array();

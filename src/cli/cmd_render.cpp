@@ -14,6 +14,7 @@
 #include "animkit/io/c3d.h"
 #include "animkit/io/load.h"
 #include "animkit/io/trc.h"
+#include "animkit/mocap/tracker.h"
 #include "animkit/render/camera.h"
 #include "animkit/render/image.h"
 #include "animkit/render/renderer.h"
@@ -26,21 +27,30 @@ namespace animkit::cli {
 
 namespace {
 
-/// Marker trajectories in the scene's frame (Y up): a Z-up file is turned −90° about X.
-MarkerTrajectories load_markers(const std::string& path) {
+/// Marker trajectories in the scene's frame and units: from metres into `metres_per_unit`
+/// scene units, and a Z-up file (C3D's POINT:Y_SCREEN, or `up`) turned to Y-up, exactly as
+/// `animkit solve` does. Returns the up axis used, so a solved-markers file can follow.
+MarkerTrajectories load_markers(const std::string& path, double metres_per_unit, char up, char* used_up = nullptr) {
   const std::string ext = file_extension(path);
   MarkerTrajectories m;
   if (ext == ".c3d") m = load_c3d(path).markers;
   else if (ext == ".trc") m = load_trc(path);
   else throw InputError(path, "--markers", "unknown extension \"" + ext + "\": markers are read from .c3d or .trc");
-  if (m.up_axis == 'z')
-    for (Eigen::Index f = 0; f < m.positions.rows(); ++f)
-      for (int k = 0; k < m.marker_count(); ++k) {
-        const double y = m.positions(f, 3 * k + 1), z = m.positions(f, 3 * k + 2);
-        m.positions(f, 3 * k + 1) = z;
-        m.positions(f, 3 * k + 2) = -y;
-      }
-  return m;
+  const char u = up ? up : m.up_axis ? m.up_axis : 'y';
+  if (used_up) *used_up = u;
+  return mocap::to_skeleton_frame(m, metres_per_unit, u);
+}
+
+/// Solved marker positions (e.g. `animkit solve --filled-markers`) matched to `frame` by name.
+void attach_solved(render::MarkerFrame& frame, const MarkerTrajectories& solved, double t) {
+  if (solved.frame_count() == 0) return;
+  const long fi = std::lround(t * (solved.rate > 0 ? solved.rate : 1));
+  const int row = static_cast<int>(std::clamp<long>(fi, 0, solved.frame_count() - 1));
+  frame.solved.assign(frame.names.size(), Vec3::Constant(std::numeric_limits<float>::quiet_NaN()));
+  for (size_t k = 0; k < frame.names.size(); ++k) {
+    const int i = solved.find(frame.names[k]);
+    if (i >= 0 && solved.valid(row, i)) frame.solved[k] = solved.at(row, i).cast<float>();
+  }
 }
 
 /// The markers' frame nearest to time t (clamped to the recording).
@@ -81,7 +91,7 @@ void progress(int done, int total, bool tty) {
 
 Runner add_render(CLI::App& app) {
   struct Opts {
-    std::string file, clip, skinning = "lbs", markers, size = "640x480", camera, out;
+    std::string file, clip, skinning = "lbs", markers, solved_markers, marker_up, units = "m", size = "640x480", camera, out;
     double time = 0, fps = 0, duration = -1;
     bool skeleton = false, wireframe = false, no_ground = false, no_caption = false, no_mesh = false;
   };
@@ -104,6 +114,11 @@ Runner add_render(CLI::App& app) {
   app.add_flag("--no-ground", o->no_ground, "Leave out the ground grid");
   app.add_flag("--no-caption", o->no_caption, "Leave out the frame/time caption");
   app.add_option("--markers", o->markers, "Draw marker positions from a .c3d or .trc file (time 0 = its first frame)");
+  app.add_option("--solved-markers", o->solved_markers,
+                 "With --markers: draw a line from each marker to its solved position (a .trc from `solve --filled-markers`)");
+  app.add_option("--skeleton-units", o->units, "Scene length unit for the markers: m, cm, mm, in or metres per unit (default m)");
+  app.add_option("--marker-up", o->marker_up, "Up axis of the marker files: y or z (default: from the C3D, else y)")
+      ->check(CLI::IsMember({"y", "z"}));
   app.add_option("--size", o->size, "Image size WIDTHxHEIGHT in pixels")->capture_default_str();
   app.add_option("--camera", o->camera, "Camera EX,EY,EZ/TX,TY,TZ[/UX,UY,UZ] (eye/target/up; default: framed automatically)");
   app.add_option("--out", o->out, "Output: .png (one image), .gif or .mp4 (animation)")->required();
@@ -131,8 +146,13 @@ Runner add_render(CLI::App& app) {
     const Clip* clip = nullptr;
     if (!o->clip.empty()) clip = &scene.clips[scene.find_clip(o->clip)];
     else if (!scene.clips.empty()) clip = &scene.clips[0];
-    MarkerTrajectories markers;
-    if (!o->markers.empty()) markers = load_markers(o->markers);
+    MarkerTrajectories markers, solved;
+    if (!o->solved_markers.empty() && o->markers.empty())
+      throw InputError(o->solved_markers, "--solved-markers", "needs --markers (the measured markers to connect)");
+    const double mpu = parse_length_unit(o->units, "--skeleton-units");
+    char up = o->marker_up.empty() ? 0 : o->marker_up[0];
+    if (!o->markers.empty()) markers = load_markers(o->markers, mpu, up, &up);
+    if (!o->solved_markers.empty()) solved = load_markers(o->solved_markers, mpu, up);
 
     const double start = clip ? clip->start_time() : 0.0;
     const double clip_length = clip ? clip->duration() : 0.0;
@@ -176,7 +196,10 @@ Runner add_render(CLI::App& app) {
     auto render_at = [&](size_t k) {
       pose_scene(scene, clip, times[k], pose, ws, posed);
       render::FrameContent content = render::scene_frame(scene, posed, draw);
-      if (!markers.names.empty()) content.markers = markers_at(markers, times[k] - start);
+      if (!markers.names.empty()) {
+        content.markers = markers_at(markers, times[k] - start);
+        attach_solved(content.markers, solved, times[k] - start);
+      }
       if (!o->no_caption)
         content.caption = render::frame_caption(clip ? clip->name : "", int(k) + 1, int(times.size()), times[k]);
       return renderer.render(content, settings);

@@ -22,15 +22,6 @@
 
 namespace animkit::cli {
 
-static double parse_units(const std::string& s) {
-  if (const double u = metres_per_unit(s); u > 0) return u;
-  double v = 0;
-  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || p != s.data() + s.size() || !(v > 0) || !std::isfinite(v))
-    throw InputError("", "--skeleton-units", "\"" + s + "\" is neither m, cm, mm, in nor a positive number of metres per unit");
-  return v;
-}
-
 Runner add_solve(CLI::App& app) {
   struct Opts {
     std::string markers, skeleton, markerset, units = "m", up, calibrate, out, report, filled;
@@ -55,7 +46,7 @@ Runner add_solve(CLI::App& app) {
       const bool ok = f == &o->out ? (e == ".bvh" || e == ".glb" || e == ".gltf") : f == &o->report ? e == ".json" : e == ".trc";
       if (!ok) throw InputError(*f, "output", "unsupported extension \"" + e + "\"");
     }
-    const double mpu = parse_units(o->units);
+    const double mpu = parse_length_unit(o->units, "--skeleton-units");
     // Markers, in metres.
     const std::string mext = file_extension(o->markers);
     MarkerTrajectories metres;
