@@ -170,7 +170,8 @@ C3dFile parse_c3d(const unsigned char* bytes, size_t size, const std::string& na
   read_parameters(b, pstart, c);
 
   // Parameters override the header where they are more precise (frame counts > 65535, labels).
-  if (const C3dParameter* p = c.parameter("POINT:USED"); p && !p->numbers.empty() && p->numbers[0] >= 0)
+  // POINT:USED is an int16 that writers use as unsigned (up to 65535 points).
+  if (const C3dParameter* p = c.parameter("POINT:USED"); p && !p->numbers.empty() && p->type == 2)
     c.point_count = static_cast<int>(static_cast<uint16_t>(static_cast<int16_t>(p->numbers[0])));
   if (const C3dParameter* p = c.parameter("POINT:SCALE"); p && !p->numbers.empty() && std::isfinite(p->numbers[0]) && p->numbers[0] != 0)
     c.scale = p->numbers[0];
@@ -184,6 +185,7 @@ C3dFile parse_c3d(const unsigned char* bytes, size_t size, const std::string& na
     // POINT:FRAMES as int16 wraps above 32767; as float it holds the true count.
     double pf = p->numbers[0];
     if (p->type == 2 && pf < 0) pf += 65536;
+    if (pf > 1e8) b.fail(8, "POINT:FRAMES " + std::to_string(pf) + " is implausibly large");
     if (frames <= 0 || (p->type == 4 && pf > frames)) frames = static_cast<int>(pf);
   }
   if (frames < 0) b.fail(6, "last frame " + std::to_string(c.last_frame) + " precedes first frame " + std::to_string(c.first_frame));

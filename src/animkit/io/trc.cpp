@@ -112,6 +112,7 @@ MarkerTrajectories parse_trc(const char* text, size_t size, const std::string& n
     double fr, t;
     if (!number(cells[0], &fr)) fail(lines.number(), "Frame# \"" + std::string(trim(cells[0])) + "\" is not a number");
     if (cells.size() < 2 || !number(cells[1], &t)) fail(lines.number(), "Time is missing or not a number");
+    if (!(fr >= -1e9 && fr <= 1e9)) fail(lines.number(), "Frame# " + std::string(trim(cells[0])) + " is out of range");
     if (first_frame < 0) first_frame = static_cast<int>(fr);
     // Cells beyond the markers must be empty (trailing tabs are common).
     for (size_t k = 2 + 3 * static_cast<size_t>(nm); k < cells.size(); ++k)
