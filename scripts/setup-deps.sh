@@ -15,12 +15,16 @@ packages=(
   ffmpeg                    # GIF/MP4 output of animkit render and demo
   liborocos-kdl-dev         # Orocos KDL: the peer in the IK benchmark (bench/ik_vs_kdl)
   clang libclang-rt-14-dev  # libFuzzer + sanitizers for the parser tests
-  nodejs npm                # reference poser (three.js) and gltf-validator, test-only
 )
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# Node.js and npm (test-only: the three.js reference poser and the Khronos gltf-validator) are
+# wanted as commands: a machine may have them from another packaging (e.g. a nodejs package that
+# bundles npm and conflicts with Debian's npm), so ask for Debian's only when a command is absent.
+command -v node >/dev/null 2>&1 || missing+=(nodejs)
+command -v npm >/dev/null 2>&1 || missing+=(npm)
 if ((${#missing[@]})); then
   echo "animkit: installing Debian packages: ${missing[*]}" >&2
   sudo_cmd=()

@@ -1,5 +1,7 @@
 #include "animkit/deform/dual_quaternion_skinning.h"
 
+#include "animkit/deform/skin_buffers.h"
+
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <algorithm>
@@ -62,39 +64,17 @@ bool dual_quaternion_palette(std::span<const SkinMatrix> matrices, std::span<Dua
   return true;
 }
 
-static bool overlaps(std::span<const float> a, std::span<float> b) {
-  if (a.empty() || b.empty()) return false;
-  return a.data() < b.data() + b.size() && b.data() < a.data() + a.size();
-}
-
 static bool sizes_ok(const DualQuatSkinningJob& job, std::string* why) {
-  auto fail = [&](const char* msg) {
-    if (why) *why = msg;
+  if (!detail::skin_buffers_ok(job, why)) return false;
+  if (!job.stretch.empty() && job.stretch.size() != job.palette.size()) {
+    if (why) *why = "stretch must be empty or have one matrix per palette entry";
     return false;
-  };
-  if (job.influences <= 0) return fail("influences must be positive");
-  if (job.in_positions.size() % 3) return fail("positions are not a multiple of 3 floats");
-  const size_t n = job.vertex_count();
-  if (job.out_positions.size() != job.in_positions.size()) return fail("output positions size differs from input");
-  if (job.joints.size() != n * job.influences || job.weights.size() != n * job.influences)
-    return fail("joints/weights size is not vertex_count × influences");
-  if (!job.out_normals.empty() && job.in_normals.size() != job.in_positions.size())
-    return fail("normals size differs from positions");
-  if (!job.out_normals.empty() && job.out_normals.size() != job.in_normals.size())
-    return fail("output normals size differs from input");
-  if (!job.stretch.empty() && job.stretch.size() != job.palette.size())
-    return fail("stretch must be empty or have one matrix per palette entry");
-  if (overlaps(job.in_positions, job.out_positions) || overlaps(job.in_normals, job.out_normals) ||
-      overlaps(job.in_positions, job.out_normals) || overlaps(job.in_normals, job.out_positions) ||
-      overlaps(job.out_positions, job.out_normals))
-    return fail("input and output buffers overlap");
+  }
   return true;
 }
 
 static bool joints_ok(std::span<const uint16_t> joints, size_t palette) {
-  uint16_t m = 0;
-  for (uint16_t j : joints) m = std::max(m, j);
-  return joints.empty() || m < palette;
+  return joints.empty() || detail::max_joint_index(joints) < palette;
 }
 
 bool DualQuatSkinningJob::Validate(std::string* why, bool check_joint_indices) const {

@@ -1,5 +1,7 @@
 #include "animkit/deform/skinning.h"
 
+#include "animkit/deform/skin_buffers.h"
+
 #include <algorithm>
 #include <atomic>
 #include <barrier>
@@ -34,12 +36,6 @@ void skinning_palette(std::span<const Mat4> joint_world, std::span<const Mat4> i
   for (size_t i = 0; i < joint_world.size(); ++i) out[i] = SkinMatrix::from(joint_world[i] * inverse_bind[i]);
 }
 
-static bool overlaps(std::span<const float> a, std::span<float> b) {
-  if (a.empty() || b.empty()) return false;
-  const float* a0 = a.data(); const float* a1 = a0 + a.size();
-  const float* b0 = b.data(); const float* b1 = b0 + b.size();
-  return a0 < b1 && b0 < a1;
-}
 
 // The kernels. target_clones builds each for AVX-512, AVX2+FMA and baseline x86-64 and picks
 // one at load time from the CPU's features, so one binary runs everywhere and uses 512-bit
@@ -129,27 +125,9 @@ static uint16_t max_joint(const uint16_t* __restrict J, size_t n) {
   return m;
 }
 
-static bool sizes_ok(const SkinningJob& job, std::string* why) {
-  auto fail = [&](const char* msg) {
-    if (why) *why = msg;
-    return false;
-  };
-  if (job.influences <= 0) return fail("influences must be positive");
-  if (job.in_positions.size() % 3) return fail("positions are not a multiple of 3 floats");
-  const size_t n = job.vertex_count();
-  if (job.out_positions.size() != job.in_positions.size()) return fail("output positions size differs from input");
-  if (job.joints.size() != n * job.influences || job.weights.size() != n * job.influences)
-    return fail("joints/weights size is not vertex_count × influences");
-  if (!job.out_normals.empty() && job.in_normals.size() != job.in_positions.size())
-    return fail("normals size differs from positions");
-  if (!job.out_normals.empty() && job.out_normals.size() != job.in_normals.size())
-    return fail("output normals size differs from input");
-  if (overlaps(job.in_positions, job.out_positions) || overlaps(job.in_normals, job.out_normals) ||
-      overlaps(job.in_positions, job.out_normals) || overlaps(job.in_normals, job.out_positions) ||
-      overlaps(job.out_positions, job.out_normals))
-    return fail("input and output buffers overlap");
-  return true;
-}
+static bool sizes_ok(const SkinningJob& job, std::string* why) { return detail::skin_buffers_ok(job, why); }
+
+uint16_t detail::max_joint_index(std::span<const uint16_t> joints) { return max_joint(joints.data(), joints.size()); }
 
 static bool joints_ok(const SkinningJob& job, size_t first, size_t count) {
   if (count == 0) return true;

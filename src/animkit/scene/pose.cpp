@@ -14,6 +14,20 @@ std::vector<float> default_morph_weights(const Scene& scene, int node) {
   return w;
 }
 
+// Points a skinning job (any method) at a primitive's influences and the input/output arrays.
+template <class Job>
+static void bind_mesh(Job& job, const Primitive& prim, const Points& P, const Points& N, PosedPrimitive& pp) {
+  job.influences = prim.influences.per_vertex;
+  job.joints = prim.influences.joints;
+  job.weights = prim.influences.weights;
+  job.in_positions = {P.data(), static_cast<size_t>(P.size())};
+  job.out_positions = {pp.positions.data(), static_cast<size_t>(pp.positions.size())};
+  if (N.rows()) {
+    job.in_normals = {N.data(), static_cast<size_t>(N.size())};
+    job.out_normals = {pp.normals.data(), static_cast<size_t>(pp.normals.size())};
+  }
+}
+
 static void normalize_rows(Points& p) {
   for (Eigen::Index r = 0; r < p.rows(); ++r) {
     const float len = p.row(r).norm();
@@ -94,30 +108,14 @@ void pose_scene(const Scene& scene, const Clip* clip, float t, const PoseOptions
         DualQuatSkinningJob job;
         job.palette = ws.dq_palette;
         if (ws.dq_non_rigid) job.stretch = ws.dq_stretch;
-        job.influences = prim.influences.per_vertex;
-        job.joints = prim.influences.joints;
-        job.weights = prim.influences.weights;
-        job.in_positions = {P.data(), static_cast<size_t>(P.size())};
-        job.out_positions = {pp.positions.data(), static_cast<size_t>(pp.positions.size())};
-        if (N.rows()) {
-          job.in_normals = {N.data(), static_cast<size_t>(N.size())};
-          job.out_normals = {pp.normals.data(), static_cast<size_t>(pp.normals.size())};
-        }
+        bind_mesh(job, prim, P, N, pp);
         job.Run();
         normalize_rows(pp.normals);
       } else if (skin && prim.influences.per_vertex > 0) {
         SkinningJob job;
         job.method = options.skinning;
         job.palette = ws.palette;
-        job.influences = prim.influences.per_vertex;
-        job.joints = prim.influences.joints;
-        job.weights = prim.influences.weights;
-        job.in_positions = {P.data(), static_cast<size_t>(P.size())};
-        job.out_positions = {pp.positions.data(), static_cast<size_t>(pp.positions.size())};
-        if (N.rows()) {
-          job.in_normals = {N.data(), static_cast<size_t>(N.size())};
-          job.out_normals = {pp.normals.data(), static_cast<size_t>(pp.normals.size())};
-        }
+        bind_mesh(job, prim, P, N, pp);
         job.Run();
         normalize_rows(pp.normals);
       } else {
