@@ -1,0 +1,85 @@
+// animkit solve from the command line: a synthetic take end to end, and bad input (exit codes,
+// messages naming the file and the place, nothing written on error).
+#include <gtest/gtest.h>
+
+#include "../test_support.h"
+#include "animkit/io/bvh.h"
+#include "animkit/io/trc.h"
+#include "animkit/mocap/synthetic.h"
+
+using namespace animkit;
+using test::shell_quote;
+using test::TempDir;
+
+namespace {
+
+// A 1 s synthetic take (TRC, metres, Y-up) of the fairmotion test skeleton with a marker set.
+struct Fixture {
+  TempDir dir;
+  std::string bvh = test::shared_path("data/bvh/fairmotion/sinusoidal.bvh");
+  std::string trc, set_json;
+  Fixture() {
+    const Scene s = bvh_to_scene(load_bvh(bvh), "c");
+    const mocap::MarkerSet set = mocap::make_bone_marker_set(s.skeleton, 0.1, 0.1);
+    MarkerTrajectories m = mocap::synthesize_markers(s.skeleton, s.clips[0], set, 60);
+    m.source_units = "m";
+    trc = dir.file("take.trc");
+    save_trc(m, trc);
+    set_json = dir.file("set.json");
+    test::write_text(set_json, mocap::format_marker_set(set));
+  }
+  std::string base() const { return "solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " + shell_quote(set_json); }
+};
+
+}  // namespace
+
+TEST(SolveCli, SolvesASyntheticTakeAndReports) {
+  Fixture fx;
+  const std::string out = fx.dir.file("out.bvh"), report = fx.dir.file("r.json"), filled = fx.dir.file("f.trc");
+  const test::CommandResult r =
+      test::run_cli(fx.base() + " --out " + shell_quote(out) + " --report " + shell_quote(report) + " --filled-markers " + shell_quote(filled));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = test::read_json(report);
+  ASSERT_EQ(j["rms_error_m"].size(), j["frames"].get<size_t>());
+  for (const auto& e : j["rms_error_m"]) EXPECT_LT(e.get<double>(), 1e-4);  // known offsets, no noise (units m)
+  EXPECT_GT(j["solve_frames_per_second"].get<double>(), 0);
+  EXPECT_EQ(load_bvh(out).frame_count(), j["frames"].get<int>());
+  EXPECT_EQ(load_trc(filled).frame_count(), j["frames"].get<int>());
+}
+
+TEST(SolveCli, BadInputExitsOneNamingThePlaceAndWritesNothing) {
+  Fixture fx;
+  const std::string out = fx.dir.file("out.bvh");
+  auto expect_error = [&](const std::string& args, const std::string& needle) {
+    const test::CommandResult r = test::run_cli(args);
+    EXPECT_EQ(r.exit_code, 1) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << args << "\n" << r.err;
+  };
+  expect_error(fx.base() + " --skeleton-units furlong --out " + shell_quote(out), "--skeleton-units");
+  expect_error(fx.base() + " --calibrate 5:2 --out " + shell_quote(out), "--calibrate");
+  expect_error(fx.base() + " --out " + shell_quote(fx.dir.file("out.fbx")), "unsupported extension");
+  test::write_text(fx.dir.file("badset.json"), R"({"markers": [{"name": "x", "joint": "NoSuchJoint"}]})");
+  expect_error("solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " + shell_quote(fx.dir.file("badset.json")),
+               "markers[0].joint: the skeleton has no joint \"NoSuchJoint\"");
+  test::write_text(fx.dir.file("noneset.json"), R"({"markers": [{"name": "NotInTheFile", "joint": "base", "offset": [0, 0, 0]}]})");
+  expect_error("solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " + shell_quote(fx.dir.file("noneset.json")),
+               "names none of the file's markers");
+  EXPECT_FALSE(test::fs::exists(out));
+  EXPECT_EQ(test::run_cli("solve").exit_code, 2);
+}
+
+// render draws a take's markers in scene units with lines to the solved ones.
+TEST(SolveCli, RenderShowsMarkersAndSolvedMarkers) {
+  Fixture fx;
+  const std::string filled = fx.dir.file("f.trc"), png = fx.dir.file("m.png");
+  ASSERT_EQ(test::run_cli(fx.base() + " --filled-markers " + shell_quote(filled)).exit_code, 0);
+  const test::CommandResult r = test::run_cli("render " + shell_quote(fx.bvh) + " --markers " + shell_quote(fx.trc) + " --solved-markers " +
+                                              shell_quote(filled) + " --skeleton-units m --time 0.5 --size 160x120 --out " + shell_quote(png));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(test::fs::exists(png));
+  const test::CommandResult bad = test::run_cli("render " + shell_quote(fx.bvh) + " --solved-markers " + shell_quote(filled) + " --out " +
+                                                shell_quote(fx.dir.file("n.png")));
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("--solved-markers: needs --markers"), std::string::npos) << bad.err;
+  EXPECT_FALSE(test::fs::exists(fx.dir.file("n.png")));
+}
