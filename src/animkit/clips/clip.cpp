@@ -1,5 +1,7 @@
 #include "animkit/clips/clip.h"
 
+#include "animkit/core/multiversion.h"
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -178,11 +180,6 @@ void sample_track(const Track& track, float t, int& key_hint, float* out) {
 // folded into constants, reciprocal square root normalisation), and it does not depend on a
 // track's position in the batch, so cursor and fresh sampling agree bit for bit.
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(ANIMKIT_NO_MULTIVERSION)
-#define ANIMKIT_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-#else
-#define ANIMKIT_CLONES
-#endif
 
 namespace {
 

@@ -1,5 +1,7 @@
 #include "animkit/deform/dual_quaternion_skinning.h"
 
+#include "animkit/core/multiversion.h"
+
 #include "animkit/deform/skin_buffers.h"
 
 #include <Eigen/Geometry>
@@ -14,11 +16,6 @@
 namespace animkit {
 
 // Built for AVX-512, AVX2+FMA and baseline x86-64, chosen at load time, as the LBS kernels are.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(ANIMKIT_NO_MULTIVERSION)
-#define ANIMKIT_DQS_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-#else
-#define ANIMKIT_DQS_CLONES
-#endif
 
 bool dual_quaternion_palette(std::span<const SkinMatrix> matrices, std::span<DualQuat> out,
                              std::span<StretchMatrix> stretch, bool* non_rigid, std::string* why) {
@@ -91,7 +88,7 @@ bool DualQuatSkinningJob::Validate(std::string* why, bool check_joint_indices) c
 // K is a template parameter (4, glTF's one set of influences, or 0: any count at run time) so
 // the common case unrolls completely.
 template <bool Stretch, int KFixed>
-ANIMKIT_DQS_CLONES static void dqs(const DualQuat* __restrict pal, const StretchMatrix* __restrict st, int k_runtime,
+ANIMKIT_CLONES static void dqs(const DualQuat* __restrict pal, const StretchMatrix* __restrict st, int k_runtime,
                                    const uint16_t* __restrict J, const float* __restrict W, const float* __restrict P,
                                    const float* __restrict N, float* __restrict PO, float* __restrict NO, size_t begin,
                                    size_t end) {
@@ -161,7 +158,7 @@ ANIMKIT_DQS_CLONES static void dqs(const DualQuat* __restrict pal, const Stretch
 // Rigid joints, 4 influences (the common case): straight-line code over flat arrays. GCC 12
 // still keeps it scalar (its cost model rejects the palette gathers); a hand-vectorised
 // kernel like the LBS one (palette tables in registers) is the next step for speed.
-ANIMKIT_DQS_CLONES static void dqs4(const float* __restrict pal, const uint16_t* __restrict J,
+ANIMKIT_CLONES static void dqs4(const float* __restrict pal, const uint16_t* __restrict J,
                                     const float* __restrict W, const float* __restrict P, const float* __restrict N,
                                     float* __restrict PO, float* __restrict NO, size_t begin, size_t end) {
   for (size_t v = begin; v < end; ++v) {

@@ -1,5 +1,7 @@
 #include "animkit/deform/skinning.h"
 
+#include "animkit/core/multiversion.h"
+
 #include "animkit/deform/skin_buffers.h"
 
 #include <algorithm>
@@ -40,11 +42,6 @@ void skinning_palette(std::span<const Mat4> joint_world, std::span<const Mat4> i
 // The kernels. target_clones builds each for AVX-512, AVX2+FMA and baseline x86-64 and picks
 // one at load time from the CPU's features, so one binary runs everywhere and uses 512-bit
 // vectors where they exist (never -march=native).
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(ANIMKIT_NO_MULTIVERSION)
-#define ANIMKIT_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-#else
-#define ANIMKIT_CLONES
-#endif
 
 ANIMKIT_CLONES
 static void lbs4(const SkinMatrix* __restrict pal, const uint16_t* __restrict J, const float* __restrict W,

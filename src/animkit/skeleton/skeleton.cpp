@@ -1,5 +1,7 @@
 #include "animkit/skeleton/skeleton.h"
 
+#include "animkit/core/multiversion.h"
+
 #include <cassert>
 #include <cstdint>
 #include <cstring>
@@ -8,11 +10,6 @@
 
 namespace animkit {
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(ANIMKIT_NO_MULTIVERSION)
-#define ANIMKIT_CLONES_LM __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-#else
-#define ANIMKIT_CLONES_LM
-#endif
 
 int Skeleton::find(std::string_view name) const {
   for (int j = 0; j < size(); ++j)
@@ -37,7 +34,7 @@ int Skeleton::add_joint(std::string name, int parent, const Transform& local) {
   return size() - 1;
 }
 
-ANIMKIT_CLONES_LM
+ANIMKIT_CLONES
 void local_matrices(std::span<const Transform> locals, std::span<Mat4> out) {
   assert(out.size() >= locals.size());
   for (size_t j = 0; j < locals.size(); ++j)
@@ -57,11 +54,6 @@ static inline bool is_affine(const Mat4& m) {
 
 // Multiversioned like the skinning kernels: the AVX2/AVX-512 clones broadcast from memory and
 // fuse the multiply-adds, which about halves the instruction count per joint.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(ANIMKIT_NO_MULTIVERSION)
-#define ANIMKIT_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-#else
-#define ANIMKIT_CLONES
-#endif
 
 ANIMKIT_CLONES
 void local_to_model(std::span<const int> parents, std::span<const Mat4> locals, std::span<Mat4> models) {
