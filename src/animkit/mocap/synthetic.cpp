@@ -35,14 +35,24 @@ MarkerSet make_bone_marker_set(const Skeleton& sk, double min_fraction, double r
   return set;
 }
 
-static void world_of(const Skeleton& sk, const Clip& clip, float t, SamplingCursor& cursor, std::vector<Transform>& locals,
-                     std::vector<Mat4>& lm, std::vector<Mat4>& world) {
-  locals.assign(sk.rest.begin(), sk.rest.end());
-  std::vector<std::vector<float>> w;
-  sample_clip(clip, t, Extrapolation::Clamp, cursor, locals, w);
+namespace {
+// Buffers for posing a skeleton frame after frame without allocating.
+struct Poser {
+  SamplingCursor cursor;
+  std::vector<Transform> locals;
+  std::vector<std::vector<float>> weights;
+  std::vector<Mat4> lm, world;
+};
+}  // namespace
+
+static void world_of(const Skeleton& sk, const Clip& clip, float t, Poser& ps) {
+  ps.locals.assign(sk.rest.begin(), sk.rest.end());
+  sample_clip(clip, t, Extrapolation::Clamp, ps.cursor, ps.locals, ps.weights);
+  std::vector<Mat4>& lm = ps.lm;
+  std::vector<Mat4>& world = ps.world;
   lm.resize(sk.size());
   world.resize(sk.size());
-  local_matrices(locals, lm);
+  local_matrices(ps.locals, lm);
   local_to_model(sk.parents, lm, world);
 }
 
@@ -57,18 +67,15 @@ MarkerTrajectories synthesize_markers(const Skeleton& sk, const Clip& clip, cons
   m.up_axis = 'y';
   m.positions.resize(nf, 3 * nm);
   m.valid.setConstant(nf, nm, true);
-  if (truth) truth->resize(nf, 3 * sk.size());
+  if (truth) *truth = joint_positions_of(sk, clip, nf, rate);
   std::mt19937_64 rng(o.seed);
   std::normal_distribution<double> noise(0, 1);
   std::uniform_real_distribution<double> uni(0, 1);
-  SamplingCursor cursor;
-  cursor.reset(clip);
-  std::vector<Transform> locals;
-  std::vector<Mat4> lm, world;
+  Poser ps;
+  ps.cursor.reset(clip);
   for (int f = 0; f < nf; ++f) {
-    world_of(sk, clip, static_cast<float>(clip.start_time() + f / rate), cursor, locals, lm, world);
-    if (truth)
-      for (int j = 0; j < sk.size(); ++j) truth->block<1, 3>(f, 3 * j) = world[j].block<3, 1>(0, 3).cast<double>().transpose();
+    world_of(sk, clip, static_cast<float>(clip.start_time() + f / rate), ps);
+    const std::vector<Mat4>& world = ps.world;
     for (int i = 0; i < nm; ++i) {
       const MarkerSpec& s = set.markers[i];
       const Eigen::Matrix4d W = world[s.joint].cast<double>();
@@ -85,13 +92,11 @@ MarkerTrajectories synthesize_markers(const Skeleton& sk, const Clip& clip, cons
 
 Eigen::MatrixXd joint_positions_of(const Skeleton& sk, const Clip& clip, int frames, double rate) {
   Eigen::MatrixXd out(frames, 3 * sk.size());
-  SamplingCursor cursor;
-  cursor.reset(clip);
-  std::vector<Transform> locals;
-  std::vector<Mat4> lm, world;
+  Poser ps;
+  ps.cursor.reset(clip);
   for (int f = 0; f < frames; ++f) {
-    world_of(sk, clip, static_cast<float>(clip.start_time() + f / rate), cursor, locals, lm, world);
-    for (int j = 0; j < sk.size(); ++j) out.block<1, 3>(f, 3 * j) = world[j].block<3, 1>(0, 3).cast<double>().transpose();
+    world_of(sk, clip, static_cast<float>(clip.start_time() + f / rate), ps);
+    for (int j = 0; j < sk.size(); ++j) out.block<1, 3>(f, 3 * j) = ps.world[j].block<3, 1>(0, 3).cast<double>().transpose();
   }
   return out;
 }
