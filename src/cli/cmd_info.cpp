@@ -6,6 +6,7 @@
 #include "animkit/core/error.h"
 
 #include "animkit/core/file_io.h"
+#include "animkit/deform/cage_deformer.h"
 #include "animkit/io/bvh.h"
 #include "animkit/io/c3d.h"
 #include "animkit/io/trc.h"
@@ -72,6 +73,12 @@ static nlohmann::ordered_json describe(const Scene& s) {
                       {"morph_targets", m.target_count()}, {"skinned", skinned}, {"influence_slots", max_influences}});
   }
   j["meshes"] = meshes;
+  json cages = json::array();
+  for (const CageBinding& b : s.cages)
+    cages.push_back({{"node", b.node}, {"mesh", s.nodes[b.node].mesh}, {"cage_node", b.cage_node},
+                     {"cage_mesh", b.cage_node >= 0 && b.cage_node < int(s.nodes.size()) ? s.nodes[b.cage_node].mesh : -1},
+                     {"method", to_string(b.method)}});
+  j["cages"] = cages;
   return j;
 }
 
@@ -138,7 +145,7 @@ Runner add_info(CLI::App& app) {
     const std::string ext = file_extension(o->file);
     if (ext == ".bvh") return info_bvh(o->file, o->json);
     if (ext == ".c3d" || ext == ".trc") return info_markers(o->file, o->json);
-    const Scene s = load_scene(o->file);
+    const Scene s = load_scene(o->file, /*bind=*/false);  // the structure; no cage coordinates needed
     const nlohmann::ordered_json j = describe(s);
     if (o->json) {
       std::printf("%s\n", j.dump(2).c_str());
@@ -154,6 +161,9 @@ Runner add_info(CLI::App& app) {
                   m["name"].get<std::string>().c_str(), m["primitives"].get<size_t>(), m["vertices"].get<size_t>(),
                   m["triangles"].get<size_t>(), m["morph_targets"].get<size_t>(),
                   m["skinned"].get<bool>() ? "skinned" : "not skinned");
+    for (const auto& c : j["cages"])
+      std::printf("cage rig: node %d (mesh %d) follows the cage node %d (mesh %d), %s coordinates\n", c["node"].get<int>(),
+                  c["mesh"].get<int>(), c["cage_node"].get<int>(), c["cage_mesh"].get<int>(), c["method"].get<std::string>().c_str());
     return 0;
   };
 }

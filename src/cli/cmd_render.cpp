@@ -1,5 +1,5 @@
 // animkit render FILE [--clip C] [--time T | --fps F [--duration D]] [--skinning lbs|dqs|rigid]
-//                [--skeleton] [--markers M.(c3d|trc)] [--size WxH] [--camera E/T/U] --out OUT.(png|gif|mp4)
+//                [--skeleton] [--cage] [--markers M.(c3d|trc)] [--size WxH] [--camera E/T/U] --out OUT.(png|gif|mp4)
 #include <unistd.h>
 
 #include <algorithm>
@@ -93,7 +93,7 @@ Runner add_render(CLI::App& app) {
   struct Opts {
     std::string file, clip, skinning = "lbs", markers, solved_markers, marker_up, units = "m", size = "640x480", camera, out;
     double time = 0, fps = 0, duration = -1;
-    bool skeleton = false, wireframe = false, no_ground = false, no_caption = false, no_mesh = false;
+    bool skeleton = false, cages = false, wireframe = false, no_ground = false, no_caption = false, no_mesh = false;
   };
   auto o = std::make_shared<Opts>();
   app.add_option("FILE", o->file, "Scene file (.gltf, .glb, .bvh)")->required();
@@ -110,6 +110,7 @@ Runner add_render(CLI::App& app) {
       ->capture_default_str();
   app.add_flag("--skeleton", o->skeleton, "Draw the skeleton (bones and joints) over the meshes");
   app.add_flag("--wireframe", o->wireframe, "Draw mesh edges over the shaded surface");
+  app.add_flag("--cage", o->cages, "Draw the cages of cage rigs as their edges (hidden by default)");
   app.add_flag("--no-mesh", o->no_mesh, "Leave the meshes out (skeleton only)");
   app.add_flag("--no-ground", o->no_ground, "Leave out the ground grid");
   app.add_flag("--no-caption", o->no_caption, "Leave out the frame/time caption");
@@ -163,6 +164,7 @@ Runner add_render(CLI::App& app) {
 
     render::SceneDrawOptions draw;
     draw.skeleton = o->skeleton || o->no_mesh;
+    draw.cages = o->cages;
     draw.meshes = !o->no_mesh;
     // Frame the whole clip (sampled at 30 fps, at most 600 poses) so stills of one clip share a camera.
     std::vector<float> framing_times = times;

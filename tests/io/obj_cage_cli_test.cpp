@@ -119,5 +119,70 @@ TEST(CageCli, BadCagesAreErrorsNamingTheLineAndWriteNothing) {
                           " --method harmonic --out " + f.q("out.obj")).exit_code, 2);
 }
 
+// `cage --key T=CAGE.obj --out RIG.glb`: a cage rig that `info`, `pose` and glTF consumers read.
+TEST(CageCli, KeyedCagesMakeARigThatPosesAnywhere) {
+  Files f;
+  Eigen::Matrix3d A;
+  A << 1.1, 0.2, 0, -0.1, 0.8, 0.2, 0.1, 0, 1.3;
+  const Eigen::Vector3d b(0.2, 0.5, -0.3);
+  save_obj(f.moved_cage(A, b), f.path("moved.obj"));
+  auto r = test::run_cli("cage " + f.q("mesh.obj") + " --cage " + f.q("cage.obj") + " --key 0=" + f.q("cage.obj") +
+                         " --key 2=" + f.q("moved.obj") + " --out " + f.q("rig.glb") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["keys"], 2);
+  EXPECT_EQ(j["clip"], "cage");
+  EXPECT_FLOAT_EQ(j["duration"].get<float>(), 2.0f);
+
+  r = test::run_cli("info " + f.q("rig.glb") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["cages"].size(), 1u);
+  EXPECT_EQ(j["cages"][0]["method"], "mvc");
+  EXPECT_EQ(j["meshes"][j["cages"][0]["cage_mesh"].get<int>()]["morph_targets"], 2);
+
+  // Halfway, the cage is the average of the keys: an affine map too, (A + I)/2, b/2.
+  const Eigen::Matrix3d Ah = 0.5 * (A + Eigen::Matrix3d::Identity());
+  const CagePoints expected = (f.mesh.positions * Ah.transpose()).rowwise() + 0.5 * b.transpose();
+  const double diag = (expected.colwise().maxCoeff() - expected.colwise().minCoeff()).norm();
+  r = test::run_cli("pose " + f.q("rig.glb") + " --time 1 --json --out " + f.q("posed.obj"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["meshes"][0]["node"], 0);  // the rig's mesh node; node 1 is its cage
+  const auto& pos = j["meshes"][0]["primitives"][0]["positions"];
+  ASSERT_EQ(pos.size(), static_cast<size_t>(3 * f.mesh.positions.rows()));
+  double worst = 0;
+  for (Eigen::Index v = 0; v < f.mesh.positions.rows(); ++v)
+    worst = std::max(worst, (Eigen::Vector3d(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]) - expected.row(v).transpose()).norm());
+  EXPECT_LT(worst, 1e-5 * diag);
+  EXPECT_TRUE(test::fs::exists(f.path("posed.obj")));
+}
+
+TEST(CageCli, RigOptionMistakesAreUsageErrors) {
+  Files f;
+  const std::string base = "cage " + f.q("mesh.obj") + " --cage " + f.q("cage.obj");
+  for (const std::string& args : {
+           base + " --key 1=" + f.q("cage.obj") + " --key 0.5=" + f.q("cage.obj") + " --out " + f.q("rig.glb"),  // decreasing
+           base + " --key x=" + f.q("cage.obj") + " --out " + f.q("rig.glb"),                               // not a time
+           base + " --key " + f.q("cage.obj") + " --out " + f.q("rig.glb"),                                 // no '='
+           base + " --deformed-cage " + f.q("cage.obj") + " --out " + f.q("rig.glb"),                       // obj-only option
+           base + " --sparsify 1e-3 --out " + f.q("rig.glb"),
+           base + " --out " + f.q("out.obj"),                                                               // needs --deformed-cage
+           base + " --key 0=" + f.q("cage.obj") + " --deformed-cage " + f.q("cage.obj") + " --out " + f.q("out.obj"),
+           base + " --deformed-cage " + f.q("cage.obj") + " --out " + f.q("out.ply")}) {
+    const auto r = test::run_cli(args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+  }
+  EXPECT_TRUE(f.dir.list() == (std::vector<std::string>{"cage.obj", "mesh.obj"}));
+  // A key cage with another topology is an input error naming its line.
+  ObjMesh other = f.cage;
+  std::swap(other.triangles[0], other.triangles[1]);
+  save_obj(other, f.path("other.obj"));
+  const auto r = test::run_cli(base + " --key 0=" + f.q("other.obj") + " --out " + f.q("rig.glb"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(test::contains(r.err, "other.obj: line ")) << r.err;
+  EXPECT_FALSE(test::fs::exists(f.path("rig.glb")));
+}
+
 }  // namespace
 }  // namespace animkit

@@ -14,6 +14,7 @@
 #include "animkit/render/renderer.h"
 #include "animkit/render/scene_frame.h"
 #include "animkit/render/video.h"
+#include "animkit/scene/cage_rig.h"
 #include "animkit/scene/procedural_character.h"
 #include "test_support.h"
 
@@ -221,6 +222,41 @@ TEST(Content, MeshWithoutNormalsGetsSmoothNormals) {
   const std::vector<float> n = smooth_normals(p, i);
   ASSERT_EQ(n.size(), 9u);
   for (int v = 0; v < 3; ++v) EXPECT_NEAR(n[3 * v + 2], 1.0f, 1e-6f);
+}
+
+TEST(Content, CageRigsHideTheirCageUnlessAskedThenDrawItsEdges) {
+  CagePoints cage, sphere;
+  CageFaces cf, sf;
+  box_cage(Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(1, 1, 1), 1, cage, cf);
+  // An octahedron inside the cage as the mesh.
+  sphere.resize(6, 3);
+  sphere << 0.5, 0, 0, -0.5, 0, 0, 0, 0.5, 0, 0, -0.5, 0, 0, 0, 0.5, 0, 0, -0.5;
+  const std::vector<uint32_t> tris = {0, 2, 4, 2, 1, 4, 1, 3, 4, 3, 0, 4, 2, 0, 5, 1, 2, 5, 3, 1, 5, 0, 3, 5};
+  const Scene s = make_cage_rig(sphere.cast<float>(), tris, cage, cf, CageMethod::MeanValue, {0.0f, 1.0f},
+                                {cage, 1.5 * cage}, "cage", 1);
+  PoseWorkspace ws;
+  PosedScene posed;
+  pose_scene(s, &s.clips[0], 1.0f, {}, ws, posed);
+  SceneDrawOptions o;
+  FrameContent f = scene_frame(s, posed, o);
+  ASSERT_EQ(f.meshes.size(), 1u);
+  EXPECT_FALSE(f.meshes[0].edges_only);
+  EXPECT_NEAR(f.meshes[0].positions[0], 0.75f, 1e-5f);  // the mesh, scaled with its cage
+  o.cages = true;
+  f = scene_frame(s, posed, o);
+  ASSERT_EQ(f.meshes.size(), 2u);
+  EXPECT_TRUE(f.meshes[1].edges_only);
+  EXPECT_EQ(f.meshes[1].indices.size(), static_cast<size_t>(cf.size()));
+  // Drawn: the edges add foreground pixels around the mesh.
+  Renderer& r = shared_renderer();
+  RenderSettings st;
+  st.width = 160, st.height = 120;
+  const std::vector<float> t1{1.0f};
+  st.camera = frame_bounds(animation_bounds(s, &s.clips[0], t1, {}, o), 160.0f / 120.0f);
+  const Image with = r.render(f, st);
+  f.meshes.pop_back();
+  const Image without = r.render(f, st);
+  EXPECT_GT(compare_images(with, without, 24).fraction_over_tolerance, 0.01);
 }
 
 // ------------------------------------------------------------------------------------------

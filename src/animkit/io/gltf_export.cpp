@@ -8,6 +8,7 @@
 
 #include "animkit/core/error.h"
 #include "animkit/core/file_io.h"
+#include "animkit/deform/cage_deformer.h"
 #include "animkit/io/gltf.h"
 
 namespace animkit {
@@ -90,6 +91,14 @@ void save_gltf(const Scene& scene, const std::string& path) {
     gn.skin = n.skin;
     gn.weights.assign(n.weights.begin(), n.weights.end());
     m.nodes.push_back(gn);
+  }
+  for (const CageBinding& b : scene.cages) {
+    tinygltf::Value::Object cage;
+    cage["cage"] = tinygltf::Value(b.cage_node);
+    cage["method"] = tinygltf::Value(std::string(to_string(b.method)));
+    tinygltf::Value::Object extras;
+    extras["animkit_cage"] = tinygltf::Value(cage);
+    m.nodes.at(b.node).extras = tinygltf::Value(extras);
   }
   tinygltf::Scene gs;
   for (size_t i = 0; i < scene.nodes.size(); ++i) {

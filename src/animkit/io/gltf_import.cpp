@@ -11,6 +11,7 @@
 #include "animkit/core/error.h"
 #include "animkit/core/file_io.h"
 #include "animkit/deform/blend_shapes.h"
+#include "animkit/deform/cage_deformer.h"
 #include "animkit/io/gltf.h"
 
 namespace animkit {
@@ -465,6 +466,34 @@ void read_animations(const Model& m, const Reader& r, Scene& s) {
   if (ignored) warn(r.file() + ": ignored " + std::to_string(ignored) + " animation channel(s) without target.node");
 }
 
+// animkit's cage rigs: node extras {"animkit_cage": {"cage": NODE, "method": "mvc"|"green"}}.
+// Only the structure is read here; bind_cages() (load_scene) checks the cage and computes
+// the coordinates.
+void read_cage_bindings(const Model& m, const Reader& r, Scene& s) {
+  for (size_t i = 0; i < m.nodes.size(); ++i) {
+    const tinygltf::Value& ex = m.nodes[i].extras;
+    if (!ex.IsObject() || !ex.Has("animkit_cage")) continue;
+    const std::string where = idx("nodes", i) + ".extras.animkit_cage";
+    const tinygltf::Value& c = ex.Get("animkit_cage");
+    if (!c.IsObject()) r.fail(where, "must be an object {\"cage\": node index, \"method\": \"mvc\"|\"green\"}");
+    if (!c.Has("cage") || !c.Get("cage").IsInt()) r.fail(where + ".cage", "must be a node index");
+    CageBinding b;
+    b.node = static_cast<int>(i);
+    b.cage_node = c.Get("cage").GetNumberAsInt();
+    if (b.cage_node < 0 || static_cast<size_t>(b.cage_node) >= m.nodes.size())
+      r.fail(where + ".cage", "node index " + std::to_string(b.cage_node) + " out of range (the file has " +
+                                  std::to_string(m.nodes.size()) + " nodes)");
+    b.method = CageMethod::MeanValue;
+    if (c.Has("method")) {
+      const tinygltf::Value& mv = c.Get("method");
+      const std::string method = mv.IsString() ? mv.Get<std::string>() : "";
+      if (method == "green") b.method = CageMethod::Green;
+      else if (method != "mvc") r.fail(where + ".method", "must be \"mvc\" or \"green\"");
+    }
+    s.cages.push_back(b);
+  }
+}
+
 Scene convert(const Model& m, const std::string& file, const std::string& format) {
   Reader r(m, file);
   Scene s;
@@ -476,6 +505,7 @@ Scene convert(const Model& m, const std::string& file, const std::string& format
   read_meshes(m, r, s, report);
   read_skins(m, r, s);
   read_animations(m, r, s);
+  read_cage_bindings(m, r, s);
   if (report.renormalised)
     warn(file + ": " + std::to_string(report.renormalised) + " vertex weight set(s) did not sum to 1 and were normalised (first: " +
          report.first_where + ")");

@@ -6,12 +6,17 @@
 #include "animkit/core/file_io.h"
 #include "animkit/io/bvh.h"
 #include "animkit/io/gltf.h"
+#include "animkit/scene/cage_rig.h"
 
 namespace animkit {
 
-Scene load_scene(const std::string& path) {
+Scene load_scene(const std::string& path, bool bind) {
   const std::string ext = file_extension(path);
-  if (ext == ".gltf" || ext == ".glb") return load_gltf(path);
+  if (ext == ".gltf" || ext == ".glb") {
+    Scene s = load_gltf(path);
+    if (bind) bind_cages(s);
+    return s;
+  }
   if (ext == ".bvh") {
     Scene s = bvh_to_scene(load_bvh(path), std::filesystem::path(path).stem().string());
     s.source = path;

@@ -7,8 +7,10 @@
 namespace animkit {
 
 /// Loads a scene by extension: .gltf/.glb (glTF 2.0), .bvh (one clip named after the file).
-/// Throws InputError for an unknown format or a malformed file.
-Scene load_scene(const std::string& path);
+/// Throws InputError for an unknown format or a malformed file. Cage rigs are bound
+/// (bind_cages: their coordinates computed) unless `bind` is false (structure only, e.g. for
+/// `animkit info`).
+Scene load_scene(const std::string& path, bool bind = true);
 
 /// Writes a scene by extension: .gltf/.glb (all clips) or .bvh (`clip` sampled at `fps`,
 /// 0 = its own rate, rotations as Euler angles in `euler_order`).

@@ -16,6 +16,7 @@
 #include <stdexcept>
 
 #include "animkit/core/error.h"
+#include "animkit/deform/vertex_normals.h"
 #include "animkit/render/font.h"
 
 namespace animkit::render {
@@ -41,23 +42,8 @@ std::pair<int, int> parse_image_size(const std::string& text, const std::string&
 }
 
 std::vector<float> smooth_normals(std::span<const float> p, std::span<const uint32_t> idx) {
-  const size_t n = p.size() / 3;
-  std::vector<float> out(n * 3, 0.0f);
-  for (size_t t = 0; t + 2 < idx.size(); t += 3) {
-    const uint32_t a = idx[t], b = idx[t + 1], c = idx[t + 2];
-    if (a >= n || b >= n || c >= n) continue;
-    const Vec3 pa(p[3 * a], p[3 * a + 1], p[3 * a + 2]), pb(p[3 * b], p[3 * b + 1], p[3 * b + 2]),
-        pc(p[3 * c], p[3 * c + 1], p[3 * c + 2]);
-    const Vec3 f = (pb - pa).cross(pc - pa);  // length = 2 × area: area weighting for free
-    for (uint32_t v : {a, b, c})
-      for (int k = 0; k < 3; ++k) out[3 * v + k] += f[k];
-  }
-  for (size_t v = 0; v < n; ++v) {
-    Eigen::Map<Vec3> m(out.data() + 3 * v);
-    const float len = m.norm();
-    if (len > 0) m /= len;
-    else m = Vec3::UnitY();
-  }
+  std::vector<float> out(p.size() / 3 * 3);
+  vertex_normals(p.data(), p.size() / 3, idx, out.data());
   return out;
 }
 
@@ -509,6 +495,15 @@ Image Renderer::Impl::render(const FrameContent& content, const RenderSettings& 
   surface.set("normal_matrix", Eigen::Matrix3f(Eigen::Matrix3f::Identity()));
   for (const MeshView& m : content.meshes) {
     if (m.indices.empty()) continue;
+    if (m.edges_only) {  // unlit lines, depth-tested, so the mesh inside shows through
+      glPolygonMode(GL_FRONT_AND_BACK, GL_LINE);
+      surface.set("unlit", 1);
+      surface.set("base_color", Vec3(0.16f, 0.45f, 0.85f));
+      surface.set("opacity", 0.9f);
+      draw_indexed(m.positions, {}, m.indices);
+      glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
+      continue;
+    }
     std::span<const float> normals = m.normals;
     if (normals.empty()) {
       normal_scratch = smooth_normals(m.positions, m.indices);

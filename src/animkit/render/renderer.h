@@ -20,6 +20,7 @@ struct MeshView {
   std::span<const float> positions;  ///< vertex_count × 3
   std::span<const float> normals;    ///< vertex_count × 3, or empty: smooth normals are computed
   std::span<const uint32_t> indices; ///< 3 per triangle
+  bool edges_only = false;           ///< drawn as its edges alone (a cage around a mesh)
 };
 
 /// Marker positions of one frame. `valid[i]` false: a gap (nothing drawn). `solved`, when not

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "animkit/core/error.h"
+#include "animkit/scene/cage_rig.h"
 
 namespace animkit::render {
 
@@ -26,6 +27,8 @@ FrameContent scene_frame(const Scene& scene, const PosedScene& posed, const Scen
   if (options.meshes)
     for (const PosedMesh& pm : posed.meshes) {
       if (pm.mesh < 0 || pm.mesh >= int(scene.meshes.size())) continue;
+      const bool cage = is_cage_node(scene, pm.node);
+      if (cage && !options.cages) continue;
       const Mesh& mesh = scene.meshes[pm.mesh];
       for (size_t p = 0; p < pm.primitives.size() && p < mesh.primitives.size(); ++p) {
         const PosedPrimitive& pp = pm.primitives[p];
@@ -35,6 +38,7 @@ FrameContent scene_frame(const Scene& scene, const PosedScene& posed, const Scen
         v.positions = {pp.positions.data(), static_cast<size_t>(pp.positions.size())};
         if (pp.normals.rows() == pp.positions.rows()) v.normals = {pp.normals.data(), static_cast<size_t>(pp.normals.size())};
         v.indices = prim.indices;
+        v.edges_only = cage;
         f.meshes.push_back(v);
       }
     }

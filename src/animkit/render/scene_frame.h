@@ -14,6 +14,7 @@ namespace animkit::render {
 struct SceneDrawOptions {
   bool meshes = true;
   bool skeleton = false;  ///< bones and joints (always drawn for a scene without meshes, e.g. BVH)
+  bool cages = false;     ///< the cages of cage rigs too, as edges (else hidden)
 };
 
 /// The nodes drawn as the skeleton: the union of the skins' joints, or every node when the

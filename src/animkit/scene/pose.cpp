@@ -2,6 +2,8 @@
 
 #include "animkit/core/error.h"
 #include "animkit/deform/blend_shapes.h"
+#include "animkit/deform/vertex_normals.h"
+#include "animkit/scene/cage_rig.h"
 
 namespace animkit {
 
@@ -32,6 +34,31 @@ static void normalize_rows(Points& p) {
   for (Eigen::Index r = 0; r < p.rows(); ++r) {
     const float len = p.row(r).norm();
     if (len > 0) p.row(r) /= len;
+  }
+}
+
+// Second pass: every cage-bound mesh instance as W · controls of its posed cage.
+static void pose_cage_bound_meshes(const Scene& scene, PoseWorkspace& ws, PosedScene& out) {
+  for (const CageBinding& b : scene.cages) {
+    if (!b.bound) throw std::logic_error("pose_scene: the cage bindings of " + scene.source + " are not prepared (call bind_cages)");
+    const PosedMesh* cage = nullptr;
+    PosedMesh* target = nullptr;
+    for (PosedMesh& pm : out.meshes) {
+      if (pm.node == b.cage_node) cage = &pm;
+      if (pm.node == b.node) target = &pm;
+    }
+    if (!cage || !target) continue;
+    ws.posed_cage = cage->primitives.at(0).positions.cast<double>();
+    cage_controls(b.method, b.bound->rest_cage, ws.posed_cage, b.bound->faces, ws.cage_controls);
+    ws.cage_controls_f = ws.cage_controls.cast<float>();
+    const Mesh& mesh = scene.meshes[target->mesh];
+    target->primitives.resize(mesh.primitives.size());
+    for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+      PosedPrimitive& pp = target->primitives[p];
+      deform_with_cage(b.bound->primitives.at(p), ws.cage_controls_f, pp.positions);
+      if (mesh.primitives[p].normals.rows()) vertex_normals(pp.positions, mesh.primitives[p].indices, pp.normals);
+      else pp.normals.resize(0, 3);
+    }
   }
 }
 
@@ -71,6 +98,7 @@ void pose_scene(const Scene& scene, const Clip* clip, float t, const PoseOptions
     PosedMesh& pm = out.meshes.emplace_back();
     pm.node = static_cast<int>(ni);
     pm.mesh = node.mesh;
+    if (cage_binding_of(scene, static_cast<int>(ni)) >= 0) continue;  // after its cage, below
     const std::vector<float>& animated = ws.weights[scene.joint_of_node[ni]];
     const std::vector<float> weights = animated.empty() ? default_morph_weights(scene, static_cast<int>(ni)) : animated;
 
@@ -126,6 +154,7 @@ void pose_scene(const Scene& scene, const Clip* clip, float t, const PoseOptions
       }
     }
   }
+  pose_cage_bound_meshes(scene, ws, out);
 }
 
 }  // namespace animkit

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "animkit/clips/clip.h"
+#include "animkit/deform/cage_mesh.h"
 #include "animkit/deform/dual_quaternion_skinning.h"
 #include "animkit/deform/skinning.h"
 #include "animkit/scene/scene.h"
@@ -38,6 +39,8 @@ struct PoseWorkspace {
   std::vector<StretchMatrix> dq_stretch;   ///< its non-rigid parts (used when dq_non_rigid)
   bool dq_non_rigid = false;
   Points morphed_positions, morphed_normals;
+  CagePoints posed_cage, cage_controls;  ///< cage rigs (Scene::cages)
+  Points cage_controls_f;
 };
 
 struct PoseOptions {
@@ -46,7 +49,9 @@ struct PoseOptions {
   bool meshes = true;  ///< false: node transforms only
 };
 
-/// Poses `scene` at time t of `clip` (nullptr: the rest pose).
+/// Poses `scene` at time t of `clip` (nullptr: the rest pose). Cage-deformed meshes
+/// (Scene::cages, prepared by bind_cages()) follow their posed cages; their normals, if the
+/// primitive has normals, are recomputed from the deformed triangles.
 void pose_scene(const Scene& scene, const Clip* clip, float t, const PoseOptions& options, PoseWorkspace& ws,
                 PosedScene& out);
 

@@ -2,6 +2,7 @@
 // The in-memory scene every reader produces and every writer consumes: a node hierarchy (its
 // skeleton), meshes with morph targets and skin influences, skins and clips. It mirrors glTF's
 // model, so glTF round-trips, and BVH/other readers fill the parts they have.
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -48,6 +49,20 @@ struct Node {
   std::vector<float> weights;       ///< node's morph weights override, or empty
 };
 
+enum class CageMethod;
+struct BoundCage;  // scene/cage_rig.h: the coordinates, computed once by bind_cages()
+
+/// A mesh instance deformed by a cage: every vertex of `node`'s mesh follows the posed cage
+/// (the world-space mesh of `cage_node`, itself animated by anything glTF animates: morph
+/// weights for keyframed cage positions, skinning, node transforms). Stored in glTF as the
+/// node extras {"animkit_cage": {"cage": cage_node, "method": "mvc"|"green"}}.
+struct CageBinding {
+  int node = -1;
+  int cage_node = -1;
+  CageMethod method{};
+  std::shared_ptr<const BoundCage> bound;  ///< set by bind_cages(); shared between copies
+};
+
 struct Scene {
   std::string source;   ///< the file it came from
   std::string format;   ///< e.g. "glTF 2.0 binary (.glb)"
@@ -55,6 +70,7 @@ struct Scene {
   std::vector<Mesh> meshes;
   std::vector<Skin> skins;
   std::vector<Clip> clips;  ///< track targets are skeleton joint indices (see below)
+  std::vector<CageBinding> cages;  ///< cage-deformed mesh instances
 
   /// The node hierarchy ordered parent-before-child, for FK. Built by build_skeleton().
   Skeleton skeleton;
