@@ -25,6 +25,7 @@ namespace animkit::cli {
 Runner add_solve(CLI::App& app) {
   struct Opts {
     std::string markers, skeleton, markerset, units = "m", up, calibrate, out, report, filled;
+    double placement_sigma = 0.01;
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
@@ -35,6 +36,10 @@ Runner add_solve(CLI::App& app) {
   app.add_option("--marker-up", o->up, "Up axis of the markers (y or z; default from C3D POINT:Y_SCREEN, else y)")
       ->check(CLI::IsMember({"y", "z"}));
   app.add_option("--calibrate", o->calibrate, "Calibrate marker offsets on frames FIRST:LAST (0-based, inclusive)");
+  app.add_option("--placement-prior", o->placement_sigma,
+                 "Calibration: how far (metres, 1 sigma) a marker with a \"guess\" may move from it (0: no pull)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_option("--out", o->out, "Write the solved motion (.bvh with the skeleton's layout, or .glb/.gltf)");
   app.add_option("--report", o->report, "Write a JSON report (errors per frame and per marker, speed)");
   app.add_option("--filled-markers", o->filled, "Write the markers predicted by the solved skeleton, gaps filled (.trc)");
@@ -71,6 +76,8 @@ Runner add_solve(CLI::App& app) {
     if (!o->calibrate.empty() || need_calibration) {
       mocap::CalibrationOptions co;
       co.robust_scale = 0.02 / mpu;
+      co.guess_sigma = o->placement_sigma / mpu;
+      co.marker_sigma = 0.005 / mpu;  // a good optical system's noise
       if (!o->calibrate.empty()) {
         const size_t colon = o->calibrate.find(':');
         int a = -1, b = -1;

@@ -1,5 +1,6 @@
 // Full-body motion from synthetic markers made from real mocap (CMU 01_01 on its own skeleton).
 #include <gtest/gtest.h>
+#include <random>
 
 #include "animkit/io/bvh.h"
 #include "animkit/mocap/synthetic.h"
@@ -118,12 +119,12 @@ TEST(Tracker, NoisyTakeWithGapsStaysOnTrack) {
 #include "animkit/mocap/calibrate.h"
 
 // Offsets unknown (calibrated from the first second), 5 mm noise, 10% of samples dropped and
-// one marker missing for 2 s: mean joint error < 15 mm, no frame above 40 mm (issue 5).
-// DISABLED: not met yet (measured 2026-12-14: mean 38 mm, worst frame 41 mm). The fit reaches
-// the noise floor (marker RMS 6.8 mm) but a second of hopping turns the segments too little to
-// separate marker offsets from poses, and leaf segments have an exact rotation gauge; the
-// calibration needs priors on the offsets (a template marker set) or a range-of-motion take.
-TEST(Calibration, DISABLED_UnknownOffsetsNoiseAndGaps) {
+// one marker missing for 2 s: mean joint error < 15 mm, no frame above 40 mm (issue 5). The
+// offsets start from a placement template 2 cm (rms) off the truth, pulled towards it with
+// σ = 1 cm: one second of hopping turns the segments too little relative to each other to
+// separate the offsets from the poses without it (with no prior: 38 mm). Measured: 12.1 mm
+// mean, 16 mm worst (template alone 14.1 / 25 mm); seeds 1–4 give 9.5–12.3 mm mean.
+TEST(Calibration, UnknownOffsetsFromATemplateNoiseAndGaps) {
   const Take& t = cmu();
   const Skeleton& sk = t.scene.skeleton;
   const MarkerSet truth_set = make_bone_marker_set(sk, 0.12);
@@ -136,13 +137,21 @@ TEST(Calibration, DISABLED_UnknownOffsetsNoiseAndGaps) {
   so.gap_frames = 240;
   const MarkerTrajectories m = synthesize_markers(sk, t.clip, truth_set, 120, so, &truth);
   MarkerSet unknown = truth_set;
-  for (MarkerSpec& s : unknown.markers) s.offset.reset();
+  // The offsets are unknown; a placement template guesses each one 2 cm (rms) off the truth.
+  std::mt19937 rng(11);
+  std::normal_distribution<double> off(0.0, 0.02 / std::sqrt(3.0) / kMetresPerUnit);
+  for (MarkerSpec& s : unknown.markers) {
+    s.guess = *s.offset + Eigen::Vector3d(off(rng), off(rng), off(rng));
+    s.offset.reset();
+  }
   std::vector<int> columns;
   for (size_t i = 0; i < unknown.markers.size(); ++i) columns.push_back(static_cast<int>(i));
   CalibrationOptions co;
   co.robust_scale = 0.02 / kMetresPerUnit;  // 2 cm
   co.first_frame = 0;
   co.last_frame = 119;
+  co.guess_sigma = 0.01 / kMetresPerUnit;  // animkit solve's default placement prior
+  co.marker_sigma = 0.005 / kMetresPerUnit;
   CalibrationReport rep;
   const MarkerSet calibrated = calibrate_markers(sk, unknown, columns, m, co, &rep);
   double offset_err = 0;
@@ -150,9 +159,19 @@ TEST(Calibration, DISABLED_UnknownOffsetsNoiseAndGaps) {
     offset_err = std::max(offset_err, (*calibrated.markers[i].offset - *truth_set.markers[i].offset).norm());
   TrackerOptions to;
   to.robust_scale = 0.02 / kMetresPerUnit;
+  // The template's offsets as they are, for comparison: calibration must improve on them.
+  MarkerSet templ = unknown;
+  for (MarkerSpec& sp : templ.markers) sp.offset = sp.guess;
+  Tracker template_tracker(sk, templ, columns, to);
+  const TakeResult rt = track_take(template_tracker, m);
+  const double template_mean =
+      joint_errors(joint_positions_of(sk, rt.clip, m.frame_count(), 120), truth, observable_joints(sk, templ)).first;
   Tracker tracker(sk, calibrated, columns, to);
   const TakeResult r = track_take(tracker, m);
   const auto [mean, worst] = joint_errors(joint_positions_of(sk, r.clip, m.frame_count(), 120), truth, observable_joints(sk, calibrated));
+  RecordProperty("mean_joint_error_mm", std::to_string(mean * kMetresPerUnit * 1e3));
+  RecordProperty("template_mean_joint_error_mm", std::to_string(template_mean * kMetresPerUnit * 1e3));
+  EXPECT_LT(mean, template_mean);
   EXPECT_LT(mean * kMetresPerUnit, 15e-3) << "calibration rms " << rep.rms_before << " → " << rep.rms_after << ", worst offset error "
                                           << offset_err * kMetresPerUnit * 1e3 << " mm; " << rep.ceres_summary;
   EXPECT_LT(worst * kMetresPerUnit, 40e-3);

@@ -59,6 +59,17 @@ struct RotationPrior {
   }
 };
 
+// The placement prior: √λ (offset − guess), λ pseudo-observations of the template's placement.
+struct OffsetPrior {
+  Eigen::Vector3d guess;
+  double weight;
+  template <class T>
+  bool operator()(const T* o, T* r) const {
+    for (int c = 0; c < 3; ++c) r[c] = T(weight) * (o[c] - T(guess[c]));
+    return true;
+  }
+};
+
 std::vector<int> calibration_frames(const MarkerTrajectories& m, const CalibrationOptions& o) {
   const int nf = m.frame_count();
   int first = std::clamp(o.first_frame, 0, std::max(0, nf - 1));
@@ -86,12 +97,18 @@ MarkerSet calibrate_markers(const Skeleton& sk, const MarkerSet& input, const st
     if (sk.parents[j] >= 0) first_child[sk.parents[j]] = j;
   for (size_t i = 0; i < set.markers.size(); ++i) {
     free_offset[i] = !set.markers[i].offset || o.refine_known;
-    if (!set.markers[i].offset) {
+    if (!set.markers[i].offset && set.markers[i].guess) {
+      set.markers[i].offset = *set.markers[i].guess;
+    } else if (!set.markers[i].offset) {
       const int c = first_child[set.markers[i].joint];
       set.markers[i].offset = c >= 0 ? Eigen::Vector3d(0.5 * sk.rest[c].translation.cast<double>()) : Eigen::Vector3d::Zero();
     }
   }
   const int nm = static_cast<int>(set.markers.size());
+  // The placement prior as a count of pseudo-observations: λ = (σ_marker / σ_guess)².
+  const double marker_sigma = o.marker_sigma > 0 ? o.marker_sigma : 0.5 * o.robust_scale;
+  const double lambda = o.guess_sigma > 0 ? std::pow(marker_sigma / o.guess_sigma, 2) : 0.0;
+  auto prior_of = [&](int i) { return free_offset[i] && input.markers[i].guess && !input.markers[i].offset && lambda > 0; };
 
   // 1. Alternate: poses by per-frame IK with the current offsets, then each free offset in
   //    closed form as the mean of R_jᵀ (observed − p_j) over the frames where it is seen.
@@ -117,8 +134,12 @@ MarkerSet calibrate_markers(const Skeleton& sk, const MarkerSet& input, const st
         ++seen[i];
       }
     }
-    for (int i = 0; i < nm; ++i)
-      if (free_offset[i] && seen[i]) set.markers[i].offset = sum[i] / seen[i];
+    // With a placement prior the closed form is the prior-weighted mean.
+    for (int i = 0; i < nm; ++i) {
+      if (!free_offset[i]) continue;
+      if (prior_of(i)) set.markers[i].offset = (sum[i] + lambda * *input.markers[i].guess) / (seen[i] + lambda);
+      else if (seen[i]) set.markers[i].offset = sum[i] / seen[i];
+    }
   }
 
   // 2. Joint refinement with Ceres: poses of the calibration frames and free offsets together.
@@ -190,6 +211,11 @@ MarkerSet calibrate_markers(const Skeleton& sk, const MarkerSet& input, const st
       }
   for (int i = 0; i < nm; ++i)
     if (!free_offset[i] && problem.HasParameterBlock(offsets[i].data())) problem.SetParameterBlockConstant(offsets[i].data());
+  for (int i = 0; i < nm; ++i)
+    if (prior_of(i) && problem.HasParameterBlock(offsets[i].data()))
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<OffsetPrior, 3, 3>(
+                                   new OffsetPrior{*input.markers[i].guess, std::sqrt(lambda)}),
+                               nullptr, offsets[i].data());
 
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;

@@ -19,6 +19,13 @@ struct CalibrationOptions {
   bool refine_known = false;             ///< also refine offsets the marker set gives
   int max_iterations = 100;              ///< Ceres iterations
   double rotation_prior = 1e-3;          ///< weight of the pull of every rotation towards rest (fixes the twist gauge)
+  /// Placement prior for markers with a `guess`: the offset is pulled towards it as a Gaussian
+  /// of this standard deviation (skeleton units; 0: no pull, the guess only starts the
+  /// search), against marker residuals of standard deviation `marker_sigma`. It settles what
+  /// the frames cannot tell apart: a skeleton sliding inside its marker cloud when the
+  /// segments turn little relative to each other.
+  double guess_sigma = 0;
+  double marker_sigma = 0;               ///< expected marker noise, skeleton units (0: robust_scale / 2)
 };
 
 struct CalibrationReport {

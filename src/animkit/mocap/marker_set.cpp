@@ -38,13 +38,14 @@ MarkerSet parse_marker_set(const std::string& text, const Skeleton& skeleton, co
     if (!seen.insert(s.name).second) throw InputError(file, where + ".name", "duplicate marker \"" + s.name + "\"");
     s.joint = skeleton.find(s.joint_name);
     if (s.joint < 0) throw InputError(file, where + ".joint", "the skeleton has no joint \"" + s.joint_name + "\"");
-    if (m.contains("offset") && !m["offset"].is_null()) {
-      const auto& o = m["offset"];
+    for (const char* key : {"offset", "guess"}) {
+      if (!m.contains(key) || m[key].is_null()) continue;
+      const auto& o = m[key];
       if (!o.is_array() || o.size() != 3 || !o[0].is_number() || !o[1].is_number() || !o[2].is_number())
-        throw InputError(file, where + ".offset", "must be three numbers");
+        throw InputError(file, where + "." + key, "must be three numbers");
       Eigen::Vector3d v(o[0].get<double>(), o[1].get<double>(), o[2].get<double>());
-      if (!v.allFinite()) throw InputError(file, where + ".offset", "must be finite");
-      s.offset = v;
+      if (!v.allFinite()) throw InputError(file, where + "." + key, "must be finite");
+      (std::string(key) == "offset" ? s.offset : s.guess) = v;
     }
     if (m.contains("weight")) {
       if (!m["weight"].is_number() || !(m["weight"].get<double>() >= 0) || !std::isfinite(m["weight"].get<double>()))
@@ -71,6 +72,7 @@ std::string format_marker_set(const MarkerSet& set) {
       auto r = [](double v) { return std::round(v * 1e6) / 1e6; };
       o["offset"] = {r(m.offset->x()), r(m.offset->y()), r(m.offset->z())};
     }
+    if (m.guess && !m.offset) o["guess"] = {m.guess->x(), m.guess->y(), m.guess->z()};
     o["weight"] = m.weight;
     arr.push_back(o);
   }

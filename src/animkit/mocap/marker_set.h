@@ -2,7 +2,10 @@
 // A marker set: which joint each optical marker rides on, where (offset in the joint's frame,
 // skeleton units) and how much it counts. JSON:
 //   {"markers": [{"name": "LFWT", "joint": "LHipJoint", "offset": [x, y, z], "weight": 1.0}, ...]}
-// `offset` may be omitted (then it is calibrated), `weight` defaults to 1.
+// `offset` may be omitted (then it is calibrated), `weight` defaults to 1. A marker to calibrate
+// may carry `"guess": [x, y, z]`, where the placement template puts it: calibration starts
+// there and is pulled towards it (CalibrationOptions::guess_sigma), as marker-placement
+// priors do in production solvers.
 #include <Eigen/Core>
 #include <optional>
 #include <string>
@@ -18,6 +21,7 @@ struct MarkerSpec {
   std::string joint_name;
   int joint = -1;                           ///< skeleton joint index (resolved on load)
   std::optional<Eigen::Vector3d> offset;    ///< joint frame, skeleton units; none: calibrate
+  std::optional<Eigen::Vector3d> guess;     ///< the template's placement, for calibration
   double weight = 1;
 };
 
