@@ -3,6 +3,7 @@
 // the benchmark chains' FK against their stored targets, full-body and two-bone solves.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -159,6 +160,79 @@ TEST(IkKinematics, JacobianMatchesFiniteDifferencesForEveryJointType) {
       const Vector3d dw = log_rotation(ws.R[e.joint] * R0.transpose()) / h;
       EXPECT_LT((dx - J.col(v).head<3>()).norm(), 1e-5) << "linear column " << v << " (" << to_string(m.joints[m.dof_joint[v]].type) << ")";
       EXPECT_LT((dw - J.col(v).tail<3>()).norm(), 1e-5) << "angular column " << v << " (" << to_string(m.joints[m.dof_joint[v]].type) << ")";
+    }
+  }
+}
+
+TEST(IkKinematics, FastSinCosMatchesLibm) {
+  double worst = 0;
+  for (double x = -40; x <= 40; x += 1e-3 * M_PI) {
+    for (double y : {x, x * 1e3, x + 1e-9}) {
+      double s, c;
+      sincos_fast(y, s, c);
+      worst = std::max({worst, std::abs(s - std::sin(y)), std::abs(c - std::cos(y))});
+    }
+  }
+  EXPECT_LT(worst, 4e-16);
+  double s, c;
+  sincos_fast(1e9, s, c);  // beyond the fast range: libm
+  EXPECT_EQ(s, std::sin(1e9));
+  sincos_fast(NAN, s, c);
+  EXPECT_TRUE(std::isnan(s) && std::isnan(c));
+  sincos_fast(-0.0, s, c);
+  EXPECT_EQ(s, 0.0);
+  EXPECT_EQ(c, 1.0);
+}
+
+TEST(IkKinematics, AxisAlignedHingesAndBranchesMatchAPlainTransformProduct) {
+  // Hinges about ±X, ±Y, ±Z (the FK's two-column fast path), an oblique hinge, a slide and a
+  // ball, with placements rotated and a branch whose parent is not the previous joint: the FK
+  // against a plain product of Isometry3d per joint.
+  Model m;
+  const Vector3d axes[] = {Vector3d::UnitX(), -Vector3d::UnitY(), Vector3d::UnitZ(), -Vector3d::UnitX(), Vector3d::UnitY(),
+                           -Vector3d::UnitZ(), Vector3d(1, -2, 0.5).normalized()};
+  for (int k = 0; k < 7; ++k) {
+    Joint j;
+    j.name = "h" + std::to_string(k);
+    j.parent = k == 5 ? 2 : k - 1;  // h5 branches off h2
+    j.type = JointType::Hinge;
+    j.axis = axes[k];
+    j.origin_translation = Vector3d(0.1 * k, 0.3, -0.2 + 0.05 * k);
+    j.origin_rotation = Quaterniond(Eigen::AngleAxisd(0.3 * k - 0.8, Vector3d(k, 1, 2).normalized()));
+    m.add_joint(j);
+  }
+  Joint slide;
+  slide.name = "slide";
+  slide.parent = 6;
+  slide.type = JointType::Slide;
+  slide.axis = Vector3d::UnitY();
+  slide.origin_translation = Vector3d(0.2, 0, 0);
+  m.add_joint(slide);
+  Joint ball;
+  ball.name = "ball";
+  ball.parent = 7;
+  ball.type = JointType::Ball;
+  ball.origin_translation = Vector3d(0, 0.1, 0.3);
+  ball.origin_rotation = Quaterniond(Eigen::AngleAxisd(0.4, Vector3d::UnitZ()));
+  m.add_joint(ball);
+  m.finalize();
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    VectorXd q = some_configuration(m, seed);
+    for (int k = 0; k < 7; ++k) q[m.joints[k].iq] = 3.0 * std::sin(1.7 * seed + k);  // beyond ±π as well
+    Workspace ws;
+    forward_kinematics(m, q, ws);
+    std::vector<Eigen::Isometry3d> T(m.size());
+    for (int j = 0; j < m.size(); ++j) {
+      const Joint& jt = m.joints[j];
+      Eigen::Isometry3d local = Eigen::Isometry3d::Identity();
+      local.translate(jt.origin_translation);
+      local.rotate(jt.origin_rotation);
+      if (jt.type == JointType::Hinge) local.rotate(Eigen::AngleAxisd(q[jt.iq], jt.axis));
+      if (jt.type == JointType::Slide) local.translate(jt.axis * q[jt.iq]);
+      if (jt.type == JointType::Ball) local.rotate(Quaterniond(q[jt.iq + 3], q[jt.iq], q[jt.iq + 1], q[jt.iq + 2]).normalized());
+      T[j] = jt.parent < 0 ? local : T[jt.parent] * local;
+      EXPECT_LT((ws.p[j] - T[j].translation()).norm(), 1e-14) << jt.name;
+      EXPECT_LT((ws.R[j] - T[j].rotation()).norm(), 1e-14) << jt.name;
     }
   }
 }
@@ -440,6 +514,134 @@ TEST(IkDeterminism, SameInputSameBits) {
       EXPECT_EQ(r1.errors[0].position, r2.errors[0].position) << to_string(s);
     }
   }
+}
+
+TEST(IkDeterminism, DampedLeastSquaresWithRestartsIsBitIdenticalFiniteAndInsideLimits) {
+  // The benchmark's settings (restarts from random seeds, 3-D and 6-D) without the time budget,
+  // so the run is deterministic: two workspaces, the same bits; no NaN; limits held exactly;
+  // the counters within their bounds.
+  for (const ChainTargets& ct : bench_chains(25)) {
+    const Model m = model_from_chain(ct.chain);
+    const int dof = static_cast<int>(ct.chain.joints.size());
+    for (const bool six_d : {true, false}) {
+      Problem p;
+      Effector e;
+      e.joint = m.find("tip");
+      e.use_orientation = six_d;
+      p.effectors.push_back(e);
+      SolveOptions o;
+      o.max_iterations = 30;
+      o.max_restarts = 100;
+      o.position_tolerance = 0.5e-5;
+      o.orientation_tolerance = 0.5e-4;
+      Workspace ws1, ws2;
+      for (const auto& row : ct.rows) {
+        p.effectors[0].target_position = Vector3d(row[1 + dof], row[2 + dof], row[3 + dof]);
+        p.effectors[0].target_orientation = Quaterniond(row[7 + dof], row[4 + dof], row[5 + dof], row[6 + dof]).normalized();
+        o.seed = 0x5EED0000u + static_cast<std::uint64_t>(row[0]);
+        VectorXd q1 = Eigen::Map<const VectorXd>(row.data() + 8 + dof, dof), q2 = q1;
+        const Result r1 = solve(m, p, o, ws1, q1);
+        const Result r2 = solve(m, p, o, ws2, q2);
+        ASSERT_TRUE(q1.allFinite()) << ct.chain.name;
+        EXPECT_EQ(std::memcmp(q1.data(), q2.data(), sizeof(double) * dof), 0) << ct.chain.name;
+        EXPECT_EQ(r1.iterations, r2.iterations);
+        EXPECT_EQ(r1.restarts, r2.restarts);
+        EXPECT_TRUE(within_limits(m, q1, 0)) << ct.chain.name;
+        EXPECT_EQ(r1.status, Status::Converged) << ct.chain.name << " target " << row[0] << (six_d ? " 6D" : " 3D");
+        EXPECT_LE(r1.restarts, o.max_restarts);
+        EXPECT_LE(r1.iterations, (o.max_restarts + 1) * o.max_iterations);
+        EXPECT_TRUE(std::isfinite(r1.cost));
+      }
+    }
+  }
+}
+
+TEST(IkRestarts, EveryIterativeSolverHonoursMaxRestartsOnAnUnreachableTarget) {
+  // One driver runs the restarts of every iterative solver: an unreachable target uses every
+  // restart allowed, none more, and the best effort is finite, inside the limits, reported
+  // unreachable.
+  const Model m = planar_arm({1.0, 0.8}, -2.0, 2.0);
+  const Problem p = reach(m, Vector3d(3, 1, 0));
+  for (Solver s : kIterative) {
+    for (int restarts : {0, 3}) {
+      SolveOptions o;
+      o.solver = s;
+      o.max_iterations = 100;
+      o.max_restarts = restarts;
+      Workspace ws;
+      VectorXd q = m.neutral;
+      const Result r = solve(m, p, o, ws, q);
+      EXPECT_EQ(r.restarts, restarts) << to_string(s);
+      EXPECT_TRUE(q.allFinite()) << to_string(s);
+      EXPECT_TRUE(within_limits(m, q, 0)) << to_string(s);
+      EXPECT_EQ(r.status, Status::Unreachable) << to_string(s);
+      EXPECT_NEAR(r.errors[0].position, (Vector3d(3, 1, 0).norm() - 1.8), 1e-2) << to_string(s);
+    }
+  }
+}
+
+TEST(IkDls, TwoEffectorsOnABranchingChainAndFewerJointsThanRows) {
+  // Two position effectors (6 rows, the fixed-size path with several effectors) on a Y-shaped
+  // tree whose second branch does not follow its parent in index order.
+  Model m;
+  auto hinge = [&](const char* name, int parent, const Vector3d& axis, const Vector3d& at) {
+    Joint j;
+    j.name = name;
+    j.parent = parent;
+    j.type = JointType::Hinge;
+    j.axis = axis;
+    j.origin_translation = at;
+    j.lower = -2.5;
+    j.upper = 2.5;
+    return m.add_joint(j);
+  };
+  auto fixed = [&](const char* name, int parent, const Vector3d& at) {
+    Joint j;
+    j.name = name;
+    j.parent = parent;
+    j.type = JointType::Fixed;
+    j.origin_translation = at;
+    return m.add_joint(j);
+  };
+  const int root = hinge("root", -1, Vector3d::UnitZ(), Vector3d::Zero());
+  const int spine = hinge("spine", root, -Vector3d::UnitY(), Vector3d(0, 0, 0.5));
+  const int left = hinge("left", spine, Vector3d::UnitX(), Vector3d(0, 0.3, 0.4));
+  fixed("left_tip", left, Vector3d(0, 0.5, 0));
+  const int right = hinge("right", spine, Vector3d(0.3, 0.2, 1).normalized(), Vector3d(0, -0.3, 0.4));
+  const int right2 = hinge("right2", right, Vector3d::UnitX(), Vector3d(0, -0.4, 0));
+  fixed("right_tip", right2, Vector3d(0, -0.3, 0.1));
+  m.finalize();
+  VectorXd q_goal(m.nq);
+  q_goal << 0.4, -0.3, 0.8, -0.6, 0.5;
+  Workspace ws;
+  forward_kinematics(m, q_goal, ws);
+  Problem p;
+  for (const char* tip : {"left_tip", "right_tip"}) {
+    Effector e;
+    e.joint = m.find(tip);
+    e.target_position = ws.p[e.joint];
+    p.effectors.push_back(e);
+  }
+  SolveOptions o;
+  o.max_restarts = 20;
+  VectorXd q = m.neutral;
+  const Result r = solve(m, p, o, ws, q);
+  EXPECT_EQ(r.status, Status::Converged);
+  EXPECT_LT(r.errors[0].position, 1e-5);
+  EXPECT_LT(r.errors[1].position, 1e-5);
+  EXPECT_TRUE(within_limits(m, q, 0));
+  // Fewer free coordinates than residual rows (one joint left, a 6-D target): the JᵀJ form.
+  Problem p6 = p;
+  p6.effectors.resize(1);
+  p6.effectors[0].use_orientation = true;
+  p6.effectors[0].target_orientation = Quaterniond(ws.R[p6.effectors[0].joint]);
+  p6.locked = {root, spine};
+  VectorXd q6 = q_goal;
+  q6[2] = 0;  // the left hinge alone must find its angle again
+  const Result r6 = solve(m, p6, o, ws, q6);
+  EXPECT_EQ(r6.status, Status::Converged);
+  EXPECT_NEAR(q6[2], q_goal[2], 1e-6);
+  EXPECT_EQ(q6[0], q_goal[0]);
 }
 
 // --- Objectives: many effectors, regularisation, locks ---------------------------------------

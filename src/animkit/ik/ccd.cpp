@@ -70,8 +70,6 @@ int gather_pairs(const Model& model, const Problem& problem, const Workspace& ws
 void solve_ccd(const Model& model, const Problem& problem, const SolveOptions& o, Workspace& ws, Eigen::Ref<Eigen::VectorXd> q,
                Result& result) {
   detail::begin(model, problem, ws, q, result);
-  detail::Budget budget;
-  budget.budget_us = o.time_budget_us;
   std::vector<EffectorError>& errors = result.errors;
   // Joints that move some effector, visited from the tips towards the root.
   ws.chain.clear();
@@ -86,29 +84,12 @@ void solve_ccd(const Model& model, const Problem& problem, const SolveOptions& o
   }
   std::vector<detail::Pair> pairs;
   pairs.reserve(4 * problem.effectors.size());
-  Random rng(o.seed);
-  ws.q_start = q;
-  ws.q_best = q;
-  double best = std::numeric_limits<double>::infinity();
-  for (int attempt = 0; attempt <= o.max_restarts; ++attempt) {
-    if (attempt > 0) {
-      if (budget.expired()) break;
-      random_configuration(model, rng, ws.q_start, ws.locked, q);
-      ++result.restarts;
-    }
+  auto attempt = [&](Eigen::Ref<Eigen::VectorXd> q, const detail::Budget& budget, detail::Best& best) {
     forward_kinematics(model, q, ws);
     double cost = effector_residuals(problem, ws, errors);
-    bool done = false;
     for (int it = 0; it <= o.max_iterations; ++it) {
-      if (cost < best) {
-        best = cost;
-        ws.q_best = q;
-      }
-      if (detail::converged(problem, o, errors)) {
-        ws.q_best = q;
-        done = true;
-        break;
-      }
+      best.offer(q, cost);
+      if (detail::converged(problem, o, errors)) return true;
       if (it == o.max_iterations || budget.expired()) break;
       ++result.iterations;
       for (int j : ws.chain) {
@@ -153,17 +134,13 @@ void solve_ccd(const Model& model, const Problem& problem, const SolveOptions& o
       const bool slow = !(next < cost * (1 - 1e-9));
       cost = next;
       if (slow && !detail::converged(problem, o, errors)) {
-        if (cost < best) {
-          best = cost;
-          ws.q_best = q;
-        }
+        best.offer(q, cost);
         break;  // stalled: restart (if allowed)
       }
     }
-    if (done || budget.expired()) break;
-  }
-  q = ws.q_best;
-  detail::finish(model, problem, o, ws, q, result);
+    return false;
+  };
+  detail::run_attempts(model, problem, o, ws, q, result, attempt);
 }
 
 }  // namespace animkit::ik

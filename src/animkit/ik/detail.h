@@ -2,6 +2,7 @@
 // Pieces every solver shares (internal to the ik module): set-up and validation, the time
 // budget, convergence, and the final status with the reach test.
 #include <chrono>
+#include <limits>
 
 #include "animkit/ik/solve.h"
 
@@ -28,8 +29,52 @@ inline bool converged(const Problem& problem, const SolveOptions& o, const std::
 }
 
 /// FK at q, the per-effector errors, cost and status (converged / unreachable / stalled).
+/// `current`: ws already holds the FK and residuals at q (and result.errors its errors).
 void finish(const Model& model, const Problem& problem, const SolveOptions& options, Workspace& ws,
-            const Eigen::Ref<const Eigen::VectorXd>& q, Result& result);
+            const Eigen::Ref<const Eigen::VectorXd>& q, Result& result, bool current = false);
+
+/// The best configuration seen over every attempt of a solve (kept in ws.q_best).
+struct Best {
+  Workspace& ws;
+  double cost = std::numeric_limits<double>::infinity();
+  void offer(const Eigen::Ref<const Eigen::VectorXd>& q, double c) {
+    if (c < cost) {
+      cost = c;
+      ws.q_best = q;
+    }
+  }
+};
+
+/// The restart loop every iterative solver shares (after begin()): attempts — the first from q,
+/// each further one (up to options.max_restarts, while the time budget lasts) from a random
+/// configuration inside the limits, locked joints kept — until one converges; then q gets the
+/// converged configuration or the best one seen, and finish() fills the result.
+/// `attempt(q, budget, best)` runs one attempt in place on q, offers its iterates to `best` and
+/// returns true when it converged (q is then the answer, and ws holds its FK and residuals).
+template <class Attempt>
+void run_attempts(const Model& model, const Problem& problem, const SolveOptions& o, Workspace& ws, Eigen::Ref<Eigen::VectorXd> q,
+                  Result& result, Attempt&& attempt) {
+  Budget budget;
+  budget.budget_us = o.time_budget_us;
+  Random rng(o.seed);
+  ws.q_start = q;
+  ws.q_best = q;
+  Best best{ws};
+  for (int a = 0; a <= o.max_restarts; ++a) {
+    if (a > 0) {
+      if (budget.expired()) break;
+      random_configuration(model, rng, ws.q_start, ws.locked, q);
+      ++result.restarts;
+    }
+    if (attempt(q, budget, best)) {  // the FK and residuals in ws are at q
+      finish(model, problem, o, ws, q, result, true);
+      return;
+    }
+    if (budget.expired()) break;
+  }
+  q = ws.q_best;
+  finish(model, problem, o, ws, q, result);
+}
 
 /// The reference configuration (problem.reference or the model's neutral pose).
 inline const Eigen::VectorXd& reference(const Model& model, const Problem& problem) {

@@ -22,34 +22,15 @@ double objective(const Model& model, const Problem& problem, Workspace& ws, cons
 void first_order(const Model& model, const Problem& problem, const SolveOptions& o, Workspace& ws, Eigen::Ref<Eigen::VectorXd> q,
                  Result& result, bool transpose) {
   detail::begin(model, problem, ws, q, result);
-  detail::Budget budget;
-  budget.budget_us = o.time_budget_us;
   const int m = ws.rows, n = model.nv;
   std::vector<EffectorError>& errors = result.errors;
-  Random rng(o.seed);
-  ws.q_start = q;
-  ws.q_best = q;
-  double best = std::numeric_limits<double>::infinity();
-  bool done = false;
-  for (int attempt = 0; attempt <= o.max_restarts && !done; ++attempt) {
-    if (attempt > 0) {
-      if (budget.expired()) break;
-      random_configuration(model, rng, ws.q_start, ws.locked, q);
-      ++result.restarts;
-    }
+  auto attempt = [&](Eigen::Ref<Eigen::VectorXd> q, const detail::Budget& budget, detail::Best& best) {
     double E = objective(model, problem, ws, q, errors);
     double alpha = o.step_size;  // gradient descent: carried between iterations, grown after success
     int slow = 0;
     for (int it = 0; it < o.max_iterations; ++it) {
-      const double Ee = 0.5 * ws.e.head(m).squaredNorm();
-      if (Ee < best) {
-        best = Ee;
-        ws.q_best = q;
-      }
-      if (detail::converged(problem, o, errors)) {
-        done = true;
-        break;
-      }
+      best.offer(q, 0.5 * ws.e.head(m).squaredNorm());
+      if (detail::converged(problem, o, errors)) return true;
       ++result.iterations;
       // Descent direction d = −∇E = Jᵀe + pull, projected: no push through an active bound.
       detail::weighted_jacobian(model, problem, ws);
@@ -96,24 +77,14 @@ void first_order(const Model& model, const Problem& problem, const SolveOptions&
         objective(model, problem, ws, q, errors);  // residuals back at q
         break;
       }
-      if (slow >= 20 && attempt < o.max_restarts) break;
+      if (slow >= 20 && o.max_restarts > result.restarts) break;
       if (budget.expired()) break;
     }
-    if (!done) {
-      forward_kinematics(model, q, ws);
-      const double Ee = effector_residuals(problem, ws, errors);
-      if (Ee < best) {
-        best = Ee;
-        ws.q_best = q;
-      }
-      if (detail::converged(problem, o, errors)) done = true;
-    } else {
-      ws.q_best = q;
-    }
-    if (budget.expired()) break;
-  }
-  q = ws.q_best;
-  detail::finish(model, problem, o, ws, q, result);
+    forward_kinematics(model, q, ws);
+    best.offer(q, effector_residuals(problem, ws, errors));
+    return detail::converged(problem, o, errors);
+  };
+  detail::run_attempts(model, problem, o, ws, q, result, attempt);
 }
 
 }  // namespace

@@ -10,7 +10,9 @@ namespace {
 
 /// Rotation about a unit axis (Rodrigues), cheaper than going through AngleAxis.
 inline Eigen::Matrix3d axis_rotation(const Eigen::Vector3d& a, double angle) {
-  const double c = std::cos(angle), s = std::sin(angle), t = 1 - c;
+  double s, c;
+  sincos_fast(angle, s, c);
+  const double t = 1 - c;
   Eigen::Matrix3d R;
   R << t * a.x() * a.x() + c, t * a.x() * a.y() - s * a.z(), t * a.x() * a.z() + s * a.y(),
       t * a.x() * a.y() + s * a.z(), t * a.y() * a.y() + c, t * a.y() * a.z() - s * a.x(),
@@ -73,40 +75,66 @@ void forward_kinematics(const Model& model, const Eigen::Ref<const Eigen::Vector
     ws.R.resize(n);
     ws.p.resize(n);
   }
+  // The frame of the previous joint as three columns and a position: a serial chain (parent =
+  // previous joint, the common case) keeps it in registers instead of reloading what it just
+  // stored, and columns written whole avoid store-to-load forwarding stalls.
+  Eigen::Vector3d c0, c1, c2, pc;
   for (int j = 0; j < n; ++j) {
     const Joint& jt = model.joints[j];
-    Eigen::Matrix3d Rpl;
-    Eigen::Vector3d ppl;
-    if (jt.parent < 0) {
-      Rpl = jt.origin_matrix;
-      ppl = jt.origin_translation;
+    // The joint's rotation relative to its parent, L = origin · motion (columns l0, l1, l2),
+    // and its offset t in the parent's frame: neither depends on the parent, so they overlap
+    // with the parent's products.
+    Eigen::Vector3d l0, l1, l2, t = jt.origin_translation;
+    const Eigen::Matrix3d& O = jt.origin_matrix;
+    if (jt.type == JointType::Hinge && jt.axis_index >= 0) {
+      // About ±e_k: column k stays, the other two turn in their plane.
+      double s, c;
+      sincos_fast(q[jt.iq], s, c);
+      s *= jt.axis_sign;
+      const Eigen::Vector3d ok = O.col(jt.axis_index), oa = O.col((jt.axis_index + 1) % 3), ob = O.col((jt.axis_index + 2) % 3);
+      const Eigen::Vector3d la = c * oa + s * ob, lb = c * ob - s * oa;
+      switch (jt.axis_index) {
+        case 0: l0 = ok, l1 = la, l2 = lb; break;
+        case 1: l1 = ok, l2 = la, l0 = lb; break;
+        default: l2 = ok, l0 = la, l1 = lb; break;
+      }
     } else {
-      const Eigen::Matrix3d& Rp = ws.R[jt.parent];
-      Rpl.noalias() = Rp * jt.origin_matrix;
-      ppl.noalias() = ws.p[jt.parent] + Rp * jt.origin_translation;
+      Eigen::Matrix3d L;
+      switch (jt.type) {
+        case JointType::Fixed: L = O; break;
+        case JointType::Hinge: L.noalias() = O * axis_rotation(jt.axis, q[jt.iq]); break;
+        case JointType::Slide:
+          L = O;
+          t.noalias() += O * (jt.axis * q[jt.iq]);
+          break;
+        case JointType::Ball: L.noalias() = O * quat_at(q, jt.iq).normalized().toRotationMatrix(); break;
+        case JointType::Free:
+          t.noalias() += O * q.segment<3>(jt.iq);
+          L.noalias() = O * quat_at(q, jt.iq + 3).normalized().toRotationMatrix();
+          break;
+      }
+      l0 = L.col(0);
+      l1 = L.col(1);
+      l2 = L.col(2);
     }
-    switch (jt.type) {
-      case JointType::Fixed:
-        ws.R[j] = Rpl;
-        ws.p[j] = ppl;
-        break;
-      case JointType::Hinge:
-        ws.R[j].noalias() = Rpl * axis_rotation(jt.axis, q[jt.iq]);
-        ws.p[j] = ppl;
-        break;
-      case JointType::Slide:
-        ws.R[j] = Rpl;
-        ws.p[j].noalias() = ppl + Rpl * (jt.axis * q[jt.iq]);
-        break;
-      case JointType::Ball:
-        ws.R[j].noalias() = Rpl * quat_at(q, jt.iq).normalized().toRotationMatrix();
-        ws.p[j] = ppl;
-        break;
-      case JointType::Free:
-        ws.p[j].noalias() = ppl + Rpl * q.segment<3>(jt.iq);
-        ws.R[j].noalias() = Rpl * quat_at(q, jt.iq + 3).normalized().toRotationMatrix();
-        break;
+    if (jt.parent < 0) {
+      c0 = l0, c1 = l1, c2 = l2, pc = t;
+    } else {
+      Eigen::Vector3d p0, p1, p2, pp;
+      if (jt.parent == j - 1) {
+        p0 = c0, p1 = c1, p2 = c2, pp = pc;
+      } else {
+        p0 = ws.R[jt.parent].col(0), p1 = ws.R[jt.parent].col(1), p2 = ws.R[jt.parent].col(2), pp = ws.p[jt.parent];
+      }
+      pc = pp + p0 * t[0] + p1 * t[1] + p2 * t[2];
+      c0 = p0 * l0[0] + p1 * l0[1] + p2 * l0[2];
+      c1 = p0 * l1[0] + p1 * l1[1] + p2 * l1[2];
+      c2 = p0 * l2[0] + p1 * l2[1] + p2 * l2[2];
     }
+    ws.R[j].col(0) = c0;
+    ws.R[j].col(1) = c1;
+    ws.R[j].col(2) = c2;
+    ws.p[j] = pc;
   }
 }
 

@@ -77,6 +77,13 @@ void Model::finalize() {
     if (jt.type == JointType::Hinge || jt.type == JointType::Slide) {
       if (!jt.axis.allFinite() || !(jt.axis.norm() > 1e-12)) throw InputError("", where, "axis must be a non-zero vector");
       jt.axis.normalize();
+      jt.axis_index = -1;
+      jt.axis_sign = 1;
+      for (int k = 0; k < 3; ++k)
+        if (std::abs(jt.axis[k]) == 1 && jt.axis[(k + 1) % 3] == 0 && jt.axis[(k + 2) % 3] == 0) {
+          jt.axis_index = k;
+          jt.axis_sign = jt.axis[k];
+        }
       if (std::isnan(jt.lower) || std::isnan(jt.upper) || jt.lower > jt.upper)
         throw InputError("", where, "lower limit " + std::to_string(jt.lower) + " exceeds upper limit " + std::to_string(jt.upper));
     }

@@ -64,6 +64,8 @@ struct Joint {
   Eigen::Matrix3d origin_matrix = Eigen::Matrix3d::Identity();  ///< origin_rotation as a matrix (FK hot path)
   int iq = 0, iv = 0;  ///< offsets into q and dq
   int nq = 0, nv = 0;
+  int axis_index = -1;       ///< hinge/slide: k when `axis` is ±e_k (the FK then turns two columns), else -1
+  double axis_sign = 1;      ///< the sign of that axis
 };
 
 struct Model {

@@ -95,9 +95,13 @@ void begin(const Model& model, const Problem& problem, Workspace& ws, Eigen::Ref
 }
 
 void finish(const Model& model, const Problem& problem, const SolveOptions& options, Workspace& ws,
-            const Eigen::Ref<const Eigen::VectorXd>& q, Result& result) {
-  forward_kinematics(model, q, ws);
-  result.cost = effector_residuals(problem, ws, result.errors);
+            const Eigen::Ref<const Eigen::VectorXd>& q, Result& result, bool current) {
+  if (current) {
+    result.cost = 0.5 * ws.e.head(ws.rows).squaredNorm();
+  } else {
+    forward_kinematics(model, q, ws);
+    result.cost = effector_residuals(problem, ws, result.errors);
+  }
   if (converged(problem, options, result.errors)) {
     result.status = Status::Converged;
     return;

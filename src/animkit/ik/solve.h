@@ -32,8 +32,10 @@ inline Result solve(const Model& model, const Problem& problem, const SolveOptio
 /// after a successful step and grows after a failed one), joint limits by projection plus an
 /// active set (joints at a limit whose step points outward are frozen and the step re-solved),
 /// early exit on convergence, random restarts (options.max_restarts, options.time_budget_us)
-/// when stalled. problem.regularization pulls towards the reference in the null space of the
-/// targets (a gain per iteration in [0, 1]), so it never costs accuracy.
+/// when stalled (with restarts allowed, an attempt that crawls or has not cut its cost a
+/// hundredfold after 5 iterations is abandoned for a fresh start). problem.regularization
+/// pulls towards the reference in the null space of the targets (a gain per iteration in
+/// [0, 1]), so it never costs accuracy.
 void solve_dls(const Model& model, const Problem& problem, const SolveOptions& options, Workspace& ws, Eigen::Ref<Eigen::VectorXd> q,
                Result& result);
 
