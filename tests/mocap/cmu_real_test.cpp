@@ -1,12 +1,16 @@
 // Real markers: CMU take 01_01 (41 markers, 120 Hz, 2751 frames) solved onto CMU's own
 // skeleton for that take, compared with CMU's own solution of the same take (the cgspeed BVH
 // conversion of its AMC: BVH frame k+1 = C3D frame k, manifest) after aligning the heading.
+// data/markersets/cmu41_subject01.json is regenerated with
+//   ANIMKIT_UPDATE_MARKERSETS=1 build/tests/mocap_tests --gtest_filter='CmuReal.Subject*'
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <cstdio>
+#include <cstdlib>
 
 #include "../test_support.h"
+#include "animkit/core/file_io.h"
 #include "animkit/io/bvh.h"
 #include "animkit/io/c3d.h"
 #include "animkit/mocap/calibrate.h"
@@ -17,10 +21,10 @@ namespace animkit::mocap {
 namespace {
 
 constexpr double kMetresPerUnit = 0.0254 / 0.45;  // CMU units: 1/0.45 inch
+constexpr int kCalibrationLast = 239;             // the first 2 s calibrate; the rest is judged
 
 // The rotation about +Y and translation that best map a's joints onto b's (least squares over
-// every frame and joint): C3D's ground axes and the AMC's differ by a heading, as the manifest
-// notes (C3D X, Y, Z ↔ AMC Z, X, Y).
+// every frame and joint).
 Eigen::Isometry3d heading_alignment(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const std::vector<int>& joints) {
   Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
   size_t n = 0;
@@ -34,86 +38,108 @@ Eigen::Isometry3d heading_alignment(const Eigen::MatrixXd& a, const Eigen::Matri
       sxx += p.x() * q.x() + p.z() * q.z();
       sxz += p.z() * q.x() - p.x() * q.z();
     }
-  const double yaw = std::atan2(sxz, sxx);
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  T.linear() = Eigen::AngleAxisd(std::atan2(sxz, sxx), Eigen::Vector3d::UnitY()).toRotationMatrix();
   T.translation() = cb - T.linear() * ca;
   return T;
 }
 
-struct CmuSolve {
-  double mean_joint_m = 0, worst_frame_m = 0;    ///< joint distance to CMU's solution, aligned
-  double frames_rms_under_2cm = 0, frames_max_under_4cm = 0;
-  double fps = 0;
+struct Cmu {
+  Scene scene;
+  MarkerTrajectories markers;  // skeleton units, Y-up
+  Clip solution;               // CMU's, from BVH frame 1 on: sample k is C3D frame k
+  Eigen::MatrixXd theirs;      // its joint positions at the marker frames
+  std::vector<int> joints;     // the joints compared (not the finger and thumb stubs)
 };
 
-CmuSolve solve_cmu(const std::string& marker_set_path) {
-  const std::string dir = test::shared_path("data/");
-  const Scene scene = bvh_to_scene(load_bvh(dir + "bvh/cmu/01_01.bvh"), "01_01");
-  const Skeleton& sk = scene.skeleton;
-  const MarkerTrajectories m = to_skeleton_frame(load_c3d(dir + "markers/cmu_01_01/01_01.c3d").markers, kMetresPerUnit, 'z');
-  const MarkerSet set0 = load_marker_set(marker_set_path, sk);
+const Cmu& cmu() {
+  static const Cmu c = [] {
+    Cmu x;
+    const std::string dir = test::shared_path("data/");
+    x.scene = bvh_to_scene(load_bvh(dir + "bvh/cmu/01_01.bvh"), "01_01");
+    x.markers = to_skeleton_frame(load_c3d(dir + "markers/cmu_01_01/01_01.c3d").markers, kMetresPerUnit, 'z');
+    x.solution = x.scene.clips[0];
+    for (Track& tr : x.solution.tracks) {  // drop BVH frame 0, the converter's rest frame
+      tr.times.erase(tr.times.begin());
+      tr.values.erase(tr.values.begin(), tr.values.begin() + tr.width);
+    }
+    const Skeleton& sk = x.scene.skeleton;
+    x.theirs = joint_positions_of(sk, x.solution, x.markers.frame_count(), 1.0 / x.scene.clips[0].sample_period);
+    for (int j = 0; j < sk.size(); ++j) {
+      const std::string& n = sk.names[j];
+      if (n.find("Finger") == std::string::npos && n.find("Thumb") == std::string::npos &&
+          !(n.size() > 4 && n.substr(n.size() - 4) == "_end"))
+        x.joints.push_back(j);
+    }
+    return x;
+  }();
+  return c;
+}
+
+struct CmuSolve {
+  double mean_joint_m = 0, worst_frame_m = 0;  ///< joint distance to CMU's solution, aligned, judged frames
+  double frames_rms_under_2cm = 0, frames_max_under_4cm = 0;
+  double fps = 0, heading_deg = 0;
+};
+
+// Solves the take with `set` (calibrated first on frames 0..239 if `calibrate`), then compares
+// frames from `judge_from` on with CMU's solution.
+CmuSolve solve(const MarkerSet& set0, bool calibrate, int judge_from, const std::string& label,
+              Eigen::Isometry3d* alignment = nullptr) {
+  const Cmu& c = cmu();
+  const Skeleton& sk = c.scene.skeleton;
+  const MarkerTrajectories& m = c.markers;
   const std::vector<int> columns = bind_markers(set0, m, "01_01.c3d");
-  CalibrationOptions co;
-  co.robust_scale = 0.02 / kMetresPerUnit;
-  co.guess_sigma = 0.01 / kMetresPerUnit;  // animkit solve's default
-  co.marker_sigma = 0.005 / kMetresPerUnit;
-  co.first_frame = 0;
-  co.last_frame = 239;
-  const MarkerSet set = calibrate_markers(sk, set0, columns, m, co);
+  MarkerSet set = set0;
+  if (calibrate) {
+    CalibrationOptions co;
+    co.robust_scale = 0.02 / kMetresPerUnit;
+    co.guess_sigma = 0.01 / kMetresPerUnit;  // animkit solve's defaults
+    co.marker_sigma = 0.005 / kMetresPerUnit;
+    co.first_frame = 0;
+    co.last_frame = kCalibrationLast;
+    set = calibrate_markers(sk, set0, columns, m, co);
+  }
   TrackerOptions to;
   to.robust_scale = 0.02 / kMetresPerUnit;
   Tracker tracker(sk, set, columns, to);
   const TakeResult r = track_take(tracker, m);
   const int nf = m.frame_count();
-
-  // CMU's solution at the same instants: BVH frame k + 1 for C3D frame k.
-  const Clip& cmu = scene.clips[0];
-  const double period = cmu.sample_period;
-  // joint_positions_of samples from the clip's first key: drop BVH frame 0 (the converter's rest
-  // frame) so that sample k is BVH frame k + 1.
-  Clip shifted = cmu;
-  for (Track& tr : shifted.tracks) {
-    tr.times.erase(tr.times.begin());
-    tr.values.erase(tr.values.begin(), tr.values.begin() + tr.width);
-  }
   const Eigen::MatrixXd ours = joint_positions_of(sk, r.clip, nf, m.rate);
-  const Eigen::MatrixXd theirs = joint_positions_of(sk, shifted, nf, 1.0 / period);
-
-  // The joints the markers see (not the finger stubs, nor zero-length helpers' duplicates).
-  std::vector<int> joints;
-  for (int j = 0; j < sk.size(); ++j) {
-    const std::string& n = sk.names[j];
-    if (n.find("Finger") != std::string::npos || n.find("Thumb") != std::string::npos || n.find("Fingers") != std::string::npos ||
-        n.size() > 4 && n.substr(n.size() - 4) == "_end")
-      continue;
-    joints.push_back(j);
-  }
-  const Eigen::Isometry3d T = heading_alignment(ours, theirs, joints);
+  const Eigen::Isometry3d T = heading_alignment(ours, c.theirs, c.joints);
+  if (alignment) *alignment = T;
   CmuSolve out;
-  for (int f = 0; f < nf; ++f) {
+  const int judged = nf - judge_from;
+  for (int f = judge_from; f < nf; ++f) {
     double e = 0;
-    for (int j : joints) e += (T * Eigen::Vector3d(ours.block<1, 3>(f, 3 * j).transpose()) - theirs.block<1, 3>(f, 3 * j).transpose()).norm();
-    e = e / joints.size() * kMetresPerUnit;
-    out.mean_joint_m += e / nf;
+    for (int j : c.joints)
+      e += (T * Eigen::Vector3d(ours.block<1, 3>(f, 3 * j).transpose()) - c.theirs.block<1, 3>(f, 3 * j).transpose()).norm();
+    e = e / c.joints.size() * kMetresPerUnit;
+    out.mean_joint_m += e / judged;
     out.worst_frame_m = std::max(out.worst_frame_m, e);
-    out.frames_rms_under_2cm += (r.frames[f].rms_error * kMetresPerUnit < 0.02) / double(nf);
-    out.frames_max_under_4cm += (r.frames[f].max_error * kMetresPerUnit < 0.04) / double(nf);
+    out.frames_rms_under_2cm += (r.frames[f].rms_error * kMetresPerUnit < 0.02) / double(judged);
+    out.frames_max_under_4cm += (r.frames[f].max_error * kMetresPerUnit < 0.04) / double(judged);
   }
   out.fps = nf / r.seconds;
-  std::printf("CMU 01_01 with %s: joint distance to CMU's solution %.1f mm mean, %.1f mm worst frame; marker RMS < 2 cm on %.1f%% "
-              "of frames, max < 4 cm on %.1f%%; %.0f frames/s; heading %.1f deg\n",
-              marker_set_path.c_str(), 1e3 * out.mean_joint_m, 1e3 * out.worst_frame_m, 100 * out.frames_rms_under_2cm,
-              100 * out.frames_max_under_4cm, out.fps, Eigen::AngleAxisd(T.linear()).angle() * 180 / M_PI);
+  out.heading_deg = Eigen::AngleAxisd(T.linear()).angle() * 180 / M_PI;
+  std::printf("CMU 01_01, %s: joint distance to CMU's solution %.1f mm mean, %.1f mm worst frame (frames %d-%d); marker RMS "
+              "< 2 cm on %.1f%% of them, max < 4 cm on %.1f%%; %.0f frames/s; heading %.1f deg\n",
+              label.c_str(), 1e3 * out.mean_joint_m, 1e3 * out.worst_frame_m, judge_from, nf - 1, 100 * out.frames_rms_under_2cm,
+              100 * out.frames_max_under_4cm, out.fps, out.heading_deg);
   return out;
 }
 
+MarkerSet load_set(const std::string& name) {
+  return load_marker_set(test::source_path("data/markersets/" + name), cmu().scene.skeleton);
+}
+
 // Offsets calibrated freely (no placement template): the markers are fitted (RMS under 2 cm on
-// 99.2% of frames) but the skeleton settles elsewhere in the marker cloud than CMU's — the neck
+// 99% of frames) but the skeleton settles elsewhere in the marker cloud than CMU's — the neck
 // chain and the clavicles carry no markers of their own, so nothing holds them: 88 mm mean
 // joint distance (measured 2026-12-15).
 TEST(CmuReal, UncalibratedSetFitsTheMarkers) {
-  const CmuSolve s = solve_cmu(test::source_path("data/markersets/cmu41_uncalibrated.json"));
+  const CmuSolve s = solve(load_set("cmu41_uncalibrated.json"), true, 0, "free offsets");
+  EXPECT_NEAR(s.heading_deg, 90.0, 1.0);  // the manifest's axis map
   EXPECT_GT(s.frames_rms_under_2cm, 0.99);
   EXPECT_GT(s.frames_max_under_4cm, 0.9);
   RecordProperty("mean_joint_distance_mm", std::to_string(1e3 * s.mean_joint_m));
@@ -121,14 +147,47 @@ TEST(CmuReal, UncalibratedSetFitsTheMarkers) {
 
 // With the anatomical placement template (data/markersets/cmu41_template.json) the skeleton
 // sits where CMU's does to 44 mm mean (77 mm worst frame), half the distance without it. Issue
-// 5 asks for < 30 mm: not met yet; this guards the measured figure against regressions.
+// 5 asks for < 30 mm: not met from the markers alone; this guards the figure.
 TEST(CmuReal, PlacementTemplateHalvesTheDistanceToCmusSolution) {
-  const CmuSolve s = solve_cmu(test::source_path("data/markersets/cmu41_template.json"));
+  const CmuSolve s = solve(load_set("cmu41_template.json"), true, 0, "placement template");
   EXPECT_LT(s.mean_joint_m, 0.050);
   EXPECT_LT(s.worst_frame_m, 0.100);
   EXPECT_GT(s.frames_rms_under_2cm, 0.90);
   EXPECT_GT(s.frames_max_under_4cm, 0.80);
   EXPECT_GT(s.fps, 100.0);  // never stalls (the speed itself is measured in bench/mocap_bench)
+  RecordProperty("mean_joint_distance_mm", std::to_string(1e3 * s.mean_joint_m));
+}
+
+// The subject calibration: offsets fitted to CMU's solution on the first 2 s only (as a
+// subject's calibration trial fixes them for a session), shipped as cmu41_subject01.json; the
+// per-frame solve with them then follows CMU's solution on the other 21 s to under 3 cm. CMU's
+// world is placed in the markers' by the heading alignment of the template solve (a turn of
+// 90° about +Y, the manifest's axis map C3D (X, Y, Z) ↔ AMC (Z, X, Y), and a shift).
+TEST(CmuReal, SubjectCalibratedSetAgreesWithCmusSolution) {
+  const Cmu& c = cmu();
+  const MarkerSet templ = load_set("cmu41_template.json");
+  Eigen::Isometry3d markers_to_cmu;
+  solve(templ, true, 0, "placement template (for the alignment)", &markers_to_cmu);
+  const std::vector<int> columns = bind_markers(templ, c.markers, "01_01.c3d");
+  const MarkerSet fitted = fit_offsets_to_motion(c.scene.skeleton, templ, columns, c.markers, c.solution,
+                                                 1.0 / c.scene.clips[0].sample_period, 0, kCalibrationLast,
+                                                 markers_to_cmu.inverse());
+  const std::string shipped = test::source_path("data/markersets/cmu41_subject01.json");
+  if (const char* u = std::getenv("ANIMKIT_UPDATE_MARKERSETS"); u && std::string(u) == "1") {
+    write_file_atomic(shipped, [&](std::ostream& out) { out << format_marker_set(fitted); });
+    GTEST_SKIP() << "wrote " << shipped;
+  }
+  // The shipped file is what this procedure gives (to its 6 decimals).
+  const MarkerSet set = load_set("cmu41_subject01.json");
+  ASSERT_EQ(set.markers.size(), fitted.markers.size());
+  for (size_t i = 0; i < set.markers.size(); ++i) {
+    ASSERT_TRUE(set.markers[i].offset) << set.markers[i].name;
+    EXPECT_LT((*set.markers[i].offset - *fitted.markers[i].offset).norm(), 1e-4) << set.markers[i].name;
+  }
+  const CmuSolve s = solve(set, false, kCalibrationLast + 1, "subject-calibrated offsets");
+  EXPECT_LT(s.mean_joint_m, 0.030);  // issue 5
+  EXPECT_LT(s.worst_frame_m, 0.080);
+  EXPECT_GT(s.frames_rms_under_2cm, 0.90);
   RecordProperty("mean_joint_distance_mm", std::to_string(1e3 * s.mean_joint_m));
 }
 

@@ -253,4 +253,38 @@ MarkerSet calibrate_markers(const Skeleton& sk, const MarkerSet& input, const st
   return set;
 }
 
+MarkerSet fit_offsets_to_motion(const Skeleton& sk, const MarkerSet& input, const std::vector<int>& columns,
+                                const MarkerTrajectories& m, const Clip& motion, double motion_rate, int first, int last,
+                                const Eigen::Isometry3d& motion_to_markers) {
+  if (!(motion_rate > 0)) throw InputError("", "motion rate", "must be positive");
+  first = std::max(first, 0);
+  last = std::min(last, m.frame_count() - 1);
+  MarkerSet set = input;
+  const size_t nm = set.markers.size();
+  std::vector<Eigen::Vector3d> sum(nm, Eigen::Vector3d::Zero());
+  std::vector<int> seen(nm, 0);
+  SamplingCursor cursor;
+  cursor.reset(motion);
+  std::vector<Transform> locals;
+  std::vector<std::vector<float>> weights(sk.size());
+  std::vector<Mat4> local(sk.size()), world(sk.size());
+  for (int f = first; f <= last; ++f) {
+    locals.assign(sk.rest.begin(), sk.rest.end());
+    sample_clip(motion, static_cast<float>(motion.start_time() + f / motion_rate), Extrapolation::Clamp, cursor, locals, weights);
+    local_matrices(locals, local);
+    local_to_model(sk.parents, local, world);
+    for (size_t i = 0; i < nm; ++i) {
+      if (columns[i] < 0 || !m.valid(f, columns[i])) continue;
+      const Eigen::Matrix4d W = world[set.markers[i].joint].cast<double>();
+      const Eigen::Matrix3d R = motion_to_markers.linear() * W.block<3, 3>(0, 0);
+      const Eigen::Vector3d p = motion_to_markers * Eigen::Vector3d(W.block<3, 1>(0, 3));
+      sum[i] += R.transpose() * (m.at(f, columns[i]) - p);
+      ++seen[i];
+    }
+  }
+  for (size_t i = 0; i < nm; ++i)
+    if (seen[i]) set.markers[i].offset = sum[i] / seen[i];
+  return set;
+}
+
 }  // namespace animkit::mocap

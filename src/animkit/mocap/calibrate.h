@@ -3,8 +3,10 @@
 // poses of a range of frames (a T-pose or the first seconds of the take) as one sparse
 // nonlinear least-squares problem (Ceres Solver), with a robust loss so that a mislabelled
 // marker cannot ruin it. Started from alternating closed-form offsets and per-frame IK.
+#include <Eigen/Geometry>
 #include <vector>
 
+#include "animkit/clips/clip.h"
 #include "animkit/io/markers.h"
 #include "animkit/mocap/marker_set.h"
 #include "animkit/skeleton/skeleton.h"
@@ -40,5 +42,15 @@ struct CalibrationReport {
 MarkerSet calibrate_markers(const Skeleton& skeleton, const MarkerSet& set, const std::vector<int>& columns,
                             const MarkerTrajectories& markers, const CalibrationOptions& options = {},
                             CalibrationReport* report = nullptr);
+
+/// Offsets that best explain `markers` on frames [first, last] given a known motion of the
+/// skeleton — e.g. another solver's solution of the same take, or a subject-calibration trial:
+/// for a fixed motion the least-squares offset of a marker is the mean of R_jᵀ(observed − p_j)
+/// over the frames where it is seen. Marker frame f is `motion` at start + f / `motion_rate`;
+/// `motion_to_markers` maps the motion's world into the markers' (e.g. a heading difference).
+/// Markers never seen keep what `set` gives.
+MarkerSet fit_offsets_to_motion(const Skeleton& skeleton, const MarkerSet& set, const std::vector<int>& columns,
+                                const MarkerTrajectories& markers, const Clip& motion, double motion_rate, int first, int last,
+                                const Eigen::Isometry3d& motion_to_markers = Eigen::Isometry3d::Identity());
 
 }  // namespace animkit::mocap
