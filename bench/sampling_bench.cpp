@@ -1,7 +1,8 @@
 // Clip sampling and forward kinematics: a 64-joint, 5 s clip with keys at 30 Hz (LINEAR
 // translations, LINEAR quaternion rotations, random smooth motion), played forward at 60 Hz
 // with a SamplingCursor (looping). Reports ns per joint (counter `ns_per_joint`) for
-// sample_clip alone, and for local_matrices + local_to_model alone.
+// sample_clip alone, for local_matrices + local_to_model (and each of the two alone), and for
+// both together. The cursor is prepared (SoA copy of the keys) before the timed loop.
 //
 // Before timing, one full playback loop is checked against an exact reference (double
 // precision: linear interpolation, and slerp by acos/sin) and the binary exits non-zero if a
@@ -136,6 +137,55 @@ void BM_LocalToModel(benchmark::State& state) {
   state.counters["ns_per_joint"] = benchmark::Counter(joints * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_LocalToModel);
+
+// The two FK passes alone (same poses): TRS → matrices, and the parent → child products.
+void BM_LocalMatricesOnly(benchmark::State& state) {
+  const Data& d = data();
+  const int frames = static_cast<int>(kDuration * kPlayRate);
+  std::vector<std::vector<Transform>> poses(frames, d.skeleton.rest);
+  {
+    SamplingCursor cursor;
+    std::vector<std::vector<float>> weights;
+    for (int f = 0; f < frames; ++f) sample_clip(d.clip, f / kPlayRate, Extrapolation::Loop, cursor, poses[f], weights);
+  }
+  std::vector<Mat4> locals(kJoints);
+  int f = 0;
+  for (auto _ : state) {
+    local_matrices(poses[f], locals);
+    benchmark::DoNotOptimize(locals.data());
+    benchmark::ClobberMemory();
+    if (++f == frames) f = 0;
+  }
+  const double joints = double(kJoints) * state.iterations();
+  state.counters["ns_per_joint"] = benchmark::Counter(joints * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_LocalMatricesOnly);
+
+void BM_LocalToModelOnly(benchmark::State& state) {
+  const Data& d = data();
+  const int frames = static_cast<int>(kDuration * kPlayRate);
+  std::vector<std::vector<Mat4>> locals(frames, std::vector<Mat4>(kJoints));
+  {
+    SamplingCursor cursor;
+    std::vector<Transform> pose(d.skeleton.rest);
+    std::vector<std::vector<float>> weights;
+    for (int f = 0; f < frames; ++f) {
+      sample_clip(d.clip, f / kPlayRate, Extrapolation::Loop, cursor, pose, weights);
+      local_matrices(pose, locals[f]);
+    }
+  }
+  std::vector<Mat4> models(kJoints);
+  int f = 0;
+  for (auto _ : state) {
+    local_to_model(d.skeleton.parents, locals[f], models);
+    benchmark::DoNotOptimize(models.data());
+    benchmark::ClobberMemory();
+    if (++f == frames) f = 0;
+  }
+  const double joints = double(kJoints) * state.iterations();
+  state.counters["ns_per_joint"] = benchmark::Counter(joints * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_LocalToModelOnly);
 
 // Sampling and local-to-model together: one animated character's pose per frame.
 void BM_SampleAndLocalToModel(benchmark::State& state) {

@@ -2,6 +2,7 @@
 // Clips: sets of keyframed tracks, each driving one joint's translation, rotation or scale,
 // or a node's morph weights. Samplers follow glTF 2.0 (STEP, LINEAR with slerp for rotations,
 // CUBICSPLINE Hermite with tangents scaled by the key interval).
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -45,12 +46,34 @@ struct Clip {
   float duration() const { return end_time() - start_time(); }
 };
 
-/// Per-track key hints for forward playback: each sample starts its key search where the
-/// previous one ended, so playing forward is O(1) per track amortised. One cursor per playing
-/// instance; it belongs to one clip (reset() when switching clips).
+namespace detail {
+struct PreparedClip;  // clips/clip_sampler.cpp
+}
+
+/// Playback state of one clip instance (one cursor per playing instance; it belongs to one
+/// clip). reset(clip) prepares it: the LINEAR and STEP translation/rotation/scale tracks are
+/// copied into a structure-of-arrays layout, like ozz-animation's runtime animation — their keys
+/// sorted by the time at which playback needs them, and the cursor holding the two keys around
+/// the current time for every track in blocks of 16 tracks — so that sample_clip interpolates 16
+/// tracks at a time with vector code and no per-track branch, and playing forward only reads the
+/// keys that come into use. Other tracks (CUBICSPLINE, morph weights) keep a per-track key hint.
+/// Any sequence of times is allowed (seeking back, jumping, looping): the result depends only on
+/// the time, never on the cursor's history.
+///
+/// sample_clip re-prepares the cursor by itself when it is given a different Clip object (or the
+/// clip's track list was reallocated or resized). After editing a clip's keys in place, call
+/// reset(clip) again: the cursor works from its copy of the keys.
 struct SamplingCursor {
-  std::vector<int> keys;
-  void reset(const Clip& clip) { keys.assign(clip.tracks.size(), 0); }
+  std::vector<int> keys;  ///< per-track key hints of the tracks sampled track by track
+  void reset(const Clip& clip);
+
+  // Internal: the prepared clip (immutable, shared by copies of this cursor) and the per-instance
+  // SoA state (two keys per track and the read position in each sorted key stream).
+  std::shared_ptr<const detail::PreparedClip> prepared;
+  std::vector<float> state;
+  size_t stream_pos[2] = {0, 0};
+  float last_time = 0;
+  bool positioned = false;
 };
 
 /// How times outside a clip's range are handled.
@@ -59,15 +82,36 @@ enum class Extrapolation {
   Loop,   ///< wrap the time into [start_time, end_time] of the clip, then clamp per track
 };
 
+namespace detail {
+/// Loop's wrap of t into [start, start + duration] (the end shows the last key).
+float wrap_time(float start, float duration, float t);
+}  // namespace detail
+
 /// Wraps a time into the clip's range for Loop, passes it through for Clamp.
 float clip_local_time(const Clip& clip, float t, Extrapolation mode);
 
 /// Samples every track of `clip` at time `t` into `locals` (indexed by joint; tracks overwrite
 /// the components they drive, the rest are left as given) and `weights` (indexed by joint;
 /// each entry resized to the track's width when a weights track drives it; may be empty if the
-/// clip has no weights tracks). `cursor` must have been reset for this clip.
+/// clip has no weights tracks). `cursor` is prepared for `clip` on first use (see
+/// SamplingCursor); a warm cursor makes sampling allocate nothing.
 void sample_clip(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor,
                  std::span<Transform> locals, std::span<std::vector<float>> weights);
+
+/// The reference sampler: samples `clip` track by track with sample_track (same contract and
+/// results, to float rounding, as sample_clip, which is tested against it). It does not prepare
+/// the cursor (only its `keys` hints are used), so it is also the cheaper way to sample a clip
+/// once at a single time.
+void sample_clip_reference(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor,
+                           std::span<Transform> locals, std::span<std::vector<float>> weights);
+
+namespace detail {
+/// Test hooks: sample_clip with the kernels chosen explicitly (avx512 = false: the portable
+/// ones, which non-AVX-512 CPUs run), and whether sample_clip runs the AVX-512 ones here.
+void sample_prepared(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor,
+                     std::span<Transform> locals, std::span<std::vector<float>> weights, bool avx512);
+bool sampler_uses_avx512();
+}  // namespace detail
 
 /// Samples one track at time t into `out` (width floats); `key_hint` is read and updated.
 void sample_track(const Track& track, float t, int& key_hint, float* out);

@@ -31,6 +31,15 @@ void local_matrices(std::span<const Transform> locals, std::span<Mat4> out);
 /// pass because parents precede children. `locals` and `models` must not alias.
 void local_to_model(std::span<const int> parents, std::span<const Mat4> locals, std::span<Mat4> models);
 
+namespace detail {
+/// Test hooks: the two passes with the kernels chosen explicitly (avx512 = false: the portable
+/// ones that CPUs without AVX-512 run), and whether the public functions use AVX-512 here.
+void local_matrices_with(std::span<const Transform> locals, std::span<Mat4> out, bool avx512);
+void local_to_model_with(std::span<const int> parents, std::span<const Mat4> locals, std::span<Mat4> models,
+                         bool avx512);
+bool fk_uses_avx512();
+}  // namespace detail
+
 /// Convenience: the rest pose's model-space matrices.
 std::vector<Mat4> rest_model_matrices(const Skeleton& skeleton);
 
