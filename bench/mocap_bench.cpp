@@ -37,6 +37,28 @@ void BM_TrackFrame(benchmark::State& state) {
 // min bone fraction 25% → 48 markers, 40% → fewer markers on the long bones only.
 BENCHMARK(BM_TrackFrame)->Arg(25)->Arg(40)->Unit(benchmark::kMicrosecond);
 
+// The whole take (2752 frames, 48 markers) through track_take, in consecutive chunks over
+// `threads` threads (each chunk warm from a 60-frame cold lead-in).
+void BM_TrackTake(benchmark::State& state) {
+  const Scene scene = bvh_to_scene(load_bvh(std::string(ANIMKIT_BENCH_SHARED_DIR) + "/data/bvh/cmu/01_01.bvh"), "01_01");
+  const Skeleton& sk = scene.skeleton;
+  const MarkerSet set = make_bone_marker_set(sk, 0.25);
+  SyntheticOptions so;
+  so.noise_sigma = 0.005 / 0.0564444;
+  const MarkerTrajectories m = synthesize_markers(sk, scene.clips[0], set, 120, so);
+  std::vector<int> columns;
+  for (size_t i = 0; i < set.markers.size(); ++i) columns.push_back(static_cast<int>(i));
+  TrackerOptions to;
+  to.robust_scale = 0.02 / 0.0564444;
+  Tracker tracker(sk, set, columns, to);
+  TakeOptions take;
+  take.threads = static_cast<int>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(track_take(tracker, m, {}, take).frames.size());
+  state.counters["frames_per_second"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * m.frame_count(), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_TrackTake)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -26,6 +26,7 @@ Runner add_solve(CLI::App& app) {
   struct Opts {
     std::string markers, skeleton, markerset, units = "m", up, calibrate, out, report, filled;
     double placement_sigma = 0.01;
+    int threads = 0;
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
@@ -40,6 +41,8 @@ Runner add_solve(CLI::App& app) {
                  "Calibration: how far (metres, 1 sigma) a marker with a \"guess\" may move from it (0: no pull)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_option("--threads", o->threads, "Threads for the per-frame solve, over consecutive chunks (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--out", o->out, "Write the solved motion (.bvh with the skeleton's layout, or .glb/.gltf)");
   app.add_option("--report", o->report, "Write a JSON report (errors per frame and per marker, speed)");
   app.add_option("--filled-markers", o->filled, "Write the markers predicted by the solved skeleton, gaps filled (.trc)");
@@ -99,13 +102,15 @@ Runner add_solve(CLI::App& app) {
     mocap::Tracker tracker(sk, set, columns, to);
     const bool tty = isatty(STDERR_FILENO);
     const int nf = markers.frame_count();
+    mocap::TakeOptions take_options;
+    take_options.threads = o->threads;
     const mocap::TakeResult take = mocap::track_take(tracker, markers, [&](int done) {
       if (tty && (done % 20 == 0 || done == nf)) {
         const int w = 40, fill = w * done / nf;
         std::fprintf(stderr, "\rsolving [%.*s%*s] %d/%d frames", fill, "########################################", w - fill, "", done, nf);
         if (done == nf) std::fprintf(stderr, "\n");
       }
-    });
+    }, take_options);
     // Outputs.
     if (!o->out.empty()) {
       Scene solved = scene;

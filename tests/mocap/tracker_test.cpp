@@ -92,6 +92,18 @@ TEST(Tracker, NoiseFreeKnownOffsetsRecoverTheMotion) {
   EXPECT_LT(worst * kMetresPerUnit, 0.5e-3) << "mean " << mean * kMetresPerUnit * 1e3 << " mm";
   for (const FrameReport& fr : r.frames) EXPECT_TRUE(std::isfinite(fr.rms_error));
   RecordProperty("solve_frames_per_second", std::to_string(m.frame_count() / r.seconds));
+
+  // In two chunks on two threads, the second started cold 60 frames early: the same accuracy,
+  // and the chunk boundary invisible.
+  Tracker fresh(sk, set, columns);
+  TakeOptions two;
+  two.threads = 2;
+  const TakeResult p = track_take(fresh, m, {}, two);
+  ASSERT_EQ(p.frames.size(), r.frames.size());
+  const Eigen::MatrixXd solved2 = joint_positions_of(sk, p.clip, m.frame_count(), 120);
+  EXPECT_LT(joint_errors(solved2, truth, joints).second * kMetresPerUnit, 0.5e-3);
+  EXPECT_LT(joint_errors(solved2, solved, joints).second * kMetresPerUnit, 0.1e-3);
+  for (size_t i = 0; i < p.marker_missing.size(); ++i) EXPECT_EQ(p.marker_missing[i], r.marker_missing[i]);
 }
 
 TEST(Tracker, NoisyTakeWithGapsStaysOnTrack) {

@@ -1,7 +1,12 @@
 #include "animkit/mocap/tracker.h"
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <mutex>
+#include <thread>
 
 #include "animkit/core/error.h"
 #include "animkit/ik/skeleton_ik.h"
@@ -139,36 +144,85 @@ FrameReport Tracker::solve_frame(const MarkerTrajectories& m, int frame, Eigen::
   return rep;
 }
 
-TakeResult track_take(Tracker& tracker, const MarkerTrajectories& m, const std::function<void(int)>& progress) {
+// Solves frames [begin, end) in order with warm starts, after `lead_in` frames before `begin`
+// solved from a cold start and dropped; per-frame reports, configurations and marker errors
+// (NaN: not visible) go to the frame's slots.
+static void track_range(Tracker& tracker, const MarkerTrajectories& m, int begin, int end, int lead_in, TakeResult& out,
+                        Eigen::MatrixXd& errors, const std::function<void(int)>& on_frame) {
+  const size_t nm = tracker.marker_count();
+  Eigen::VectorXd q;
+  bool first = true;
+  for (int f = std::max(0, begin - lead_in); f < end; ++f) {
+    const FrameReport report = tracker.solve_frame(m, f, q, first);
+    if (report.visible > 0) first = false;
+    if (q.size() != tracker.model().nq) q = tracker.model().neutral;
+    if (f < begin) continue;
+    out.frames[f] = report;
+    out.configurations[f] = q;
+    for (size_t i = 0; i < nm; ++i)
+      errors(f, static_cast<Eigen::Index>(i)) =
+          report.visible > 0 && tracker.last_visible(i) ? tracker.last_error(i) : std::numeric_limits<double>::quiet_NaN();
+    if (on_frame) on_frame(f);
+  }
+}
+
+TakeResult track_take(Tracker& tracker, const MarkerTrajectories& m, const std::function<void(int)>& progress,
+                      const TakeOptions& options) {
   TakeResult out;
   const auto t0 = std::chrono::steady_clock::now();
   const int nf = m.frame_count();
-  Eigen::VectorXd q;
   out.frames.resize(nf);
   out.configurations.resize(nf);
   const size_t nm = tracker.marker_count();
-  std::vector<double> sum(nm, 0.0);
-  std::vector<int> seen(nm, 0);
+  Eigen::MatrixXd errors(nf, static_cast<Eigen::Index>(nm));
+  // Chunks of at least a few lead-ins each, so the thrown-away frames stay a small overhead.
+  const int min_chunk = std::max(1, 4 * options.lead_in);
+  const int wanted = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = std::clamp(std::min(wanted, nf / min_chunk), 1, 64);
+  std::atomic<int> done{0};
+  std::vector<Tracker> copies(static_cast<size_t>(threads - 1), tracker);
+  std::vector<std::thread> pool;
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  for (int c = 1; c < threads; ++c)
+    pool.emplace_back([&, c] {
+      try {
+        track_range(copies[c - 1], m, static_cast<int>(int64_t(nf) * c / threads), static_cast<int>(int64_t(nf) * (c + 1) / threads),
+                    options.lead_in, out, errors, [&](int) { done.fetch_add(1, std::memory_order_relaxed); });
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(failure_mutex);
+        failure = std::current_exception();
+      }
+    });
+  int reported = 0;
+  try {
+    track_range(tracker, m, 0, nf / threads, options.lead_in, out, errors, [&](int) {
+      reported = std::min(done.fetch_add(1, std::memory_order_relaxed) + 1, nf);
+      if (progress) progress(reported);
+    });
+  } catch (...) {
+    for (std::thread& t : pool) t.join();
+    throw;
+  }
+  for (std::thread& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+  if (progress && reported < nf) progress(nf);
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.marker_mean_error.assign(nm, 0.0);
   out.marker_missing.assign(nm, 0);
-  bool first = true;
-  for (int f = 0; f < nf; ++f) {
-    out.frames[f] = tracker.solve_frame(m, f, q, first);
-    if (out.frames[f].visible > 0) first = false;
-    if (q.size() != tracker.model().nq) q = tracker.model().neutral;
-    out.configurations[f] = q;
-    for (size_t i = 0; i < nm; ++i) {
-      if (out.frames[f].visible > 0 && tracker.last_visible(i)) {
-        sum[i] += tracker.last_error(i);
-        ++seen[i];
-      } else {
+  for (size_t i = 0; i < nm; ++i) {
+    int seen = 0;
+    for (int f = 0; f < nf; ++f) {
+      const double e = errors(f, static_cast<Eigen::Index>(i));
+      if (std::isnan(e)) {
         ++out.marker_missing[i];
+      } else {
+        out.marker_mean_error[i] += e;
+        ++seen;
       }
     }
-    if (progress) progress(f + 1);
+    if (seen) out.marker_mean_error[i] /= seen;
   }
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  out.marker_mean_error.resize(nm);
-  for (size_t i = 0; i < nm; ++i) out.marker_mean_error[i] = seen[i] ? sum[i] / seen[i] : 0.0;
 
   // The clip: one LINEAR key per frame; root translation and every joint's rotation.
   const Skeleton& sk = tracker.skeleton();
@@ -206,8 +260,6 @@ TakeResult track_take(Tracker& tracker, const MarkerTrajectories& m, const std::
     if (sk.parents[j] < 0 && nf > 0) clip.tracks.push_back(std::move(tra[j]));
     if (nf > 0) clip.tracks.push_back(std::move(rot[j]));
   }
-
-  // Per-marker statistics.
   return out;
 }
 

@@ -85,8 +85,20 @@ struct TakeResult {
   double seconds = 0;                      ///< wall time of the solve
 };
 
-/// Solves every frame in order (warm starts), `progress` (if set) called with frames done.
-TakeResult track_take(Tracker& tracker, const MarkerTrajectories& markers, const std::function<void(int)>& progress = {});
+struct TakeOptions {
+  /// Threads (0: every hardware thread); the take is cut into that many consecutive chunks,
+  /// each solved in order with warm starts by its own copy of the tracker. 1: one pass over the
+  /// whole take. Takes shorter than 4 lead-ins per chunk use fewer.
+  int threads = 1;
+  /// Frames solved before a chunk's first frame (from a cold start) and thrown away, so that the
+  /// chunk starts warm: at capture rates the solve has converged to the sequential answer by then.
+  int lead_in = 60;
+};
+
+/// Solves every frame in order (warm starts), `progress` (if set) called with frames done
+/// (from the calling thread only).
+TakeResult track_take(Tracker& tracker, const MarkerTrajectories& markers, const std::function<void(int)>& progress = {},
+                      const TakeOptions& options = {});
 
 /// Marker trajectories predicted from a solved take (every frame valid), in metres and the
 /// markers' original up axis, for writing the gap-filled markers.
