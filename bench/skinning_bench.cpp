@@ -1,8 +1,9 @@
 // Skinning throughput: linear blend skinning of a 2M-vertex mesh (4 influences, 64-joint
-// palette, float), positions + normals, positions only, and rigid skinning, on one core
-// (SkinningJob::Run) and on all cores (run_parallel). A STREAM triad in the same binary
-// measures the machine's memory bandwidth, and every skinning benchmark reports the fraction
-// of it that it reaches.
+// palette, float), positions + normals, positions only, rigid skinning and dual quaternion
+// skinning (the palette's rotations and translations), on one core (Run) and on all cores
+// (run_parallel); LBS and rigid also on the first 4096 vertices alone (in cache: the kernel's
+// compute time). A STREAM triad in the same binary measures the machine's memory bandwidth,
+// and every skinning benchmark reports the fraction of it that it reaches.
 //
 // Counters (per benchmark):
 //   ns_per_vertex      wall time / vertices
@@ -12,11 +13,12 @@
 //                      write-allocate traffic counted)
 //   fraction_of_triad  GB_per_s / triad GB/s measured with the same thread count
 //
-// Before timing, the library's kernel (whichever clone the CPU dispatches to) is checked
-// against a scalar double-precision reference on the whole mesh (max abs diff ≤ 1e-5 for
-// positions and normals); the binary exits non-zero if it disagrees.
+// Before timing, the library's kernels (whichever the CPU dispatches to: LBS, rigid, DQS) are
+// checked against a scalar double-precision reference on the whole mesh (max abs diff ≤ 1e-5
+// for positions and normals); the binary exits non-zero if they disagree.
 #include <benchmark/benchmark.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -28,6 +30,7 @@
 #include <thread>
 #include <vector>
 
+#include "animkit/deform/dual_quaternion_skinning.h"
 #include "animkit/deform/skinning.h"
 
 namespace {
@@ -229,10 +232,96 @@ void BM_LBS4_PositionsNormals(benchmark::State& s) { skin_bench(s, SkinningMetho
 void BM_LBS4_Positions(benchmark::State& s) { skin_bench(s, SkinningMethod::Linear, false); }
 void BM_Rigid_PositionsNormals(benchmark::State& s) { skin_bench(s, SkinningMethod::Rigid, true); }
 void BM_Rigid_Positions(benchmark::State& s) { skin_bench(s, SkinningMethod::Rigid, false); }
+// In cache: the first 4096 vertices only (288 KiB with normals: L2), one core, to see the
+// kernel's compute time without the memory stream.
+constexpr size_t kInCacheVertices = 4096;
+
+void skin_bench_in_cache(benchmark::State& state, SkinningMethod method) {
+  Mesh& m = mesh();
+  SkinningJob job = m.job(method, true);
+  const size_t n = kInCacheVertices;
+  job.joints = job.joints.first(kInfluences * n);
+  job.weights = job.weights.first(kInfluences * n);
+  job.in_positions = job.in_positions.first(3 * n);
+  job.in_normals = job.in_normals.first(3 * n);
+  job.out_positions = job.out_positions.first(3 * n);
+  job.out_normals = job.out_normals.first(3 * n);
+  for (auto _ : state) {
+    if (!job.Run()) {
+      state.SkipWithError("skinning failed");
+      return;
+    }
+    benchmark::DoNotOptimize(m.out_pos.p);
+    benchmark::ClobberMemory();
+  }
+  const double v = double(n) * state.iterations();
+  state.SetItemsProcessed(static_cast<int64_t>(v));
+  state.counters["ns_per_vertex"] = benchmark::Counter(v * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+void BM_LBS4_PositionsNormals_InCache(benchmark::State& s) { skin_bench_in_cache(s, SkinningMethod::Linear); }
+void BM_Rigid_PositionsNormals_InCache(benchmark::State& s) { skin_bench_in_cache(s, SkinningMethod::Rigid); }
+BENCHMARK(BM_LBS4_PositionsNormals_InCache)->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Rigid_PositionsNormals_InCache)->UseRealTime()->Unit(benchmark::kMicrosecond);
+
 BENCHMARK(BM_LBS4_PositionsNormals)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LBS4_Positions)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Rigid_PositionsNormals)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Rigid_Positions)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// Dual quaternion skinning of the same mesh: the rigid part (rotation, translation) of each
+// palette matrix, so the job takes DQS's one-phase path (4 influences, ≤ 64 joints: the AVX-512
+// kernel where the CPU has it).
+struct DqsPalette {
+  std::vector<DualQuat> dq;
+  DqsPalette() {
+    dq.resize(mesh().palette.size());
+    std::string why;
+    if (!dual_quaternion_palette(mesh().palette, dq, {}, nullptr, &why)) std::abort();
+  }
+};
+DqsPalette& dqs_palette() {
+  static DqsPalette p;
+  return p;
+}
+
+DualQuatSkinningJob dqs_job() {
+  Mesh& m = mesh();
+  DualQuatSkinningJob j;
+  j.palette = dqs_palette().dq;
+  j.joints = m.joints.cspan();
+  j.weights = m.weights.cspan();
+  j.in_positions = m.pos.cspan();
+  j.in_normals = m.nrm.cspan();
+  j.out_positions = m.out_pos.span();
+  j.out_normals = m.out_nrm.span();
+  return j;
+}
+
+void BM_DQS4_PositionsNormals(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  const DualQuatSkinningJob job = dqs_job();
+  if (!job.Validate()) {
+    state.SkipWithError("invalid DQS job");
+    return;
+  }
+  for (auto _ : state) {
+    const bool ok = threads == 1 ? job.Run() : run_parallel(job, threads);
+    if (!ok) {
+      state.SkipWithError("skinning failed");
+      return;
+    }
+    benchmark::DoNotOptimize(mesh().out_pos.p);
+    benchmark::ClobberMemory();
+  }
+  const double bpv = bytes_per_vertex(SkinningMethod::Linear, true);
+  const double n = double(kVertices) * state.iterations();
+  state.SetItemsProcessed(static_cast<int64_t>(n));
+  state.counters["ns_per_vertex"] = benchmark::Counter(n * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["GB_per_s"] = benchmark::Counter(n * bpv * 1e-9, benchmark::Counter::kIsRate);
+  const double tri = g_triad_gbs[std::min(threads, 2)];
+  if (tri > 0) state.counters["fraction_of_triad"] = benchmark::Counter(n * bpv * 1e-9 / tri, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_DQS4_PositionsNormals)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 // ---------------------------------------------------------------------------------------------
 // Self-check: the library's kernels (dispatched clone) against a scalar double reference.
@@ -289,6 +378,48 @@ bool self_check() {
         ok = ok && good;
       }
     }
+  }
+  // DQS: the dispatched kernel against a double-precision evaluation of the same formula
+  // (hemisphere alignment to the heaviest influence, normalised blend, rigid transform).
+  for (int threads : {1, 2}) {
+    std::fill_n(m.out_pos.p, 3 * n, std::nanf(""));
+    std::fill_n(m.out_nrm.p, 3 * n, std::nanf(""));
+    const DualQuatSkinningJob job = dqs_job();
+    const bool run_ok = threads == 1 ? job.Run(0, 7) && job.Run(7, 1000003) && job.Run(1000003, n)
+                                     : run_parallel(job, threads);
+    const std::vector<DualQuat>& pal = dqs_palette().dq;
+    double dp = 0, dn = 0;
+    for (size_t v = 0; v < n; ++v) {
+      const uint16_t* J = m.joints.p + kInfluences * v;
+      const float* W = m.weights.p + kInfluences * v;
+      int best = 0;
+      for (int k = 1; k < kInfluences; ++k)
+        if (W[k] > W[best]) best = k;
+      const float* h = pal[J[best]].real;
+      double b[8] = {0};
+      for (int k = 0; k < kInfluences; ++k) {
+        const DualQuat& d = pal[J[k]];
+        const float dot = d.real[0] * h[0] + d.real[1] * h[1] + d.real[2] * h[2] + d.real[3] * h[3];
+        const double w = dot < 0 ? -double(W[k]) : double(W[k]);
+        for (int i = 0; i < 4; ++i) b[i] += w * d.real[i], b[4 + i] += w * d.dual[i];
+      }
+      const double inv = 1 / std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2] + b[3] * b[3]);
+      const Eigen::Quaterniond r(b[3] * inv, b[0] * inv, b[1] * inv, b[2] * inv);
+      const Eigen::Quaterniond d(b[7] * inv, b[4] * inv, b[5] * inv, b[6] * inv);
+      const Eigen::Vector3d t = 2 * (d * r.conjugate()).vec();
+      const Eigen::Vector3d p(m.pos.p[3 * v], m.pos.p[3 * v + 1], m.pos.p[3 * v + 2]);
+      const Eigen::Vector3d q(m.nrm.p[3 * v], m.nrm.p[3 * v + 1], m.nrm.p[3 * v + 2]);
+      const Eigen::Vector3d rp = r * p + t, rn = r * q;
+      for (int c = 0; c < 3; ++c) {
+        const double e = std::abs(rp[c] - m.out_pos.p[3 * v + c]), f = std::abs(rn[c] - m.out_nrm.p[3 * v + c]);
+        dp = std::isnan(e) ? 1e30 : std::max(dp, e);
+        dn = std::isnan(f) ? 1e30 : std::max(dn, f);
+      }
+    }
+    const bool good = run_ok && dp <= 1e-5 && dn <= 1e-5;
+    std::fprintf(stderr, "self-check DQS4   positions+normals threads=%d: max |dp| = %.2e, max |dn| = %.2e  %s\n",
+                 threads, dp, dn, good ? "ok" : "FAILED");
+    ok = ok && good;
   }
   return ok;
 }

@@ -7,6 +7,7 @@
 
 #include "../test_support.h"
 #include "animkit/deform/dual_quaternion_skinning.h"
+#include "animkit/deform/skin_buffers.h"
 #include "animkit/deform/skinning.h"
 #include "animkit/io/gltf.h"
 
@@ -300,6 +301,125 @@ TEST(DualQuaternionSkinning, SelectableOnThePoseCommandLine) {
   EXPECT_NE(lbs.out, r.out);
   EXPECT_EQ(test::run_cli("pose " + file + " --time 1 --skinning rigid --json").exit_code, 0);
   EXPECT_EQ(test::run_cli("pose " + file + " --time 1 --skinning cor").exit_code, 2);
+}
+
+
+// --- The dispatched kernel against the portable one -----------------------------------------
+// On a CPU with AVX-512, Run sends rigid 4-influence jobs with palettes of up to 64 joints to
+// the hand-written kernel (larger palettes and two-phase jobs run the portable kernels);
+// detail::run_dual_quat_skinning_scalar runs the portable kernels whatever the CPU. They must
+// agree to float rounding, hemisphere flips and weight ties included, for every palette size,
+// vertex count and sub-range.
+
+// Random rigid palette; every third joint's dual quaternion negated (the same transform), so
+// the hemisphere alignment has work to do.
+std::vector<DualQuat> random_dq_palette(int joints, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-1, 1);
+  std::vector<SkinMatrix> mats;
+  for (int j = 0; j < joints; ++j) {
+    Quat q(u(rng), u(rng), u(rng), u(rng));
+    q.normalize();
+    mats.push_back(SkinMatrix::from(rigid(2 * Vec3(u(rng), u(rng), u(rng)), q)));
+  }
+  std::vector<DualQuat> pal = dq_palette(mats);
+  for (size_t j = 0; j < pal.size(); j += 3) {
+    for (float& x : pal[j].real) x = -x;
+    for (float& x : pal[j].dual) x = -x;
+  }
+  return pal;
+}
+
+float max_abs_diff(const std::vector<float>& a, const std::vector<float>& b) {
+  float d = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const float e = std::abs(a[i] - b[i]);
+    d = std::isnan(e) ? INFINITY : std::max(d, e);
+  }
+  return d;
+}
+
+// Every 5th vertex gets tied weights (the first of the tied slots sets the hemisphere).
+void add_ties(Verts& v) {
+  for (size_t i = 0; i < v.W.size() / 4; i += 5) {
+    v.W[4 * i] = v.W[4 * i + 2] = 0.375f;
+    v.W[4 * i + 1] = v.W[4 * i + 3] = 0.125f;
+  }
+}
+
+TEST(DualQuaternionSkinningKernel, MatchesThePortableKernelForEveryPaletteSizeAndTail) {
+  for (int joints : {1, 2, 15, 16, 17, 33, 63, 64, 65, 100}) {
+    const std::vector<DualQuat> pal = random_dq_palette(joints, 50 + joints);
+    for (size_t n : {1, 2, 15, 16, 17, 31, 33, 47, 250}) {
+      Verts v(n, joints, 1000 + joints + unsigned(n));
+      add_ties(v);
+      const DualQuatSkinningJob job = v.job(pal);
+      ASSERT_TRUE(job.Validate());
+      ASSERT_TRUE(job.Run());
+      const std::vector<float> kp = v.PO, kn = v.NO;
+      std::fill(v.PO.begin(), v.PO.end(), NAN);
+      std::fill(v.NO.begin(), v.NO.end(), NAN);
+      ASSERT_TRUE(detail::run_dual_quat_skinning_scalar(job));
+      // Positions within ~5 of the origin, normals of length ≤ √3.
+      EXPECT_LE(max_abs_diff(kp, v.PO), 4e-6f) << joints << " joints, " << n << " vertices";
+      EXPECT_LE(max_abs_diff(kn, v.NO), 4e-6f) << joints << " joints, " << n << " vertices";
+      DualQuatSkinningJob pos_only = job;
+      pos_only.out_normals = {};
+      std::vector<float> po(v.PO.size(), NAN);
+      pos_only.out_positions = po;
+      ASSERT_TRUE(pos_only.Run());
+      EXPECT_EQ(po, kp) << "positions do not depend on whether normals are skinned";
+    }
+  }
+}
+
+TEST(DualQuaternionSkinningKernel, SubRangesAreBitIdenticalAndTouchOnlyTheirVertices) {
+  const size_t n = 1000;
+  for (int joints : {3, 64}) {
+    const std::vector<DualQuat> pal = random_dq_palette(joints, 70 + joints);
+    Verts v(n, joints, 80 + joints);
+    ASSERT_TRUE(v.job(pal).Run());
+    const std::vector<float> whole_p = v.PO, whole_n = v.NO;
+    const size_t cuts[] = {0, 1, 4, 21, 22, 100, 517, 998, 1000};
+    std::fill(v.PO.begin(), v.PO.end(), NAN);
+    std::fill(v.NO.begin(), v.NO.end(), NAN);
+    for (size_t i = 0; i + 1 < std::size(cuts); ++i) {
+      ASSERT_TRUE(v.job(pal).Run(cuts[i], cuts[i + 1]));
+      for (size_t u = cuts[i + 1]; u < std::min(n, cuts[i + 1] + 20); ++u)
+        ASSERT_TRUE(std::isnan(v.PO[3 * u]) && std::isnan(v.NO[3 * u + 2])) << "vertex " << u << " written early";
+    }
+    EXPECT_EQ(v.PO, whole_p) << joints;
+    EXPECT_EQ(v.NO, whole_n) << joints;
+  }
+}
+
+TEST(DualQuaternionSkinningKernel, LargeRangesWithUnalignedOutputsMatchThePortableKernel) {
+  // ≥ 65536 vertices: the streaming-store path with its aligning partial step (see the LBS test).
+  const size_t n = 70001;
+  const std::vector<DualQuat> pal = random_dq_palette(64, 90);
+  Verts v(n, 64, 91);
+  for (size_t po_off : {0, 1, 3}) {
+    for (size_t no_off : {0, 5}) {
+      std::vector<float> PO(3 * n + 16, NAN), NO(3 * n + 16, NAN), RP(3 * n, NAN), RN(3 * n, NAN);
+      DualQuatSkinningJob job = v.job(pal);
+      job.out_positions = std::span<float>(PO).subspan(po_off, 3 * n);
+      job.out_normals = std::span<float>(NO).subspan(no_off, 3 * n);
+      ASSERT_TRUE(job.Run());
+      DualQuatSkinningJob ref = job;
+      ref.out_positions = RP;
+      ref.out_normals = RN;
+      ASSERT_TRUE(detail::run_dual_quat_skinning_scalar(ref));
+      EXPECT_LE(max_abs_diff(std::vector<float>(PO.begin() + po_off, PO.begin() + po_off + 3 * n), RP), 4e-6f);
+      EXPECT_LE(max_abs_diff(std::vector<float>(NO.begin() + no_off, NO.begin() + no_off + 3 * n), RN), 4e-6f);
+      EXPECT_TRUE(std::isnan(PO[po_off + 3 * n]));
+      EXPECT_TRUE(std::isnan(NO[no_off + 3 * n]));
+      std::vector<float> P2(PO.size(), NAN);
+      job.out_positions = std::span<float>(P2).subspan(po_off, 3 * n);
+      ASSERT_TRUE(run_parallel(job, 2));
+      EXPECT_EQ(std::vector<float>(P2.begin() + po_off, P2.begin() + po_off + 3 * n),
+                std::vector<float>(PO.begin() + po_off, PO.begin() + po_off + 3 * n));  // bit-identical
+    }
+  }
 }
 
 }  // namespace

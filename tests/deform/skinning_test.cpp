@@ -5,6 +5,7 @@
 #include <random>
 
 #include "../test_support.h"
+#include "animkit/deform/skin_buffers.h"
 #include "animkit/deform/skinning.h"
 
 namespace animkit {
@@ -379,6 +380,126 @@ TEST(RunPartial, RangeRunsTouchOnlyTheirVertices) {
   for (size_t v = 0; v < 10; ++v) EXPECT_EQ(std::isnan(d.PO[3 * v]), v < 2 || v >= 5) << v;
   ASSERT_TRUE(d.job(4).Run(8, 1000));  // end clamped to the vertex count
   EXPECT_FALSE(std::isnan(d.PO[27]));
+}
+
+
+// --- The dispatched kernel against the portable one -----------------------------------------
+// On a CPU with AVX-512, Run dispatches 4-influence jobs to the hand-written kernel;
+// detail::run_skinning_scalar runs the portable kernels whatever the CPU. They must agree to
+// float rounding for every palette size (the kernel copies palettes of up to 256 joints into a
+// padded stack table and reads larger ones in place), every vertex count (16-vertex steps,
+// masked partial steps) and every sub-range; and Run must write exactly its range.
+
+// Random affine palette: rotation, non-uniform scale, shear-free, translation in [-2, 2].
+std::vector<SkinMatrix> affine_palette(int joints, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-1, 1);
+  std::vector<SkinMatrix> pal;
+  for (int j = 0; j < joints; ++j) {
+    Quat q(u(rng), u(rng), u(rng), u(rng));
+    q.normalize();
+    const Vec3 s(1 + 0.3f * u(rng), 1 + 0.3f * u(rng), 1 + 0.3f * u(rng));
+    pal.push_back(SkinMatrix::from(trs_matrix(2 * Vec3(u(rng), u(rng), u(rng)), q, s)));
+  }
+  return pal;
+}
+
+// max |a − b| over both outputs; NaN (an output left unwritten) counts as infinite.
+float max_diff(const std::vector<float>& a, const std::vector<float>& b) {
+  float d = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const float e = std::abs(a[i] - b[i]);
+    d = std::isnan(e) ? INFINITY : std::max(d, e);
+  }
+  return d;
+}
+
+TEST(SkinningKernel, MatchesThePortableKernelForEveryPaletteSizeAndTail) {
+  for (int joints : {1, 2, 15, 31, 32, 33, 63, 64, 65, 100, 255, 256, 257, 1000}) {
+    for (size_t n : {1, 2, 15, 16, 17, 31, 33, 47, 250}) {
+      for (SkinningMethod method : {SkinningMethod::Linear, SkinningMethod::Rigid}) {
+        Data d(n, 4, joints, 100 + joints + unsigned(n));
+        d.palette = affine_palette(joints, 7 * joints + unsigned(n));
+        SkinningJob job = d.job(4);
+        job.method = method;
+        ASSERT_TRUE(job.Validate());
+        ASSERT_TRUE(job.Run());
+        const std::vector<float> kp = d.PO, kn = d.NO;
+        std::fill(d.PO.begin(), d.PO.end(), NAN);
+        std::fill(d.NO.begin(), d.NO.end(), NAN);
+        ASSERT_TRUE(detail::run_skinning_scalar(job));
+        // Outputs are within ~5 of the origin; float rounding of 12 products and sums.
+        EXPECT_LE(max_diff(kp, d.PO), 4e-6f) << joints << " joints, " << n << " vertices";
+        EXPECT_LE(max_diff(kn, d.NO), 4e-6f) << joints << " joints, " << n << " vertices";
+        // Positions only.
+        SkinningJob pos_only = job;
+        pos_only.out_normals = {};
+        std::vector<float> po(d.PO.size(), NAN);
+        pos_only.out_positions = po;
+        ASSERT_TRUE(pos_only.Run());
+        EXPECT_EQ(po, kp) << "positions do not depend on whether normals are skinned";
+      }
+    }
+  }
+}
+
+TEST(SkinningKernel, SubRangesAreBitIdenticalAndTouchOnlyTheirVertices) {
+  const size_t n = 1000;
+  for (int joints : {3, 64, 300}) {
+    Data d(n, 4, joints, 200 + joints);
+    d.palette = affine_palette(joints, 300 + joints);
+    ASSERT_TRUE(d.job(4).Run());
+    const std::vector<float> whole_p = d.PO, whole_n = d.NO;
+    // Uneven pieces: partial steps at both ends, unaligned starts.
+    const size_t cuts[] = {0, 1, 4, 21, 22, 100, 517, 998, 1000};
+    std::fill(d.PO.begin(), d.PO.end(), NAN);
+    std::fill(d.NO.begin(), d.NO.end(), NAN);
+    for (size_t i = 0; i + 1 < std::size(cuts); ++i) {
+      ASSERT_TRUE(d.job(4).Run(cuts[i], cuts[i + 1]));
+      for (size_t v = cuts[i + 1]; v < std::min(n, cuts[i + 1] + 20); ++v)
+        ASSERT_TRUE(std::isnan(d.PO[3 * v]) && std::isnan(d.NO[3 * v + 2])) << "vertex " << v << " written early";
+    }
+    EXPECT_EQ(d.PO, whole_p) << joints;
+    EXPECT_EQ(d.NO, whole_n) << joints;
+  }
+}
+
+TEST(SkinningKernel, LargeRangesWithUnalignedOutputsMatchThePortableKernel) {
+  // ≥ 65536 vertices take the streaming-store path, which first aligns the position output to
+  // 64 bytes with a partial step; outputs offset by 0..3 floats, normals offset differently
+  // (then the kernel falls back to ordinary stores).
+  const size_t n = 70001;
+  Data d(n + 8, 4, 64, 400);
+  d.palette = affine_palette(64, 401);
+  for (size_t po_off : {0, 1, 2, 3}) {
+    for (size_t no_off : {0, 5}) {
+      std::vector<float> PO(3 * n + 16, NAN), NO(3 * n + 16, NAN), RP(3 * n, NAN), RN(3 * n, NAN);
+      SkinningJob job = d.job(4);
+      job.joints = job.joints.first(4 * n);
+      job.weights = job.weights.first(4 * n);
+      job.in_positions = job.in_positions.first(3 * n);
+      job.in_normals = job.in_normals.first(3 * n);
+      job.out_positions = std::span<float>(PO).subspan(po_off, 3 * n);
+      job.out_normals = std::span<float>(NO).subspan(no_off, 3 * n);
+      ASSERT_TRUE(job.Run());
+      SkinningJob ref = job;
+      ref.out_positions = RP;
+      ref.out_normals = RN;
+      ASSERT_TRUE(detail::run_skinning_scalar(ref));
+      EXPECT_LE(max_diff(std::vector<float>(PO.begin() + po_off, PO.begin() + po_off + 3 * n), RP), 4e-6f) << po_off;
+      EXPECT_LE(max_diff(std::vector<float>(NO.begin() + no_off, NO.begin() + no_off + 3 * n), RN), 4e-6f) << no_off;
+      for (size_t i = 0; i < po_off; ++i) EXPECT_TRUE(std::isnan(PO[i]));
+      EXPECT_TRUE(std::isnan(PO[po_off + 3 * n]));
+      EXPECT_TRUE(std::isnan(NO[no_off + 3 * n]));
+      // And split over threads, bit-identical to one Run.
+      std::vector<float> P2(PO.size(), NAN), N2(NO.size(), NAN);
+      job.out_positions = std::span<float>(P2).subspan(po_off, 3 * n);
+      job.out_normals = std::span<float>(N2).subspan(no_off, 3 * n);
+      ASSERT_TRUE(run_parallel(job, 3));
+      EXPECT_EQ(std::vector<float>(P2.begin() + po_off, P2.begin() + po_off + 3 * n),
+                std::vector<float>(PO.begin() + po_off, PO.begin() + po_off + 3 * n));
+    }
+  }
 }
 
 }  // namespace
