@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "animkit/deform/skinning.h"
 #include "animkit/scene/scene.h"
 
 namespace animkit::cli {
@@ -25,6 +26,10 @@ Runner add_solve(CLI::App& app);
 /// Metres per unit from "m", "cm", "mm", "in" or a positive number; InputError naming
 /// `option` otherwise.
 double parse_length_unit(const std::string& text, const std::string& option);
+
+/// `--skinning lbs|dqs|rigid` on every verb that poses a mesh; the choice lands in `*method`
+/// (default linear blend).
+void add_skinning_option(CLI::App& app, SkinningMethod* method);
 
 /// Mat4 as 16 numbers, column-major.
 nlohmann::ordered_json matrix_json(const Mat4& m);

@@ -17,9 +17,11 @@ Runner add_demo(CLI::App& app) {
   struct Opts {
     std::string out = "demo-out";
     bool json = false;
+    SkinningMethod skinning = SkinningMethod::Linear;
   };
   auto o = std::make_shared<Opts>();
   app.add_option("--out", o->out, "Output directory (created if missing)")->capture_default_str();
+  add_skinning_option(app, &o->skinning);
   app.add_flag("--json", o->json, "Print what was written as JSON");
   return [o]() {
     std::error_code ec;
@@ -31,9 +33,11 @@ Runner add_demo(CLI::App& app) {
     std::vector<std::string> objs;
     PoseWorkspace ws;
     PosedScene posed;
+    PoseOptions po;
+    po.skinning = o->skinning;
     const Clip& walk = scene.clips[0];
     for (float t : {0.0f, 0.25f, 0.5f, 0.75f}) {
-      pose_scene(scene, &walk, t, {}, ws, posed);
+      pose_scene(scene, &walk, t, po, ws, posed);
       char name[64];
       std::snprintf(name, sizeof name, "character_t%.2f.obj", t);
       objs.push_back((std::filesystem::path(o->out) / name).string());
@@ -42,7 +46,9 @@ Runner add_demo(CLI::App& app) {
     // The walk as a GIF, for the README; without ffmpeg the rest of the demo still runs.
     std::string gif = (std::filesystem::path(o->out) / "character.gif").string();
     if (const std::string why = render::ffmpeg_problem(); why.empty()) {
-      render::write_clip_video(scene, &walk, gif, {});
+      render::ClipVideoOptions vo;
+      vo.pose = po;
+      render::write_clip_video(scene, &walk, gif, vo);
     } else {
       warn("not writing " + gif + ": " + why);
       gif.clear();

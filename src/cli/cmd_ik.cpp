@@ -109,9 +109,11 @@ Runner add_ik(CLI::App& app) {
     int frame = -1;
     std::vector<std::string> targets, locks;
     bool json = false, root_translates = false;
+    SkinningMethod skinning = SkinningMethod::Linear;
   };
   auto o = std::make_shared<Opts>();
   app.add_option("FILE", o->file, "Scene file (.gltf, .glb, .bvh)")->required();
+  add_skinning_option(app, &o->skinning);
   app.add_option("--clip", o->clip, "Clip name or index to start from (default: the first clip when --time/--frame is given)");
   auto* time = app.add_option("--time", o->time, "Start from the clip's pose at this time (seconds); default: the rest pose");
   auto* frame = app.add_option("--frame", o->frame, "Start from this frame (frame-based files such as BVH)")->check(CLI::NonNegativeNumber);
@@ -189,7 +191,9 @@ Runner add_ik(CLI::App& app) {
       if (out_ext == ".obj") {
         PoseWorkspace pw;
         PosedScene ps;
-        pose_scene(posed, nullptr, 0.0f, {}, pw, ps);
+        PoseOptions po;
+        po.skinning = o->skinning;
+        pose_scene(posed, nullptr, 0.0f, po, pw, ps);
         save_posed_obj(posed, ps, o->out);
       } else if (out_ext == ".bvh") {
         BvhExportOptions bo;

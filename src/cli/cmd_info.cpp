@@ -24,6 +24,17 @@ double parse_length_unit(const std::string& s, const std::string& option) {
   return v;
 }
 
+void add_skinning_option(CLI::App& app, SkinningMethod* method) {
+  *method = SkinningMethod::Linear;
+  app.add_option_function<std::string>(
+         "--skinning",
+         [method](const std::string& s) {
+           *method = s == "dqs" ? SkinningMethod::DualQuaternion : s == "rigid" ? SkinningMethod::Rigid : SkinningMethod::Linear;
+         },
+         "lbs (linear blend, default), dqs (dual quaternion) or rigid (heaviest joint)")
+      ->check(CLI::IsMember({"lbs", "dqs", "rigid"}));
+}
+
 nlohmann::ordered_json matrix_json(const Mat4& m) {
   nlohmann::ordered_json a = nlohmann::ordered_json::array();
   for (int k = 0; k < 16; ++k) a.push_back(m.data()[k]);

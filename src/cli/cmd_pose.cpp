@@ -13,7 +13,8 @@ namespace animkit::cli {
 
 Runner add_pose(CLI::App& app) {
   struct Opts {
-    std::string file, clip, out, skinning = "lbs";
+    std::string file, clip, out;
+    SkinningMethod skinning = SkinningMethod::Linear;
     double time = 0;
     int frame = -1;
     bool json = false, loop = false;
@@ -31,9 +32,7 @@ Runner add_pose(CLI::App& app) {
   app.add_flag("--loop", o->loop, "Wrap the time into the clip's range instead of clamping");
   app.add_flag("--json", o->json, "Print the posed nodes and meshes as one JSON object");
   app.add_option("--out", o->out, "Write the posed geometry as OBJ");
-  app.add_option("--skinning", o->skinning, "lbs (linear blend), dqs (dual quaternion) or rigid (heaviest joint)")
-      ->check(CLI::IsMember({"lbs", "dqs", "rigid"}))
-      ->capture_default_str();
+  add_skinning_option(app, &o->skinning);
   return [o]() {
     if (!std::isfinite(o->time)) throw InputError("", "--time", "must be a finite number of seconds");
     if (!o->out.empty() && file_extension(o->out) != ".obj")
@@ -50,9 +49,7 @@ Runner add_pose(CLI::App& app) {
     }
     PoseOptions opt;
     opt.extrapolation = o->loop ? Extrapolation::Loop : Extrapolation::Clamp;
-    opt.skinning = o->skinning == "dqs"     ? SkinningMethod::DualQuaternion
-                   : o->skinning == "rigid" ? SkinningMethod::Rigid
-                                            : SkinningMethod::Linear;
+    opt.skinning = o->skinning;
     PoseWorkspace ws;
     PosedScene posed;
     pose_scene(s, clip, static_cast<float>(o->time), opt, ws, posed);

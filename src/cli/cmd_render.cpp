@@ -91,7 +91,8 @@ void progress(int done, int total, bool tty) {
 
 Runner add_render(CLI::App& app) {
   struct Opts {
-    std::string file, clip, skinning = "lbs", markers, solved_markers, marker_up, units = "m", size = "640x480", camera, out;
+    SkinningMethod skinning = SkinningMethod::Linear;
+    std::string file, clip, markers, solved_markers, marker_up, units = "m", size = "640x480", camera, out;
     double time = 0, fps = 0, duration = -1;
     bool skeleton = false, cages = false, wireframe = false, no_ground = false, no_caption = false, no_mesh = false;
   };
@@ -105,9 +106,7 @@ Runner add_render(CLI::App& app) {
   time->excludes(duration);
   fps->excludes(time);
   duration->excludes(time);
-  app.add_option("--skinning", o->skinning, "Skinning: lbs (linear blend), dqs (dual quaternion) or rigid")
-      ->check(CLI::IsMember({"lbs", "dqs", "rigid"}))
-      ->capture_default_str();
+  add_skinning_option(app, &o->skinning);
   app.add_flag("--skeleton", o->skeleton, "Draw the skeleton (bones and joints) over the meshes");
   app.add_flag("--wireframe", o->wireframe, "Draw mesh edges over the shaded surface");
   app.add_flag("--cage", o->cages, "Draw the cages of cage rigs as their edges (hidden by default)");
@@ -135,8 +134,7 @@ Runner add_render(CLI::App& app) {
     render::Camera user_camera;
     if (!o->camera.empty()) user_camera = render::parse_camera(o->camera);
     PoseOptions pose;
-    if (o->skinning == "rigid") pose.skinning = SkinningMethod::Rigid;
-    else if (o->skinning == "dqs") pose.skinning = SkinningMethod::DualQuaternion;
+    pose.skinning = o->skinning;
     if (!still) {
       if (const std::string why = render::ffmpeg_problem(); !why.empty())
         throw InputError(o->out, "--out", "cannot write video: " + why);

@@ -181,6 +181,36 @@ TEST(CliPose, OutWritesAnObjWithTheRightVertexCount) {
   EXPECT_NEAR(z, p[2].get<double>(), 1e-6);
 }
 
+// --skinning on every verb that poses a mesh: pose, render, ik (--out .obj) and demo.
+TEST(CliSkinning, EveryVerbThatPosesAMeshTakesIt) {
+  TempDir dir;
+  const std::string cesium = asset("CesiumMan.glb");
+  auto positions = [&](const std::string& method) {
+    const test::CommandResult r = run_cli("pose " + cesium + " --time 1 --json --skinning " + method);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return json::parse(r.out)["meshes"][0]["primitives"][0]["positions"].get<std::vector<double>>();
+  };
+  const std::vector<double> lbs = positions("lbs"), dqs = positions("dqs"), rigid = positions("rigid");
+  ASSERT_EQ(lbs.size(), dqs.size());
+  double dqs_vs_lbs = 0, rigid_vs_lbs = 0;
+  for (size_t i = 0; i < lbs.size(); ++i) {
+    ASSERT_TRUE(std::isfinite(dqs[i]) && std::isfinite(rigid[i]));
+    dqs_vs_lbs = std::max(dqs_vs_lbs, std::abs(dqs[i] - lbs[i]));
+    rigid_vs_lbs = std::max(rigid_vs_lbs, std::abs(rigid[i] - lbs[i]));
+  }
+  EXPECT_GT(dqs_vs_lbs, 1e-4);  // the methods differ where joints blend
+  EXPECT_GT(rigid_vs_lbs, 1e-4);
+  const test::CommandResult ik = run_cli("ik " + cesium + " --target Skeleton_arm_joint_L__2_=0.3,0.2,1.0 --skinning dqs --out " +
+                                         shell_quote(dir.file("ik.obj")));
+  EXPECT_EQ(ik.exit_code, 0) << ik.err;
+  EXPECT_EQ(count_lines_starting(test::read_text(dir.file("ik.obj")), "v "), 3273u);
+  const test::CommandResult demo = run_cli("demo --out " + shell_quote(dir.file("demo")) + " --skinning dqs --json");
+  EXPECT_EQ(demo.exit_code, 0) << demo.err;
+  for (const std::string& verb : {"pose " + cesium + " --time 0", "render " + cesium + " --out " + shell_quote(dir.file("x.png")),
+                                  "ik " + cesium + " --target a=1,2,3", "demo --out " + shell_quote(dir.file("d2"))})
+    EXPECT_EQ(run_cli(verb + " --skinning blend").exit_code, 2) << verb;
+}
+
 // --- Errors ------------------------------------------------------------------------------
 
 // Errors exit 1 with "animkit: error: FILE: PLACE: PROBLEM" on stderr and leave the output
