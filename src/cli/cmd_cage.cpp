@@ -73,7 +73,9 @@ static int write_rig(const CageOpts& o) {
   with_obj_lines(cage, [&] { validate_cage(cage.positions, F, o.cage); });
   std::vector<float> times;
   std::vector<CagePoints> key_cages;
-  for (const auto& [t, path] : parse_keys(o.keys)) {
+  for (const auto& key : parse_keys(o.keys)) {
+    const double t = key.first;
+    const std::string& path = key.second;  // not a structured binding: clang before 16 cannot capture one in a lambda
     const ObjMesh kc = load_obj(path);
     with_obj_lines(kc, [&] { check_same_cage_topology(cage.positions, F, kc.positions, faces_of(kc), path); });
     times.push_back(static_cast<float>(t));
