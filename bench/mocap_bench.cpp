@@ -11,18 +11,32 @@ namespace {
 using namespace animkit;
 using namespace animkit::mocap;
 
-void BM_TrackFrame(benchmark::State& state) {
-  const Scene scene = bvh_to_scene(load_bvh(std::string(ANIMKIT_BENCH_SHARED_DIR) + "/data/bvh/cmu/01_01.bvh"), "01_01");
-  const Skeleton& sk = scene.skeleton;
-  const MarkerSet set = make_bone_marker_set(sk, static_cast<double>(state.range(0)) / 100.0);
-  SyntheticOptions so;
-  so.noise_sigma = 0.005 / 0.0564444;  // 5 mm in CMU units
-  const MarkerTrajectories m = synthesize_markers(sk, scene.clips[0], set, 120, so);
+// The whole of 01_01 as a synthetic take: markers on bones at least `min_bone` of the longest.
+struct SyntheticTake {
+  Scene scene;
+  MarkerSet set;
+  MarkerTrajectories markers;
   std::vector<int> columns;
-  for (size_t i = 0; i < set.markers.size(); ++i) columns.push_back(static_cast<int>(i));
-  TrackerOptions to;
-  to.robust_scale = 0.02 / 0.0564444;
-  Tracker tracker(sk, set, columns, to);
+  explicit SyntheticTake(double min_bone) {
+    scene = bvh_to_scene(load_bvh(std::string(ANIMKIT_BENCH_SHARED_DIR) + "/data/bvh/cmu/01_01.bvh"), "01_01");
+    set = make_bone_marker_set(scene.skeleton, min_bone);
+    SyntheticOptions so;
+    so.noise_sigma = 0.005 / 0.0564444;  // 5 mm in CMU units
+    markers = synthesize_markers(scene.skeleton, scene.clips[0], set, 120, so);
+    for (size_t i = 0; i < set.markers.size(); ++i) columns.push_back(static_cast<int>(i));
+  }
+  Tracker tracker() const {
+    TrackerOptions to;
+    to.robust_scale = 0.02 / 0.0564444;
+    return Tracker(scene.skeleton, set, columns, to);
+  }
+};
+
+void BM_TrackFrame(benchmark::State& state) {
+  const SyntheticTake take(static_cast<double>(state.range(0)) / 100.0);
+  const MarkerSet& set = take.set;
+  const MarkerTrajectories& m = take.markers;
+  Tracker tracker = take.tracker();
   Eigen::VectorXd q;
   tracker.solve_frame(m, 0, q, true);
   int f = 1;
@@ -40,20 +54,12 @@ BENCHMARK(BM_TrackFrame)->Arg(25)->Arg(40)->Unit(benchmark::kMicrosecond);
 // The whole take (2752 frames, 48 markers) through track_take, in consecutive chunks over
 // `threads` threads (each chunk warm from a 60-frame cold lead-in).
 void BM_TrackTake(benchmark::State& state) {
-  const Scene scene = bvh_to_scene(load_bvh(std::string(ANIMKIT_BENCH_SHARED_DIR) + "/data/bvh/cmu/01_01.bvh"), "01_01");
-  const Skeleton& sk = scene.skeleton;
-  const MarkerSet set = make_bone_marker_set(sk, 0.25);
-  SyntheticOptions so;
-  so.noise_sigma = 0.005 / 0.0564444;
-  const MarkerTrajectories m = synthesize_markers(sk, scene.clips[0], set, 120, so);
-  std::vector<int> columns;
-  for (size_t i = 0; i < set.markers.size(); ++i) columns.push_back(static_cast<int>(i));
-  TrackerOptions to;
-  to.robust_scale = 0.02 / 0.0564444;
-  Tracker tracker(sk, set, columns, to);
-  TakeOptions take;
-  take.threads = static_cast<int>(state.range(0));
-  for (auto _ : state) benchmark::DoNotOptimize(track_take(tracker, m, {}, take).frames.size());
+  const SyntheticTake take(0.25);
+  const MarkerTrajectories& m = take.markers;
+  Tracker tracker = take.tracker();
+  TakeOptions options;
+  options.threads = static_cast<int>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(track_take(tracker, m, {}, options).frames.size());
   state.counters["frames_per_second"] =
       benchmark::Counter(static_cast<double>(state.iterations()) * m.frame_count(), benchmark::Counter::kIsRate);
 }

@@ -186,27 +186,31 @@ void sample_clip_reference(const Clip& clip, float t, Extrapolation mode, Sampli
                            std::span<Transform> locals, std::span<std::vector<float>> weights) {
   if (cursor.keys.size() != clip.tracks.size()) cursor.keys.assign(clip.tracks.size(), 0);
   const float u = clip_local_time(clip, t, mode);
+  for (size_t i = 0; i < clip.tracks.size(); ++i) detail::apply_track(clip.tracks[i], u, cursor.keys[i], locals, weights);
+}
+
+namespace detail {
+
+void apply_track(const Track& tr, float u, int& hint, std::span<Transform> locals, std::span<std::vector<float>> weights) {
+  if (tr.path == TrackPath::Weights) {
+    assert(tr.target >= 0 && static_cast<size_t>(tr.target) < weights.size());
+    std::vector<float>& wv = weights[tr.target];
+    wv.resize(tr.width);
+    sample_track(tr, u, hint, wv.data());
+    return;
+  }
+  assert(tr.target >= 0 && static_cast<size_t>(tr.target) < locals.size());
+  Transform& x = locals[tr.target];
   float buf[4];
-  int* hints = cursor.keys.data();
-  for (size_t i = 0; i < clip.tracks.size(); ++i) {
-    const Track& tr = clip.tracks[i];
-    if (tr.path == TrackPath::Weights) {
-      assert(tr.target >= 0 && static_cast<size_t>(tr.target) < weights.size());
-      std::vector<float>& wv = weights[tr.target];
-      wv.resize(tr.width);
-      sample_track(tr, u, hints[i], wv.data());
-      continue;
-    }
-    assert(tr.target >= 0 && static_cast<size_t>(tr.target) < locals.size());
-    Transform& x = locals[tr.target];
-    sample_track(tr, u, hints[i], buf);
-    switch (tr.path) {
-      case TrackPath::Translation: x.translation = Vec3(buf[0], buf[1], buf[2]); break;
-      case TrackPath::Scale: x.scale = Vec3(buf[0], buf[1], buf[2]); break;
-      case TrackPath::Rotation: x.rotation = Quat(buf[3], buf[0], buf[1], buf[2]); break;
-      case TrackPath::Weights: break;
-    }
+  sample_track(tr, u, hint, buf);
+  switch (tr.path) {
+    case TrackPath::Translation: x.translation = Vec3(buf[0], buf[1], buf[2]); break;
+    case TrackPath::Scale: x.scale = Vec3(buf[0], buf[1], buf[2]); break;
+    case TrackPath::Rotation: x.rotation = Quat(buf[3], buf[0], buf[1], buf[2]); break;
+    case TrackPath::Weights: break;
   }
 }
+
+}  // namespace detail
 
 }  // namespace animkit

@@ -570,26 +570,7 @@ void sample_prepared(const Clip& clip, float t, Extrapolation mode, SamplingCurs
   interpolate_groups(*P, st, u, reinterpret_cast<char*>(locals.data()), avx512);
 
   if (cursor.keys.size() != clip.tracks.size()) cursor.keys.assign(clip.tracks.size(), 0);
-  float buf[4];
-  int* hints = cursor.keys.data();
-  for (size_t i : P->general) {
-    const Track& tr = clip.tracks[i];
-    if (tr.path == TrackPath::Weights) {
-      assert(static_cast<size_t>(tr.target) < weights.size());
-      std::vector<float>& wv = weights[tr.target];
-      wv.resize(tr.width);
-      sample_track(tr, u, hints[i], wv.data());
-      continue;
-    }
-    Transform& x = locals[tr.target];
-    sample_track(tr, u, hints[i], buf);
-    switch (tr.path) {
-      case TrackPath::Translation: x.translation = Vec3(buf[0], buf[1], buf[2]); break;
-      case TrackPath::Scale: x.scale = Vec3(buf[0], buf[1], buf[2]); break;
-      case TrackPath::Rotation: x.rotation = Quat(buf[3], buf[0], buf[1], buf[2]); break;
-      case TrackPath::Weights: break;
-    }
-  }
+  for (size_t i : P->general) apply_track(clip.tracks[i], u, cursor.keys[i], locals, weights);
 }
 
 }  // namespace detail

@@ -64,13 +64,14 @@ bool run_dual_quat_skinning_scalar(const DualQuatSkinningJob& job, size_t begin 
 // AVX-512 building blocks shared by the LBS/rigid kernel (skinning.cpp) and the DQS kernel
 // (dual_quaternion_skinning.cpp). Functions carry __attribute__((target)), so the rest of the
 // library stays baseline x86-64; callers check have_avx512() at run time before using them.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(ANIMKIT_NO_MULTIVERSION)
+#include "animkit/core/multiversion.h"
+#ifdef ANIMKIT_HAVE_AVX512_KERNELS
 #define ANIMKIT_SKIN_AVX512 1
 #include <immintrin.h>
 
 #include <cstring>
 
-#define ANIMKIT_AVX512 __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl,fma")))
+#define ANIMKIT_AVX512 ANIMKIT_TARGET_AVX512
 
 // GCC 12's AVX-512 headers initialise _mm512_undefined_*() from themselves, which trips
 // -Wuninitialized inside _mm512_srli_epi32 / _mm512_shuffle_f32x4 (GCC PR 105593, fixed in 13).
@@ -82,15 +83,8 @@ bool run_dual_quat_skinning_scalar(const DualQuatSkinningJob& job, size_t begin 
 
 namespace animkit::detail::avx512 {
 
-/// AVX-512 F/BW/DQ/VL + FMA, with the OS saving zmm state (__builtin_cpu_supports checks both).
-inline bool have_avx512() {
-  static const bool yes = [] {
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-           __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("fma");
-  }();
-  return yes;
-}
+/// AVX-512 F/BW/DQ/VL + FMA, with the OS saving zmm state (core/multiversion.h).
+inline bool have_avx512() { return cpu_has_avx512(); }
 
 constexpr size_t kStreamMinVertices = size_t(1) << 16;  // ≥ 1.5 MiB of output: stream it
 
