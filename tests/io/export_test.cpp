@@ -7,6 +7,7 @@
 #include "animkit/io/gltf.h"
 #include "animkit/io/load.h"
 #include "animkit/io/obj.h"
+#include "animkit/scene/cage_rig.h"
 #include "animkit/scene/pose.h"
 #include "animkit/scene/procedural_character.h"
 
@@ -127,6 +128,25 @@ TEST(KhronosValidator, EmbeddedGltfExportHasNoErrors) {
   TempDir dir;
   save_gltf(make_procedural_character(), dir.file("character.gltf"));
   const nlohmann::json v = validate(dir.file("character.gltf"));
+  EXPECT_EQ(v["numErrors"], 0) << v.dump(1);
+  EXPECT_EQ(v["numWarnings"], 0) << v.dump(1);
+}
+
+// A cage rig (scene/cage_rig.h): the binding lives in node extras, the keyed cage in morph
+// targets and a weights animation, so the file is plain valid glTF.
+TEST(KhronosValidator, CageRigHasNoErrorsAndNoWarnings) {
+  ANIMKIT_REQUIRE_REFERENCE_TOOL();
+  CagePoints cage, mesh;
+  CageFaces cf, mf;
+  box_cage(Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(1, 1, 1), 2, cage, cf);
+  box_cage(Eigen::Vector3d(-0.5, -0.5, -0.5), Eigen::Vector3d(0.5, 0.5, 0.5), 3, mesh, mf);
+  std::vector<uint32_t> tris(mf.data(), mf.data() + mf.size());
+  const CagePoints bent = (cage * Eigen::Vector3d(1.3, 1.0, 0.8).asDiagonal()).rowwise() + Eigen::RowVector3d(0.2, 0, 0);
+  const Scene rig = make_cage_rig(mesh.cast<float>(), tris, cage, cf, CageMethod::MeanValue, {0.0f, 1.0f, 2.0f},
+                                  {cage, bent, cage}, "cage", 1);
+  TempDir dir;
+  save_gltf(rig, dir.file("rig.glb"));
+  const nlohmann::json v = validate(dir.file("rig.glb"));
   EXPECT_EQ(v["numErrors"], 0) << v.dump(1);
   EXPECT_EQ(v["numWarnings"], 0) << v.dump(1);
 }
