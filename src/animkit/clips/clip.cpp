@@ -69,6 +69,18 @@ float Clip::end_time() const {
 }
 
 namespace detail {
+
+void normalize4(float* q) {
+  const float n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+  if (n2 > 0) {
+    const float inv = 1.0f / std::sqrt(n2);
+    for (int i = 0; i < 4; ++i) q[i] *= inv;
+  } else {
+    q[0] = q[1] = q[2] = 0;
+    q[3] = 1;
+  }
+}
+
 // Wraps t into [s, s + d] (Loop): shared by clip_local_time and the samplers.
 float wrap_time(float s, float d, float t) {
   if (!(d > 0)) return s;
@@ -104,16 +116,7 @@ static inline int find_key(const std::vector<float>& times, float t, int hint) {
   return std::min(k, n - 2);
 }
 
-static inline void normalize4(float* q) {
-  const float n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
-  if (n2 > 0) {
-    const float inv = 1.0f / std::sqrt(n2);
-    for (int i = 0; i < 4; ++i) q[i] *= inv;
-  } else {
-    q[0] = q[1] = q[2] = 0;
-    q[3] = 1;
-  }
-}
+using detail::normalize4;
 
 void sample_track(const Track& track, float t, int& key_hint, float* out) {
   const int n = track.key_count();

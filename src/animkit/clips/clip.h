@@ -85,6 +85,8 @@ enum class Extrapolation {
 namespace detail {
 /// Loop's wrap of t into [start, start + duration] (the end shows the last key).
 float wrap_time(float start, float duration, float t);
+/// A quaternion (x, y, z, w) scaled to unit length; the zero quaternion becomes the identity.
+void normalize4(float* q);
 /// One track sampled at clip-local time u (sample_track, `hint` its key hint) into the
 /// component of `locals` or the entry of `weights` it drives: the track-by-track path.
 void apply_track(const Track& tr, float u, int& hint, std::span<Transform> locals, std::span<std::vector<float>> weights);

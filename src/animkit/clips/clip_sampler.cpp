@@ -89,17 +89,6 @@ struct PreparedClip {
 
 namespace {
 
-void normalize4(float* q) {
-  const float n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
-  if (n2 > 0) {
-    const float inv = 1.0f / std::sqrt(n2);
-    for (int i = 0; i < 4; ++i) q[i] *= inv;
-  } else {
-    q[0] = q[1] = q[2] = 0;
-    q[3] = 1;
-  }
-}
-
 // Time and value of the virtual key K_m of a lane (see the top of the file).
 float key_time(const Group& g, int lane, long m) {
   const long n = g.count[lane];
