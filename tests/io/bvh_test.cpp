@@ -174,6 +174,9 @@ TEST(Bvh, BadInputNamesTheLine) {
   std::string neg = good;
   neg.replace(neg.find("Frames: 1"), 9, "Frames: -3");
   EXPECT_NE(expect_error(neg).find("Frames: -3"), std::string::npos);
+  std::string huge = good;  // a count beyond any integer type must be an error, not undefined behaviour
+  huge.replace(huge.find("Frames: 1"), 9, "Frames: 1e30");
+  EXPECT_NE(expect_error(huge).find("implausibly large"), std::string::npos);
   std::string more = good;
   more.replace(more.find("Frames: 1"), 9, "Frames: 2");
   EXPECT_NE(expect_error(more).find("truncated"), std::string::npos);

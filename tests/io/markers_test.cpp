@@ -183,6 +183,12 @@ TEST(Trc, BadInputNamesTheLine) {
   std::string zero = head;
   zero.replace(zero.find("60\t60"), 2, "0");
   EXPECT_NE(err(zero + "1\t0\t1\t2\t3\n").find("DataRate"), std::string::npos);
+  // Declared counts far beyond any integer type are only advice (found by the fuzzer: the conversion was undefined).
+  std::string huge = head;
+  huge.replace(huge.find("60\t60\t1\t1"), 9, "60\t60\t1e30\t1e300");
+  huge += "1\t0\t1\t2\t3\n";
+  EXPECT_EQ(err(huge), "");
+  EXPECT_EQ(parse_trc(huge.data(), huge.size(), "huge.trc").frame_count(), 1);
   std::string nan = head + "1\t0\t1\tnan\t3\n";
   EXPECT_NE(err(nan).find("not a finite number"), std::string::npos);
 }

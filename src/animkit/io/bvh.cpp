@@ -202,6 +202,8 @@ BvhData parse_bvh(const char* text, size_t size, const std::string& name) {
   const int frames_line = lx.line();
   const double declared = lx.number();
   if (declared < 0 || declared != std::floor(declared)) lx.fail_at(frames_line, "Frames: " + std::to_string(declared) + " is not a frame count");
+  // Beyond 1e9 frames (4.6 h at 60 fps... times 16000) no real take goes; the bound keeps the size_t conversion defined.
+  if (declared > 1e9) lx.fail_at(frames_line, "Frames: " + std::to_string(declared) + " is implausibly large");
   lx.expect("Frame");
   lx.expect("Time:");
   bvh.frame_time = lx.number();

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <string_view>
@@ -37,6 +38,13 @@ bool number(std::string_view s, double* v) {
   if (s.front() == '+') s.remove_prefix(1);
   auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), *v);
   return ec == std::errc() && p == s.data() + s.size() && std::isfinite(*v);
+}
+
+// A declared count as the file wrote it ("120", "1e+30"), without an integer conversion.
+std::string format_count(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
 }
 
 class Lines {
@@ -95,8 +103,9 @@ MarkerTrajectories parse_trc(const char* text, size_t size, const std::string& n
     if (n.empty()) continue;  // trailing tabs
     m.names.emplace_back(n);
   }
-  if (markers_declared >= 0 && static_cast<size_t>(markers_declared) != m.names.size())
-    warn(name + ": line 3: NumMarkers " + std::to_string(static_cast<long>(markers_declared)) + " but line 4 names " +
+  // Compared as doubles: a declared count is only advice, and converting a huge one to an integer is undefined.
+  if (markers_declared >= 0 && markers_declared != static_cast<double>(m.names.size()))
+    warn(name + ": line 3: NumMarkers " + format_count(markers_declared) + " but line 4 names " +
          std::to_string(m.names.size()) + " markers; using the names");
   if (m.names.empty()) fail(4, "no marker names");
   if (!lines.next(&l)) fail(5, "missing the X1 Y1 Z1 line");
@@ -137,8 +146,8 @@ MarkerTrajectories parse_trc(const char* text, size_t size, const std::string& n
     }
     ++frames;
   }
-  if (frames_declared >= 0 && static_cast<int>(frames_declared) != frames)
-    warn(name + ": NumFrames " + std::to_string(static_cast<long>(frames_declared)) + " but " + std::to_string(frames) + " frame lines follow; using " + std::to_string(frames));
+  if (frames_declared >= 0 && frames_declared != static_cast<double>(frames))
+    warn(name + ": NumFrames " + format_count(frames_declared) + " but " + std::to_string(frames) + " frame lines follow; using " + std::to_string(frames));
   m.first_frame = first_frame < 0 ? 1 : first_frame;
   m.positions.resize(frames, 3 * nm);
   m.valid.resize(frames, nm);
