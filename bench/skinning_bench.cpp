@@ -228,6 +228,58 @@ void skin_bench(benchmark::State& state, SkinningMethod method, bool normals) {
   if (tri > 0) state.counters["fraction_of_triad"] = benchmark::Counter(n * bpv * 1e-9 / tri, benchmark::Counter::kIsRate);
 }
 
+// Triad and LBS (positions + normals) alternated within each iteration, so both see the same
+// moment of the host: on a VM whose second vCPU is shared with other tenants the bandwidth
+// drifts by 2x within a minute, and a triad measured before the run compares two different
+// machines. Reports each one's best and median over the iterations and the fraction of the
+// paired medians (median over iterations of skin_GB_per_s / triad_GB_per_s of the same iteration).
+void BM_LBS4_PositionsNormals_PairedWithTriad(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  Mesh& m = mesh();
+  const SkinningJob job = m.job(SkinningMethod::Linear, true);
+  std::string why;
+  if (!job.Validate(&why)) {
+    state.SkipWithError(why.c_str());
+    return;
+  }
+  Triad& t = triad();
+  const double bpv = bytes_per_vertex(SkinningMethod::Linear, true);
+  std::vector<double> skin_s, triad_s, ratio;
+  using clock = std::chrono::steady_clock;
+  for (auto _ : state) {
+    const auto t0 = clock::now();
+    t.run(threads);
+    benchmark::DoNotOptimize(t.a.p);
+    benchmark::ClobberMemory();
+    const auto t1 = clock::now();
+    const bool ok = threads == 1 ? job.Run() : run_parallel(job, threads);
+    benchmark::DoNotOptimize(m.out_pos.p);
+    benchmark::ClobberMemory();
+    const auto t2 = clock::now();
+    if (!ok) {
+      state.SkipWithError("skinning failed");
+      return;
+    }
+    triad_s.push_back(std::chrono::duration<double>(t1 - t0).count());
+    skin_s.push_back(std::chrono::duration<double>(t2 - t1).count());
+    ratio.push_back((double(kVertices) * bpv / skin_s.back()) / (Triad::bytes() / triad_s.back()));
+  }
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  const double best_skin = *std::min_element(skin_s.begin(), skin_s.end());
+  const double best_triad = *std::min_element(triad_s.begin(), triad_s.end());
+  state.counters["skin_ns_per_vertex_best"] = best_skin / double(kVertices) * 1e9;
+  state.counters["skin_ns_per_vertex_median"] = median(skin_s) / double(kVertices) * 1e9;
+  state.counters["triad_GB_per_s_best"] = Triad::bytes() / best_triad * 1e-9;
+  state.counters["triad_GB_per_s_median"] = Triad::bytes() / median(triad_s) * 1e-9;
+  state.counters["fraction_of_triad_paired_median"] = median(ratio);
+  state.counters["fraction_of_triad_best_vs_best"] = (double(kVertices) * bpv / best_skin) / (Triad::bytes() / best_triad);
+}
+BENCHMARK(BM_LBS4_PositionsNormals_PairedWithTriad)
+    ->ArgName("threads")->Arg(1)->Arg(2)->Iterations(40)->UseRealTime()->Unit(benchmark::kMillisecond);
+
 void BM_LBS4_PositionsNormals(benchmark::State& s) { skin_bench(s, SkinningMethod::Linear, true); }
 void BM_LBS4_Positions(benchmark::State& s) { skin_bench(s, SkinningMethod::Linear, false); }
 void BM_Rigid_PositionsNormals(benchmark::State& s) { skin_bench(s, SkinningMethod::Rigid, true); }

@@ -1,5 +1,6 @@
 // animkit solve MARKERS.(c3d|trc) --skeleton SKEL.(bvh|glb|gltf) --markerset MAP.json
 //   [--skeleton-units m|cm|mm|in|METRES_PER_UNIT] [--marker-up y|z] [--calibrate FIRST:LAST]
+//   [--placement-prior METRES] [--refine-prior METRES] [--threads N]
 //   [--out MOTION.(bvh|glb)] [--report REPORT.json] [--filled-markers OUT.trc] [--json]
 #include <unistd.h>
 
@@ -25,7 +26,7 @@ namespace animkit::cli {
 Runner add_solve(CLI::App& app) {
   struct Opts {
     std::string markers, skeleton, markerset, units = "m", up, calibrate, out, report, filled;
-    double placement_sigma = 0.01;
+    double placement_sigma = 0.01, refine_sigma = 0.004;
     int threads = 0;
     bool json = false;
   };
@@ -39,6 +40,10 @@ Runner add_solve(CLI::App& app) {
   app.add_option("--calibrate", o->calibrate, "Calibrate marker offsets on frames FIRST:LAST (0-based, inclusive)");
   app.add_option("--placement-prior", o->placement_sigma,
                  "Calibration: how far (metres, 1 sigma) a marker with a \"guess\" may move from it (0: no pull)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--refine-prior", o->refine_sigma,
+                 "Calibration: how far (metres, 1 sigma) an offset the marker set gives may move when --calibrate refines it (0: no pull)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--threads", o->threads, "Threads for the per-frame solve, over consecutive chunks (default: all cores)")
@@ -80,6 +85,9 @@ Runner add_solve(CLI::App& app) {
       mocap::CalibrationOptions co;
       co.robust_scale = 0.02 / mpu;
       co.guess_sigma = o->placement_sigma / mpu;
+      // --calibrate on a set with offsets (a subject calibration) refines them for this session.
+      co.refine_known = !o->calibrate.empty();
+      co.known_sigma = o->refine_sigma / mpu;
       co.marker_sigma = 0.005 / mpu;  // a good optical system's noise
       if (!o->calibrate.empty()) {
         const size_t colon = o->calibrate.find(':');

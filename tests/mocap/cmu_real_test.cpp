@@ -82,10 +82,11 @@ struct CmuSolve {
   double fps = 0, heading_deg = 0;
 };
 
-// Solves the take with `set` (calibrated first on frames 0..239 if `calibrate`), then compares
-// frames from `judge_from` on with CMU's solution.
+// Solves the take with `set` (calibrated first on frames 0..239 if `calibrate`; offsets the set
+// gives are refined there too when `known_sigma_m` > 0), then compares frames from `judge_from`
+// on with CMU's solution.
 CmuSolve solve(const MarkerSet& set0, bool calibrate, int judge_from, const std::string& label,
-              Eigen::Isometry3d* alignment = nullptr) {
+              Eigen::Isometry3d* alignment = nullptr, double guess_sigma_m = 0.01, double known_sigma_m = 0) {
   const Cmu& c = cmu();
   const Skeleton& sk = c.scene.skeleton;
   const MarkerTrajectories& m = c.markers;
@@ -94,10 +95,12 @@ CmuSolve solve(const MarkerSet& set0, bool calibrate, int judge_from, const std:
   if (calibrate) {
     CalibrationOptions co;
     co.robust_scale = 0.02 / kMetresPerUnit;
-    co.guess_sigma = 0.01 / kMetresPerUnit;  // animkit solve's defaults
+    co.guess_sigma = guess_sigma_m / kMetresPerUnit;  // animkit solve's defaults (--placement-prior, --refine-prior)
     co.marker_sigma = 0.005 / kMetresPerUnit;
     co.first_frame = 0;
     co.last_frame = kCalibrationLast;
+    co.refine_known = known_sigma_m > 0;
+    co.known_sigma = known_sigma_m / kMetresPerUnit;
     set = calibrate_markers(sk, set0, columns, m, co);
   }
   TrackerOptions to;
@@ -188,6 +191,25 @@ TEST(CmuReal, SubjectCalibratedSetAgreesWithCmusSolution) {
   EXPECT_LT(s.mean_joint_m, 0.030);  // issue 5
   EXPECT_LT(s.worst_frame_m, 0.080);
   EXPECT_GT(s.frames_rms_under_2cm, 0.90);
+  RecordProperty("mean_joint_distance_mm", std::to_string(1e3 * s.mean_joint_m));
+}
+
+
+// The subject calibration refined on this session's first 2 s (animkit solve --calibrate 0:239
+// with a marker set that gives offsets: each offset pulled back to the subject's with
+// --refine-prior, 4 mm): the markers are fitted as biomechanics practice asks (RMS under 2 cm on
+// every judged frame; max under 4 cm on 90.6%) while the skeleton stays within 3 cm of CMU's
+// (28.5 mm mean, 64.7 mm worst frame; measured 2026-12-16). The trade is monotone in the prior:
+// 3 mm gives 27.0 mm / 99.6% / 89.0%, 6 mm 31.5 mm / 100% / 94.3%. CMU's own solution, with the
+// subject offsets, does not fit the markers to those tolerances: its skeleton's rigid segments
+// do not follow the skin markers that closely.
+TEST(CmuReal, SubjectSetRefinedOnTheTakeFitsTheMarkersAndStaysNearCmusSolution) {
+  const CmuSolve s = solve(load_set("cmu41_subject01.json"), true, kCalibrationLast + 1, "subject offsets refined on frames 0-239",
+                           nullptr, 0.01, 0.004);
+  EXPECT_LT(s.mean_joint_m, 0.030);
+  EXPECT_LT(s.worst_frame_m, 0.080);
+  EXPECT_GT(s.frames_rms_under_2cm, 0.99);
+  EXPECT_GT(s.frames_max_under_4cm, 0.85);
   RecordProperty("mean_joint_distance_mm", std::to_string(1e3 * s.mean_joint_m));
 }
 

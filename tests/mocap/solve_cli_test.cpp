@@ -47,6 +47,33 @@ TEST(SolveCli, SolvesASyntheticTakeAndReports) {
   EXPECT_EQ(load_trc(filled).frame_count(), j["frames"].get<int>());
 }
 
+// --calibrate on a marker set whose offsets are given (a subject calibration) refines them on
+// the session's frames: with every offset displaced by 2 cm, the refined set fits the markers
+// far better than the given one.
+TEST(SolveCli, CalibrateRefinesGivenOffsets) {
+  Fixture fx;
+  const Scene s = bvh_to_scene(load_bvh(fx.bvh), "c");
+  mocap::MarkerSet set = mocap::make_bone_marker_set(s.skeleton, 0.1, 0.1);
+  for (size_t i = 0; i < set.markers.size(); ++i)
+    *set.markers[i].offset += 0.02 * Eigen::Vector3d(i % 3 == 0, i % 3 == 1, i % 3 == 2);
+  const std::string moved = fx.dir.file("moved.json");
+  test::write_text(moved, mocap::format_marker_set(set));
+  const std::string base = "solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " + shell_quote(moved);
+  auto mean_rms = [](const nlohmann::json& j) {
+    double sum = 0;
+    for (const auto& e : j["rms_error_m"]) sum += e.get<double>();
+    return sum / j["rms_error_m"].size();
+  };
+  const std::string r0 = fx.dir.file("r0.json"), r1 = fx.dir.file("r1.json");
+  ASSERT_EQ(test::run_cli(base + " --report " + shell_quote(r0)).exit_code, 0);
+  const test::CommandResult r = test::run_cli(base + " --calibrate 0:59 --refine-prior 0 --report " + shell_quote(r1));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json given = test::read_json(r0), refined = test::read_json(r1);
+  EXPECT_GT(mean_rms(given), 0.005);
+  EXPECT_LT(mean_rms(refined), 0.1 * mean_rms(given));
+  EXPECT_LT(refined["calibration"]["rms_after_m"].get<double>(), 0.1 * refined["calibration"]["rms_before_m"].get<double>());
+}
+
 TEST(SolveCli, BadInputExitsOneNamingThePlaceAndWritesNothing) {
   Fixture fx;
   const std::string out = fx.dir.file("out.bvh");
@@ -67,7 +94,7 @@ TEST(SolveCli, BadInputExitsOneNamingThePlaceAndWritesNothing) {
   EXPECT_FALSE(test::fs::exists(out));
   EXPECT_EQ(test::run_cli("solve").exit_code, 2);
   // Negative prior widths and thread counts are usage errors naming the option.
-  for (const std::string& bad : {" --placement-prior -0.01", " --threads -2"}) {
+  for (const std::string& bad : {" --placement-prior -0.01", " --refine-prior -1", " --threads -2"}) {
     const test::CommandResult r = test::run_cli(fx.base() + bad + " --out " + shell_quote(out));
     EXPECT_EQ(r.exit_code, 2) << bad << "\n" << r.err;
     EXPECT_NE(r.err.find(bad.substr(1, bad.find(' ', 1) - 1)), std::string::npos) << r.err;

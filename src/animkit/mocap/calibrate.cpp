@@ -107,8 +107,23 @@ MarkerSet calibrate_markers(const Skeleton& sk, const MarkerSet& input, const st
   const int nm = static_cast<int>(set.markers.size());
   // The placement prior as a count of pseudo-observations: λ = (σ_marker / σ_guess)².
   const double marker_sigma = o.marker_sigma > 0 ? o.marker_sigma : 0.5 * o.robust_scale;
-  const double lambda = o.guess_sigma > 0 ? std::pow(marker_sigma / o.guess_sigma, 2) : 0.0;
-  auto prior_of = [&](int i) { return free_offset[i] && input.markers[i].guess && !input.markers[i].offset && lambda > 0; };
+  // Two kinds of prior: a template's guess for an unknown offset (guess_sigma), and the given
+  // offset itself when refine_known re-fits it (known_sigma: a subject calibration is trusted
+  // more than a template, and the session's frames only adjust it).
+  std::vector<Eigen::Vector3d> prior_centre(nm, Eigen::Vector3d::Zero());
+  std::vector<double> prior_lambda(nm, 0.0);
+  for (int i = 0; i < nm; ++i) {
+    if (!free_offset[i]) continue;
+    const MarkerSpec& in = input.markers[i];
+    if (!in.offset && in.guess && o.guess_sigma > 0) {
+      prior_centre[i] = *in.guess;
+      prior_lambda[i] = std::pow(marker_sigma / o.guess_sigma, 2);
+    } else if (in.offset && o.known_sigma > 0) {
+      prior_centre[i] = *in.offset;
+      prior_lambda[i] = std::pow(marker_sigma / o.known_sigma, 2);
+    }
+  }
+  auto prior_of = [&](int i) { return prior_lambda[i] > 0; };
 
   // 1. Alternate: poses by per-frame IK with the current offsets, then each free offset in
   //    closed form as the mean of R_jᵀ (observed − p_j) over the frames where it is seen.
@@ -137,7 +152,7 @@ MarkerSet calibrate_markers(const Skeleton& sk, const MarkerSet& input, const st
     // With a placement prior the closed form is the prior-weighted mean.
     for (int i = 0; i < nm; ++i) {
       if (!free_offset[i]) continue;
-      if (prior_of(i)) set.markers[i].offset = (sum[i] + lambda * *input.markers[i].guess) / (seen[i] + lambda);
+      if (prior_of(i)) set.markers[i].offset = (sum[i] + prior_lambda[i] * prior_centre[i]) / (seen[i] + prior_lambda[i]);
       else if (seen[i]) set.markers[i].offset = sum[i] / seen[i];
     }
   }
@@ -214,7 +229,7 @@ MarkerSet calibrate_markers(const Skeleton& sk, const MarkerSet& input, const st
   for (int i = 0; i < nm; ++i)
     if (prior_of(i) && problem.HasParameterBlock(offsets[i].data()))
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<OffsetPrior, 3, 3>(
-                                   new OffsetPrior{*input.markers[i].guess, std::sqrt(lambda)}),
+                                   new OffsetPrior{prior_centre[i], std::sqrt(prior_lambda[i])}),
                                nullptr, offsets[i].data());
 
   ceres::Solver::Options so;

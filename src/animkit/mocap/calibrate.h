@@ -27,6 +27,10 @@ struct CalibrationOptions {
   /// the frames cannot tell apart: a skeleton sliding inside its marker cloud when the
   /// segments turn little relative to each other.
   double guess_sigma = 0;
+  /// With refine_known: the given offsets are pulled back towards themselves as a Gaussian of
+  /// this standard deviation (skeleton units; 0: no pull), so a session's frames adjust a
+  /// subject calibration rather than replace it.
+  double known_sigma = 0;
   double marker_sigma = 0;               ///< expected marker noise, skeleton units (0: robust_scale / 2)
 };
 
