@@ -1,6 +1,6 @@
 // animkit solve MARKERS.(c3d|trc) --skeleton SKEL.(bvh|glb|gltf) --markerset MAP.json
 //   [--skeleton-units m|cm|mm|in|METRES_PER_UNIT] [--marker-up y|z] [--calibrate FIRST:LAST]
-//   [--placement-prior METRES] [--refine-prior METRES] [--threads N]
+//   [--placement-prior METRES] [--refine-prior METRES] [--threads N] [--smooth]
 //   [--out MOTION.(bvh|glb)] [--report REPORT.json] [--filled-markers OUT.trc] [--json]
 #include <unistd.h>
 
@@ -16,6 +16,7 @@
 #include "animkit/io/gltf.h"
 #include "animkit/io/load.h"
 #include "animkit/io/trc.h"
+#include "animkit/mocap/batch_smoother.h"
 #include "animkit/mocap/calibrate.h"
 #include "animkit/mocap/marker_set.h"
 #include "animkit/mocap/tracker.h"
@@ -28,7 +29,7 @@ Runner add_solve(CLI::App& app) {
     std::string markers, skeleton, markerset, units = "m", up, calibrate, out, report, filled;
     double placement_sigma = 0.01, refine_sigma = 0.004;
     int threads = 0;
-    bool json = false;
+    bool json = false, smooth = false;
   };
   auto o = std::make_shared<Opts>();
   app.add_option("MARKERS", o->markers, "Marker trajectories (.c3d or .trc)")->required();
@@ -51,6 +52,9 @@ Runner add_solve(CLI::App& app) {
   app.add_option("--out", o->out, "Write the solved motion (.bvh with the skeleton's layout, or .glb/.gltf)");
   app.add_option("--report", o->report, "Write a JSON report (errors per frame and per marker, speed)");
   app.add_option("--filled-markers", o->filled, "Write the markers predicted by the solved skeleton, gaps filled (.trc)");
+  app.add_flag("--smooth", o->smooth,
+               "Batch solve after the per-frame one: windows of 120 frames refined at once with Ceres, joint accelerations "
+               "penalised (smoother motion, about 100 frames/s)");
   app.add_flag("--json", o->json, "Print the report summary as JSON");
   return [o]() {
     for (const std::string* f : {&o->out, &o->report, &o->filled}) {
@@ -112,13 +116,25 @@ Runner add_solve(CLI::App& app) {
     const int nf = markers.frame_count();
     mocap::TakeOptions take_options;
     take_options.threads = o->threads;
-    const mocap::TakeResult take = mocap::track_take(tracker, markers, [&](int done) {
-      if (tty && (done % 20 == 0 || done == nf)) {
+    auto bar = [&](const char* what, int done, int every) {
+      if (tty && (done % every == 0 || done == nf)) {
         const int w = 40, fill = w * done / nf;
-        std::fprintf(stderr, "\rsolving [%.*s%*s] %d/%d frames", fill, "########################################", w - fill, "", done, nf);
+        std::fprintf(stderr, "\r%s [%.*s%*s] %d/%d frames", what, fill, "########################################", w - fill, "", done, nf);
         if (done == nf) std::fprintf(stderr, "\n");
       }
-    }, take_options);
+    };
+    mocap::TakeResult take = mocap::track_take(tracker, markers, [&](int done) { bar("solving", done, 20); }, take_options);
+    if (o->smooth) {
+      mocap::SmootherOptions so;
+      so.marker_sigma = 0.005 / mpu;
+      so.robust_scale = to.robust_scale;
+      so.root_accel_sigma = 20 / mpu;  // m/s²
+      so.threads = o->threads;
+      mocap::SmootherReport sr;
+      mocap::smooth_take(tracker, markers, take, so, &sr, [&](int done) { bar("smoothing", done, 1); });
+      report["smoothing"] = {{"windows", sr.windows}, {"seconds", sr.seconds}, {"mean_rms_before_m", sr.rms_before * mpu},
+                             {"mean_rms_after_m", sr.rms_after * mpu}};
+    }
     // Outputs.
     if (!o->out.empty()) {
       Scene solved = scene;
@@ -135,10 +151,14 @@ Runner add_solve(CLI::App& app) {
     }
     if (!o->filled.empty()) save_trc(mocap::filled_markers(tracker, take, metres, set, mpu, up), o->filled);
     std::vector<double> rms, mx;
+    std::vector<std::string> worst;
+    std::vector<int> frames_over_4cm(set.markers.size(), 0);  // biomechanics practice: max marker error < 4 cm
     double rms_sum = 0, max_all = 0;
     for (const auto& fr : take.frames) {
       rms.push_back(fr.rms_error * mpu);
       mx.push_back(fr.max_error * mpu);
+      worst.push_back(fr.worst_marker >= 0 ? set.markers[fr.worst_marker].name : "");
+      if (fr.worst_marker >= 0 && fr.max_error * mpu >= 0.04) ++frames_over_4cm[fr.worst_marker];
       rms_sum += fr.rms_error * mpu;
       max_all = std::max(max_all, fr.max_error * mpu);
     }
@@ -154,12 +174,14 @@ Runner add_solve(CLI::App& app) {
     for (size_t i = 0; i < set.markers.size(); ++i)
       per_marker.push_back({{"name", set.markers[i].name}, {"joint", set.markers[i].joint_name},
                             {"mean_error_m", take.marker_mean_error[i] * mpu}, {"missing_frames", take.marker_missing[i]},
+                            {"frames_worst_over_4cm", frames_over_4cm[i]},
                             {"offset", {set.markers[i].offset->x(), set.markers[i].offset->y(), set.markers[i].offset->z()}}});
     report["markers"] = per_marker;
     if (!o->report.empty()) {
       nlohmann::ordered_json full = report;
       full["rms_error_m"] = rms;
       full["max_error_m"] = mx;
+      full["max_error_marker"] = worst;
       const std::string text = full.dump(1) + "\n";
       write_file_atomic(o->report, [&](std::ostream& out) { out << text; });
     }

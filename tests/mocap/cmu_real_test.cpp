@@ -13,6 +13,7 @@
 #include "animkit/core/file_io.h"
 #include "animkit/io/bvh.h"
 #include "animkit/io/c3d.h"
+#include "animkit/mocap/batch_smoother.h"
 #include "animkit/mocap/calibrate.h"
 #include "animkit/mocap/synthetic.h"
 #include "animkit/mocap/tracker.h"
@@ -86,7 +87,7 @@ struct CmuSolve {
 // gives are refined there too when `known_sigma_m` > 0), then compares frames from `judge_from`
 // on with CMU's solution.
 CmuSolve solve(const MarkerSet& set0, bool calibrate, int judge_from, const std::string& label,
-              Eigen::Isometry3d* alignment = nullptr, double guess_sigma_m = 0.01, double known_sigma_m = 0) {
+              Eigen::Isometry3d* alignment = nullptr, double guess_sigma_m = 0.01, double known_sigma_m = 0, bool smooth = false) {
   const Cmu& c = cmu();
   const Skeleton& sk = c.scene.skeleton;
   const MarkerTrajectories& m = c.markers;
@@ -106,7 +107,16 @@ CmuSolve solve(const MarkerSet& set0, bool calibrate, int judge_from, const std:
   TrackerOptions to;
   to.robust_scale = 0.02 / kMetresPerUnit;
   Tracker tracker(sk, set, columns, to);
-  const TakeResult r = track_take(tracker, m);
+  TakeResult r = track_take(tracker, m);
+  if (smooth) {
+    SmootherOptions so;
+    so.marker_sigma = 0.005 / kMetresPerUnit;
+    so.robust_scale = 0.02 / kMetresPerUnit;
+    so.root_accel_sigma = 20 / kMetresPerUnit;
+    SmootherReport sr;
+    smooth_take(tracker, m, r, so, &sr);
+    std::printf("smoothed: %d windows in %.1f s\n", sr.windows, sr.seconds);
+  }
   const int nf = m.frame_count();
   const Eigen::MatrixXd ours = joint_positions_of(sk, r.clip, nf, m.rate);
   const Eigen::Isometry3d T = heading_alignment(ours, c.theirs, c.joints);
@@ -210,6 +220,19 @@ TEST(CmuReal, SubjectSetRefinedOnTheTakeFitsTheMarkersAndStaysNearCmusSolution) 
   EXPECT_LT(s.worst_frame_m, 0.080);
   EXPECT_GT(s.frames_rms_under_2cm, 0.99);
   EXPECT_GT(s.frames_max_under_4cm, 0.85);
+  RecordProperty("mean_joint_distance_mm", std::to_string(1e3 * s.mean_joint_m));
+}
+
+// The batch solve (animkit solve --smooth) after the template calibration: full Levenberg–
+// Marquardt over 120-frame windows finds the fits the warm-started per-frame solve (3 iterations
+// a frame) misses: marker RMS under 2 cm on 100% of frames (92.9% per-frame), max under 4 cm on
+// 92.9% (82.4%), 43.4 mm from CMU's solution (44.0); about 40 s for the 2751 frames (measured
+// 2026-12-16). With the refined subject set it gives 28.3 mm, 100%, 89.8%.
+TEST(CmuReal, BatchSolveFitsTheMarkersBetterThanThePerFrameSolve) {
+  const CmuSolve s = solve(load_set("cmu41_template.json"), true, 0, "placement template, batch solve", nullptr, 0.01, 0, true);
+  EXPECT_LT(s.mean_joint_m, 0.046);
+  EXPECT_GT(s.frames_rms_under_2cm, 0.99);
+  EXPECT_GT(s.frames_max_under_4cm, 0.90);
   RecordProperty("mean_joint_distance_mm", std::to_string(1e3 * s.mean_joint_m));
 }
 

@@ -41,10 +41,25 @@ TEST(SolveCli, SolvesASyntheticTakeAndReports) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = test::read_json(report);
   ASSERT_EQ(j["rms_error_m"].size(), j["frames"].get<size_t>());
+  ASSERT_EQ(j["max_error_marker"].size(), j["frames"].get<size_t>());
+  for (const auto& m : j["markers"]) EXPECT_EQ(m["frames_worst_over_4cm"].get<int>(), 0);
   for (const auto& e : j["rms_error_m"]) EXPECT_LT(e.get<double>(), 1e-4);  // known offsets, no noise (units m)
   EXPECT_GT(j["solve_frames_per_second"].get<double>(), 0);
   EXPECT_EQ(load_bvh(out).frame_count(), j["frames"].get<int>());
   EXPECT_EQ(load_trc(filled).frame_count(), j["frames"].get<int>());
+}
+
+// --smooth runs the batch solve after the per-frame one and reports it.
+TEST(SolveCli, SmoothRunsTheBatchSolve) {
+  Fixture fx;
+  const std::string report = fx.dir.file("r.json"), out = fx.dir.file("out.bvh");
+  const test::CommandResult r = test::run_cli(fx.base() + " --smooth --out " + shell_quote(out) + " --report " + shell_quote(report));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = test::read_json(report);
+  EXPECT_GE(j["smoothing"]["windows"].get<int>(), 1);
+  for (const auto& e : j["rms_error_m"]) EXPECT_LT(e.get<double>(), 2e-3);  // noise-free: the smoothing costs under 2 mm
+  EXPECT_EQ(load_bvh(out).frame_count(), j["frames"].get<int>());
+  EXPECT_NE(test::run_cli("solve --help").out.find("--smooth"), std::string::npos);
 }
 
 // --calibrate on a marker set whose offsets are given (a subject calibration) refines them on

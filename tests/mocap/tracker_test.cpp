@@ -106,6 +106,26 @@ TEST(Tracker, NoiseFreeKnownOffsetsRecoverTheMotion) {
   for (size_t i = 0; i < p.marker_missing.size(); ++i) EXPECT_EQ(p.marker_missing[i], r.marker_missing[i]);
 }
 
+// Each frame names its worst marker: a marker knocked 10 cm off on one frame is that frame's.
+TEST(Tracker, FrameReportNamesTheWorstMarker) {
+  const Take& t = cmu();
+  const Skeleton& sk = t.scene.skeleton;
+  const MarkerSet set = make_bone_marker_set(sk, 0.12);
+  MarkerTrajectories m = synthesize_markers(sk, t.clip, set, 120);
+  m.positions.conservativeResize(60, Eigen::NoChange);
+  m.valid.conservativeResize(60, Eigen::NoChange);
+  const int knocked = 7, frame = 40;
+  m.positions(frame, 3 * knocked) += 0.10 / kMetresPerUnit;
+  std::vector<int> columns;
+  for (size_t i = 0; i < set.markers.size(); ++i) columns.push_back(static_cast<int>(i));
+  Tracker tracker(sk, set, columns);
+  const TakeResult r = track_take(tracker, m);
+  ASSERT_EQ(r.frames.size(), 60u);
+  EXPECT_EQ(r.frames[frame].worst_marker, knocked);
+  EXPECT_GT(r.frames[frame].max_error * kMetresPerUnit, 0.05);  // the robust loss leaves it out rather than bend the pose
+  for (const FrameReport& fr : r.frames) EXPECT_GE(fr.worst_marker, 0);
+}
+
 TEST(Tracker, NoisyTakeWithGapsStaysOnTrack) {
   const Take& t = cmu();
   const Skeleton& sk = t.scene.skeleton;
@@ -188,4 +208,71 @@ TEST(Calibration, UnknownOffsetsFromATemplateNoiseAndGaps) {
                                           << offset_err * kMetresPerUnit * 1e3 << " mm; " << rep.ceres_summary;
   EXPECT_LT(worst * kMetresPerUnit, 40e-3);
   for (const FrameReport& fr : r.frames) ASSERT_TRUE(std::isfinite(fr.rms_error));
+}
+
+#include "animkit/mocap/batch_smoother.h"
+
+namespace {
+// Mean over frames and joints of |p(f−1) − 2 p(f) + p(f+1)|: frame-to-frame jitter.
+double jitter(const Eigen::MatrixXd& p, const std::vector<int>& joints) {
+  double sum = 0;
+  for (int f = 1; f + 1 < p.rows(); ++f)
+    for (int j : joints)
+      sum += (p.block<1, 3>(f - 1, 3 * j) - 2 * p.block<1, 3>(f, 3 * j) + p.block<1, 3>(f + 1, 3 * j)).norm();
+  return sum / ((p.rows() - 2) * double(joints.size()));
+}
+}  // namespace
+
+// The batch solve over windows of frames: on the noisy take (5 mm noise, 10% drop-outs, a 2 s
+// gap) it brings the motion closer to the truth than the per-frame solve and takes most of its
+// jitter out; on a noise-free take it changes nothing that matters.
+TEST(BatchSmoother, NoisyTakeGetsCloserAndSmoother) {
+  const Take& t = cmu();
+  const Skeleton& sk = t.scene.skeleton;
+  const MarkerSet set = make_bone_marker_set(sk, 0.12);
+  Eigen::MatrixXd truth;
+  SyntheticOptions so;
+  so.noise_sigma = 0.005 / kMetresPerUnit;
+  so.dropout = 0.10;
+  so.gap_marker = 4;
+  so.gap_start = 120;
+  so.gap_frames = 240;
+  const MarkerTrajectories m = synthesize_markers(sk, t.clip, set, 120, so, &truth);
+  std::vector<int> columns;
+  for (size_t i = 0; i < set.markers.size(); ++i) columns.push_back(static_cast<int>(i));
+  TrackerOptions to;
+  to.robust_scale = 0.02 / kMetresPerUnit;
+  Tracker tracker(sk, set, columns, to);
+  TakeResult r = track_take(tracker, m);
+  const std::vector<int> joints = observable_joints(sk, set);
+  const Eigen::MatrixXd before = joint_positions_of(sk, r.clip, m.frame_count(), 120);
+  SmootherOptions opt;
+  opt.marker_sigma = 0.005 / kMetresPerUnit;
+  opt.robust_scale = 0.02 / kMetresPerUnit;
+  opt.root_accel_sigma = 20 / kMetresPerUnit;
+  SmootherReport rep;
+  smooth_take(tracker, m, r, opt, &rep);
+  const Eigen::MatrixXd after = joint_positions_of(sk, r.clip, m.frame_count(), 120);
+  const auto [mean0, worst0] = joint_errors(before, truth, joints);
+  const auto [mean1, worst1] = joint_errors(after, truth, joints);
+  const double j0 = jitter(before, joints), j1 = jitter(after, joints), jt = jitter(truth, joints);
+  std::printf("batch smoother: joint error %.2f → %.2f mm mean, %.2f → %.2f mm worst frame; jitter %.3f → %.3f mm (truth %.3f); "
+              "mean frame marker RMS %.2f → %.2f mm; %d windows in %.2f s\n",
+              1e3 * mean0 * kMetresPerUnit, 1e3 * mean1 * kMetresPerUnit, 1e3 * worst0 * kMetresPerUnit, 1e3 * worst1 * kMetresPerUnit,
+              1e3 * j0 * kMetresPerUnit, 1e3 * j1 * kMetresPerUnit, 1e3 * jt * kMetresPerUnit, 1e3 * rep.rms_before * kMetresPerUnit,
+              1e3 * rep.rms_after * kMetresPerUnit, rep.windows, rep.seconds);
+  EXPECT_LT(mean1, mean0);
+  EXPECT_LT(j1, 0.5 * j0);
+  for (const FrameReport& fr : r.frames) EXPECT_TRUE(std::isfinite(fr.rms_error));
+  for (const Eigen::VectorXd& q : r.configurations) EXPECT_TRUE(q.allFinite());
+
+  // Noise-free, known offsets: still within a millimetre of the truth on every frame.
+  const MarkerTrajectories clean = synthesize_markers(sk, t.clip, set, 120);
+  Tracker exact(sk, set, columns, to);
+  TakeResult c = track_take(exact, clean);
+  smooth_take(exact, clean, c, opt);
+  const auto [mean2, worst2] = joint_errors(joint_positions_of(sk, c.clip, clean.frame_count(), 120), truth, joints);
+  std::printf("batch smoother, noise-free: %.3f mm mean, %.3f mm worst frame\n", 1e3 * mean2 * kMetresPerUnit, 1e3 * worst2 * kMetresPerUnit);
+  EXPECT_LT(worst2 * kMetresPerUnit, 2e-3);  // measured 0.96 mm (the fastest frames of the hops)
+  EXPECT_LT(mean2 * kMetresPerUnit, 0.5e-3);
 }

@@ -6,58 +6,14 @@
 
 #include "animkit/core/error.h"
 #include "animkit/ik/skeleton_ik.h"
+#include "animkit/mocap/pose_residuals.h"
 #include "animkit/mocap/tracker.h"
 
 namespace animkit::mocap {
 namespace {
 
-// Residual of one marker at one frame: FK along the joint's chain (root first), templated for
-// Ceres' automatic differentiation. Parameter blocks: root translation (3), then one unit
-// quaternion (x, y, z, w) per joint of the chain, then the marker's offset (3).
-struct MarkerResidual {
-  struct Link {
-    Eigen::Vector3d t;     // placement translation in the parent's frame
-    Eigen::Quaterniond r;  // placement rotation
-  };
-  std::vector<Link> chain;  // root … marker's joint
-  Eigen::Vector3d observed;
-
-  template <class T>
-  bool operator()(T const* const* p, T* residual) const {
-    using V3 = Eigen::Matrix<T, 3, 1>;
-    using Q = Eigen::Quaternion<T>;
-    const size_t n = chain.size();
-    V3 pos = V3::Zero();
-    Q rot = Q::Identity();
-    for (size_t k = 0; k < n; ++k) {
-      const Link& l = chain[k];
-      V3 t = l.t.cast<T>();
-      const Q placement = l.r.cast<T>();
-      if (k == 0) t += placement * Eigen::Map<const V3>(p[0]);  // free root: translation in its placement frame
-      pos += rot * t;
-      const Q motion(p[1 + k][3], p[1 + k][0], p[1 + k][1], p[1 + k][2]);
-      rot = rot * placement * motion;
-    }
-    const V3 world = pos + rot * Eigen::Map<const V3>(p[1 + n]);
-    for (int c = 0; c < 3; ++c) residual[c] = world[c] - T(observed[c]);
-    return true;
-  }
-};
-
-// A weak pull of a joint rotation towards the rest pose. The data cannot see a segment's twist
-// about its own bone when the twist is matched by rotating the segment's marker offsets the
-// other way (the joints below lie on the bone axis and do not move): a gauge freedom that leaves
-// LM wandering. This prior fixes it at the twist nearest the rest pose, at no cost to the fit.
-struct RotationPrior {
-  double weight;
-  template <class T>
-  bool operator()(const T* q, T* r) const {
-    // Vector part of the shortest-arc quaternion: sin(θ/2)·axis.
-    const T s = q[3] < T(0) ? T(-1) : T(1);
-    for (int c = 0; c < 3; ++c) r[c] = T(weight) * s * q[c];
-    return true;
-  }
-};
+using detail::MarkerResidual;
+using detail::RotationPrior;
 
 // The placement prior: √λ (offset − guess), λ pseudo-observations of the template's placement.
 struct OffsetPrior {
@@ -163,26 +119,14 @@ MarkerSet calibrate_markers(const Skeleton& sk, const MarkerSet& input, const st
   const ik::Model model = ik::model_from_skeleton(sk, {}, mo);
   // Parameter storage: per frame, root translation and one quaternion per joint.
   const int nj = model.size();
-  std::vector<std::vector<double>> root_t(frames.size(), std::vector<double>(3));
-  std::vector<std::vector<std::array<double, 4>>> quats(frames.size(), std::vector<std::array<double, 4>>(nj));
+  std::vector<detail::PoseBlocks> pose(frames.size());
   std::vector<std::array<double, 3>> offsets(nm);
-  for (size_t k = 0; k < frames.size(); ++k)
-    for (int j = 0; j < nj; ++j) {
-      const ik::Joint& jt = model.joints[j];
-      const int qi = jt.iq + (jt.type == ik::JointType::Free ? 3 : 0);
-      if (jt.type == ik::JointType::Free)
-        for (int c = 0; c < 3; ++c) root_t[k][c] = q[k][jt.iq + c];
-      for (int c = 0; c < 4; ++c) quats[k][j][c] = q[k][qi + c];
-    }
+  for (size_t k = 0; k < frames.size(); ++k) pose[k].from_q(model, q[k]);
   for (int i = 0; i < nm; ++i)
     for (int c = 0; c < 3; ++c) offsets[i][c] = (*set.markers[i].offset)[c];
 
   ceres::Problem problem;
-  std::vector<std::vector<int>> chains(nj);
-  for (int j = 0; j < nj; ++j) {
-    for (int a = j; a >= 0; a = model.joints[a].parent) chains[j].push_back(a);
-    std::reverse(chains[j].begin(), chains[j].end());
-  }
+  const std::vector<std::vector<int>> chains = detail::root_chains(model);
   double before = 0;
   int residuals = 0;
   for (size_t k = 0; k < frames.size(); ++k) {
@@ -192,14 +136,14 @@ MarkerSet calibrate_markers(const Skeleton& sk, const MarkerSet& input, const st
       const std::vector<int>& chain = chains[j];
       if (model.joints[chain[0]].type != ik::JointType::Free) continue;
       auto* f = new MarkerResidual;
-      for (int a : chain) f->chain.push_back({model.joints[a].origin_translation, model.joints[a].origin_rotation});
+      f->chain = detail::chain_links(model, chain);
       f->observed = m.at(frames[k], columns[i]);
       auto* cost = new ceres::DynamicAutoDiffCostFunction<MarkerResidual, 4>(f);
-      std::vector<double*> blocks{root_t[k].data()};
+      std::vector<double*> blocks{pose[k].root_t.data()};
       cost->AddParameterBlock(3);
       for (int a : chain) {
         cost->AddParameterBlock(4);
-        blocks.push_back(quats[k][a].data());
+        blocks.push_back(pose[k].quats[a].data());
       }
       cost->AddParameterBlock(3);
       blocks.push_back(offsets[i].data());
@@ -219,10 +163,10 @@ MarkerSet calibrate_markers(const Skeleton& sk, const MarkerSet& input, const st
   if (residuals == 0) throw InputError("", "--calibrate", "no visible markers in the calibration frames");
   for (size_t k = 0; k < frames.size(); ++k)
     for (int j = 0; j < nj; ++j)
-      if (problem.HasParameterBlock(quats[k][j].data())) {
+      if (problem.HasParameterBlock(pose[k].quats[j].data())) {
         problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RotationPrior, 3, 4>(new RotationPrior{o.rotation_prior}), nullptr,
-                                 quats[k][j].data());
-        problem.SetManifold(quats[k][j].data(), new ceres::EigenQuaternionManifold);
+                                 pose[k].quats[j].data());
+        problem.SetManifold(pose[k].quats[j].data(), new ceres::EigenQuaternionManifold);
       }
   for (int i = 0; i < nm; ++i)
     if (!free_offset[i] && problem.HasParameterBlock(offsets[i].data())) problem.SetParameterBlockConstant(offsets[i].data());
@@ -252,10 +196,10 @@ MarkerSet calibrate_markers(const Skeleton& sk, const MarkerSet& input, const st
         if (columns[i] < 0 || !m.valid(frames[k], columns[i]) || set.markers[i].weight <= 0) continue;
         MarkerResidual f;
         const std::vector<int>& chain = chains[set.markers[i].joint];
-        for (int a : chain) f.chain.push_back({model.joints[a].origin_translation, model.joints[a].origin_rotation});
+        f.chain = detail::chain_links(model, chain);
         f.observed = m.at(frames[k], columns[i]);
-        std::vector<const double*> blocks{root_t[k].data()};
-        for (int a : chain) blocks.push_back(quats[k][a].data());
+        std::vector<const double*> blocks{pose[k].root_t.data()};
+        for (int a : chain) blocks.push_back(pose[k].quats[a].data());
         blocks.push_back(offsets[i].data());
         double r[3];
         f(blocks.data(), r);

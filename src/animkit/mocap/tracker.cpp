@@ -138,7 +138,7 @@ FrameReport Tracker::solve_frame(const MarkerTrajectories& m, int frame, Eigen::
     if (!(columns_[i] >= 0 && m.valid(frame, columns_[i]))) continue;
     const double r = result_.errors[i].position;
     sum += r * r;
-    rep.max_error = std::max(rep.max_error, r);
+    if (rep.worst_marker < 0 || r > rep.max_error) rep.max_error = r, rep.worst_marker = static_cast<int>(i);
   }
   rep.rms_error = std::sqrt(sum / rep.visible);
   return rep;
@@ -165,6 +165,8 @@ static void track_range(Tracker& tracker, const MarkerTrajectories& m, int begin
     if (on_frame) on_frame(f);
   }
 }
+
+static void finish_take(const Tracker& tracker, const MarkerTrajectories& m, TakeResult& out, const Eigen::MatrixXd& errors);
 
 TakeResult track_take(Tracker& tracker, const MarkerTrajectories& m, const std::function<void(int)>& progress,
                       const TakeOptions& options) {
@@ -208,6 +210,15 @@ TakeResult track_take(Tracker& tracker, const MarkerTrajectories& m, const std::
   if (failure) std::rethrow_exception(failure);
   if (progress && reported < nf) progress(nf);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  finish_take(tracker, m, out, errors);
+  return out;
+}
+
+// Per-marker statistics from the frames × markers error matrix (NaN: not visible), and the
+// clip from the configurations.
+static void finish_take(const Tracker& tracker, const MarkerTrajectories& m, TakeResult& out, const Eigen::MatrixXd& errors) {
+  const int nf = m.frame_count();
+  const size_t nm = tracker.marker_count();
   out.marker_mean_error.assign(nm, 0.0);
   out.marker_missing.assign(nm, 0);
   for (size_t i = 0; i < nm; ++i) {
@@ -260,7 +271,32 @@ TakeResult track_take(Tracker& tracker, const MarkerTrajectories& m, const std::
     if (sk.parents[j] < 0 && nf > 0) clip.tracks.push_back(std::move(tra[j]));
     if (nf > 0) clip.tracks.push_back(std::move(rot[j]));
   }
-  return out;
+}
+
+void refresh_take(Tracker& tracker, const MarkerTrajectories& m, TakeResult& take) {
+  const int nf = m.frame_count();
+  const size_t nm = tracker.marker_count();
+  const std::vector<int>& columns = tracker.columns();
+  Eigen::MatrixXd errors = Eigen::MatrixXd::Constant(nf, static_cast<Eigen::Index>(nm), std::numeric_limits<double>::quiet_NaN());
+  std::vector<Eigen::Vector3d> pred;
+  for (int f = 0; f < nf; ++f) {
+    tracker.predict(take.configurations[f], pred);
+    FrameReport& rep = take.frames[f];
+    const int iterations = rep.iterations;
+    rep = FrameReport{};
+    rep.iterations = iterations;
+    double sum = 0;
+    for (size_t i = 0; i < nm; ++i) {
+      if (!(columns[i] >= 0 && m.valid(f, columns[i]))) continue;
+      const double r = (pred[i] - m.at(f, columns[i])).norm();
+      errors(f, static_cast<Eigen::Index>(i)) = r;
+      sum += r * r;
+      ++rep.visible;
+      if (rep.worst_marker < 0 || r > rep.max_error) rep.max_error = r, rep.worst_marker = static_cast<int>(i);
+    }
+    rep.rms_error = rep.visible ? std::sqrt(sum / rep.visible) : 0.0;
+  }
+  finish_take(tracker, m, take, errors);
 }
 
 MarkerTrajectories filled_markers(Tracker& tracker, const TakeResult& take, const MarkerTrajectories& original, const MarkerSet& set,

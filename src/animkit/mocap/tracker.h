@@ -34,6 +34,7 @@ struct TrackerOptions {
 
 struct FrameReport {
   double rms_error = 0, max_error = 0;  ///< over the frame's visible markers, skeleton units
+  int worst_marker = -1;                ///< marker-set index of the max_error marker (-1: none visible)
   int visible = 0;
   int iterations = 0;
 };
@@ -56,6 +57,8 @@ class Tracker {
   double last_error(size_t marker) const { return result_.errors.size() > marker ? result_.errors[marker].position : 0.0; }
   bool last_visible(size_t marker) const { return visible_[marker] != 0; }
   size_t marker_count() const { return problem_.effectors.size(); }
+  const MarkerSet& marker_set() const { return set_; }
+  const std::vector<int>& columns() const { return columns_; }
 
   const ik::Model& model() const { return model_; }
   const Skeleton& skeleton() const { return skeleton_; }
@@ -99,6 +102,10 @@ struct TakeOptions {
 /// (from the calling thread only).
 TakeResult track_take(Tracker& tracker, const MarkerTrajectories& markers, const std::function<void(int)>& progress = {},
                       const TakeOptions& options = {});
+
+/// Recomputes a take's frame reports, per-marker statistics and clip from its configurations
+/// (after something refined them, e.g. smooth_take).
+void refresh_take(Tracker& tracker, const MarkerTrajectories& markers, TakeResult& take);
 
 /// Marker trajectories predicted from a solved take (every frame valid), in metres and the
 /// markers' original up axis, for writing the gap-filled markers.
