@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include "animkit/io/bvh.h"
+#include "animkit/mocap/batch_smoother.h"
 #include "animkit/mocap/synthetic.h"
 #include "animkit/mocap/tracker.h"
 
@@ -64,6 +65,32 @@ void BM_TrackTake(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(state.iterations()) * m.frame_count(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_TrackTake)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// The batch solve (smooth_take) after the per-frame one, on the first 600 frames (5 s) of the
+// same take: frames per second of the smoothing alone, Ceres on `threads` threads.
+void BM_SmoothTake(benchmark::State& state) {
+  SyntheticTake take(0.25);
+  MarkerTrajectories& m = take.markers;
+  m.positions.conservativeResize(600, Eigen::NoChange);
+  m.valid.conservativeResize(600, Eigen::NoChange);
+  Tracker tracker = take.tracker();
+  const TakeResult tracked = track_take(tracker, m);
+  SmootherOptions so;
+  so.marker_sigma = 0.005 / 0.0564444;
+  so.robust_scale = 0.02 / 0.0564444;
+  so.root_accel_sigma = 20 / 0.0564444;
+  so.threads = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    state.PauseTiming();
+    TakeResult r = tracked;
+    state.ResumeTiming();
+    smooth_take(tracker, m, r, so);
+    benchmark::DoNotOptimize(r.configurations.data());
+  }
+  state.counters["frames_per_second"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * m.frame_count(), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_SmoothTake)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->Iterations(2);
 
 }  // namespace
 

@@ -3,7 +3,9 @@
 // skinning (the palette's rotations and translations), on one core (Run) and on all cores
 // (run_parallel); LBS and rigid also on the first 4096 vertices alone (in cache: the kernel's
 // compute time). A STREAM triad in the same binary measures the machine's memory bandwidth,
-// and every skinning benchmark reports the fraction of it that it reaches.
+// and every skinning benchmark reports the fraction of it that it reaches;
+// BM_LBS4_PositionsNormals_PairedWithTriad alternates the two within each iteration, for a
+// fraction that does not depend on when the host's other tenants were busy.
 //
 // Counters (per benchmark):
 //   ns_per_vertex      wall time / vertices

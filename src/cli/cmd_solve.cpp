@@ -129,7 +129,6 @@ Runner add_solve(CLI::App& app) {
       so.marker_sigma = 0.005 / mpu;
       so.robust_scale = to.robust_scale;
       so.root_accel_sigma = 20 / mpu;  // m/s²
-      so.threads = o->threads;
       mocap::SmootherReport sr;
       mocap::smooth_take(tracker, markers, take, so, &sr, [&](int done) { bar("smoothing", done, 1); });
       report["smoothing"] = {{"windows", sr.windows}, {"seconds", sr.seconds}, {"mean_rms_before_m", sr.rms_before * mpu},

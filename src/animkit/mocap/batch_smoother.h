@@ -20,7 +20,10 @@ struct SmootherOptions {
   double root_accel_sigma = 20;
   double stay_sigma = 0.2;             ///< rad: the pull towards the per-frame rotation
   int max_iterations = 30;             ///< Ceres iterations per window
-  int threads = 0;                     ///< Ceres threads (0: every hardware thread)
+  /// Ceres threads (0: every hardware thread). 1 by default: the windows are small enough that
+  /// a second thread did not pay for itself (bench/mocap_bench BM_SmoothTake: 205 frames/s on 1,
+  /// 191 on 2).
+  int threads = 1;
 };
 
 struct SmootherReport {
