@@ -75,10 +75,7 @@ void BM_SmoothTake(benchmark::State& state) {
   m.valid.conservativeResize(600, Eigen::NoChange);
   Tracker tracker = take.tracker();
   const TakeResult tracked = track_take(tracker, m);
-  SmootherOptions so;
-  so.marker_sigma = 0.005 / 0.0564444;
-  so.robust_scale = 0.02 / 0.0564444;
-  so.root_accel_sigma = 20 / 0.0564444;
+  SmootherOptions so = SmootherOptions::for_units(0.0564444);
   so.threads = static_cast<int>(state.range(0));
   for (auto _ : state) {
     state.PauseTiming();

@@ -125,10 +125,7 @@ Runner add_solve(CLI::App& app) {
     };
     mocap::TakeResult take = mocap::track_take(tracker, markers, [&](int done) { bar("solving", done, 20); }, take_options);
     if (o->smooth) {
-      mocap::SmootherOptions so;
-      so.marker_sigma = 0.005 / mpu;
-      so.robust_scale = to.robust_scale;
-      so.root_accel_sigma = 20 / mpu;  // m/s²
+      const mocap::SmootherOptions so = mocap::SmootherOptions::for_units(mpu);
       mocap::SmootherReport sr;
       mocap::smooth_take(tracker, markers, take, so, &sr, [&](int done) { bar("smoothing", done, 1); });
       report["smoothing"] = {{"windows", sr.windows}, {"seconds", sr.seconds}, {"mean_rms_before_m", sr.rms_before * mpu},

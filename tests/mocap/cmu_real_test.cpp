@@ -109,12 +109,8 @@ CmuSolve solve(const MarkerSet& set0, bool calibrate, int judge_from, const std:
   Tracker tracker(sk, set, columns, to);
   TakeResult r = track_take(tracker, m);
   if (smooth) {
-    SmootherOptions so;
-    so.marker_sigma = 0.005 / kMetresPerUnit;
-    so.robust_scale = 0.02 / kMetresPerUnit;
-    so.root_accel_sigma = 20 / kMetresPerUnit;
     SmootherReport sr;
-    smooth_take(tracker, m, r, so, &sr);
+    smooth_take(tracker, m, r, SmootherOptions::for_units(kMetresPerUnit), &sr);
     std::printf("smoothed: %d windows in %.1f s\n", sr.windows, sr.seconds);
   }
   const int nf = m.frame_count();

@@ -71,6 +71,24 @@ std::pair<double, double> joint_errors(const Eigen::MatrixXd& a, const Eigen::Ma
 
 constexpr double kMetresPerUnit = 0.0254 / 0.45;  // CMU BVH units (manifest: AMC length/0.45 inch)
 
+// Issue 5's noisy take: 5 mm noise, 10% of samples dropped, one marker missing for 2 s.
+SyntheticOptions issue5_noise(int gap_marker, int gap_start) {
+  SyntheticOptions so;
+  so.noise_sigma = 0.005 / kMetresPerUnit;
+  so.dropout = 0.10;
+  so.gap_marker = gap_marker;
+  so.gap_start = gap_start;
+  so.gap_frames = 240;  // 2 s at 120 Hz
+  return so;
+}
+
+// Synthetic takes name their markers in the set's order.
+std::vector<int> identity_columns(const MarkerSet& set) {
+  std::vector<int> columns;
+  for (size_t i = 0; i < set.markers.size(); ++i) columns.push_back(static_cast<int>(i));
+  return columns;
+}
+
 }  // namespace
 
 TEST(Tracker, NoiseFreeKnownOffsetsRecoverTheMotion) {
@@ -80,8 +98,7 @@ TEST(Tracker, NoiseFreeKnownOffsetsRecoverTheMotion) {
   ASSERT_GE(set.markers.size(), 30u);
   Eigen::MatrixXd truth;
   const MarkerTrajectories m = synthesize_markers(sk, t.clip, set, 120, {}, &truth);
-  std::vector<int> columns;
-  for (size_t i = 0; i < set.markers.size(); ++i) columns.push_back(static_cast<int>(i));
+  const std::vector<int> columns = identity_columns(set);
   Tracker tracker(sk, set, columns);
   const TakeResult r = track_take(tracker, m);
   const Eigen::MatrixXd solved = joint_positions_of(sk, r.clip, m.frame_count(), 120);
@@ -116,8 +133,7 @@ TEST(Tracker, FrameReportNamesTheWorstMarker) {
   m.valid.conservativeResize(60, Eigen::NoChange);
   const int knocked = 7, frame = 40;
   m.positions(frame, 3 * knocked) += 0.10 / kMetresPerUnit;
-  std::vector<int> columns;
-  for (size_t i = 0; i < set.markers.size(); ++i) columns.push_back(static_cast<int>(i));
+  const std::vector<int> columns = identity_columns(set);
   Tracker tracker(sk, set, columns);
   const TakeResult r = track_take(tracker, m);
   ASSERT_EQ(r.frames.size(), 60u);
@@ -131,15 +147,9 @@ TEST(Tracker, NoisyTakeWithGapsStaysOnTrack) {
   const Skeleton& sk = t.scene.skeleton;
   const MarkerSet set = make_bone_marker_set(sk, 0.12);
   Eigen::MatrixXd truth;
-  SyntheticOptions so;
-  so.noise_sigma = 0.005 / kMetresPerUnit;  // 5 mm
-  so.dropout = 0.10;
-  so.gap_marker = 4;
-  so.gap_start = 120;
-  so.gap_frames = 240;  // 2 s
+  const SyntheticOptions so = issue5_noise(4, 120);
   const MarkerTrajectories m = synthesize_markers(sk, t.clip, set, 120, so, &truth);
-  std::vector<int> columns;
-  for (size_t i = 0; i < set.markers.size(); ++i) columns.push_back(static_cast<int>(i));
+  const std::vector<int> columns = identity_columns(set);
   Tracker tracker(sk, set, columns);
   const TakeResult r = track_take(tracker, m);
   const auto [mean, worst] = joint_errors(joint_positions_of(sk, r.clip, m.frame_count(), 120), truth, observable_joints(sk, set));
@@ -161,12 +171,7 @@ TEST(Calibration, UnknownOffsetsFromATemplateNoiseAndGaps) {
   const Skeleton& sk = t.scene.skeleton;
   const MarkerSet truth_set = make_bone_marker_set(sk, 0.12);
   Eigen::MatrixXd truth;
-  SyntheticOptions so;
-  so.noise_sigma = 0.005 / kMetresPerUnit;
-  so.dropout = 0.10;
-  so.gap_marker = 7;
-  so.gap_start = 200;
-  so.gap_frames = 240;
+  const SyntheticOptions so = issue5_noise(7, 200);
   const MarkerTrajectories m = synthesize_markers(sk, t.clip, truth_set, 120, so, &truth);
   MarkerSet unknown = truth_set;
   // The offsets are unknown; a placement template guesses each one 2 cm (rms) off the truth.
@@ -176,8 +181,7 @@ TEST(Calibration, UnknownOffsetsFromATemplateNoiseAndGaps) {
     s.guess = *s.offset + Eigen::Vector3d(off(rng), off(rng), off(rng));
     s.offset.reset();
   }
-  std::vector<int> columns;
-  for (size_t i = 0; i < unknown.markers.size(); ++i) columns.push_back(static_cast<int>(i));
+  const std::vector<int> columns = identity_columns(unknown);
   CalibrationOptions co;
   co.robust_scale = 0.02 / kMetresPerUnit;  // 2 cm
   co.first_frame = 0;
@@ -231,25 +235,16 @@ TEST(BatchSmoother, NoisyTakeGetsCloserAndSmoother) {
   const Skeleton& sk = t.scene.skeleton;
   const MarkerSet set = make_bone_marker_set(sk, 0.12);
   Eigen::MatrixXd truth;
-  SyntheticOptions so;
-  so.noise_sigma = 0.005 / kMetresPerUnit;
-  so.dropout = 0.10;
-  so.gap_marker = 4;
-  so.gap_start = 120;
-  so.gap_frames = 240;
+  const SyntheticOptions so = issue5_noise(4, 120);
   const MarkerTrajectories m = synthesize_markers(sk, t.clip, set, 120, so, &truth);
-  std::vector<int> columns;
-  for (size_t i = 0; i < set.markers.size(); ++i) columns.push_back(static_cast<int>(i));
+  const std::vector<int> columns = identity_columns(set);
   TrackerOptions to;
   to.robust_scale = 0.02 / kMetresPerUnit;
   Tracker tracker(sk, set, columns, to);
   TakeResult r = track_take(tracker, m);
   const std::vector<int> joints = observable_joints(sk, set);
   const Eigen::MatrixXd before = joint_positions_of(sk, r.clip, m.frame_count(), 120);
-  SmootherOptions opt;
-  opt.marker_sigma = 0.005 / kMetresPerUnit;
-  opt.robust_scale = 0.02 / kMetresPerUnit;
-  opt.root_accel_sigma = 20 / kMetresPerUnit;
+  const SmootherOptions opt = SmootherOptions::for_units(kMetresPerUnit);
   SmootherReport rep;
   smooth_take(tracker, m, r, opt, &rep);
   const Eigen::MatrixXd after = joint_positions_of(sk, r.clip, m.frame_count(), 120);

@@ -11,9 +11,19 @@
 namespace animkit::mocap {
 
 struct SmootherOptions {
+  /// The defaults below in skeleton units of `metres_per_unit` metres: marker noise 5 mm, Cauchy
+  /// scale 2 cm, root acceleration 20 m/s² (the values animkit solve --smooth uses).
+  static SmootherOptions for_units(double metres_per_unit) {
+    SmootherOptions o;
+    o.marker_sigma = 0.005 / metres_per_unit;
+    o.robust_scale = 0.02 / metres_per_unit;
+    o.root_accel_sigma = 20 / metres_per_unit;
+    return o;
+  }
+
   int window = 120;                    ///< frames per problem (the first two held from the previous window)
   double marker_sigma = 0.005;         ///< expected marker noise, skeleton units
-  double robust_scale = 0.03;          ///< Cauchy scale of the marker residuals, skeleton units
+  double robust_scale = 0.02;          ///< Cauchy scale of the marker residuals, skeleton units
   /// Expected accelerations (1 standard deviation): joint rotations in rad/s², the root's
   /// translation in skeleton units/s². Larger: closer to the per-frame answer; smaller: smoother.
   double angular_accel_sigma = 400;
