@@ -30,5 +30,6 @@ animkit_fuzz_target(gltf GLOBS "data/gltf/*.glb" "data/gltf/*.gltf")
 animkit_fuzz_target(bvh GLOBS "data/bvh/*.bvh" "data/gltf/blender/*.bvh")
 animkit_fuzz_target(c3d GLOBS "data/markers/*.c3d")
 animkit_fuzz_target(trc GLOBS "data/markers/*.trc")
+animkit_fuzz_target(osim GLOBS "data/markers/*.osim")
 # No OBJ files in the shared data: obj_seeds.cmake writes small cages and meshes instead.
 animkit_fuzz_target(obj GLOBS "data/*.obj" SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/obj_seeds.cmake)

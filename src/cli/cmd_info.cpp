@@ -150,7 +150,7 @@ static int info_bvh(const std::string& path, bool as_json) {
 Runner add_info(CLI::App& app) {
   struct Opts { std::string file; bool json = false; };
   auto o = std::make_shared<Opts>();
-  app.add_option("FILE", o->file, "Scene or marker file (.gltf, .glb, .bvh, .c3d, .trc)")->required();
+  app.add_option("FILE", o->file, "Scene, model or marker file (.gltf, .glb, .bvh, .osim, .c3d, .trc)")->required();
   app.add_flag("--json", o->json, "Print one JSON object");
   return [o]() {
     const std::string ext = file_extension(o->file);

@@ -1,6 +1,6 @@
-// animkit solve MARKERS.(c3d|trc) --skeleton SKEL.(bvh|glb|gltf) --markerset MAP.json
+// animkit solve MARKERS.(c3d|trc) --skeleton SKEL.(bvh|glb|gltf|osim) [--markerset MAP.json]
 //   [--skeleton-units m|cm|mm|in|METRES_PER_UNIT] [--marker-up y|z] [--calibrate FIRST:LAST]
-//   [--placement-prior METRES] [--refine-prior METRES] [--threads N] [--smooth]
+//   [--placement-prior METRES] [--refine-prior METRES] [--threads N] [--smooth] [--ik-tasks TASKS.xml] [--robust-scale METRES]
 //   [--out MOTION.(bvh|glb)] [--report REPORT.json] [--filled-markers OUT.trc] [--json]
 #include <unistd.h>
 
@@ -16,6 +16,7 @@
 #include "animkit/io/gltf.h"
 #include "animkit/io/load.h"
 #include "animkit/io/trc.h"
+#include "animkit/io/osim.h"
 #include "animkit/mocap/batch_smoother.h"
 #include "animkit/mocap/calibrate.h"
 #include "animkit/mocap/marker_set.h"
@@ -26,15 +27,20 @@ namespace animkit::cli {
 
 Runner add_solve(CLI::App& app) {
   struct Opts {
-    std::string markers, skeleton, markerset, units = "m", up, calibrate, out, report, filled;
-    double placement_sigma = 0.01, refine_sigma = 0.004;
+    std::string markers, skeleton, markerset, ik_tasks, units = "m", up, calibrate, out, report, filled;
+    double placement_sigma = 0.01, refine_sigma = 0.004, robust_scale = 0.02;
     int threads = 0;
     bool json = false, smooth = false;
   };
   auto o = std::make_shared<Opts>();
   app.add_option("MARKERS", o->markers, "Marker trajectories (.c3d or .trc)")->required();
-  app.add_option("--skeleton", o->skeleton, "Skeleton to solve (.bvh, .glb, .gltf: its rest pose)")->required();
-  app.add_option("--markerset", o->markerset, "Marker set JSON: marker → joint, offset, weight")->required();
+  app.add_option("--skeleton", o->skeleton,
+                 "Skeleton to solve (.bvh, .glb, .gltf: its rest pose; .osim: an OpenSim 4 model, a ball joint per body)")
+      ->required();
+  app.add_option("--markerset", o->markerset,
+                 "Marker set JSON: marker → joint, offset, weight (default for an .osim skeleton: the model's own markers)");
+  app.add_option("--ik-tasks", o->ik_tasks,
+                 "OpenSim IK task set (Tasks_IK.xml or Setup_IK.xml): its marker weights replace the marker set's (not applied: 0)");
   app.add_option("--skeleton-units", o->units, "Skeleton length unit: m, cm, mm, in, or metres per unit (default m)");
   app.add_option("--marker-up", o->up, "Up axis of the markers (y or z; default from C3D POINT:Y_SCREEN, else y)")
       ->check(CLI::IsMember({"y", "z"}));
@@ -47,6 +53,10 @@ Runner add_solve(CLI::App& app) {
                  "Calibration: how far (metres, 1 sigma) an offset the marker set gives may move when --calibrate refines it (0: no pull)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_option("--robust-scale", o->robust_scale,
+                 "Metres: a marker residual this large weighs half (Cauchy loss); 0: plain weighted least squares, as OpenSim's IK")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_option("--threads", o->threads, "Threads for the per-frame solve, over consecutive chunks (default: all cores)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--out", o->out, "Write the solved motion (.bvh with the skeleton's layout, or .glb/.gltf)");
@@ -56,6 +66,10 @@ Runner add_solve(CLI::App& app) {
                "Batch solve after the per-frame one: windows of 120 frames refined at once with Ceres, joint accelerations "
                "penalised (smoother motion, about 100 frames/s)");
   app.add_flag("--json", o->json, "Print the report summary as JSON");
+  app.parse_complete_callback([o] {
+    if (o->markerset.empty() && file_extension(o->skeleton) != ".osim")
+      throw CLI::RequiredError("--markerset (needed unless --skeleton is an OpenSim .osim model, whose markers are used)");
+  });
   return [o]() {
     for (const std::string* f : {&o->out, &o->report, &o->filled}) {
       if (f->empty()) continue;
@@ -77,10 +91,23 @@ Runner add_solve(CLI::App& app) {
     const std::string sext = file_extension(o->skeleton);
     BvhData layout;
     const bool bvh = sext == ".bvh";
-    Scene scene = bvh ? bvh_to_scene(layout = load_bvh(o->skeleton), "skeleton") : load_scene(o->skeleton);
+    const bool osim = sext == ".osim";
+    OsimModel osim_model;
+    Scene scene = bvh    ? bvh_to_scene(layout = load_bvh(o->skeleton), "skeleton")
+                  : osim ? osim_to_scene(osim_model = load_osim(o->skeleton), o->skeleton)
+                         : load_scene(o->skeleton);
     scene.source = o->skeleton;
     const Skeleton& sk = scene.skeleton;
-    mocap::MarkerSet set = mocap::load_marker_set(o->markerset, sk);
+    mocap::MarkerSet set = o->markerset.empty() ? mocap::marker_set_from_osim(osim_model, sk, o->skeleton)
+                                                : mocap::load_marker_set(o->markerset, sk);
+    if (!o->ik_tasks.empty()) {
+      const std::vector<std::string> unknown = mocap::apply_marker_weights(set, load_osim_marker_weights(o->ik_tasks));
+      if (!unknown.empty()) {
+        std::string list;
+        for (const std::string& n : unknown) list += (list.empty() ? "" : ", ") + n;
+        warn(o->ik_tasks + ": task(s) for " + list + ", which the marker set lacks, are ignored");
+      }
+    }
     const std::vector<int> columns = mocap::bind_markers(set, markers, o->markers);
     nlohmann::ordered_json report;
     bool need_calibration = false;
@@ -110,7 +137,10 @@ Runner add_solve(CLI::App& app) {
                                {"ceres", cr.ceres_summary}};
     }
     mocap::TrackerOptions to;
-    to.robust_scale = 0.02 / mpu;
+    // 0 (no robust loss): a scale far beyond any residual, and iterations to converge without
+    // the reweighting's help.
+    to.robust_scale = o->robust_scale > 0 ? o->robust_scale / mpu : 1e3 / mpu;
+    if (o->robust_scale == 0) to.iterations = 10;
     mocap::Tracker tracker(sk, set, columns, to);
     const bool tty = isatty(STDERR_FILENO);
     const int nf = markers.frame_count();
@@ -125,7 +155,8 @@ Runner add_solve(CLI::App& app) {
     };
     mocap::TakeResult take = mocap::track_take(tracker, markers, [&](int done) { bar("solving", done, 20); }, take_options);
     if (o->smooth) {
-      const mocap::SmootherOptions so = mocap::SmootherOptions::for_units(mpu);
+      mocap::SmootherOptions so = mocap::SmootherOptions::for_units(mpu);
+      so.robust_scale = to.robust_scale;
       mocap::SmootherReport sr;
       mocap::smooth_take(tracker, markers, take, so, &sr, [&](int done) { bar("smoothing", done, 1); });
       report["smoothing"] = {{"windows", sr.windows}, {"seconds", sr.seconds}, {"mean_rms_before_m", sr.rms_before * mpu},

@@ -132,3 +132,28 @@ TEST(SolveCli, RenderShowsMarkersAndSolvedMarkers) {
   EXPECT_NE(bad.err.find("--solved-markers: needs --markers"), std::string::npos) << bad.err;
   EXPECT_FALSE(test::fs::exists(fx.dir.file("n.png")));
 }
+
+// An OpenSim model as the skeleton: its own markers, OpenSim's IK weights, plain least squares.
+TEST(SolveCli, OpensimModelWithItsMarkersAndIkTasks) {
+  const std::string dir = test::shared_path("data/markers/opensim/hamner_running/");
+  TempDir tmp;
+  const std::string report = tmp.file("r.json"), out = tmp.file("run.glb");
+  const std::string base = "solve " + shell_quote(dir + "subject02_running.trc") + " --skeleton " + shell_quote(dir + "subject02_registered.osim");
+  const test::CommandResult r =
+      test::run_cli(base + " --ik-tasks " + shell_quote(dir + "Tasks_IK.xml") + " --robust-scale 0 --report " + shell_quote(report) +
+                    " --out " + shell_quote(out));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = test::read_json(report);
+  EXPECT_EQ(j["frames"].get<int>(), 600);
+  EXPECT_LT(j["mean_rms_error_m"].get<double>(), 0.02);  // measured 17.1 mm (OpenSim's own solution: 25.2)
+  EXPECT_TRUE(test::fs::exists(out));
+  // A task file that is not XML: exit 1 naming it and the line; a BVH skeleton needs --markerset.
+  test::write_text(tmp.file("bad.xml"), "<IKTaskSet>\n<IKMarkerTask name=\"Sternum\"><weight>-1</weight></IKMarkerTask></IKTaskSet>");
+  const test::CommandResult bad = test::run_cli(base + " --ik-tasks " + shell_quote(tmp.file("bad.xml")));
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("bad.xml: line 2 <weight>: the weight must be"), std::string::npos) << bad.err;
+  const test::CommandResult usage =
+      test::run_cli("solve " + shell_quote(dir + "subject02_running.trc") + " --skeleton " + shell_quote(test::shared_path("data/bvh/cmu/01_01.bvh")));
+  EXPECT_EQ(usage.exit_code, 2);
+  EXPECT_NE(usage.err.find("--markerset"), std::string::npos) << usage.err;
+}

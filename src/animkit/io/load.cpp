@@ -6,6 +6,7 @@
 #include "animkit/core/file_io.h"
 #include "animkit/io/bvh.h"
 #include "animkit/io/gltf.h"
+#include "animkit/io/osim.h"
 #include "animkit/scene/cage_rig.h"
 
 namespace animkit {
@@ -22,7 +23,8 @@ Scene load_scene(const std::string& path, bool bind) {
     s.source = path;
     return s;
   }
-  throw InputError(path, "", "unknown file type \"" + ext + "\" (animkit reads .gltf, .glb and .bvh)");
+  if (ext == ".osim") return osim_to_scene(load_osim(path), path);  // the body tree at its default pose
+  throw InputError(path, "", "unknown file type \"" + ext + "\" (animkit reads .gltf, .glb, .bvh and .osim)");
 }
 
 void save_scene(const Scene& scene, const Clip* clip, const std::string& path, const std::string& euler_order, double fps) {

@@ -97,4 +97,32 @@ std::vector<int> bind_markers(const MarkerSet& set, const MarkerTrajectories& t,
   return column;
 }
 
+MarkerSet marker_set_from_osim(const OsimModel& model, const Skeleton& skeleton, const std::string& file) {
+  MarkerSet set;
+  for (const OsimMarkerPlacement& p : osim_marker_placements(model, skeleton, file)) {
+    MarkerSpec m;
+    m.name = p.name;
+    m.joint = p.joint;
+    m.joint_name = skeleton.names[p.joint];
+    m.offset = p.offset;
+    set.markers.push_back(std::move(m));
+  }
+  return set;
+}
+
+std::vector<std::string> apply_marker_weights(MarkerSet& set, const std::vector<std::pair<std::string, double>>& weights) {
+  std::vector<std::string> unknown;
+  double sum = 0;
+  int positive = 0;
+  for (const auto& [name, w] : weights)
+    if (set.find(name) >= 0 && w > 0) sum += w, ++positive;
+  const double scale = positive ? positive / sum : 1.0;
+  for (const auto& [name, w] : weights) {
+    const int i = set.find(name);
+    if (i < 0) unknown.push_back(name);
+    else set.markers[i].weight = w * scale;
+  }
+  return unknown;
+}
+
 }  // namespace animkit::mocap

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "animkit/io/markers.h"
+#include "animkit/io/osim.h"
 #include "animkit/skeleton/skeleton.h"
 
 namespace animkit::mocap {
@@ -36,6 +37,15 @@ MarkerSet parse_marker_set(const std::string& json_text, const Skeleton& skeleto
 MarkerSet load_marker_set(const std::string& path, const Skeleton& skeleton);
 /// JSON text of a marker set (offsets written where known).
 std::string format_marker_set(const MarkerSet& set);
+
+/// Sets the weights of the named markers (e.g. an OpenSim IK task set's), scaled so that the
+/// positive ones average 1: the solver's damping is tuned for weights near 1, and only their
+/// ratios carry meaning (OpenSim's run from 1 to 50). Returns the names the set lacks.
+std::vector<std::string> apply_marker_weights(MarkerSet& set, const std::vector<std::pair<std::string, double>>& weights);
+
+/// The markers of an OpenSim model on its skeleton (io/osim: osim_to_scene), offsets known,
+/// weights 1.
+MarkerSet marker_set_from_osim(const OsimModel& model, const Skeleton& skeleton, const std::string& file);
 
 /// Which trajectory column each marker of the set reads (-1: the file has no such marker).
 /// Markers of the file the set does not name, and markers of the set the file lacks, are

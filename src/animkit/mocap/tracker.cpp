@@ -133,14 +133,18 @@ FrameReport Tracker::solve_frame(const MarkerTrajectories& m, int frame, Eigen::
     for (size_t i = 0; i < problem_.effectors.size(); ++i)
       if (visible_[i]) robust_residual_[i] = result_.errors[i].position;
   }
+  // The frame's fit over the markers the solve uses: a marker of weight 0 (e.g. an OpenSim IK
+  // task not applied) is reported per marker but is no part of the fit.
   double sum = 0;
+  int fitted = 0;
   for (size_t i = 0; i < problem_.effectors.size(); ++i) {
-    if (!(columns_[i] >= 0 && m.valid(frame, columns_[i]))) continue;
+    if (!(columns_[i] >= 0 && m.valid(frame, columns_[i])) || set_.markers[i].weight <= 0) continue;
     const double r = result_.errors[i].position;
     sum += r * r;
+    ++fitted;
     if (rep.worst_marker < 0 || r > rep.max_error) rep.max_error = r, rep.worst_marker = static_cast<int>(i);
   }
-  rep.rms_error = std::sqrt(sum / rep.visible);
+  rep.rms_error = fitted ? std::sqrt(sum / fitted) : 0.0;
   return rep;
 }
 
@@ -286,15 +290,18 @@ void refresh_take(Tracker& tracker, const MarkerTrajectories& m, TakeResult& tak
     rep = FrameReport{};
     rep.iterations = iterations;
     double sum = 0;
+    int fitted = 0;
     for (size_t i = 0; i < nm; ++i) {
       if (!(columns[i] >= 0 && m.valid(f, columns[i]))) continue;
       const double r = (pred[i] - m.at(f, columns[i])).norm();
       errors(f, static_cast<Eigen::Index>(i)) = r;
-      sum += r * r;
       ++rep.visible;
+      if (tracker.marker_set().markers[i].weight <= 0) continue;  // not part of the fit (as solve_frame)
+      sum += r * r;
+      ++fitted;
       if (rep.worst_marker < 0 || r > rep.max_error) rep.max_error = r, rep.worst_marker = static_cast<int>(i);
     }
-    rep.rms_error = rep.visible ? std::sqrt(sum / rep.visible) : 0.0;
+    rep.rms_error = fitted ? std::sqrt(sum / fitted) : 0.0;
   }
   finish_take(tracker, m, take, errors);
 }

@@ -33,7 +33,7 @@ struct TrackerOptions {
 };
 
 struct FrameReport {
-  double rms_error = 0, max_error = 0;  ///< over the frame's visible markers, skeleton units
+  double rms_error = 0, max_error = 0;  ///< over the frame's visible markers of weight > 0, skeleton units
   int worst_marker = -1;                ///< marker-set index of the max_error marker (-1: none visible)
   int visible = 0;
   int iterations = 0;
