@@ -2,7 +2,7 @@
 
 #include <charconv>
 #include <cmath>
-#include <functional>
+#include <cstdlib>
 #include <map>
 
 #include "animkit/core/error.h"

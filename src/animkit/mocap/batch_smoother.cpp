@@ -121,10 +121,9 @@ void smooth_take(Tracker& tracker, const MarkerTrajectories& m, TakeResult& take
     }
     for (int i = 0; i < nm; ++i)
       if (problem.HasParameterBlock(offsets[i].data())) problem.SetParameterBlockConstant(offsets[i].data());
-    // Only the joints the markers see are refined; the others keep the per-frame answer.
+    // Only the rotations the markers see (those in a marker residual) are refined; the others
+    // keep the per-frame answer. Every refined one stays on the unit sphere (the manifold).
     for (int j = 0; j < model.size(); ++j) {
-      if (!problem.HasParameterBlock(pose[0].quats[j].data()) && !problem.HasParameterBlock(pose[end - begin - 1].quats[j].data()))
-        continue;
       for (int k = 0; k < end - begin; ++k) {
         double* q = pose[k].quats[j].data();
         if (!problem.HasParameterBlock(q)) continue;
