@@ -101,22 +101,8 @@ void smooth_take(Tracker& tracker, const MarkerTrajectories& m, TakeResult& take
         if (columns[i] < 0 || !m.valid(f, columns[i]) || set.markers[i].weight <= 0) continue;
         const std::vector<int>& chain = chains[set.markers[i].joint];
         if (model.joints[chain[0]].type != ik::JointType::Free) continue;
-        auto* r = new detail::MarkerResidual;
-        r->chain = detail::chain_links(model, chain);
-        r->observed = m.at(f, columns[i]);
-        auto* cost = new ceres::DynamicAutoDiffCostFunction<detail::MarkerResidual, 4>(r);
-        std::vector<double*> blocks{p.root_t.data()};
-        cost->AddParameterBlock(3);
-        for (int a : chain) {
-          cost->AddParameterBlock(4);
-          blocks.push_back(p.quats[a].data());
-        }
-        cost->AddParameterBlock(3);
-        blocks.push_back(offsets[i].data());
-        cost->SetNumResiduals(3);
-        problem.AddResidualBlock(cost,
-                                 new ceres::ScaledLoss(new ceres::CauchyLoss(o.robust_scale), set.markers[i].weight, ceres::TAKE_OWNERSHIP),
-                                 blocks);
+        detail::add_marker_residual(problem, model, chain, m.at(f, columns[i]), p, offsets[i].data(), set.markers[i].weight,
+                                    o.robust_scale);
       }
     }
     for (int i = 0; i < nm; ++i)

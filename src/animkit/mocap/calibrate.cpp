@@ -135,27 +135,11 @@ MarkerSet calibrate_markers(const Skeleton& sk, const MarkerSet& input, const st
       const int j = set.markers[i].joint;
       const std::vector<int>& chain = chains[j];
       if (model.joints[chain[0]].type != ik::JointType::Free) continue;
-      auto* f = new MarkerResidual;
-      f->chain = detail::chain_links(model, chain);
-      f->observed = m.at(frames[k], columns[i]);
-      auto* cost = new ceres::DynamicAutoDiffCostFunction<MarkerResidual, 4>(f);
-      std::vector<double*> blocks{pose[k].root_t.data()};
-      cost->AddParameterBlock(3);
-      for (int a : chain) {
-        cost->AddParameterBlock(4);
-        blocks.push_back(pose[k].quats[a].data());
-      }
-      cost->AddParameterBlock(3);
-      blocks.push_back(offsets[i].data());
-      cost->SetNumResiduals(3);
-      // Weighted marker, robust (Cauchy): a mislabelled marker cannot drag the fit.
-      ceres::LossFunction* loss = new ceres::ScaledLoss(new ceres::CauchyLoss(o.robust_scale), set.markers[i].weight,
-                                                        ceres::TAKE_OWNERSHIP);
-      problem.AddResidualBlock(cost, loss, blocks);
+      std::vector<double*> blocks;
+      const MarkerResidual* f = detail::add_marker_residual(problem, model, chain, m.at(frames[k], columns[i]), pose[k], offsets[i].data(),
+                                                            set.markers[i].weight, o.robust_scale, &blocks);
       double r[3];
-      const double* cb[64];
-      for (size_t b = 0; b < blocks.size() && b < 64; ++b) cb[b] = blocks[b];
-      (*f)(cb, r);
+      (*f)(blocks.data(), r);
       before += r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
       ++residuals;
     }

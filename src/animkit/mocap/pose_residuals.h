@@ -3,6 +3,8 @@
 // parameter blocks (root translation, one unit quaternion per joint), the marker residual that
 // runs FK along one joint's chain (templated for automatic differentiation), and the pull of a
 // rotation towards rest. Internal to the mocap module.
+#include <ceres/ceres.h>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
@@ -103,6 +105,31 @@ inline std::vector<MarkerResidual::Link> chain_links(const ik::Model& model, con
   std::vector<MarkerResidual::Link> links;
   for (int a : chain) links.push_back({model.joints[a].origin_translation, model.joints[a].origin_rotation});
   return links;
+}
+
+// Adds marker `observed`'s residual at one frame to `problem`: the frame's root translation,
+// the quaternions of `chain` (from root_chains), then the marker's offset block, weighted and
+// robust (Cauchy of scale `robust_scale`: a mislabelled marker cannot drag the fit). Returns the
+// residual's functor and its blocks, for evaluating it before or after the solve.
+inline const MarkerResidual* add_marker_residual(ceres::Problem& problem, const ik::Model& model, const std::vector<int>& chain,
+                                                 const Eigen::Vector3d& observed, PoseBlocks& pose, double* offset, double weight,
+                                                 double robust_scale, std::vector<double*>* blocks_out = nullptr) {
+  auto* f = new MarkerResidual;
+  f->chain = chain_links(model, chain);
+  f->observed = observed;
+  auto* cost = new ceres::DynamicAutoDiffCostFunction<MarkerResidual, 4>(f);
+  std::vector<double*> blocks{pose.root_t.data()};
+  cost->AddParameterBlock(3);
+  for (int a : chain) {
+    cost->AddParameterBlock(4);
+    blocks.push_back(pose.quats[a].data());
+  }
+  cost->AddParameterBlock(3);
+  blocks.push_back(offset);
+  cost->SetNumResiduals(3);
+  problem.AddResidualBlock(cost, new ceres::ScaledLoss(new ceres::CauchyLoss(robust_scale), weight, ceres::TAKE_OWNERSHIP), blocks);
+  if (blocks_out) *blocks_out = std::move(blocks);
+  return f;
 }
 
 // Whether the model is what PoseBlocks holds: Free roots and Ball joints only.
