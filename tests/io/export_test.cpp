@@ -212,9 +212,36 @@ TEST(ObjOutput, FailedWriteLeavesNothing) {
   EXPECT_TRUE(dir.list().empty());
 }
 
+// A scene of nodes only (no meshes, no motion: here an OpenSim model's body tree) writes a file
+// with no buffer at all, which reads back (an empty buffer would be an empty GLB BIN chunk) and
+// which the Khronos validator accepts.
+TEST(GltfExport, NodesOnlySceneRoundTrips) {
+  const Scene s = load_scene(test::shared_path("data/markers/opensim/gait2354_walk/subject01_simbody.osim"));
+  ASSERT_EQ(s.nodes.size(), 12u);
+  TempDir dir;
+  for (const char* name : {"bodies.glb", "bodies.gltf"}) {
+    save_gltf(s, dir.file(name));
+    const Scene back = load_scene(dir.file(name));
+    ASSERT_EQ(back.nodes.size(), s.nodes.size()) << name;
+    for (size_t i = 0; i < s.nodes.size(); ++i) {
+      EXPECT_EQ(back.nodes[i].name, s.nodes[i].name);
+      EXPECT_LT((back.nodes[i].local.translation - s.nodes[i].local.translation).norm(), 1e-6f);
+    }
+  }
+}
+
+TEST(KhronosValidator, NodesOnlyGlbHasNoErrors) {
+  ANIMKIT_REQUIRE_REFERENCE_TOOL();
+  TempDir dir;
+  save_gltf(load_scene(test::shared_path("data/markers/opensim/arm26/arm26.osim")), dir.file("arm.glb"));
+  const nlohmann::json v = validate(dir.file("arm.glb"));
+  EXPECT_EQ(v["numErrors"], 0) << v.dump(1);
+}
+
 TEST(LoadScene, DispatchesByExtension) {
   EXPECT_EQ(load_scene(test::gltf_asset("AnimatedTriangle.gltf")).format, "glTF 2.0 (.gltf)");
   EXPECT_EQ(load_scene(test::gltf_asset("Fox.glb")).format, "glTF 2.0 binary (.glb)");
+  EXPECT_EQ(load_scene(test::shared_path("data/markers/opensim/arm26/arm26.osim")).format, "OpenSim model (.osim)");
   TempDir dir;
   test::write_text(dir.file("scene.xyz"), "hello");
   test::expect_input_error([&] { load_scene(dir.file("scene.xyz")); }, {dir.file("scene.xyz")});

@@ -199,6 +199,9 @@ void save_gltf(const Scene& scene, const std::string& path) {
     m.animations.push_back(ga);
   }
   m.buffers[0].uri.clear();
+  // A scene of nodes only (a skeleton without motion, e.g. from an .osim model) has no binary
+  // data: an empty buffer would make a GLB with an empty BIN chunk, which readers reject.
+  if (m.buffers[0].data.empty()) m.buffers.clear();
 
   write_file_atomic(path, [&](std::ostream& out) {
     tinygltf::TinyGLTF writer;
