@@ -109,7 +109,7 @@ TEST(SolveCli, BadInputExitsOneNamingThePlaceAndWritesNothing) {
   EXPECT_FALSE(test::fs::exists(out));
   EXPECT_EQ(test::run_cli("solve").exit_code, 2);
   // Negative prior widths and thread counts are usage errors naming the option.
-  for (const std::string& bad : {" --placement-prior -0.01", " --refine-prior -1", " --threads -2"}) {
+  for (const std::string& bad : {" --placement-prior -0.01", " --refine-prior -1", " --robust-scale -0.5", " --threads -2"}) {
     const test::CommandResult r = test::run_cli(fx.base() + bad + " --out " + shell_quote(out));
     EXPECT_EQ(r.exit_code, 2) << bad << "\n" << r.err;
     EXPECT_NE(r.err.find(bad.substr(1, bad.find(' ', 1) - 1)), std::string::npos) << r.err;
