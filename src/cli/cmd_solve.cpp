@@ -1,6 +1,6 @@
 // animkit solve MARKERS.(c3d|trc) --skeleton SKEL.(bvh|glb|gltf|osim) [--markerset MAP.json]
 //   [--skeleton-units m|cm|mm|in|METRES_PER_UNIT] [--marker-up y|z] [--calibrate FIRST:LAST]
-//   [--placement-prior METRES] [--refine-prior METRES] [--threads N] [--smooth] [--ik-tasks TASKS.xml] [--robust-scale METRES]
+//   [--placement-prior METRES] [--refine-prior METRES] [--bone-scales] [--threads N] [--smooth] [--ik-tasks TASKS.xml] [--robust-scale METRES]
 //   [--out MOTION.(bvh|glb)] [--report REPORT.json] [--filled-markers OUT.trc] [--json]
 #include <unistd.h>
 
@@ -30,7 +30,7 @@ Runner add_solve(CLI::App& app) {
     std::string markers, skeleton, markerset, ik_tasks, units = "m", up, calibrate, out, report, filled;
     double placement_sigma = 0.01, refine_sigma = 0.004, robust_scale = 0.02;
     int threads = 0;
-    bool json = false, smooth = false;
+    bool json = false, smooth = false, bone_scales = false;
   };
   auto o = std::make_shared<Opts>();
   app.add_option("MARKERS", o->markers, "Marker trajectories (.c3d or .trc)")->required();
@@ -53,6 +53,9 @@ Runner add_solve(CLI::App& app) {
                  "Calibration: how far (metres, 1 sigma) an offset the marker set gives may move when --calibrate refines it (0: no pull)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_flag("--bone-scales", o->bone_scales,
+               "Calibration: also fit a length scale per bone, for a skeleton that is not the subject's own (calibrates on the "
+               "first second unless --calibrate says otherwise); the solved motion carries the scaled bones");
   app.add_option("--robust-scale", o->robust_scale,
                  "Metres: a marker residual this large weighs half (Cauchy loss); 0: plain weighted least squares, as OpenSim's IK")
       ->check(CLI::NonNegativeNumber)
@@ -112,7 +115,7 @@ Runner add_solve(CLI::App& app) {
     nlohmann::ordered_json report;
     bool need_calibration = false;
     for (const auto& m : set.markers) need_calibration |= !m.offset;
-    if (!o->calibrate.empty() || need_calibration) {
+    if (!o->calibrate.empty() || need_calibration || o->bone_scales) {
       mocap::CalibrationOptions co;
       co.robust_scale = 0.02 / mpu;
       co.guess_sigma = o->placement_sigma / mpu;
@@ -120,6 +123,7 @@ Runner add_solve(CLI::App& app) {
       co.refine_known = !o->calibrate.empty();
       co.known_sigma = o->refine_sigma / mpu;
       co.marker_sigma = 0.005 / mpu;  // a good optical system's noise
+      co.bone_scales = o->bone_scales;
       if (!o->calibrate.empty()) {
         const size_t colon = o->calibrate.find(':');
         int a = -1, b = -1;
@@ -132,9 +136,24 @@ Runner add_solve(CLI::App& app) {
         co.last_frame = b;
       }
       mocap::CalibrationReport cr;
-      set = mocap::calibrate_markers(sk, set, columns, markers, co, &cr);
+      mocap::Calibration cal = mocap::calibrate(sk, set, columns, markers, co, &cr);
+      set = std::move(cal.set);
       report["calibration"] = {{"frames", cr.frames_used}, {"rms_before_m", cr.rms_before * mpu}, {"rms_after_m", cr.rms_after * mpu},
                                {"ceres", cr.ceres_summary}};
+      if (o->bone_scales) {
+        // The scaled bones replace the skeleton's everywhere downstream: the solve, the scene
+        // written with --out and the BVH layout's offsets.
+        nlohmann::ordered_json scales = nlohmann::ordered_json::object();
+        for (int j = 0; j < sk.size(); ++j)
+          if (cal.bone_scales[j] != 1.0) scales[sk.names[j]] = cal.bone_scales[j];
+        report["calibration"]["bone_scales"] = scales;
+        scene.skeleton = std::move(cal.skeleton);
+        for (int j = 0; j < sk.size(); ++j) {
+          const int node = j < static_cast<int>(scene.node_of_joint.size()) ? scene.node_of_joint[j] : -1;
+          if (node >= 0) scene.nodes[node].local.translation = sk.rest[j].translation;
+          if (bvh) layout.joints[j].offset = sk.rest[j].translation.cast<double>();
+        }
+      }
     }
     mocap::TrackerOptions to;
     // 0 (no robust loss): a scale far beyond any residual, and iterations to converge without

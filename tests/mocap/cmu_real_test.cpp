@@ -86,10 +86,13 @@ struct CmuSolve {
 // Solves the take with `set` (calibrated first on frames 0..239 if `calibrate`; offsets the set
 // gives are refined there too when `known_sigma_m` > 0), then compares frames from `judge_from`
 // on with CMU's solution.
+// `skeleton` (default CMU's) is the one solved, with its segments scaled by the calibration
+// when `bone_scales` (their scales returned in `scales`).
 CmuSolve solve(const MarkerSet& set0, bool calibrate, int judge_from, const std::string& label,
-              Eigen::Isometry3d* alignment = nullptr, double guess_sigma_m = 0.01, double known_sigma_m = 0, bool smooth = false) {
+              Eigen::Isometry3d* alignment = nullptr, double guess_sigma_m = 0.01, double known_sigma_m = 0, bool smooth = false,
+              const Skeleton* skeleton = nullptr, bool bone_scales = false, std::vector<double>* scales = nullptr) {
   const Cmu& c = cmu();
-  const Skeleton& sk = c.scene.skeleton;
+  Skeleton sk = skeleton ? *skeleton : c.scene.skeleton;
   const MarkerTrajectories& m = c.markers;
   const std::vector<int> columns = bind_markers(set0, m, "01_01.c3d");
   MarkerSet set = set0;
@@ -102,7 +105,11 @@ CmuSolve solve(const MarkerSet& set0, bool calibrate, int judge_from, const std:
     co.last_frame = kCalibrationLast;
     co.refine_known = known_sigma_m > 0;
     co.known_sigma = known_sigma_m / kMetresPerUnit;
-    set = calibrate_markers(sk, set0, columns, m, co);
+    co.bone_scales = bone_scales;
+    Calibration cal = mocap::calibrate(sk, set0, columns, m, co);
+    set = std::move(cal.set);
+    sk = std::move(cal.skeleton);
+    if (scales) *scales = cal.bone_scales;
   }
   TrackerOptions to;
   to.robust_scale = 0.02 / kMetresPerUnit;
@@ -224,6 +231,42 @@ TEST(CmuReal, SubjectSetRefinedOnTheTakeFitsTheMarkersAndStaysNearCmusSolution) 
 // a frame) misses: marker RMS under 2 cm on 100% of frames (92.9% per-frame), max under 4 cm on
 // 92.9% (82.4%), 43.4 mm from CMU's solution (44.0); about 40 s for the 2751 frames (measured
 // 2026-12-16). With the refined subject set it gives 28.3 mm, 100%, 89.8%.
+// A skeleton of the wrong size: CMU's skeleton shrunk to 90% (every segment) with the subject's
+// marker placement shrunk with it (as a generic model's markers are placed for its size).
+// Calibrating the segments' scales on the first 2 s of the real markers brings the legs and
+// arms back to the subject's size and the motion back to CMU's solution; the offsets alone
+// (here given, so unchanged) cannot. Measured 2026-12-16: thighs and shins within 1.3% of the
+// subject's, upper arms and forearms within 4.8%; 25.8 mm from CMU's solution (77.2 mm
+// unscaled), marker RMS under 2 cm on 100% of the judged frames (0%), max under 4 cm on 84.1%.
+// With the offsets calibrated too (from the template) 2 s of hops cannot tell a segment's size
+// from its markers' depth: the scales overshoot (1.15–1.49 for 1.11).
+TEST(CmuReal, BoneScalesRestoreTheSubjectFromASmallerSkeleton) {
+  const Skeleton& sk = cmu().scene.skeleton;
+  const Skeleton small = scale_bones(sk, std::vector<double>(sk.size(), 0.9));
+  MarkerSet set = load_set("cmu41_subject01.json");
+  for (MarkerSpec& m : set.markers) *m.offset *= 0.9;
+  const CmuSolve unscaled = solve(set, false, kCalibrationLast + 1, "90% skeleton", nullptr, 0.01, 0, false, &small);
+  std::vector<double> scales;
+  const CmuSolve scaled =
+      solve(set, true, kCalibrationLast + 1, "90% skeleton, bone scales", nullptr, 0.01, 0, false, &small, true, &scales);
+  double leg_error = 0, arm_error = 0;
+  std::string limbs;
+  for (const char* name : {"LeftUpLeg", "RightUpLeg", "LeftLeg", "RightLeg", "LeftArm", "RightArm", "LeftForeArm", "RightForeArm"}) {
+    const double k = scales[sk.find(name)];
+    limbs += std::string(" ") + name + " " + std::to_string(k);
+    double& e = std::string(name).find("Arm") != std::string::npos ? arm_error : leg_error;
+    e = std::max(e, std::abs(k * 0.9 - 1));
+  }
+  std::printf("segment scales (subject: 1.111):%s; worst size error legs %.1f%%, arms %.1f%%\n", limbs.c_str(), 100 * leg_error,
+              100 * arm_error);
+  EXPECT_LT(leg_error, 0.02);
+  EXPECT_LT(arm_error, 0.06);
+  EXPECT_LT(scaled.mean_joint_m, 0.030);
+  EXPECT_LT(scaled.mean_joint_m, 0.5 * unscaled.mean_joint_m);
+  EXPECT_GT(scaled.frames_rms_under_2cm, unscaled.frames_rms_under_2cm);
+  RecordProperty("mean_joint_distance_mm", std::to_string(1e3 * scaled.mean_joint_m));
+}
+
 TEST(CmuReal, BatchSolveFitsTheMarkersBetterThanThePerFrameSolve) {
   const CmuSolve s = solve(load_set("cmu41_template.json"), true, 0, "placement template, batch solve", nullptr, 0.01, 0, true);
   EXPECT_LT(s.mean_joint_m, 0.046);

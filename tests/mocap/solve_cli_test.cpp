@@ -5,6 +5,7 @@
 #include "../test_support.h"
 #include "animkit/io/bvh.h"
 #include "animkit/io/trc.h"
+#include "animkit/mocap/calibrate.h"
 #include "animkit/mocap/synthetic.h"
 
 using namespace animkit;
@@ -156,4 +157,43 @@ TEST(SolveCli, OpensimModelWithItsMarkersAndIkTasks) {
       test::run_cli("solve " + shell_quote(dir + "subject02_running.trc") + " --skeleton " + shell_quote(test::shared_path("data/bvh/cmu/01_01.bvh")));
   EXPECT_EQ(usage.exit_code, 2);
   EXPECT_NE(usage.err.find("--markerset"), std::string::npos) << usage.err;
+}
+
+// --bone-scales: markers from a subject 10% larger than the skeleton (every segment, and the
+// marker set's offsets with them), offsets known. Calibration finds the scale of every segment
+// the markers measure, the report lists them and the solved BVH carries the scaled offsets, so
+// the markers are fitted again.
+TEST(SolveCli, BoneScalesFitALargerSubject) {
+  TempDir dir;
+  const std::string bvh = test::shared_path("data/bvh/fairmotion/sinusoidal.bvh");
+  const Scene s = bvh_to_scene(load_bvh(bvh), "c");
+  const Skeleton subject = mocap::scale_bones(s.skeleton, std::vector<double>(s.skeleton.size(), 1.1));
+  const mocap::MarkerSet set = mocap::make_bone_marker_set(s.skeleton, 0.1, 0.1);
+  mocap::MarkerSet subject_set = set;
+  for (mocap::MarkerSpec& mk : subject_set.markers) *mk.offset *= 1.1;
+  MarkerTrajectories m = mocap::synthesize_markers(subject, s.clips[0], subject_set, 60);
+  m.source_units = "m";
+  const std::string trc = dir.file("take.trc"), set_json = dir.file("set.json"), out = dir.file("out.bvh"), report = dir.file("r.json");
+  save_trc(m, trc);
+  test::write_text(set_json, mocap::format_marker_set(set));
+  const test::CommandResult r = test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " +
+                                              shell_quote(set_json) + " --bone-scales --out " + shell_quote(out) + " --report " +
+                                              shell_quote(report));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = test::read_json(report);
+  const auto& scales = j["calibration"]["bone_scales"];
+  ASSERT_GE(scales.size(), 2u) << j["calibration"].dump();  // this skeleton: the two bones below its root
+  const BvhData solved = load_bvh(out), original = load_bvh(bvh);
+  for (const auto& [name, value] : scales.items()) {
+    EXPECT_NEAR(value.get<double>(), 1.1, 0.005) << name;
+    for (size_t b = 0; b < original.joints.size(); ++b)  // the segment's children moved with it
+      if (original.joints[b].parent >= 0 && original.joints[original.joints[b].parent].name == name)
+        EXPECT_NEAR((solved.joints[b].offset - value.get<double>() * original.joints[b].offset).norm(), 0, 1e-5) << name;
+  }
+  for (const auto& e : j["rms_error_m"]) EXPECT_LT(e.get<double>(), 1e-3);
+  // Without the scales the same markers do not fit the skeleton.
+  const test::CommandResult plain = test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " +
+                                                  shell_quote(set_json) + " --report " + shell_quote(report));
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  EXPECT_GT(test::read_json(report)["mean_rms_error_m"].get<double>(), 5e-3);
 }

@@ -1,5 +1,6 @@
 // Full-body motion from synthetic markers made from real mocap (CMU 01_01 on its own skeleton).
 #include <gtest/gtest.h>
+#include <cstdio>
 #include <random>
 
 #include "animkit/io/bvh.h"
@@ -212,6 +213,131 @@ TEST(Calibration, UnknownOffsetsFromATemplateNoiseAndGaps) {
                                           << offset_err * kMetresPerUnit * 1e3 << " mm; " << rep.ceres_summary;
   EXPECT_LT(worst * kMetresPerUnit, 40e-3);
   for (const FrameReport& fr : r.frames) ASSERT_TRUE(std::isfinite(fr.rms_error));
+}
+
+// Per-bone length scales: a subject whose thighs, shins, upper arms and clavicles are 5–10%
+// longer or shorter than the skeleton's, with the markers of a set placed on the skeleton moved
+// with their segments (as OpenSim scales a model's markers with its bodies); 2 s of hops
+// calibrate. With the offsets known (noise-free) calibration recovers every scaled segment to
+// 0.5% (measured 0.008%) and the solve on the scaled skeleton finds the subject's joints to a
+// millimetre (0.005 mm). With the offsets unknown (template 2 cm off, 5 mm noise, drop-outs, a
+// gap) the limbs' scales come within 3% and the joints closer than a calibration of the offsets
+// alone brings them: 12.0 mm mean (15.8 worst frame) against 18.4 (23.0), measured 2026-12-16.
+namespace {
+const std::vector<std::pair<std::string, double>> kSubjectScales = {
+    {"LeftUpLeg", 1.08}, {"RightUpLeg", 1.06}, {"LeftLeg", 0.94},      {"RightLeg", 0.95},
+    {"LeftArm", 1.10},   {"RightArm", 0.92},   {"LeftShoulder", 1.05}, {"RightShoulder", 1.07}};
+
+struct ScaledSubject {
+  Skeleton skeleton;
+  std::vector<double> scales;  // per joint (segment) of the skeleton
+  MarkerSet set;               // the skeleton's set, moved with the segments
+};
+
+ScaledSubject scaled_subject(const Skeleton& sk, const MarkerSet& set) {
+  ScaledSubject s{sk, std::vector<double>(sk.size(), 1.0), set};
+  for (const auto& [name, k] : kSubjectScales) {
+    const int j = sk.find(name);
+    EXPECT_GE(j, 0) << name;
+    s.scales[j] = k;
+  }
+  s.skeleton = scale_bones(sk, s.scales);
+  for (MarkerSpec& m : s.set.markers) *m.offset *= s.scales[m.joint];
+  return s;
+}
+}  // namespace
+
+TEST(Calibration, BoneScalesFromKnownOffsets) {
+  const Take& t = cmu();
+  const Skeleton& sk = t.scene.skeleton;
+  const MarkerSet set = make_bone_marker_set(sk, 0.12);
+  const ScaledSubject subject = scaled_subject(sk, set);
+  Eigen::MatrixXd truth;
+  const MarkerTrajectories m = synthesize_markers(subject.skeleton, t.clip, subject.set, 120, {}, &truth);
+  CalibrationOptions co;
+  co.robust_scale = 0.02 / kMetresPerUnit;
+  co.marker_sigma = 0.005 / kMetresPerUnit;
+  co.last_frame = 239;
+  co.bone_scales = true;
+  const std::vector<int> columns = identity_columns(set);
+  CalibrationReport rep;
+  const Calibration cal = calibrate(sk, set, columns, m, co, &rep);
+  double scale_err = 0;
+  for (const auto& [name, k] : kSubjectScales) {
+    EXPECT_NEAR(cal.bone_scales[sk.find(name)], k, 0.005 * k) << name;
+    scale_err = std::max(scale_err, std::abs(cal.bone_scales[sk.find(name)] / k - 1));
+  }
+  for (int j = 0; j < sk.size(); ++j) {
+    EXPECT_GE(cal.bone_scales[j], co.min_scale);
+    EXPECT_LE(cal.bone_scales[j], co.max_scale);
+  }
+  EXPECT_LT(rep.rms_after * kMetresPerUnit, 0.5e-3) << rep.ceres_summary;
+  TrackerOptions to;
+  to.robust_scale = 0.02 / kMetresPerUnit;
+  Tracker tracker(cal.skeleton, cal.set, columns, to);
+  const TakeResult r = track_take(tracker, m);
+  const auto [mean, worst] =
+      joint_errors(joint_positions_of(cal.skeleton, r.clip, m.frame_count(), 120), truth, observable_joints(sk, set));
+  std::printf("bone scales, known offsets: worst scale error %.3f%%, joint error %.3f mm mean, %.3f worst frame\n", 100 * scale_err,
+              mean * kMetresPerUnit * 1e3, worst * kMetresPerUnit * 1e3);
+  EXPECT_LT(worst * kMetresPerUnit, 1e-3);
+  // Without the scales the same offsets cannot fit the subject.
+  Tracker unscaled(sk, set, columns, to);
+  const TakeResult ru = track_take(unscaled, m);
+  EXPECT_GT(joint_errors(joint_positions_of(sk, ru.clip, m.frame_count(), 120), truth, observable_joints(sk, set)).first, 5 * mean);
+  // The offsets-only entry point refuses to drop the scales.
+  EXPECT_THROW(calibrate_markers(sk, set, columns, m, co), std::invalid_argument);
+}
+
+TEST(Calibration, BoneScalesWithUnknownOffsetsAndNoise) {
+  const Take& t = cmu();
+  const Skeleton& sk = t.scene.skeleton;
+  const MarkerSet generic = make_bone_marker_set(sk, 0.12);
+  const ScaledSubject subject = scaled_subject(sk, generic);
+  Eigen::MatrixXd truth;
+  const MarkerTrajectories m = synthesize_markers(subject.skeleton, t.clip, subject.set, 120, issue5_noise(7, 200), &truth);
+  // The template guesses the generic skeleton's placement, 2 cm (rms) off.
+  MarkerSet unknown = generic;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> off(0.0, 0.02 / std::sqrt(3.0) / kMetresPerUnit);
+  for (MarkerSpec& s : unknown.markers) {
+    s.guess = *s.offset + Eigen::Vector3d(off(rng), off(rng), off(rng));
+    s.offset.reset();
+  }
+  const std::vector<int> columns = identity_columns(unknown);
+  CalibrationOptions co;
+  co.robust_scale = 0.02 / kMetresPerUnit;
+  co.last_frame = 239;
+  co.guess_sigma = 0.01 / kMetresPerUnit;
+  co.marker_sigma = 0.005 / kMetresPerUnit;
+  TrackerOptions to;
+  to.robust_scale = 0.02 / kMetresPerUnit;
+  auto solved_error = [&](const Calibration& cal) {
+    Tracker tracker(cal.skeleton, cal.set, columns, to);
+    const TakeResult r = track_take(tracker, m);
+    return joint_errors(joint_positions_of(cal.skeleton, r.clip, m.frame_count(), 120), truth, observable_joints(sk, cal.set));
+  };
+  const Calibration offsets_only = calibrate(sk, unknown, columns, m, co);
+  co.bone_scales = true;
+  const Calibration scaled = calibrate(sk, unknown, columns, m, co);
+  // The limbs' sizes come out of their joint centres; the clavicles' do not: with their markers'
+  // offsets free, 2 s of hops turn the shoulders too little to place them.
+  double scale_err = 0;
+  for (const auto& [name, k] : kSubjectScales) {
+    if (name.find("Shoulder") != std::string::npos) continue;
+    EXPECT_NEAR(scaled.bone_scales[sk.find(name)], k, 0.03) << name;
+    scale_err = std::max(scale_err, std::abs(scaled.bone_scales[sk.find(name)] / k - 1));
+  }
+  const auto [mean0, worst0] = solved_error(offsets_only);
+  const auto [mean1, worst1] = solved_error(scaled);
+  RecordProperty("offsets_only_mean_joint_error_mm", std::to_string(mean0 * kMetresPerUnit * 1e3));
+  RecordProperty("with_scales_mean_joint_error_mm", std::to_string(mean1 * kMetresPerUnit * 1e3));
+  std::printf("bone scales, unknown offsets, noise: worst limb scale error %.1f%%; mean joint error %.1f mm (worst frame %.1f), offsets "
+              "only %.1f (%.1f)\n",
+              100 * scale_err, mean1 * kMetresPerUnit * 1e3, worst1 * kMetresPerUnit * 1e3, mean0 * kMetresPerUnit * 1e3, worst0 * kMetresPerUnit * 1e3);
+  EXPECT_LT(mean1, mean0);
+  EXPECT_LT(mean1 * kMetresPerUnit, 15e-3);
+  EXPECT_LT(worst1 * kMetresPerUnit, 40e-3);
 }
 
 #include "animkit/mocap/batch_smoother.h"

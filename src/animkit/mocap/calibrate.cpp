@@ -26,6 +26,16 @@ struct OffsetPrior {
   }
 };
 
+// The pull of a bone's length scale towards 1: √λ (s − 1).
+struct ScalePrior {
+  double weight;
+  template <class T>
+  bool operator()(const T* s, T* r) const {
+    r[0] = T(weight) * (s[0] - T(1));
+    return true;
+  }
+};
+
 std::vector<int> calibration_frames(const MarkerTrajectories& m, const CalibrationOptions& o) {
   const int nf = m.frame_count();
   int first = std::clamp(o.first_frame, 0, std::max(0, nf - 1));
@@ -40,8 +50,22 @@ std::vector<int> calibration_frames(const MarkerTrajectories& m, const Calibrati
 
 }  // namespace
 
+Skeleton scale_bones(const Skeleton& skeleton, const std::vector<double>& scales) {
+  if (static_cast<int>(scales.size()) != skeleton.size()) throw std::invalid_argument("scale_bones: one scale per joint");
+  Skeleton out = skeleton;
+  for (int j = 0; j < out.size(); ++j)
+    if (out.parents[j] >= 0) out.rest[j].translation *= static_cast<float>(scales[out.parents[j]]);
+  return out;
+}
+
 MarkerSet calibrate_markers(const Skeleton& sk, const MarkerSet& input, const std::vector<int>& columns, const MarkerTrajectories& m,
                             const CalibrationOptions& o, CalibrationReport* report) {
+  if (o.bone_scales) throw std::invalid_argument("calibrate_markers: bone scales need calibrate(), which returns the scaled skeleton");
+  return calibrate(sk, input, columns, m, o, report).set;
+}
+
+Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vector<int>& columns, const MarkerTrajectories& m,
+                      const CalibrationOptions& o, CalibrationReport* report) {
   const std::vector<int> frames = calibration_frames(m, o);
   MarkerSet set = input;
   std::vector<char> free_offset(set.markers.size());
@@ -125,6 +149,31 @@ MarkerSet calibrate_markers(const Skeleton& sk, const MarkerSet& input, const st
   for (int i = 0; i < nm; ++i)
     for (int c = 0; c < 3; ++c) offsets[i][c] = (*set.markers[i].offset)[c];
 
+  // Per-segment length scales: one block per segment that carries markers of its own or a
+  // child at least 15% of the longest bone away (an unmarked spine or neck link). A short
+  // unmarked segment (an OpenSim talus between shank and foot, the ulna's link to the radius)
+  // scales with its parent: its own scale would barely move anything, and trade the
+  // neighbours' lengths along directions the frames barely see.
+  std::vector<double> scale(nj, 1.0);
+  std::vector<double*> scale_block;
+  if (o.bone_scales) {
+    scale_block.assign(nj, nullptr);
+    std::vector<double> reach(nj, 0.0);  // longest child translation of each segment
+    double longest = 0;
+    for (int j = 0; j < nj; ++j)
+      if (const int p = model.joints[j].parent; p >= 0) {
+        reach[p] = std::max(reach[p], model.joints[j].origin_translation.norm());
+        longest = std::max(longest, reach[p]);
+      }
+    for (int i = 0; i < nm; ++i)  // markers in the file that count
+      if (columns[i] >= 0 && set.markers[i].weight > 0) scale_block[set.markers[i].joint] = &scale[set.markers[i].joint];
+    for (int j = 0; j < nj; ++j) {  // parents first
+      if (scale_block[j]) continue;
+      if (reach[j] >= 0.15 * longest) scale_block[j] = &scale[j];
+      else if (model.joints[j].parent >= 0) scale_block[j] = scale_block[model.joints[j].parent];
+    }
+  }
+
   ceres::Problem problem;
   const std::vector<std::vector<int>> chains = detail::root_chains(model);
   double before = 0;
@@ -137,7 +186,7 @@ MarkerSet calibrate_markers(const Skeleton& sk, const MarkerSet& input, const st
       if (model.joints[chain[0]].type != ik::JointType::Free) continue;
       std::vector<double*> blocks;
       const MarkerResidual* f = detail::add_marker_residual(problem, model, chain, m.at(frames[k], columns[i]), pose[k], offsets[i].data(),
-                                                            set.markers[i].weight, o.robust_scale, &blocks);
+                                                            set.markers[i].weight, o.robust_scale, &blocks, scale_block);
       double r[3];
       (*f)(blocks.data(), r);
       before += r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
@@ -160,6 +209,17 @@ MarkerSet calibrate_markers(const Skeleton& sk, const MarkerSet& input, const st
                                    new OffsetPrior{prior_centre[i], std::sqrt(prior_lambda[i])}),
                                nullptr, offsets[i].data());
 
+  // The scales' prior, λ = (σ_marker / σ_scale)² (one pseudo-observation, as for the
+  // placement prior: the frames decide wherever they can), and their bounds.
+  for (int j = 0; j < nj && o.bone_scales; ++j)
+    if (scale_block[j] == &scale[j] && problem.HasParameterBlock(scale_block[j])) {
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ScalePrior, 1, 1>(
+                                   new ScalePrior{marker_sigma / o.scale_sigma}),
+                               nullptr, scale_block[j]);
+      problem.SetParameterLowerBound(scale_block[j], 0, o.min_scale);
+      problem.SetParameterUpperBound(scale_block[j], 0, o.max_scale);
+    }
+
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   so.max_num_iterations = o.max_iterations;
@@ -168,8 +228,10 @@ MarkerSet calibrate_markers(const Skeleton& sk, const MarkerSet& input, const st
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
 
+  // Offsets in the scaled segment's frame: the solve's offset times the segment's scale.
   for (int i = 0; i < nm; ++i)
-    if (free_offset[i]) set.markers[i].offset = Eigen::Vector3d(offsets[i][0], offsets[i][1], offsets[i][2]);
+    set.markers[i].offset = (o.bone_scales && scale_block[set.markers[i].joint] ? *scale_block[set.markers[i].joint] : 1.0) *
+                            Eigen::Vector3d(offsets[i][0], offsets[i][1], offsets[i][2]);
   if (report) {
     report->frames_used = static_cast<int>(frames.size());
     report->rms_before = std::sqrt(before / residuals);
@@ -180,11 +242,9 @@ MarkerSet calibrate_markers(const Skeleton& sk, const MarkerSet& input, const st
         if (columns[i] < 0 || !m.valid(frames[k], columns[i]) || set.markers[i].weight <= 0) continue;
         MarkerResidual f;
         const std::vector<int>& chain = chains[set.markers[i].joint];
-        f.chain = detail::chain_links(model, chain);
+        f.chain = detail::chain_links(model, chain, scale_block);
         f.observed = m.at(frames[k], columns[i]);
-        std::vector<const double*> blocks{pose[k].root_t.data()};
-        for (int a : chain) blocks.push_back(pose[k].quats[a].data());
-        blocks.push_back(offsets[i].data());
+        const std::vector<double*> blocks = detail::marker_blocks(chain, pose[k], offsets[i].data(), scale_block);
         double r[3];
         f(blocks.data(), r);
         after += r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
@@ -193,7 +253,13 @@ MarkerSet calibrate_markers(const Skeleton& sk, const MarkerSet& input, const st
     report->ceres_iterations = static_cast<int>(summary.iterations.size());
     report->ceres_summary = summary.BriefReport();
   }
-  return set;
+  Calibration out;
+  out.bone_scales = scale;
+  for (int j = 0; j < nj && o.bone_scales; ++j)
+    if (scale_block[j]) out.bone_scales[j] = *scale_block[j];  // a segment sharing its parent's scale
+  out.set = std::move(set);
+  out.skeleton = scale_bones(sk, scale);
+  return out;
 }
 
 MarkerSet fit_offsets_to_motion(const Skeleton& sk, const MarkerSet& input, const std::vector<int>& columns,

@@ -3,6 +3,9 @@
 // poses of a range of frames (a T-pose or the first seconds of the take) as one sparse
 // nonlinear least-squares problem (Ceres Solver), with a robust loss so that a mislabelled
 // marker cannot ruin it. Started from alternating closed-form offsets and per-frame IK.
+// Optionally with a length scale per bone (segment), for a skeleton that is not the subject's
+// own: the functional joint centres (where a segment's markers turn about its parent's) and
+// the spread of known markers then set the segments' sizes.
 #include <Eigen/Geometry>
 #include <vector>
 
@@ -32,6 +35,15 @@ struct CalibrationOptions {
   /// subject calibration rather than replace it.
   double known_sigma = 0;
   double marker_sigma = 0;               ///< expected marker noise, skeleton units (0: robust_scale / 2)
+  /// Also estimate one length scale per bone (segment) that carries markers: it multiplies
+  /// everything in the segment's joint frame — its children's translations and its markers'
+  /// offsets — as OpenSim's scaling of a body does. Bounded to [min_scale, max_scale] and pulled towards 1
+  /// as a Gaussian of `scale_sigma` (as one marker observation of σ marker_sigma): a
+  /// segment the frames cannot measure (a leaf whose markers are all calibrated, a joint that
+  /// barely turns) keeps its size.
+  bool bone_scales = false;
+  double scale_sigma = 0.1;
+  double min_scale = 0.5, max_scale = 2.0;
 };
 
 struct CalibrationReport {
@@ -41,11 +53,27 @@ struct CalibrationReport {
   std::string ceres_summary;
 };
 
-/// Returns `set` with every offset filled in (and the given ones refined if asked).
-/// `markers` are in skeleton units and Y-up; `columns` as from bind_markers().
+struct Calibration {
+  MarkerSet set;                    ///< every offset filled in, in the frames of the scaled skeleton's joints
+  std::vector<double> bone_scales;  ///< per joint: its segment's length scale (1 unless estimated)
+  Skeleton skeleton;                ///< the skeleton with those scales applied (scale_bones)
+};
+
+/// Calibrates `set` (every missing offset; the given ones too if asked) and, with
+/// options.bone_scales, the skeleton's bone lengths. `markers` are in skeleton units and Y-up;
+/// `columns` as from bind_markers().
+Calibration calibrate(const Skeleton& skeleton, const MarkerSet& set, const std::vector<int>& columns, const MarkerTrajectories& markers,
+                      const CalibrationOptions& options = {}, CalibrationReport* report = nullptr);
+
+/// calibrate() for the offsets alone (options.bone_scales must be off: the offsets would
+/// belong to a skeleton the caller does not get).
 MarkerSet calibrate_markers(const Skeleton& skeleton, const MarkerSet& set, const std::vector<int>& columns,
                             const MarkerTrajectories& markers, const CalibrationOptions& options = {},
                             CalibrationReport* report = nullptr);
+
+/// `skeleton` with each segment scaled: every joint's rest translation multiplied by its
+/// parent's scale (scales has one per joint).
+Skeleton scale_bones(const Skeleton& skeleton, const std::vector<double>& scales);
 
 /// Offsets that best explain `markers` on frames [first, last] given a known motion of the
 /// skeleton — e.g. another solver's solution of the same take, or a subject-calibration trial:

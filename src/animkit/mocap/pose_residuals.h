@@ -16,11 +16,15 @@ namespace animkit::mocap::detail {
 
 // Residual of one marker at one frame: FK along the joint's chain (root first). Parameter
 // blocks: root translation (3), then one unit quaternion (x, y, z, w) per joint of the chain,
-// then the marker's offset (3).
+// then the marker's offset (3), then the length scales (1 each) of the chain's segments, each
+// distinct block once, in chain order (calibration with per-segment scales: a segment's scale
+// multiplies everything placed in its frame, the next joint's translation and, on the last
+// segment, the offset; segments may share a block).
 struct MarkerResidual {
   struct Link {
     Eigen::Vector3d t;     // placement translation in the parent's frame
     Eigen::Quaterniond r;  // placement rotation
+    int scale = -1;        // this joint's segment's scale: index among the scale blocks (-1: none)
   };
   std::vector<Link> chain;  // root … marker's joint
   Eigen::Vector3d observed;
@@ -32,16 +36,18 @@ struct MarkerResidual {
     const size_t n = chain.size();
     V3 pos = V3::Zero();
     Q rot = Q::Identity();
+    T scale(1);  // of the segment the current link hangs in
     for (size_t k = 0; k < n; ++k) {
       const Link& l = chain[k];
-      V3 t = l.t.cast<T>();
+      V3 t = l.t.cast<T>() * scale;
       const Q placement = l.r.cast<T>();
       if (k == 0) t += placement * Eigen::Map<const V3>(p[0]);  // free root: translation in its placement frame
       pos += rot * t;
       const Q motion(p[1 + k][3], p[1 + k][0], p[1 + k][1], p[1 + k][2]);
       rot = rot * placement * motion;
+      scale = l.scale >= 0 ? p[2 + n + l.scale][0] : T(1);
     }
-    const V3 world = pos + rot * Eigen::Map<const V3>(p[1 + n]);
+    const V3 world = pos + rot * (Eigen::Map<const V3>(p[1 + n]) * scale);
     for (int c = 0; c < 3; ++c) residual[c] = world[c] - T(observed[c]);
     return true;
   }
@@ -101,31 +107,61 @@ inline std::vector<std::vector<int>> root_chains(const ik::Model& model) {
 }
 
 // The links of a chain, for MarkerResidual.
-inline std::vector<MarkerResidual::Link> chain_links(const ik::Model& model, const std::vector<int>& chain) {
+// The distinct scale blocks along a chain, in chain order, and each chain joint's index among
+// them (-1: none). `scales`: empty, or one pointer per model joint (null where its segment has
+// no scale; segments may share one).
+inline std::vector<double*> chain_scales(const std::vector<int>& chain, const std::vector<double*>& scales, std::vector<int>* slot = nullptr) {
+  std::vector<double*> unique;
+  if (slot) slot->assign(chain.size(), -1);
+  if (scales.empty()) return unique;
+  for (size_t k = 0; k < chain.size(); ++k) {
+    double* b = scales[chain[k]];
+    if (!b) continue;
+    auto it = std::find(unique.begin(), unique.end(), b);
+    if (slot) (*slot)[k] = static_cast<int>(it - unique.begin());
+    if (it == unique.end()) unique.push_back(b);
+  }
+  return unique;
+}
+
+inline std::vector<MarkerResidual::Link> chain_links(const ik::Model& model, const std::vector<int>& chain,
+                                                     const std::vector<double*>& scales = {}) {
+  std::vector<int> slot;
+  chain_scales(chain, scales, &slot);
   std::vector<MarkerResidual::Link> links;
-  for (int a : chain) links.push_back({model.joints[a].origin_translation, model.joints[a].origin_rotation});
+  for (size_t k = 0; k < chain.size(); ++k)
+    links.push_back({model.joints[chain[k]].origin_translation, model.joints[chain[k]].origin_rotation, slot[k]});
   return links;
 }
 
+// The parameter blocks of a marker residual, in MarkerResidual's order.
+inline std::vector<double*> marker_blocks(const std::vector<int>& chain, PoseBlocks& pose, double* offset,
+                                          const std::vector<double*>& scales = {}) {
+  std::vector<double*> blocks{pose.root_t.data()};
+  for (int a : chain) blocks.push_back(pose.quats[a].data());
+  blocks.push_back(offset);
+  for (double* b : chain_scales(chain, scales)) blocks.push_back(b);
+  return blocks;
+}
+
 // Adds marker `observed`'s residual at one frame to `problem`: the frame's root translation,
-// the quaternions of `chain` (from root_chains), then the marker's offset block, weighted and
-// robust (Cauchy of scale `robust_scale`: a mislabelled marker cannot drag the fit). Returns the
+// the quaternions of `chain` (from root_chains), the marker's offset block, then the length
+// scales of the chain's segments that have one in `scales` (see chain_links); weighted and robust
+// (Cauchy of scale `robust_scale`: a mislabelled marker cannot drag the fit). Returns the
 // residual's functor and its blocks, for evaluating it before or after the solve.
 inline const MarkerResidual* add_marker_residual(ceres::Problem& problem, const ik::Model& model, const std::vector<int>& chain,
                                                  const Eigen::Vector3d& observed, PoseBlocks& pose, double* offset, double weight,
-                                                 double robust_scale, std::vector<double*>* blocks_out = nullptr) {
+                                                 double robust_scale, std::vector<double*>* blocks_out = nullptr,
+                                                 const std::vector<double*>& scales = {}) {
   auto* f = new MarkerResidual;
-  f->chain = chain_links(model, chain);
+  f->chain = chain_links(model, chain, scales);
   f->observed = observed;
   auto* cost = new ceres::DynamicAutoDiffCostFunction<MarkerResidual, 4>(f);
-  std::vector<double*> blocks{pose.root_t.data()};
+  std::vector<double*> blocks = marker_blocks(chain, pose, offset, scales);
   cost->AddParameterBlock(3);
-  for (int a : chain) {
-    cost->AddParameterBlock(4);
-    blocks.push_back(pose.quats[a].data());
-  }
+  for (size_t k = 0; k < chain.size(); ++k) cost->AddParameterBlock(4);
   cost->AddParameterBlock(3);
-  blocks.push_back(offset);
+  for (size_t k = 2 + chain.size(); k < blocks.size(); ++k) cost->AddParameterBlock(1);
   cost->SetNumResiduals(3);
   problem.AddResidualBlock(cost, new ceres::ScaledLoss(new ceres::CauchyLoss(robust_scale), weight, ceres::TAKE_OWNERSHIP), blocks);
   if (blocks_out) *blocks_out = std::move(blocks);
