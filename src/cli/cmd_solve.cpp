@@ -1,6 +1,6 @@
 // animkit solve MARKERS.(c3d|trc) --skeleton SKEL.(bvh|glb|gltf|osim) [--markerset MAP.json]
 //   [--skeleton-units m|cm|mm|in|METRES_PER_UNIT] [--marker-up y|z] [--calibrate FIRST:LAST]
-//   [--placement-prior METRES] [--refine-prior METRES] [--bone-scales] [--threads N] [--smooth] [--ik-tasks TASKS.xml] [--robust-scale METRES]
+//   [--placement-prior METRES] [--refine-prior METRES] [--bone-scales [--scale-prior SIGMA]] [--threads N] [--smooth] [--ik-tasks TASKS.xml] [--robust-scale METRES]
 //   [--out MOTION.(bvh|glb)] [--report REPORT.json] [--filled-markers OUT.trc] [--json]
 #include <unistd.h>
 
@@ -28,7 +28,7 @@ namespace animkit::cli {
 Runner add_solve(CLI::App& app) {
   struct Opts {
     std::string markers, skeleton, markerset, ik_tasks, units = "m", up, calibrate, out, report, filled;
-    double placement_sigma = 0.01, refine_sigma = 0.004, robust_scale = 0.02;
+    double placement_sigma = 0.01, refine_sigma = 0.004, robust_scale = 0.02, scale_sigma = 0.1;
     int threads = 0;
     bool json = false, smooth = false, bone_scales = false;
   };
@@ -56,6 +56,10 @@ Runner add_solve(CLI::App& app) {
   app.add_flag("--bone-scales", o->bone_scales,
                "Calibration: also fit a length scale per bone, for a skeleton that is not the subject's own (calibrates on the "
                "first second unless --calibrate says otherwise); the solved motion carries the scaled bones");
+  app.add_option("--scale-prior", o->scale_sigma,
+                 "With --bone-scales: how far (1 sigma, as a fraction) a segment's scale may move from 1 against a 5 mm marker residual")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--robust-scale", o->robust_scale,
                  "Metres: a marker residual this large weighs half (Cauchy loss); 0: plain weighted least squares, as OpenSim's IK")
       ->check(CLI::NonNegativeNumber)
@@ -124,6 +128,7 @@ Runner add_solve(CLI::App& app) {
       co.known_sigma = o->refine_sigma / mpu;
       co.marker_sigma = 0.005 / mpu;  // a good optical system's noise
       co.bone_scales = o->bone_scales;
+      co.scale_sigma = o->scale_sigma;
       if (!o->calibrate.empty()) {
         const size_t colon = o->calibrate.find(':');
         int a = -1, b = -1;
