@@ -214,3 +214,35 @@ TEST(OpensimReal, GaitWalkFitsTheMarkersAndFollowsOpensimsKnee) {
   EXPECT_LT(rms_deg, 4.0);
   EXPECT_LT(worst, 8.0);
 }
+
+// Per-segment scales on a model OpenSim's Scale tool already fitted to this runner
+// (`animkit solve --bone-scales`, first second, the model's markers moving with their bodies):
+// the scales stay near 1 and the marker fit tightens. Measured 2026-12-16: 17.1 → 15.9 mm
+// mean RMS; scales 0.90 (torso) to 1.27 (talus_l, a 6.5 cm link traded against the tibia).
+TEST(OpensimReal, HamnerBoneScalesStayNearTheScaledModelAndTightenTheFit) {
+  const std::string dir = test::shared_path("data/markers/opensim/hamner_running/");
+  test::TempDir tmp;
+  const std::string report = tmp.file("r.json");
+  const std::string base = "solve " + test::shell_quote(dir + "subject02_running.trc") + " --skeleton " +
+                           test::shell_quote(dir + "subject02_registered.osim") + " --ik-tasks " + test::shell_quote(dir + "Tasks_IK.xml") +
+                           " --robust-scale 0 --threads 2 --report " + test::shell_quote(report);
+  const test::CommandResult plain = test::run_cli(base);
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  const double rms_plain = test::read_json(report)["mean_rms_error_m"].get<double>();
+  const test::CommandResult scaled = test::run_cli(base + " --bone-scales");
+  ASSERT_EQ(scaled.exit_code, 0) << scaled.err;
+  const nlohmann::json j = test::read_json(report);
+  const double rms_scaled = j["mean_rms_error_m"].get<double>();
+  const auto& scales = j["calibration"]["bone_scales"];
+  std::printf("Hamner running, bone scales: marker RMS %.1f -> %.1f mm mean; scales %s\n", 1e3 * rms_plain, 1e3 * rms_scaled,
+              scales.dump().c_str());
+  EXPECT_LT(rms_scaled, rms_plain);
+  for (const char* body : {"pelvis", "femur_r", "femur_l", "tibia_r", "tibia_l", "torso"}) {
+    ASSERT_TRUE(scales.contains(body)) << body;
+    EXPECT_NEAR(scales[body].get<double>(), 1.0, 0.12) << body;
+  }
+  for (const auto& [body, k] : scales.items()) {
+    EXPECT_GT(k.get<double>(), 0.8) << body;
+    EXPECT_LT(k.get<double>(), 1.35) << body;
+  }
+}
