@@ -1,5 +1,5 @@
 // animkit solve MARKERS.(c3d|trc) --skeleton SKEL.(bvh|glb|gltf|osim) [--markerset MAP.json]
-//   [--skeleton-units m|cm|mm|in|METRES_PER_UNIT] [--marker-up y|z] [--calibrate FIRST:LAST]
+//   [--skeleton-units m|cm|mm|in|METRES_PER_UNIT] [--marker-up y|z] [--calibrate FIRST:LAST] [--calibration-trial TRIAL.(c3d|trc)]
 //   [--placement-prior METRES] [--refine-prior METRES] [--bone-scales [--scale-prior SIGMA]] [--threads N] [--smooth] [--ik-tasks TASKS.xml] [--robust-scale METRES]
 //   [--out MOTION.(bvh|glb)] [--report REPORT.json] [--filled-markers OUT.trc] [--json]
 #include <unistd.h>
@@ -27,7 +27,7 @@ namespace animkit::cli {
 
 Runner add_solve(CLI::App& app) {
   struct Opts {
-    std::string markers, skeleton, markerset, ik_tasks, units = "m", up, calibrate, out, report, filled;
+    std::string markers, skeleton, markerset, ik_tasks, units = "m", up, calibrate, calibration_trial, out, report, filled;
     double placement_sigma = 0.01, refine_sigma = 0.004, robust_scale = 0.02, scale_sigma = 0.1;
     int threads = 0;
     bool json = false, smooth = false, bone_scales = false;
@@ -45,6 +45,9 @@ Runner add_solve(CLI::App& app) {
   app.add_option("--marker-up", o->up, "Up axis of the markers (y or z; default from C3D POINT:Y_SCREEN, else y)")
       ->check(CLI::IsMember({"y", "z"}));
   app.add_option("--calibrate", o->calibrate, "Calibrate marker offsets on frames FIRST:LAST (0-based, inclusive)");
+  app.add_option("--calibration-trial", o->calibration_trial,
+                 "Calibrate on this trial of the same subject (.c3d or .trc: a static pose or a range-of-motion take) instead of "
+                 "the take; --calibrate then names its frames (default: all of it)");
   app.add_option("--placement-prior", o->placement_sigma,
                  "Calibration: how far (metres, 1 sigma) a marker with a \"guess\" may move from it (0: no pull)")
       ->check(CLI::NonNegativeNumber)
@@ -86,12 +89,16 @@ Runner add_solve(CLI::App& app) {
     }
     const double mpu = parse_length_unit(o->units, "--skeleton-units");
     // Markers, in metres.
-    const std::string mext = file_extension(o->markers);
-    MarkerTrajectories metres;
-    if (mext == ".c3d") metres = load_c3d(o->markers).markers;
-    else if (mext == ".trc") metres = load_trc(o->markers);
-    else throw InputError(o->markers, "", "markers must be .c3d or .trc");
-    if (metres.frame_count() == 0 || metres.marker_count() == 0) throw InputError(o->markers, "", "no marker data");
+    auto load_metres = [](const std::string& path) {
+      const std::string ext = file_extension(path);
+      MarkerTrajectories m;
+      if (ext == ".c3d") m = load_c3d(path).markers;
+      else if (ext == ".trc") m = load_trc(path);
+      else throw InputError(path, "", "markers must be .c3d or .trc");
+      if (m.frame_count() == 0 || m.marker_count() == 0) throw InputError(path, "", "no marker data");
+      return m;
+    };
+    const MarkerTrajectories metres = load_metres(o->markers);
     const char up = !o->up.empty() ? o->up[0] : metres.up_axis ? metres.up_axis : 'y';
     const MarkerTrajectories markers = mocap::to_skeleton_frame(metres, mpu, up);
     // Skeleton.
@@ -119,12 +126,26 @@ Runner add_solve(CLI::App& app) {
     nlohmann::ordered_json report;
     bool need_calibration = false;
     for (const auto& m : set.markers) need_calibration |= !m.offset;
-    if (!o->calibrate.empty() || need_calibration || o->bone_scales) {
+    if (!o->calibrate.empty() || need_calibration || o->bone_scales || !o->calibration_trial.empty()) {
+      // The frames calibration sees: the take's, or a separate trial's (its own up axis unless
+      // --marker-up says, its own marker columns).
+      const bool trial = !o->calibration_trial.empty();
+      MarkerTrajectories trial_markers;
+      std::vector<int> trial_columns;
+      if (trial) {
+        const MarkerTrajectories t = load_metres(o->calibration_trial);
+        trial_markers = mocap::to_skeleton_frame(t, mpu, !o->up.empty() ? o->up[0] : t.up_axis ? t.up_axis : 'y');
+        trial_columns = mocap::bind_markers(set, trial_markers, o->calibration_trial);
+      }
+      const MarkerTrajectories& cal_markers = trial ? trial_markers : markers;
+      const std::vector<int>& cal_columns = trial ? trial_columns : columns;
+      const std::string& cal_file = trial ? o->calibration_trial : o->markers;
       mocap::CalibrationOptions co;
       co.robust_scale = 0.02 / mpu;
       co.guess_sigma = o->placement_sigma / mpu;
-      // --calibrate on a set with offsets (a subject calibration) refines them for this session.
-      co.refine_known = !o->calibrate.empty();
+      // --calibrate (or a calibration trial) on a set with offsets (a subject calibration)
+      // refines them for this session.
+      co.refine_known = !o->calibrate.empty() || trial;
       co.known_sigma = o->refine_sigma / mpu;
       co.marker_sigma = 0.005 / mpu;  // a good optical system's noise
       co.bone_scales = o->bone_scales;
@@ -136,15 +157,19 @@ Runner add_solve(CLI::App& app) {
         if (colon == std::string::npos || std::from_chars(s, s + colon, a).ec != std::errc() ||
             std::from_chars(s + colon + 1, s + o->calibrate.size(), b).ec != std::errc() || a < 0 || b < a)
           throw InputError("", "--calibrate", "\"" + o->calibrate + "\" is not FIRST:LAST with 0 <= FIRST <= LAST");
-        if (a >= markers.frame_count()) throw InputError(o->markers, "--calibrate", "first frame past the take's " + std::to_string(markers.frame_count()) + " frames");
+        if (a >= cal_markers.frame_count())
+          throw InputError(cal_file, "--calibrate", "first frame past the file's " + std::to_string(cal_markers.frame_count()) + " frames");
         co.first_frame = a;
         co.last_frame = b;
+      } else if (trial) {
+        co.first_frame = 0;
+        co.last_frame = cal_markers.frame_count() - 1;
       }
       mocap::CalibrationReport cr;
-      mocap::Calibration cal = mocap::calibrate(sk, set, columns, markers, co, &cr);
+      mocap::Calibration cal = mocap::calibrate(sk, set, cal_columns, cal_markers, co, &cr);
       set = std::move(cal.set);
-      report["calibration"] = {{"frames", cr.frames_used}, {"rms_before_m", cr.rms_before * mpu}, {"rms_after_m", cr.rms_after * mpu},
-                               {"ceres", cr.ceres_summary}};
+      report["calibration"] = {{"file", cal_file}, {"frames", cr.frames_used}, {"rms_before_m", cr.rms_before * mpu},
+                               {"rms_after_m", cr.rms_after * mpu}, {"ceres", cr.ceres_summary}};
       if (o->bone_scales) {
         // The scaled bones replace the skeleton's everywhere downstream: the solve, the scene
         // written with --out and the BVH layout's offsets.

@@ -246,3 +246,57 @@ TEST(OpensimReal, HamnerBoneScalesStayNearTheScaledModelAndTightenTheFit) {
     EXPECT_LT(k.get<double>(), 1.35) << body;
   }
 }
+
+#include "animkit/mocap/calibrate.h"
+
+// OpenSim's scaling workflow: the gait2354 model shrunk to 90% (every body, its markers with
+// it) is scaled back on the subject's static trial (subject01_static.trc, from which OpenSim
+// scaled this model), then the walk is solved on it. Every marked body comes back to the
+// subject's size, and the walk fits its markers and follows OpenSim's knee as on the model
+// OpenSim scaled. (On the unshrunk model the same calibration finds every scale 1.000 and fits
+// the static trial to 0.8 mm RMS: the same scaling as OpenSim's, measured 2026-12-16.)
+TEST(OpensimReal, GaitModelScaledOnTheStaticTrial) {
+  const std::string dir = test::shared_path("data/markers/opensim/gait2354_walk/");
+  const OsimModel model = load_osim(dir + "subject01_simbody.osim");
+  const Scene scene = osim_to_scene(model, "subject01_simbody.osim");
+  const Skeleton small = scale_bones(scene.skeleton, std::vector<double>(scene.skeleton.size(), 0.9));
+  MarkerSet set = marker_set_from_osim(model, scene.skeleton, "subject01_simbody.osim");
+  apply_marker_weights(set, load_osim_marker_weights(dir + "subject01_Setup_IK.xml"));
+  for (MarkerSpec& s : set.markers) *s.offset *= 0.9;
+  const MarkerTrajectories stat = to_skeleton_frame(load_trc(dir + "subject01_static.trc"), 1.0, 'y');
+  CalibrationOptions co;  // animkit solve --bone-scales --calibration-trial subject01_static.trc
+  co.robust_scale = 0.02;
+  co.marker_sigma = 0.005;
+  co.first_frame = 0;
+  co.last_frame = stat.frame_count() - 1;
+  co.refine_known = true;
+  co.known_sigma = 0.004;
+  co.bone_scales = true;
+  CalibrationReport rep;
+  const Calibration cal = calibrate(small, set, bind_markers(set, stat, "subject01_static.trc"), stat, co, &rep);
+  std::string listed;
+  for (const char* body : {"pelvis", "femur_r", "femur_l", "tibia_r", "tibia_l", "calcn_r", "calcn_l", "torso"}) {
+    const double k = cal.bone_scales[scene.skeleton.find(body)];
+    listed += std::string(" ") + body + " " + std::to_string(k);
+    EXPECT_NEAR(k * 0.9, 1.0, 0.01) << body;
+  }
+  std::printf("gait2354 90%% model scaled on the static trial (RMS %.1f mm):%s\n", 1e3 * rep.rms_after, listed.c_str());
+  EXPECT_LT(rep.rms_after, 0.005);
+
+  const MarkerTrajectories walk = to_skeleton_frame(load_trc(dir + "subject01_walk1.trc"), 1.0, 'y');
+  TrackerOptions to;
+  to.robust_scale = 10.0;
+  to.iterations = 10;
+  auto mean_rms = [&](const Skeleton& sk, const MarkerSet& s) {
+    Tracker tracker(sk, s, bind_markers(s, walk, "subject01_walk1.trc"), to);
+    const TakeResult take = track_take(tracker, walk);
+    double sum = 0;
+    for (const FrameReport& fr : take.frames) sum += fr.rms_error / take.frames.size();
+    return sum;
+  };
+  const double shrunk = mean_rms(small, set), rescaled = mean_rms(cal.skeleton, cal.set);
+  std::printf("gait2354 walk: marker RMS %.1f mm mean on the 90%% model, %.1f mm after scaling it on the static trial\n", 1e3 * shrunk,
+              1e3 * rescaled);
+  EXPECT_LT(rescaled, 0.025);  // as on OpenSim's scaled model (21.1 mm)
+  EXPECT_LT(rescaled, 0.7 * shrunk);
+}

@@ -90,6 +90,38 @@ TEST(SolveCli, CalibrateRefinesGivenOffsets) {
   EXPECT_LT(refined["calibration"]["rms_after_m"].get<double>(), 0.1 * refined["calibration"]["rms_before_m"].get<double>());
 }
 
+// --calibration-trial: the offsets (2 cm off) are calibrated on a separate trial of the same
+// subject (here the motion sampled at 30 Hz, a file of its own), then the take is solved.
+TEST(SolveCli, CalibrationTrialCalibratesOnAnotherFile) {
+  Fixture fx;
+  const Scene s = bvh_to_scene(load_bvh(fx.bvh), "c");
+  mocap::MarkerSet set = mocap::make_bone_marker_set(s.skeleton, 0.1, 0.1);
+  MarkerTrajectories trial = mocap::synthesize_markers(s.skeleton, s.clips[0], set, 30);
+  trial.source_units = "m";
+  const std::string trial_trc = fx.dir.file("trial.trc");
+  save_trc(trial, trial_trc);
+  for (size_t i = 0; i < set.markers.size(); ++i)
+    *set.markers[i].offset += 0.02 * Eigen::Vector3d(i % 3 == 0, i % 3 == 1, i % 3 == 2);
+  const std::string moved = fx.dir.file("moved.json"), report = fx.dir.file("r.json");
+  test::write_text(moved, mocap::format_marker_set(set));
+  const std::string base = "solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " + shell_quote(moved);
+  const test::CommandResult r = test::run_cli(base + " --calibration-trial " + shell_quote(trial_trc) + " --refine-prior 0 --report " +
+                                              shell_quote(report));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = test::read_json(report);
+  EXPECT_EQ(j["calibration"]["file"].get<std::string>(), trial_trc);
+  EXPECT_LE(j["calibration"]["frames"].get<int>(), trial.frame_count());
+  for (const auto& e : j["rms_error_m"]) EXPECT_LT(e.get<double>(), 1e-3);  // the take fits with the trial's offsets
+  // Its frames are the trial's: a range past its end is an error naming it.
+  const test::CommandResult past = test::run_cli(base + " --calibration-trial " + shell_quote(trial_trc) + " --calibrate " +
+                                                 std::to_string(trial.frame_count()) + ":" + std::to_string(trial.frame_count() + 5));
+  EXPECT_EQ(past.exit_code, 1);
+  EXPECT_NE(past.err.find(trial_trc + ": --calibrate: first frame past the file's"), std::string::npos) << past.err;
+  const test::CommandResult missing = test::run_cli(base + " --calibration-trial " + shell_quote(fx.dir.file("none.trc")));
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.err.find("none.trc"), std::string::npos) << missing.err;
+}
+
 TEST(SolveCli, BadInputExitsOneNamingThePlaceAndWritesNothing) {
   Fixture fx;
   const std::string out = fx.dir.file("out.bvh");
