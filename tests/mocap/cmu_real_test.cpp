@@ -226,6 +226,24 @@ TEST(CmuReal, SubjectSetRefinedOnTheTakeFitsTheMarkersAndStaysNearCmusSolution) 
   RecordProperty("mean_joint_distance_mm", std::to_string(1e3 * s.mean_joint_m));
 }
 
+// The refined subject set with segment scales on CMU's own skeleton (animkit solve --calibrate
+// 0:239 --bone-scales): the scales let the rigid segments follow the skin markers more closely
+// (measured 2026-12-16: max marker error under 4 cm on 95.3% of the judged frames, 90.6% without;
+// RMS under 2 cm on 100%) while the skeleton stays within 3 cm of CMU's (29.0 mm).
+TEST(CmuReal, SubjectSetRefinedWithBoneScalesFitsEveryFrameCloser) {
+  std::vector<double> scales;
+  const CmuSolve s = solve(load_set("cmu41_subject01.json"), true, kCalibrationLast + 1, "subject offsets refined, segment scales",
+                           nullptr, 0.01, 0.004, false, nullptr, true, &scales);
+  EXPECT_LT(s.mean_joint_m, 0.030);
+  EXPECT_GT(s.frames_rms_under_2cm, 0.99);
+  EXPECT_GT(s.frames_max_under_4cm, 0.93);
+  for (double k : scales) {
+    EXPECT_GT(k, 0.8);
+    EXPECT_LT(k, 1.25);
+  }
+  RecordProperty("frames_max_under_4cm", std::to_string(s.frames_max_under_4cm));
+}
+
 // The batch solve (animkit solve --smooth) after the template calibration: full Levenberg–
 // Marquardt over 120-frame windows finds the fits the warm-started per-frame solve (3 iterations
 // a frame) misses: marker RMS under 2 cm on 100% of frames (92.9% per-frame), max under 4 cm on
