@@ -66,13 +66,13 @@ void BM_TrackTake(benchmark::State& state) {
 }
 BENCHMARK(BM_TrackTake)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
-// The batch solve (smooth_take) after the per-frame one, on the first 600 frames (5 s) of the
-// same take: frames per second of the smoothing alone, Ceres on `threads` threads.
+// The batch solve (smooth_take) after the per-frame one, on the first 1200 frames (10 s) of
+// the same take: frames per second of the smoothing alone, on `threads` chains of windows.
 void BM_SmoothTake(benchmark::State& state) {
   SyntheticTake take(0.25);
   MarkerTrajectories& m = take.markers;
-  m.positions.conservativeResize(600, Eigen::NoChange);
-  m.valid.conservativeResize(600, Eigen::NoChange);
+  m.positions.conservativeResize(1200, Eigen::NoChange);
+  m.valid.conservativeResize(1200, Eigen::NoChange);
   Tracker tracker = take.tracker();
   const TakeResult tracked = track_take(tracker, m);
   SmootherOptions so = SmootherOptions::for_units(0.0564444);

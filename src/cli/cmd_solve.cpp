@@ -67,14 +67,14 @@ Runner add_solve(CLI::App& app) {
                  "Metres: a marker residual this large weighs half (Cauchy loss); 0: plain weighted least squares, as OpenSim's IK")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  app.add_option("--threads", o->threads, "Threads for the per-frame solve, over consecutive chunks (default: all cores)")
+  app.add_option("--threads", o->threads, "Threads for the per-frame solve and the batch solve, over consecutive chunks of the take (default: all cores)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--out", o->out, "Write the solved motion (.bvh with the skeleton's layout, or .glb/.gltf)");
   app.add_option("--report", o->report, "Write a JSON report (errors per frame and per marker, speed)");
   app.add_option("--filled-markers", o->filled, "Write the markers predicted by the solved skeleton, gaps filled (.trc)");
   app.add_flag("--smooth", o->smooth,
                "Batch solve after the per-frame one: windows of 120 frames refined at once with Ceres, joint accelerations "
-               "penalised (smoother motion, about 100 frames/s)");
+               "penalised (smoother motion, about 200 frames/s per thread)");
   app.add_flag("--json", o->json, "Print the report summary as JSON");
   app.parse_complete_callback([o] {
     if (o->markerset.empty() && file_extension(o->skeleton) != ".osim")
@@ -206,6 +206,7 @@ Runner add_solve(CLI::App& app) {
     if (o->smooth) {
       mocap::SmootherOptions so = mocap::SmootherOptions::for_units(mpu);
       so.robust_scale = to.robust_scale;
+      so.threads = o->threads;  // 0: every core
       mocap::SmootherReport sr;
       mocap::smooth_take(tracker, markers, take, so, &sr, [&](int done) { bar("smoothing", done, 1); });
       report["smoothing"] = {{"windows", sr.windows}, {"seconds", sr.seconds}, {"mean_rms_before_m", sr.rms_before * mpu},

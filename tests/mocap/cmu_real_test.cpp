@@ -117,7 +117,9 @@ CmuSolve solve(const MarkerSet& set0, bool calibrate, int judge_from, const std:
   TakeResult r = track_take(tracker, m);
   if (smooth) {
     SmootherReport sr;
-    smooth_take(tracker, m, r, SmootherOptions::for_units(kMetresPerUnit), &sr);
+    SmootherOptions so = SmootherOptions::for_units(kMetresPerUnit);
+    so.threads = 0;  // as animkit solve --smooth: every core
+    smooth_take(tracker, m, r, so, &sr);
     std::printf("smoothed: %d windows in %.1f s\n", sr.windows, sr.seconds);
   }
   const int nf = m.frame_count();

@@ -397,3 +397,43 @@ TEST(BatchSmoother, NoisyTakeGetsCloserAndSmoother) {
   EXPECT_LT(worst2 * kMetresPerUnit, 2e-3);  // measured 0.96 mm (the fastest frames of the hops)
   EXPECT_LT(mean2 * kMetresPerUnit, 0.5e-3);
 }
+
+// The batch solve in parallel: the take cut into two chains of windows (one per thread) joined
+// by a window across the seam. On the noisy take (short windows, so that the 4 s make two
+// parts) it is as close to the truth and as smooth as the sequential solve, seam included.
+TEST(BatchSmoother, ParallelChainsJoinAtTheSeam) {
+  const Take& t = cmu();
+  const Skeleton& sk = t.scene.skeleton;
+  const MarkerSet set = make_bone_marker_set(sk, 0.12);
+  Eigen::MatrixXd truth;
+  const MarkerTrajectories m = synthesize_markers(sk, t.clip, set, 120, issue5_noise(4, 120), &truth);
+  const std::vector<int> columns = identity_columns(set);
+  TrackerOptions to;
+  to.robust_scale = 0.02 / kMetresPerUnit;
+  Tracker tracker(sk, set, columns, to);
+  const TakeResult tracked = track_take(tracker, m);
+  const std::vector<int> joints = observable_joints(sk, set);
+  SmootherOptions opt = SmootherOptions::for_units(kMetresPerUnit);
+  opt.window = 40;
+  auto smoothed = [&](int threads, SmootherReport* rep) {
+    TakeResult r = tracked;
+    opt.threads = threads;
+    smooth_take(tracker, m, r, opt, rep);
+    return joint_positions_of(sk, r.clip, m.frame_count(), 120);
+  };
+  SmootherReport rep1, rep2;
+  const Eigen::MatrixXd one = smoothed(1, &rep1), two = smoothed(2, &rep2);
+  EXPECT_GT(rep2.windows, rep1.windows);  // two chains, each with its own last window, and the seam's
+  const auto [mean1, worst1] = joint_errors(one, truth, joints);
+  const auto [mean2, worst2] = joint_errors(two, truth, joints);
+  // Jitter at the seam (frame 240, the middle of the take) against the take's.
+  Eigen::MatrixXd seam = two.middleRows(230, 20), seam1 = one.middleRows(230, 20);
+  std::printf("parallel batch solve: %.2f mm mean joint error (sequential %.2f), jitter %.3f mm (%.3f), at the seam %.3f (%.3f)\n",
+              1e3 * mean2 * kMetresPerUnit, 1e3 * mean1 * kMetresPerUnit, 1e3 * jitter(two, joints) * kMetresPerUnit,
+              1e3 * jitter(one, joints) * kMetresPerUnit, 1e3 * jitter(seam, joints) * kMetresPerUnit,
+              1e3 * jitter(seam1, joints) * kMetresPerUnit);
+  EXPECT_LT(mean2, 1.05 * mean1);
+  EXPECT_LT(worst2, 1.1 * worst1);
+  EXPECT_LT(jitter(two, joints), 1.05 * jitter(one, joints));
+  EXPECT_LT(jitter(seam, joints), 1.3 * jitter(seam1, joints));
+}

@@ -2,7 +2,9 @@
 
 #include <ceres/ceres.h>
 
+#include <atomic>
 #include <chrono>
+#include <functional>
 #include <cmath>
 #include <thread>
 
@@ -58,6 +60,112 @@ struct Stay {
 
 }  // namespace
 
+namespace {
+
+// Everything a window's problem reads, shared read-only by the threads.
+struct WindowSetup {
+  const ik::Model& model;
+  const MarkerSet& set;
+  const std::vector<int>& columns;
+  const MarkerTrajectories& m;
+  const std::vector<std::vector<int>>& chains;
+  const SmootherOptions& o;
+  double w_ang, w_lin, w_stay;
+};
+
+// Refines frames [begin, end) of `configurations` as one Ceres problem, holding the first
+// `held_front` and the last `held_back` frames fixed (already refined by a neighbouring window:
+// their poses carry the continuity across the boundary). Returns false (and changes nothing)
+// if the solve failed or left a non-finite value: never a NaN out of the solver.
+bool solve_window(const WindowSetup& w, int begin, int end, int held_front, int held_back, std::vector<Eigen::VectorXd>& configurations) {
+  const ik::Model& model = w.model;
+  const SmootherOptions& o = w.o;
+  const int nm = static_cast<int>(w.set.markers.size());
+  std::vector<std::array<double, 3>> offsets(nm);
+  for (int i = 0; i < nm; ++i)
+    for (int c = 0; c < 3; ++c) offsets[i][c] = (*w.set.markers[i].offset)[c];
+  std::vector<detail::PoseBlocks> pose(static_cast<size_t>(end - begin));
+  for (int f = begin; f < end; ++f) pose[f - begin].from_q(model, configurations[f]);
+  const std::vector<detail::PoseBlocks> tracked = pose;
+  ceres::Problem problem;
+  for (int f = begin; f < end; ++f) {
+    detail::PoseBlocks& p = pose[f - begin];
+    for (int i = 0; i < nm; ++i) {
+      if (w.columns[i] < 0 || !w.m.valid(f, w.columns[i]) || w.set.markers[i].weight <= 0) continue;
+      const std::vector<int>& chain = w.chains[w.set.markers[i].joint];
+      if (model.joints[chain[0]].type != ik::JointType::Free) continue;
+      detail::add_marker_residual(problem, model, chain, w.m.at(f, w.columns[i]), p, offsets[i].data(), w.set.markers[i].weight,
+                                  o.robust_scale);
+    }
+  }
+  for (int i = 0; i < nm; ++i)
+    if (problem.HasParameterBlock(offsets[i].data())) problem.SetParameterBlockConstant(offsets[i].data());
+  // Only the rotations the markers see (those in a marker residual) are refined; the others
+  // keep the per-frame answer. Every refined one stays on the unit sphere (the manifold).
+  for (int j = 0; j < model.size(); ++j) {
+    for (int k = 0; k < end - begin; ++k) {
+      double* q = pose[k].quats[j].data();
+      if (!problem.HasParameterBlock(q)) continue;
+      problem.SetManifold(q, new ceres::EigenQuaternionManifold);
+      const auto& t = tracked[k].quats[j];
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Stay, 3, 4>(new Stay{Eigen::Quaterniond(t[3], t[0], t[1], t[2]), w.w_stay}),
+                               nullptr, q);
+      if (k >= 2 && problem.HasParameterBlock(pose[k - 1].quats[j].data()) && problem.HasParameterBlock(pose[k - 2].quats[j].data()))
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<AngularAcceleration, 3, 4, 4, 4>(new AngularAcceleration{w.w_ang}),
+                                 nullptr, pose[k - 2].quats[j].data(), pose[k - 1].quats[j].data(), q);
+    }
+  }
+  for (int k = 2; k < end - begin; ++k)
+    if (problem.HasParameterBlock(pose[k].root_t.data()) && problem.HasParameterBlock(pose[k - 1].root_t.data()) &&
+        problem.HasParameterBlock(pose[k - 2].root_t.data()))
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<LinearAcceleration, 3, 3, 3, 3>(new LinearAcceleration{w.w_lin}), nullptr,
+                               pose[k - 2].root_t.data(), pose[k - 1].root_t.data(), pose[k].root_t.data());
+  auto hold = [&](int k) {
+    if (problem.HasParameterBlock(pose[k].root_t.data())) problem.SetParameterBlockConstant(pose[k].root_t.data());
+    for (auto& q : pose[k].quats)
+      if (problem.HasParameterBlock(q.data())) problem.SetParameterBlockConstant(q.data());
+  };
+  for (int k = 0; k < held_front; ++k) hold(k);
+  for (int k = end - begin - held_back; k < end - begin; ++k) hold(k);
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.max_num_iterations = o.max_iterations;
+  so.num_threads = 1;  // the parallelism is over windows
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  bool finite = summary.IsSolutionUsable();
+  for (const auto& p : pose) {
+    for (double v : p.root_t) finite &= std::isfinite(v);
+    for (const auto& q : p.quats)
+      for (double v : q) finite &= std::isfinite(v);
+  }
+  if (!finite) return false;
+  for (int f = begin + held_front; f < end - held_back; ++f) pose[f - begin].to_q(model, configurations[f]);
+  return true;
+}
+
+// The windows of frames [first, last) in order, each holding the previous one's last two
+// frames; `done` counts the frames finished.
+int solve_chain(const WindowSetup& w, int first, int last, std::vector<Eigen::VectorXd>& configurations, std::atomic<int>& done,
+                const std::function<void()>& after_window) {
+  int windows = 0;
+  for (int begin = first; begin < last;) {
+    const int end = std::min(last, begin + w.o.window);
+    const int held = begin == first ? 0 : 2;
+    if (end - begin < 3) break;
+    solve_window(w, begin, end, held, 0, configurations);
+    ++windows;
+    done += end - begin - held;
+    if (after_window) after_window();
+    if (end == last) break;
+    begin = end - 2;
+  }
+  return windows;
+}
+
+}  // namespace
+
 void smooth_take(Tracker& tracker, const MarkerTrajectories& m, TakeResult& take, const SmootherOptions& o, SmootherReport* report,
                  const std::function<void(int)>& progress) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -65,21 +173,15 @@ void smooth_take(Tracker& tracker, const MarkerTrajectories& m, TakeResult& take
   if (!detail::free_and_ball_only(model)) throw InputError("", "smooth_take", "the model has joints other than a free root and balls");
   const int nf = m.frame_count();
   if (static_cast<int>(take.configurations.size()) != nf) throw InputError("", "smooth_take", "the take does not match the markers");
-  if (!(o.marker_sigma > 0 && o.angular_accel_sigma > 0 && o.root_accel_sigma > 0 && o.stay_sigma > 0 && o.window >= 3))
-    throw InputError("", "smooth_take", "sigmas must be positive and the window at least 3 frames");
-  const MarkerSet& set = tracker.marker_set();
-  const std::vector<int>& columns = tracker.columns();
-  const int nm = static_cast<int>(set.markers.size());
+  if (!(o.marker_sigma > 0 && o.angular_accel_sigma > 0 && o.root_accel_sigma > 0 && o.stay_sigma > 0 && o.window >= 6))
+    throw InputError("", "smooth_take", "sigmas must be positive and the window at least 6 frames");
   const std::vector<std::vector<int>> chains = detail::root_chains(model);
-  std::vector<std::array<double, 3>> offsets(nm);
-  for (int i = 0; i < nm; ++i)
-    for (int c = 0; c < 3; ++c) offsets[i][c] = (*set.markers[i].offset)[c];
   // Residuals in units of the marker noise: an acceleration of one sigma weighs as a marker
   // residual of one marker_sigma. Per-frame accelerations: sigma / rate².
   const double dt2 = 1.0 / (m.rate * m.rate);
-  const double w_ang = o.marker_sigma / (o.angular_accel_sigma * dt2);
-  const double w_lin = o.marker_sigma / (o.root_accel_sigma * dt2);
-  const double w_stay = o.marker_sigma / o.stay_sigma;
+  const WindowSetup w{model, tracker.marker_set(), tracker.columns(), m, chains, o,
+                      o.marker_sigma / (o.angular_accel_sigma * dt2), o.marker_sigma / (o.root_accel_sigma * dt2),
+                      o.marker_sigma / o.stay_sigma};
   SmootherReport rep;
   auto mean_frame_rms = [&] {
     double sum = 0;
@@ -87,72 +189,33 @@ void smooth_take(Tracker& tracker, const MarkerTrajectories& m, TakeResult& take
     return nf ? sum / nf : 0.0;
   };
   rep.rms_before = mean_frame_rms();
-  for (int begin = 0; begin < nf;) {
-    const int end = std::min(nf, begin + o.window);
-    const int held = begin == 0 ? 0 : 2;  // the previous window's last two frames
-    if (end - begin < 3) break;
-    std::vector<detail::PoseBlocks> pose(static_cast<size_t>(end - begin));
-    for (int f = begin; f < end; ++f) pose[f - begin].from_q(model, take.configurations[f]);
-    const std::vector<detail::PoseBlocks> tracked = pose;
-    ceres::Problem problem;
-    for (int f = begin; f < end; ++f) {
-      detail::PoseBlocks& p = pose[f - begin];
-      for (int i = 0; i < nm; ++i) {
-        if (columns[i] < 0 || !m.valid(f, columns[i]) || set.markers[i].weight <= 0) continue;
-        const std::vector<int>& chain = chains[set.markers[i].joint];
-        if (model.joints[chain[0]].type != ik::JointType::Free) continue;
-        detail::add_marker_residual(problem, model, chain, m.at(f, columns[i]), p, offsets[i].data(), set.markers[i].weight,
-                                    o.robust_scale);
-      }
-    }
-    for (int i = 0; i < nm; ++i)
-      if (problem.HasParameterBlock(offsets[i].data())) problem.SetParameterBlockConstant(offsets[i].data());
-    // Only the rotations the markers see (those in a marker residual) are refined; the others
-    // keep the per-frame answer. Every refined one stays on the unit sphere (the manifold).
-    for (int j = 0; j < model.size(); ++j) {
-      for (int k = 0; k < end - begin; ++k) {
-        double* q = pose[k].quats[j].data();
-        if (!problem.HasParameterBlock(q)) continue;
-        problem.SetManifold(q, new ceres::EigenQuaternionManifold);
-        const auto& t = tracked[k].quats[j];
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Stay, 3, 4>(new Stay{Eigen::Quaterniond(t[3], t[0], t[1], t[2]), w_stay}),
-                                 nullptr, q);
-        if (k >= 2 && problem.HasParameterBlock(pose[k - 1].quats[j].data()) && problem.HasParameterBlock(pose[k - 2].quats[j].data()))
-          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<AngularAcceleration, 3, 4, 4, 4>(new AngularAcceleration{w_ang}),
-                                   nullptr, pose[k - 2].quats[j].data(), pose[k - 1].quats[j].data(), q);
-      }
-    }
-    for (int k = 2; k < end - begin; ++k)
-      if (problem.HasParameterBlock(pose[k].root_t.data()) && problem.HasParameterBlock(pose[k - 1].root_t.data()) &&
-          problem.HasParameterBlock(pose[k - 2].root_t.data()))
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<LinearAcceleration, 3, 3, 3, 3>(new LinearAcceleration{w_lin}), nullptr,
-                                 pose[k - 2].root_t.data(), pose[k - 1].root_t.data(), pose[k].root_t.data());
-    for (int k = 0; k < held; ++k) {
-      if (problem.HasParameterBlock(pose[k].root_t.data())) problem.SetParameterBlockConstant(pose[k].root_t.data());
-      for (auto& q : pose[k].quats)
-        if (problem.HasParameterBlock(q.data())) problem.SetParameterBlockConstant(q.data());
-    }
-    ceres::Solver::Options so;
-    so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-    so.max_num_iterations = o.max_iterations;
-    so.num_threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    so.logging_type = ceres::SILENT;
-    ceres::Solver::Summary summary;
-    ceres::Solve(so, &problem, &summary);
-    // Never a NaN out of the solver: a window that failed keeps the per-frame answer.
-    bool finite = summary.IsSolutionUsable();
-    for (const auto& p : pose) {
-      for (double v : p.root_t) finite &= std::isfinite(v);
-      for (const auto& q : p.quats)
-        for (double v : q) finite &= std::isfinite(v);
-    }
-    if (!finite) pose = tracked;
-    for (int f = begin + held; f < end; ++f) pose[f - begin].to_q(model, take.configurations[f]);
-    ++rep.windows;
-    if (progress) progress(end);
-    if (end == nf) break;
-    begin = end - 2;
+  // Parallel over chains of windows, one per thread, each over a consecutive part of the take;
+  // then one window across every seam between parts, holding two refined frames at each end,
+  // so that a seam is joined as any two windows are. Parts shorter than four windows are not
+  // worth a seam.
+  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int parts = std::max(1, std::min(o.threads > 0 ? o.threads : hw, nf / (4 * o.window)));
+  std::vector<int> bounds;
+  for (int p = 0; p <= parts; ++p) bounds.push_back(static_cast<int>(static_cast<long long>(nf) * p / parts));
+  std::atomic<int> done{0};
+  std::vector<int> windows(parts, 0);
+  {
+    std::vector<std::thread> pool;
+    for (int p = 1; p < parts; ++p)
+      pool.emplace_back([&, p] { windows[p] = solve_chain(w, bounds[p], bounds[p + 1], take.configurations, done, {}); });
+    // The calling thread takes the first part and reports progress (from this thread only).
+    windows[0] = solve_chain(w, bounds[0], bounds[1], take.configurations, done, [&] {
+      if (progress) progress(std::min(nf, done.load()));
+    });
+    for (std::thread& t : pool) t.join();
   }
+  for (int n : windows) rep.windows += n;
+  for (int p = 1; p < parts; ++p) {
+    const int begin = std::max(0, bounds[p] - o.window / 2), end = std::min(nf, bounds[p] + o.window / 2);
+    solve_window(w, begin, end, 2, 2, take.configurations);
+    ++rep.windows;
+  }
+  if (progress) progress(nf);
   refresh_take(tracker, m, take);
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   rep.rms_after = mean_frame_rms();

@@ -30,9 +30,10 @@ struct SmootherOptions {
   double root_accel_sigma = 20;
   double stay_sigma = 0.2;             ///< rad: the pull towards the per-frame rotation
   int max_iterations = 30;             ///< Ceres iterations per window
-  /// Ceres threads (0: every hardware thread). 1 by default: the windows are small enough that
-  /// a second thread did not pay for itself (bench/mocap_bench BM_SmoothTake: 205 frames/s on 1,
-  /// 191 on 2).
+  /// Threads (0: every hardware thread): the take is cut into that many consecutive parts, each
+  /// a chain of windows on its own thread (Ceres itself single-threaded: a window is too small
+  /// for its threads to pay), then one window across every seam joins the parts. Takes shorter
+  /// than four windows per part use fewer.
   int threads = 1;
 };
 
