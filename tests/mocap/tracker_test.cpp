@@ -83,6 +83,18 @@ SyntheticOptions issue5_noise(int gap_marker, int gap_start) {
   return so;
 }
 
+// `set` with its offsets unknown: a placement template guesses each one 2 cm (rms) off.
+MarkerSet with_template_guesses(const MarkerSet& set, unsigned seed = 11) {
+  MarkerSet unknown = set;
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> off(0.0, 0.02 / std::sqrt(3.0) / kMetresPerUnit);
+  for (MarkerSpec& s : unknown.markers) {
+    s.guess = *s.offset + Eigen::Vector3d(off(rng), off(rng), off(rng));
+    s.offset.reset();
+  }
+  return unknown;
+}
+
 // Synthetic takes name their markers in the set's order.
 std::vector<int> identity_columns(const MarkerSet& set) {
   std::vector<int> columns;
@@ -174,14 +186,8 @@ TEST(Calibration, UnknownOffsetsFromATemplateNoiseAndGaps) {
   Eigen::MatrixXd truth;
   const SyntheticOptions so = issue5_noise(7, 200);
   const MarkerTrajectories m = synthesize_markers(sk, t.clip, truth_set, 120, so, &truth);
-  MarkerSet unknown = truth_set;
   // The offsets are unknown; a placement template guesses each one 2 cm (rms) off the truth.
-  std::mt19937 rng(11);
-  std::normal_distribution<double> off(0.0, 0.02 / std::sqrt(3.0) / kMetresPerUnit);
-  for (MarkerSpec& s : unknown.markers) {
-    s.guess = *s.offset + Eigen::Vector3d(off(rng), off(rng), off(rng));
-    s.offset.reset();
-  }
+  const MarkerSet unknown = with_template_guesses(truth_set);
   const std::vector<int> columns = identity_columns(unknown);
   CalibrationOptions co;
   co.robust_scale = 0.02 / kMetresPerUnit;  // 2 cm
@@ -297,13 +303,7 @@ TEST(Calibration, BoneScalesWithUnknownOffsetsAndNoise) {
   Eigen::MatrixXd truth;
   const MarkerTrajectories m = synthesize_markers(subject.skeleton, t.clip, subject.set, 120, issue5_noise(7, 200), &truth);
   // The template guesses the generic skeleton's placement, 2 cm (rms) off.
-  MarkerSet unknown = generic;
-  std::mt19937 rng(11);
-  std::normal_distribution<double> off(0.0, 0.02 / std::sqrt(3.0) / kMetresPerUnit);
-  for (MarkerSpec& s : unknown.markers) {
-    s.guess = *s.offset + Eigen::Vector3d(off(rng), off(rng), off(rng));
-    s.offset.reset();
-  }
+  const MarkerSet unknown = with_template_guesses(generic);
   const std::vector<int> columns = identity_columns(unknown);
   CalibrationOptions co;
   co.robust_scale = 0.02 / kMetresPerUnit;
