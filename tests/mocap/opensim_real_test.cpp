@@ -282,11 +282,11 @@ TEST(OpensimReal, GaitModelScaledOnTheStaticTrial) {
   }
   std::printf("gait2354 90%% model scaled on the static trial (RMS %.1f mm):%s\n", 1e3 * rep.rms_after, listed.c_str());
   EXPECT_LT(rep.rms_after, 0.005);
-
-  const MarkerTrajectories walk = to_skeleton_frame(load_trc(dir + "subject01_walk1.trc"), 1.0, 'y');
-  TrackerOptions to;
+  TrackerOptions to;  // as OpenSim: plain weighted least squares
   to.robust_scale = 10.0;
   to.iterations = 10;
+
+  const MarkerTrajectories walk = to_skeleton_frame(load_trc(dir + "subject01_walk1.trc"), 1.0, 'y');
   auto mean_rms = [&](const Skeleton& sk, const MarkerSet& s) {
     Tracker tracker(sk, s, bind_markers(s, walk, "subject01_walk1.trc"), to);
     const TakeResult take = track_take(tracker, walk);
@@ -294,6 +294,15 @@ TEST(OpensimReal, GaitModelScaledOnTheStaticTrial) {
     for (const FrameReport& fr : take.frames) sum += fr.rms_error / take.frames.size();
     return sum;
   };
+  // The returned skeleton and set are the ones the calibration fitted (segments without markers
+  // of their own, talus and toes, scaled with their parents): the static trial tracks on them
+  // as closely as the calibration fitted it.
+  {
+    Tracker tracker(cal.skeleton, cal.set, bind_markers(cal.set, stat, "subject01_static.trc"), to);
+    double sum = 0;
+    for (const FrameReport& fr : track_take(tracker, stat).frames) sum += fr.rms_error / stat.frame_count();
+    EXPECT_LT(sum, rep.rms_after + 0.0005);
+  }
   const double shrunk = mean_rms(small, set), rescaled = mean_rms(cal.skeleton, cal.set);
   std::printf("gait2354 walk: marker RMS %.1f mm mean on the 90%% model, %.1f mm after scaling it on the static trial\n", 1e3 * shrunk,
               1e3 * rescaled);

@@ -437,3 +437,61 @@ TEST(BatchSmoother, ParallelChainsJoinAtTheSeam) {
   EXPECT_LT(jitter(two, joints), 1.05 * jitter(one, joints));
   EXPECT_LT(jitter(seam, joints), 1.3 * jitter(seam1, joints));
 }
+
+// A short segment without markers of its own shares its parent's scale, and the skeleton
+// calibrate() returns applies that shared scale to the short segment's child too: root → arm
+// (markers) → a 3%-long link (none) → hand (markers), the subject's arm and link 15% longer.
+TEST(Calibration, ShortUnmarkedSegmentScalesWithItsParent) {
+  Skeleton sk;
+  const int root = sk.add_joint("root", -1);
+  Transform t;
+  t.translation = Vec3(0, 1, 0);
+  const int arm = sk.add_joint("arm", root, t);
+  t.translation = Vec3(0, 1, 0);
+  const int link = sk.add_joint("link", arm, t);
+  t.translation = Vec3(0, 0.03f, 0);
+  const int hand = sk.add_joint("hand", link, t);
+  t.translation = Vec3(0, 0.5f, 0);
+  sk.add_joint("tip", hand, t);
+  // A little motion: the arm and the hand swing, the root drifts.
+  Clip clip;
+  for (int j : {arm, hand}) {
+    Track r;
+    r.target = j;
+    r.path = TrackPath::Rotation;
+    r.width = 4;
+    for (int k = 0; k < 30; ++k) {
+      r.times.push_back(k / 30.0f);
+      const Eigen::Quaternionf q(Eigen::AngleAxisf(0.6f * std::sin(0.3f * k + j), Eigen::Vector3f(1, 0, 0.3f * j).normalized()));
+      r.values.insert(r.values.end(), {q.x(), q.y(), q.z(), q.w()});
+    }
+    clip.tracks.push_back(r);
+  }
+  MarkerSet set;
+  auto add = [&](const std::string& name, int joint, Eigen::Vector3d offset) {
+    MarkerSpec m;
+    m.name = name, m.joint = joint, m.joint_name = sk.names[joint], m.offset = offset;
+    set.markers.push_back(m);
+  };
+  for (int k = 0; k < 3; ++k) {
+    add("root" + std::to_string(k), root, Eigen::Vector3d(0.3 * std::cos(2.1 * k), 0.2 * k, 0.3 * std::sin(2.1 * k)));
+    add("arm" + std::to_string(k), arm, Eigen::Vector3d(0.1 * std::cos(2.1 * k), 0.3 + 0.3 * k, 0.1 * std::sin(2.1 * k)));
+    add("hand" + std::to_string(k), hand, Eigen::Vector3d(0.1 * std::cos(2.1 * k), 0.1 + 0.15 * k, 0.1 * std::sin(2.1 * k)));
+  }
+  std::vector<double> truth(sk.size(), 1.0);
+  truth[arm] = truth[link] = 1.15;
+  const Skeleton subject = scale_bones(sk, truth);
+  MarkerSet subject_set = set;
+  for (MarkerSpec& m : subject_set.markers) *m.offset *= truth[m.joint];
+  const MarkerTrajectories m = synthesize_markers(subject, clip, subject_set, 30);
+  CalibrationOptions co;
+  co.robust_scale = 0.05;
+  co.marker_sigma = 0.005;
+  co.last_frame = 29;
+  co.bone_scales = true;
+  const Calibration cal = calibrate(sk, set, identity_columns(set), m, co);
+  EXPECT_NEAR(cal.bone_scales[arm], 1.15, 1e-3);
+  EXPECT_EQ(cal.bone_scales[link], cal.bone_scales[arm]);  // shared
+  for (int j = 1; j < sk.size(); ++j)
+    EXPECT_LT((cal.skeleton.rest[j].translation - subject.rest[j].translation).norm(), 2e-3f) << sk.names[j];
+}

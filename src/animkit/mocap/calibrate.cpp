@@ -258,7 +258,7 @@ Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vec
   for (int j = 0; j < nj && o.bone_scales; ++j)
     if (scale_block[j]) out.bone_scales[j] = *scale_block[j];  // a segment sharing its parent's scale
   out.set = std::move(set);
-  out.skeleton = scale_bones(sk, scale);
+  out.skeleton = scale_bones(sk, out.bone_scales);
   return out;
 }
 
