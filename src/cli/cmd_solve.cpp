@@ -174,8 +174,17 @@ Runner add_solve(CLI::App& app) {
         // The scaled bones replace the skeleton's everywhere downstream: the solve, the scene
         // written with --out and the BVH layout's offsets.
         nlohmann::ordered_json scales = nlohmann::ordered_json::object();
-        for (int j = 0; j < sk.size(); ++j)
+        std::string at_bound;
+        for (int j = 0; j < sk.size(); ++j) {
           if (cal.bone_scales[j] != 1.0) scales[sk.names[j]] = cal.bone_scales[j];
+          if ((cal.bone_scales[j] <= co.min_scale + 1e-9 || cal.bone_scales[j] >= co.max_scale - 1e-9) &&
+              (sk.parents[j] < 0 || cal.bone_scales[sk.parents[j]] != cal.bone_scales[j]))
+            at_bound += (at_bound.empty() ? "" : ", ") + sk.names[j];
+        }
+        // A scale at its bound is the frames failing to measure the segment, not a measurement.
+        if (!at_bound.empty())
+          warn(cal_file + ": --bone-scales: the scale of " + at_bound + " reached its bound (" + std::to_string(co.min_scale) + " or " +
+               std::to_string(co.max_scale) + "); give the markers' offsets or a --calibration-trial that moves those joints");
         report["calibration"]["bone_scales"] = scales;
         scene.skeleton = std::move(cal.skeleton);
         for (int j = 0; j < sk.size(); ++j) {

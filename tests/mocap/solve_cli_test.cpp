@@ -4,6 +4,7 @@
 
 #include "../test_support.h"
 #include "animkit/io/bvh.h"
+#include "animkit/io/load.h"
 #include "animkit/io/trc.h"
 #include "animkit/mocap/calibrate.h"
 #include "animkit/mocap/synthetic.h"
@@ -223,9 +224,44 @@ TEST(SolveCli, BoneScalesFitALargerSubject) {
         EXPECT_NEAR((solved.joints[b].offset - value.get<double>() * original.joints[b].offset).norm(), 0, 1e-5) << name;
   }
   for (const auto& e : j["rms_error_m"]) EXPECT_LT(e.get<double>(), 1e-3);
+  // A glTF output carries the scaled bones in its nodes.
+  const std::string glb = dir.file("out.glb");
+  ASSERT_EQ(test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " + shell_quote(set_json) +
+                          " --bone-scales --out " + shell_quote(glb)).exit_code, 0);
+  const Scene solved_glb = load_scene(glb);
+  for (const auto& [name, value] : scales.items())
+    for (int c = 0; c < s.skeleton.size(); ++c)
+      if (s.skeleton.parents[c] >= 0 && s.skeleton.names[s.skeleton.parents[c]] == name) {
+        const int g = solved_glb.skeleton.find(s.skeleton.names[c]);
+        ASSERT_GE(g, 0) << s.skeleton.names[c];
+        EXPECT_NEAR((solved_glb.skeleton.rest[g].translation.cast<double>() - value.get<double>() * s.skeleton.rest[c].translation.cast<double>()).norm(), 0, 1e-5)
+            << s.skeleton.names[c];
+      }
   // Without the scales the same markers do not fit the skeleton.
   const test::CommandResult plain = test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " +
                                                   shell_quote(set_json) + " --report " + shell_quote(report));
   ASSERT_EQ(plain.exit_code, 0) << plain.err;
   EXPECT_GT(test::read_json(report)["mean_rms_error_m"].get<double>(), 5e-3);
+}
+
+// A subject beyond the scales' bounds (2.5× the skeleton): the scales stop at 2 and the solve
+// says which segments reached the bound rather than pass the clipped sizes off as measured.
+TEST(SolveCli, BoneScalesAtTheirBoundAreReported) {
+  TempDir dir;
+  const std::string bvh = test::shared_path("data/bvh/fairmotion/sinusoidal.bvh");
+  const Scene s = bvh_to_scene(load_bvh(bvh), "c");
+  const Skeleton subject = mocap::scale_bones(s.skeleton, std::vector<double>(s.skeleton.size(), 2.5));
+  const mocap::MarkerSet set = mocap::make_bone_marker_set(s.skeleton, 0.1, 0.1);
+  mocap::MarkerSet subject_set = set;
+  for (mocap::MarkerSpec& mk : subject_set.markers) *mk.offset *= 2.5;
+  MarkerTrajectories m = mocap::synthesize_markers(subject, s.clips[0], subject_set, 60);
+  m.source_units = "m";
+  const std::string trc = dir.file("take.trc"), set_json = dir.file("set.json");
+  save_trc(m, trc);
+  test::write_text(set_json, mocap::format_marker_set(set));
+  const test::CommandResult r =
+      test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " + shell_quote(set_json) + " --bone-scales");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("take.trc: --bone-scales: the scale of "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("reached its bound"), std::string::npos) << r.err;
 }
