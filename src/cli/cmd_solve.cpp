@@ -1,7 +1,7 @@
 // animkit solve MARKERS.(c3d|trc) --skeleton SKEL.(bvh|glb|gltf|osim) [--markerset MAP.json]
 //   [--skeleton-units m|cm|mm|in|METRES_PER_UNIT] [--marker-up y|z] [--calibrate FIRST:LAST] [--calibration-trial TRIAL.(c3d|trc)]
 //   [--placement-prior METRES] [--refine-prior METRES] [--bone-scales [--scale-prior SIGMA]] [--threads N] [--smooth] [--ik-tasks TASKS.xml] [--robust-scale METRES]
-//   [--out MOTION.(bvh|glb)] [--report REPORT.json] [--filled-markers OUT.trc] [--json]
+//   [--out MOTION.(bvh|glb)] [--report REPORT.json] [--save-markerset SET.json] [--filled-markers OUT.trc] [--json]
 #include <unistd.h>
 
 #include <charconv>
@@ -27,7 +27,7 @@ namespace animkit::cli {
 
 Runner add_solve(CLI::App& app) {
   struct Opts {
-    std::string markers, skeleton, markerset, ik_tasks, units = "m", up, calibrate, calibration_trial, out, report, filled;
+    std::string markers, skeleton, markerset, ik_tasks, units = "m", up, calibrate, calibration_trial, out, report, filled, save_set;
     double placement_sigma = 0.01, refine_sigma = 0.004, robust_scale = 0.02, scale_sigma = 0.1;
     int threads = 0;
     bool json = false, smooth = false, bone_scales = false;
@@ -72,6 +72,9 @@ Runner add_solve(CLI::App& app) {
   app.add_option("--out", o->out, "Write the solved motion (.bvh with the skeleton's layout, or .glb/.gltf)");
   app.add_option("--report", o->report, "Write a JSON report (errors per frame and per marker, speed)");
   app.add_option("--filled-markers", o->filled, "Write the markers predicted by the solved skeleton, gaps filled (.trc)");
+  app.add_option("--save-markerset", o->save_set,
+                 "Write the marker set as solved (calibrated offsets; with --bone-scales for the skeleton --out writes), to solve "
+                 "further takes of the session without calibrating again (.json)");
   app.add_flag("--smooth", o->smooth,
                "Batch solve after the per-frame one: windows of 120 frames refined at once with Ceres, joint accelerations "
                "penalised (smoother motion, about 200 frames/s per thread)");
@@ -81,10 +84,10 @@ Runner add_solve(CLI::App& app) {
       throw CLI::RequiredError("--markerset (needed unless --skeleton is an OpenSim .osim model, whose markers are used)");
   });
   return [o]() {
-    for (const std::string* f : {&o->out, &o->report, &o->filled}) {
+    for (const std::string* f : {&o->out, &o->report, &o->filled, &o->save_set}) {
       if (f->empty()) continue;
       const std::string e = file_extension(*f);
-      const bool ok = f == &o->out ? (e == ".bvh" || e == ".glb" || e == ".gltf") : f == &o->report ? e == ".json" : e == ".trc";
+      const bool ok = f == &o->out ? (e == ".bvh" || e == ".glb" || e == ".gltf") : f == &o->filled ? e == ".trc" : e == ".json";
       if (!ok) throw InputError(*f, "output", "unsupported extension \"" + e + "\"");
     }
     const double mpu = parse_length_unit(o->units, "--skeleton-units");
@@ -236,6 +239,10 @@ Runner add_solve(CLI::App& app) {
       }
     }
     if (!o->filled.empty()) save_trc(mocap::filled_markers(tracker, take, metres, set, mpu, up), o->filled);
+    if (!o->save_set.empty()) {
+      const std::string text = mocap::format_marker_set(set);
+      write_file_atomic(o->save_set, [&](std::ostream& out) { out << text; });
+    }
     std::vector<double> rms, mx;
     std::vector<std::string> worst;
     std::vector<int> frames_over_4cm(set.markers.size(), 0);  // biomechanics practice: max marker error < 4 cm

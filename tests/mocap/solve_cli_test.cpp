@@ -113,6 +113,16 @@ TEST(SolveCli, CalibrationTrialCalibratesOnAnotherFile) {
   EXPECT_EQ(j["calibration"]["file"].get<std::string>(), trial_trc);
   EXPECT_LE(j["calibration"]["frames"].get<int>(), trial.frame_count());
   for (const auto& e : j["rms_error_m"]) EXPECT_LT(e.get<double>(), 1e-3);  // the take fits with the trial's offsets
+  // --save-markerset keeps that calibration: the next take of the session solves with it as it is.
+  const std::string saved = fx.dir.file("saved.json"), report2 = fx.dir.file("r2.json");
+  ASSERT_EQ(test::run_cli(base + " --calibration-trial " + shell_quote(trial_trc) + " --refine-prior 0 --save-markerset " +
+                          shell_quote(saved)).exit_code, 0);
+  const test::CommandResult again = test::run_cli("solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " +
+                                                  shell_quote(saved) + " --report " + shell_quote(report2));
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  const nlohmann::json j2 = test::read_json(report2);
+  EXPECT_FALSE(j2.contains("calibration"));
+  for (const auto& e : j2["rms_error_m"]) EXPECT_LT(e.get<double>(), 1e-3);
   // Its frames are the trial's: a range past its end is an error naming it.
   const test::CommandResult past = test::run_cli(base + " --calibration-trial " + shell_quote(trial_trc) + " --calibrate " +
                                                  std::to_string(trial.frame_count()) + ":" + std::to_string(trial.frame_count() + 5));
@@ -134,6 +144,7 @@ TEST(SolveCli, BadInputExitsOneNamingThePlaceAndWritesNothing) {
   expect_error(fx.base() + " --skeleton-units furlong --out " + shell_quote(out), "--skeleton-units");
   expect_error(fx.base() + " --calibrate 5:2 --out " + shell_quote(out), "--calibrate");
   expect_error(fx.base() + " --out " + shell_quote(fx.dir.file("out.fbx")), "unsupported extension");
+  expect_error(fx.base() + " --save-markerset " + shell_quote(fx.dir.file("set.txt")), "unsupported extension");
   test::write_text(fx.dir.file("badset.json"), R"({"markers": [{"name": "x", "joint": "NoSuchJoint"}]})");
   expect_error("solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " + shell_quote(fx.dir.file("badset.json")),
                "markers[0].joint: the skeleton has no joint \"NoSuchJoint\"");
@@ -224,6 +235,14 @@ TEST(SolveCli, BoneScalesFitALargerSubject) {
         EXPECT_NEAR((solved.joints[b].offset - value.get<double>() * original.joints[b].offset).norm(), 0, 1e-5) << name;
   }
   for (const auto& e : j["rms_error_m"]) EXPECT_LT(e.get<double>(), 1e-3);
+  // The scaled skeleton (--out) and the set as solved (--save-markerset) solve the take again
+  // without calibrating.
+  const std::string saved = dir.file("saved.json"), report2 = dir.file("r2.json");
+  ASSERT_EQ(test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " + shell_quote(set_json) +
+                          " --bone-scales --save-markerset " + shell_quote(saved)).exit_code, 0);
+  ASSERT_EQ(test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(out) + " --markerset " + shell_quote(saved) +
+                          " --report " + shell_quote(report2)).exit_code, 0);
+  for (const auto& e : test::read_json(report2)["rms_error_m"]) EXPECT_LT(e.get<double>(), 1e-3);
   // A glTF output carries the scaled bones in its nodes.
   const std::string glb = dir.file("out.glb");
   ASSERT_EQ(test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " + shell_quote(set_json) +
