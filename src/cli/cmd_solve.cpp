@@ -77,7 +77,7 @@ Runner add_solve(CLI::App& app) {
                  "further takes of the session without calibrating again (.json)");
   app.add_flag("--smooth", o->smooth,
                "Batch solve after the per-frame one: windows of 120 frames refined at once with Ceres, joint accelerations "
-               "penalised (smoother motion, about 200 frames/s per thread)");
+               "penalised (smoother motion, about 270 frames/s per thread)");
   app.add_flag("--json", o->json, "Print the report summary as JSON");
   app.parse_complete_callback([o] {
     if (o->markerset.empty() && file_extension(o->skeleton) != ".osim")

@@ -53,6 +53,102 @@ struct MarkerResidual {
   }
 };
 
+// MarkerResidual with analytic Jacobians (the same parameter blocks), for the solves: one
+// forward pass of FK along the chain, then each block's derivative from the frames it left.
+// Automatic differentiation spent a quarter of the batch solve on this residual. The ambient
+// Jacobian of a quaternion block is that of Eigen's q·v·q⁻¹ formula,
+// v' = v + 2w (u × v) + 2 u × (u × v), as automatic differentiation sees it; Ceres' quaternion
+// manifold maps it to the tangent space.
+class MarkerCost final : public ceres::CostFunction {
+ public:
+  explicit MarkerCost(MarkerResidual f) : f_(std::move(f)) {
+    const size_t n = f_.chain.size();
+    int scales = 0;
+    for (const auto& l : f_.chain) scales = std::max(scales, l.scale + 1);
+    mutable_parameter_block_sizes()->push_back(3);
+    for (size_t k = 0; k < n; ++k) mutable_parameter_block_sizes()->push_back(4);
+    mutable_parameter_block_sizes()->push_back(3);
+    for (int k = 0; k < scales; ++k) mutable_parameter_block_sizes()->push_back(1);
+    set_num_residuals(3);
+  }
+  const MarkerResidual& functor() const { return f_; }
+
+  bool Evaluate(double const* const* p, double* residual, double** jacobians) const override {
+    using V3 = Eigen::Vector3d;
+    using M3 = Eigen::Matrix3d;
+    const auto& chain = f_.chain;
+    const size_t n = chain.size();
+    // The frames the forward pass leaves, for the Jacobians: on the stack for any body's chain,
+    // per thread for longer ones (no allocation in the solver's loop either way).
+    constexpr size_t kStack = 48;
+    M3 R_stack[kStack], A_stack[kStack];
+    V3 p_stack[kStack];
+    thread_local std::vector<M3> R_heap, A_heap;
+    thread_local std::vector<V3> p_heap;
+    if (n > kStack) R_heap.resize(n), A_heap.resize(n), p_heap.resize(n);
+    M3* R_ = n > kStack ? R_heap.data() : R_stack;
+    M3* A_ = n > kStack ? A_heap.data() : A_stack;
+    V3* p_ = n > kStack ? p_heap.data() : p_stack;
+    V3 pos = V3::Zero();
+    M3 rot = M3::Identity();
+    double scale = 1;
+    for (size_t k = 0; k < n; ++k) {
+      const auto& l = chain[k];
+      V3 t = l.t * scale;
+      const M3 placement = l.r.toRotationMatrix();
+      if (k == 0) t += placement * V3(p[0][0], p[0][1], p[0][2]);
+      pos += rot * t;
+      A_[k] = rot * placement;
+      const Eigen::Quaterniond q(p[1 + k][3], p[1 + k][0], p[1 + k][1], p[1 + k][2]);
+      rot = A_[k] * q.toRotationMatrix();
+      R_[k] = rot;
+      p_[k] = pos;
+      scale = l.scale >= 0 ? p[2 + n + l.scale][0] : 1.0;
+    }
+    const V3 offset(p[1 + n][0], p[1 + n][1], p[1 + n][2]);
+    const V3 world = pos + rot * (offset * scale);
+    Eigen::Map<V3>{residual} = world - f_.observed;
+    if (!jacobians) return true;
+    using J3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
+    using J4 = Eigen::Matrix<double, 3, 4, Eigen::RowMajor>;
+    if (jacobians[0]) Eigen::Map<J3>{jacobians[0]} = chain[0].r.toRotationMatrix();
+    for (size_t k = 0; k < n; ++k) {
+      if (!jacobians[1 + k]) continue;
+      // The point in joint k's moved frame before its motion: v with world = p_k + A_k M(q) v.
+      const Eigen::Quaterniond q(p[1 + k][3], p[1 + k][0], p[1 + k][1], p[1 + k][2]);
+      const V3 v = q.toRotationMatrix().transpose() * (A_[k].transpose() * (world - p_[k]));
+      const V3 u = q.vec();
+      const double w = q.w();
+      M3 du = -2 * w * skew(v) + 2 * (u.dot(v) * M3::Identity() + u * v.transpose() - 2 * v * u.transpose());
+      J4 j;
+      j.leftCols<3>() = A_[k] * du;
+      j.col(3) = A_[k] * (2 * u.cross(v));
+      Eigen::Map<J4>{jacobians[1 + k]} = j;
+    }
+    if (jacobians[1 + n]) Eigen::Map<J3>{jacobians[1 + n]} = rot * scale;
+    // A scale block multiplies the next link's translation (in the frame of the joint that
+    // carries it) and, on the chain's last joint, the offset; shared blocks sum.
+    for (size_t b = 2 + n; b < static_cast<size_t>(parameter_block_sizes().size()); ++b)
+      if (jacobians[b]) Eigen::Map<V3>{jacobians[b]}.setZero();
+    for (size_t k = 0; k < n; ++k) {
+      const int sb = chain[k].scale;
+      if (sb < 0 || !jacobians[2 + n + sb]) continue;
+      Eigen::Map<V3> js(jacobians[2 + n + sb]);
+      if (k + 1 < n) js += R_[k] * chain[k + 1].t;
+      else js += rot * offset;
+    }
+    return true;
+  }
+
+ private:
+  static Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+    Eigen::Matrix3d m;
+    m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+    return m;
+  }
+  MarkerResidual f_;
+};
+
 // A weak pull of a joint rotation towards the rest pose. The data cannot see a segment's twist
 // about its own bone when the twist is matched by rotating the segment's marker offsets the
 // other way (the joints below lie on the bone axis and do not move): a gauge freedom that leaves
@@ -153,19 +249,14 @@ inline const MarkerResidual* add_marker_residual(ceres::Problem& problem, const 
                                                  const Eigen::Vector3d& observed, PoseBlocks& pose, double* offset, double weight,
                                                  double robust_scale, std::vector<double*>* blocks_out = nullptr,
                                                  const std::vector<double*>& scales = {}) {
-  auto* f = new MarkerResidual;
-  f->chain = chain_links(model, chain, scales);
-  f->observed = observed;
-  auto* cost = new ceres::DynamicAutoDiffCostFunction<MarkerResidual, 4>(f);
+  MarkerResidual f;
+  f.chain = chain_links(model, chain, scales);
+  f.observed = observed;
+  auto* cost = new MarkerCost(std::move(f));
   std::vector<double*> blocks = marker_blocks(chain, pose, offset, scales);
-  cost->AddParameterBlock(3);
-  for (size_t k = 0; k < chain.size(); ++k) cost->AddParameterBlock(4);
-  cost->AddParameterBlock(3);
-  for (size_t k = 2 + chain.size(); k < blocks.size(); ++k) cost->AddParameterBlock(1);
-  cost->SetNumResiduals(3);
   problem.AddResidualBlock(cost, new ceres::ScaledLoss(new ceres::CauchyLoss(robust_scale), weight, ceres::TAKE_OWNERSHIP), blocks);
   if (blocks_out) *blocks_out = std::move(blocks);
-  return f;
+  return &cost->functor();
 }
 
 // Whether the model is what PoseBlocks holds: Free roots and Ball joints only.
