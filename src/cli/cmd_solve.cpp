@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <charconv>
+#include <sstream>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -58,7 +59,7 @@ Runner add_solve(CLI::App& app) {
       ->capture_default_str();
   app.add_flag("--bone-scales", o->bone_scales,
                "Calibration: also fit a length scale per bone, for a skeleton that is not the subject's own (calibrates on the "
-               "first second unless --calibrate says otherwise); the solved motion carries the scaled bones");
+               "first second unless --calibrate or --calibration-trial says otherwise); the solved motion carries the scaled bones");
   app.add_option("--scale-prior", o->scale_sigma,
                  "With --bone-scales: how far (1 sigma, as a fraction) a segment's scale may move from 1 against a 5 mm marker residual")
       ->check(CLI::PositiveNumber)
@@ -101,8 +102,10 @@ Runner add_solve(CLI::App& app) {
       if (m.frame_count() == 0 || m.marker_count() == 0) throw InputError(path, "", "no marker data");
       return m;
     };
+    // The markers' up axis: --marker-up, else what the file says (C3D), else y.
+    auto up_of = [&](const MarkerTrajectories& m) { return !o->up.empty() ? o->up[0] : m.up_axis ? m.up_axis : 'y'; };
     const MarkerTrajectories metres = load_metres(o->markers);
-    const char up = !o->up.empty() ? o->up[0] : metres.up_axis ? metres.up_axis : 'y';
+    const char up = up_of(metres);
     const MarkerTrajectories markers = mocap::to_skeleton_frame(metres, mpu, up);
     // Skeleton.
     const std::string sext = file_extension(o->skeleton);
@@ -137,7 +140,7 @@ Runner add_solve(CLI::App& app) {
       std::vector<int> trial_columns;
       if (trial) {
         const MarkerTrajectories t = load_metres(o->calibration_trial);
-        trial_markers = mocap::to_skeleton_frame(t, mpu, !o->up.empty() ? o->up[0] : t.up_axis ? t.up_axis : 'y');
+        trial_markers = mocap::to_skeleton_frame(t, mpu, up_of(t));
         trial_columns = mocap::bind_markers(set, trial_markers, o->calibration_trial);
       }
       const MarkerTrajectories& cal_markers = trial ? trial_markers : markers;
@@ -185,9 +188,12 @@ Runner add_solve(CLI::App& app) {
             at_bound += (at_bound.empty() ? "" : ", ") + sk.names[j];
         }
         // A scale at its bound is the frames failing to measure the segment, not a measurement.
-        if (!at_bound.empty())
-          warn(cal_file + ": --bone-scales: the scale of " + at_bound + " reached its bound (" + std::to_string(co.min_scale) + " or " +
-               std::to_string(co.max_scale) + "); give the markers' offsets or a --calibration-trial that moves those joints");
+        if (!at_bound.empty()) {
+          std::ostringstream msg;
+          msg << cal_file << ": --bone-scales: the scale of " << at_bound << " reached its bound (" << co.min_scale << " or "
+              << co.max_scale << "); give the markers' offsets or a --calibration-trial that moves those joints";
+          warn(msg.str());
+        }
         report["calibration"]["bone_scales"] = scales;
         scene.skeleton = std::move(cal.skeleton);
         for (int j = 0; j < sk.size(); ++j) {

@@ -282,5 +282,5 @@ TEST(SolveCli, BoneScalesAtTheirBoundAreReported) {
       test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " + shell_quote(set_json) + " --bone-scales");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("take.trc: --bone-scales: the scale of "), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("reached its bound"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("reached its bound (0.5 or 2)"), std::string::npos) << r.err;
 }
