@@ -203,23 +203,44 @@ TEST(SolveCli, OpensimModelWithItsMarkersAndIkTasks) {
   EXPECT_NE(usage.err.find("--markerset"), std::string::npos) << usage.err;
 }
 
+namespace {
+
+// A take of a subject `factor` times the fairmotion skeleton (every segment, and the marker
+// set's offsets with them), with the set as placed on the skeleton itself (offsets known).
+struct ScaledTake {
+  TempDir dir;
+  std::string bvh = test::shared_path("data/bvh/fairmotion/sinusoidal.bvh");
+  Scene scene;
+  std::string trc, set_json;
+  explicit ScaledTake(double factor) {
+    scene = bvh_to_scene(load_bvh(bvh), "c");
+    const Skeleton subject = mocap::scale_bones(scene.skeleton, std::vector<double>(scene.skeleton.size(), factor));
+    const mocap::MarkerSet set = mocap::make_bone_marker_set(scene.skeleton, 0.1, 0.1);
+    mocap::MarkerSet subject_set = set;
+    for (mocap::MarkerSpec& mk : subject_set.markers) *mk.offset *= factor;
+    MarkerTrajectories m = mocap::synthesize_markers(subject, scene.clips[0], subject_set, 60);
+    m.source_units = "m";
+    trc = dir.file("take.trc");
+    set_json = dir.file("set.json");
+    save_trc(m, trc);
+    test::write_text(set_json, mocap::format_marker_set(set));
+  }
+  std::string base() const { return "solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " + shell_quote(set_json); }
+};
+
+}  // namespace
+
 // --bone-scales: markers from a subject 10% larger than the skeleton (every segment, and the
 // marker set's offsets with them), offsets known. Calibration finds the scale of every segment
 // the markers measure, the report lists them and the solved BVH carries the scaled offsets, so
 // the markers are fitted again.
 TEST(SolveCli, BoneScalesFitALargerSubject) {
-  TempDir dir;
-  const std::string bvh = test::shared_path("data/bvh/fairmotion/sinusoidal.bvh");
-  const Scene s = bvh_to_scene(load_bvh(bvh), "c");
-  const Skeleton subject = mocap::scale_bones(s.skeleton, std::vector<double>(s.skeleton.size(), 1.1));
-  const mocap::MarkerSet set = mocap::make_bone_marker_set(s.skeleton, 0.1, 0.1);
-  mocap::MarkerSet subject_set = set;
-  for (mocap::MarkerSpec& mk : subject_set.markers) *mk.offset *= 1.1;
-  MarkerTrajectories m = mocap::synthesize_markers(subject, s.clips[0], subject_set, 60);
-  m.source_units = "m";
-  const std::string trc = dir.file("take.trc"), set_json = dir.file("set.json"), out = dir.file("out.bvh"), report = dir.file("r.json");
-  save_trc(m, trc);
-  test::write_text(set_json, mocap::format_marker_set(set));
+  const ScaledTake take(1.1);
+  const TempDir& dir = take.dir;
+  const std::string& bvh = take.bvh;
+  const Scene& s = take.scene;
+  const std::string &trc = take.trc, &set_json = take.set_json;
+  const std::string out = dir.file("out.bvh"), report = dir.file("r.json");
   const test::CommandResult r = test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " +
                                               shell_quote(set_json) + " --bone-scales --out " + shell_quote(out) + " --report " +
                                               shell_quote(report));
@@ -266,20 +287,8 @@ TEST(SolveCli, BoneScalesFitALargerSubject) {
 // A subject beyond the scales' bounds (2.5× the skeleton): the scales stop at 2 and the solve
 // says which segments reached the bound rather than pass the clipped sizes off as measured.
 TEST(SolveCli, BoneScalesAtTheirBoundAreReported) {
-  TempDir dir;
-  const std::string bvh = test::shared_path("data/bvh/fairmotion/sinusoidal.bvh");
-  const Scene s = bvh_to_scene(load_bvh(bvh), "c");
-  const Skeleton subject = mocap::scale_bones(s.skeleton, std::vector<double>(s.skeleton.size(), 2.5));
-  const mocap::MarkerSet set = mocap::make_bone_marker_set(s.skeleton, 0.1, 0.1);
-  mocap::MarkerSet subject_set = set;
-  for (mocap::MarkerSpec& mk : subject_set.markers) *mk.offset *= 2.5;
-  MarkerTrajectories m = mocap::synthesize_markers(subject, s.clips[0], subject_set, 60);
-  m.source_units = "m";
-  const std::string trc = dir.file("take.trc"), set_json = dir.file("set.json");
-  save_trc(m, trc);
-  test::write_text(set_json, mocap::format_marker_set(set));
-  const test::CommandResult r =
-      test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " + shell_quote(set_json) + " --bone-scales");
+  const ScaledTake take(2.5);
+  const test::CommandResult r = test::run_cli(take.base() + " --bone-scales");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("take.trc: --bone-scales: the scale of "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("reached its bound (0.5 or 2)"), std::string::npos) << r.err;
