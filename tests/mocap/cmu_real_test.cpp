@@ -260,7 +260,7 @@ TEST(CmuReal, SubjectSetRefinedWithBoneScalesFitsEveryFrameCloser) {
 // Calibrating the segments' scales on the first 2 s of the real markers brings the legs and
 // arms back to the subject's size and the motion back to CMU's solution; the offsets alone
 // (here given, so unchanged) cannot. Measured 2026-12-16: thighs and shins within 1.3% of the
-// subject's, upper arms and forearms within 4.8%; 25.8 mm from CMU's solution (77.2 mm
+// subject's, upper arms and forearms within 4.8%; 25.6 mm from CMU's solution (77.2 mm
 // unscaled), marker RMS under 2 cm on 100% of the judged frames (0%), max under 4 cm on 84.1%.
 // With the offsets calibrated too (from the template) 2 s of hops cannot tell a segment's size
 // from its markers' depth: the scales overshoot (1.15–1.49 for 1.11).
