@@ -176,8 +176,18 @@ Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vec
 
   ceres::Problem problem;
   const std::vector<std::vector<int>> chains = detail::root_chains(model);
-  double before = 0;
-  int residuals = 0;
+  // Every marker residual with its blocks, to evaluate the plain (unrobustified) RMS before and
+  // after the solve. The functors live in the problem's cost functions.
+  std::vector<std::pair<const MarkerResidual*, std::vector<double*>>> evaluated;
+  auto sum_of_squares = [&] {
+    double sum = 0;
+    for (const auto& [f, blocks] : evaluated) {
+      double r[3];
+      (*f)(blocks.data(), r);
+      sum += r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    }
+    return sum;
+  };
   for (size_t k = 0; k < frames.size(); ++k) {
     for (int i = 0; i < nm; ++i) {
       if (columns[i] < 0 || !m.valid(frames[k], columns[i]) || set.markers[i].weight <= 0) continue;
@@ -187,12 +197,11 @@ Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vec
       std::vector<double*> blocks;
       const MarkerResidual* f = detail::add_marker_residual(problem, model, chain, m.at(frames[k], columns[i]), pose[k], offsets[i].data(),
                                                             set.markers[i].weight, o.robust_scale, &blocks, scale_block);
-      double r[3];
-      (*f)(blocks.data(), r);
-      before += r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-      ++residuals;
+      evaluated.emplace_back(f, std::move(blocks));
     }
   }
+  const int residuals = static_cast<int>(evaluated.size());
+  const double before = sum_of_squares();
   if (residuals == 0) throw InputError("", "--calibrate", "no visible markers in the calibration frames");
   for (size_t k = 0; k < frames.size(); ++k)
     for (int j = 0; j < nj; ++j)
@@ -235,21 +244,8 @@ Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vec
   if (report) {
     report->frames_used = static_cast<int>(frames.size());
     report->rms_before = std::sqrt(before / residuals);
-    // Ceres' final cost is robustified; recompute the plain RMS at the solution.
-    double after = 0;
-    for (size_t k = 0; k < frames.size(); ++k)
-      for (int i = 0; i < nm; ++i) {
-        if (columns[i] < 0 || !m.valid(frames[k], columns[i]) || set.markers[i].weight <= 0) continue;
-        MarkerResidual f;
-        const std::vector<int>& chain = chains[set.markers[i].joint];
-        f.chain = detail::chain_links(model, chain, scale_block);
-        f.observed = m.at(frames[k], columns[i]);
-        const std::vector<double*> blocks = detail::marker_blocks(chain, pose[k], offsets[i].data(), scale_block);
-        double r[3];
-        f(blocks.data(), r);
-        after += r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-      }
-    report->rms_after = std::sqrt(after / residuals);
+    // Ceres' final cost is robustified; the plain RMS at the solution, over the same residuals.
+    report->rms_after = std::sqrt(sum_of_squares() / residuals);
     report->ceres_iterations = static_cast<int>(summary.iterations.size());
     report->ceres_summary = summary.BriefReport();
   }

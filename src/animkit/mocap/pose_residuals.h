@@ -70,6 +70,7 @@ class MarkerCost final : public ceres::CostFunction {
     mutable_parameter_block_sizes()->push_back(3);
     for (int k = 0; k < scales; ++k) mutable_parameter_block_sizes()->push_back(1);
     set_num_residuals(3);
+    for (const auto& l : f_.chain) placement_.push_back(l.r.toRotationMatrix());  // constant: once, not per evaluation
   }
   const MarkerResidual& functor() const { return f_; }
 
@@ -81,26 +82,26 @@ class MarkerCost final : public ceres::CostFunction {
     // The frames the forward pass leaves, for the Jacobians: on the stack for any body's chain,
     // per thread for longer ones (no allocation in the solver's loop either way).
     constexpr size_t kStack = 48;
-    M3 R_stack[kStack], A_stack[kStack];
+    M3 R_stack[kStack], A_stack[kStack], M_stack[kStack];
     V3 p_stack[kStack];
-    thread_local std::vector<M3> R_heap, A_heap;
+    thread_local std::vector<M3> R_heap, A_heap, M_heap;
     thread_local std::vector<V3> p_heap;
-    if (n > kStack) R_heap.resize(n), A_heap.resize(n), p_heap.resize(n);
-    M3* R_ = n > kStack ? R_heap.data() : R_stack;
-    M3* A_ = n > kStack ? A_heap.data() : A_stack;
-    V3* p_ = n > kStack ? p_heap.data() : p_stack;
+    if (n > kStack) R_heap.resize(n), A_heap.resize(n), M_heap.resize(n), p_heap.resize(n);
+    M3* R_ = n > kStack ? R_heap.data() : R_stack;  // world rotation after joint k
+    M3* A_ = n > kStack ? A_heap.data() : A_stack;  // world rotation before joint k's motion
+    M3* M_ = n > kStack ? M_heap.data() : M_stack;  // joint k's motion
+    V3* p_ = n > kStack ? p_heap.data() : p_stack;  // joint k's world position
     V3 pos = V3::Zero();
     M3 rot = M3::Identity();
     double scale = 1;
     for (size_t k = 0; k < n; ++k) {
       const auto& l = chain[k];
       V3 t = l.t * scale;
-      const M3 placement = l.r.toRotationMatrix();
-      if (k == 0) t += placement * V3(p[0][0], p[0][1], p[0][2]);
+      if (k == 0) t += placement_[0] * V3(p[0][0], p[0][1], p[0][2]);
       pos += rot * t;
-      A_[k] = rot * placement;
-      const Eigen::Quaterniond q(p[1 + k][3], p[1 + k][0], p[1 + k][1], p[1 + k][2]);
-      rot = A_[k] * q.toRotationMatrix();
+      A_[k] = rot * placement_[k];
+      M_[k] = Eigen::Quaterniond(p[1 + k][3], p[1 + k][0], p[1 + k][1], p[1 + k][2]).toRotationMatrix();
+      rot = A_[k] * M_[k];
       R_[k] = rot;
       p_[k] = pos;
       scale = l.scale >= 0 ? p[2 + n + l.scale][0] : 1.0;
@@ -111,14 +112,13 @@ class MarkerCost final : public ceres::CostFunction {
     if (!jacobians) return true;
     using J3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
     using J4 = Eigen::Matrix<double, 3, 4, Eigen::RowMajor>;
-    if (jacobians[0]) Eigen::Map<J3>{jacobians[0]} = chain[0].r.toRotationMatrix();
+    if (jacobians[0]) Eigen::Map<J3>{jacobians[0]} = placement_[0];
     for (size_t k = 0; k < n; ++k) {
       if (!jacobians[1 + k]) continue;
       // The point in joint k's moved frame before its motion: v with world = p_k + A_k M(q) v.
-      const Eigen::Quaterniond q(p[1 + k][3], p[1 + k][0], p[1 + k][1], p[1 + k][2]);
-      const V3 v = q.toRotationMatrix().transpose() * (A_[k].transpose() * (world - p_[k]));
-      const V3 u = q.vec();
-      const double w = q.w();
+      const V3 v = M_[k].transpose() * (A_[k].transpose() * (world - p_[k]));
+      const V3 u(p[1 + k][0], p[1 + k][1], p[1 + k][2]);
+      const double w = p[1 + k][3];
       M3 du = -2 * w * skew(v) + 2 * (u.dot(v) * M3::Identity() + u * v.transpose() - 2 * v * u.transpose());
       J4 j;
       j.leftCols<3>() = A_[k] * du;
@@ -147,6 +147,7 @@ class MarkerCost final : public ceres::CostFunction {
     return m;
   }
   MarkerResidual f_;
+  std::vector<Eigen::Matrix3d> placement_;  // each link's placement rotation
 };
 
 // A weak pull of a joint rotation towards the rest pose. The data cannot see a segment's twist
