@@ -4,7 +4,7 @@ if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "ANIMKIT_FUZZ needs clang (CMAKE_CXX_COMPILER=clang++)")
 endif()
 get_filename_component(ANIMKIT_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" ABSOLUTE)
-set(ANIMKIT_FUZZ_SECONDS 30 CACHE STRING "Seconds of mutation per fuzz target in the test suite")
+set(ANIMKIT_FUZZ_SECONDS 45 CACHE STRING "Seconds of mutation per fuzz target in the test suite")
 
 # animkit_fuzz_target(name GLOBS glob... [SEEDS script]): builds <name>_fuzz from <name>_fuzz.cpp and adds
 # two tests: fuzz.<name>.corpus (make the seeds) and fuzz.<name>.run (every seed, then
@@ -16,7 +16,7 @@ function(animkit_fuzz_target name)
   target_link_options(${name}_fuzz PRIVATE -fsanitize=fuzzer)
   set(corpus ${CMAKE_CURRENT_BINARY_DIR}/${name}_corpus)
   add_test(NAME fuzz.${name}.corpus
-           COMMAND ${CMAKE_COMMAND} -DSHARED=${ANIMKIT_SHARED_DIR} -DOUT=${corpus} "-DGLOBS=${F_GLOBS}" "-DSEEDS=${F_SEEDS}"
+           COMMAND ${CMAKE_COMMAND} -DSHARED=${ANIMKIT_SHARED_DIR} -DSOURCE=${PROJECT_SOURCE_DIR} -DOUT=${corpus} "-DGLOBS=${F_GLOBS}" "-DSEEDS=${F_SEEDS}"
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/make_corpus.cmake)
   set_tests_properties(fuzz.${name}.corpus PROPERTIES FIXTURES_SETUP ${name}_corpus LABELS fuzz)
   add_test(NAME fuzz.${name}.run
@@ -33,3 +33,7 @@ animkit_fuzz_target(trc GLOBS "data/markers/*.trc")
 animkit_fuzz_target(osim GLOBS "data/markers/*.osim")
 # No OBJ files in the shared data: obj_seeds.cmake writes small cages and meshes instead.
 animkit_fuzz_target(obj GLOBS "data/*.obj" SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/obj_seeds.cmake)
+animkit_fuzz_target(iktasks GLOBS "data/markers/*.xml")
+# Marker sets are read against a skeleton: CMU 01_01's, whose joints the shipped sets name.
+animkit_fuzz_target(markerset SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/markerset_seeds.cmake)
+target_compile_definitions(markerset_fuzz PRIVATE ANIMKIT_FUZZ_SKELETON="${ANIMKIT_SHARED_DIR}/data/bvh/cmu/01_01.bvh")

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "animkit/deform/skinning.h"
+#include "animkit/io/load.h"
 #include "animkit/scene/scene.h"
 
 namespace animkit::cli {
@@ -30,6 +31,19 @@ double parse_length_unit(const std::string& text, const std::string& option);
 /// `--skinning lbs|dqs|rigid` on every verb that poses a mesh; the choice lands in `*method`
 /// (default linear blend).
 void add_skinning_option(CLI::App& app, SkinningMethod* method);
+
+/// `--allow-external-uris` on every verb that loads a scene.
+void add_load_options(CLI::App& app, LoadOptions* options);
+
+/// The JSON text of a result, after checking that every number in it is finite (else InputError
+/// naming `source` and the JSON path: exit 0 means every number written is finite); strings
+/// that are not UTF-8 are replaced, never an abort.
+std::string json_text(const nlohmann::ordered_json& j, int indent, const std::string& source);
+/// json_text() and a newline on stdout.
+void print_json(const nlohmann::ordered_json& j, int indent, const std::string& source);
+
+/// Every floating-point option of every verb refuses nan, inf and out-of-range numbers.
+void require_finite_options(CLI::App& app);
 
 /// Mat4 as 16 numbers, column-major.
 nlohmann::ordered_json matrix_json(const Mat4& m);

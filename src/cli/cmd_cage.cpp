@@ -98,7 +98,7 @@ static int write_rig(const CageOpts& o) {
                                 {"cage_vertices", cage.positions.rows()}, {"cage_faces", F.rows()},
                                 {"keys", times.size()}, {"clip", rig.clips.empty() ? "" : rig.clips[0].name},
                                 {"duration", duration}, {"weights_seconds", weights_s}};
-    std::printf("%s\n", j.dump(2).c_str());
+    print_json(j, 2, o.out);
   } else {
     std::printf("wrote %s (cage rig: %lld vertices in a %lld-vertex cage, %s coordinates, %zu keys over %.3g s)\n",
                 o.out.c_str(), static_cast<long long>(mesh.positions.rows()), static_cast<long long>(cage.positions.rows()),
@@ -173,7 +173,7 @@ Runner add_cage(CLI::App& app) {
                                   {"stored_weights", w.stored()}, {"sparsify", o->sparsify},
                                   {"weights_seconds", weights_s}, {"deform_seconds", deform_s}};
       if (!o->weights_out.empty()) j["weights_out"] = o->weights_out;
-      std::printf("%s\n", j.dump(2).c_str());
+      print_json(j, 2, o->out);
     } else {
       std::printf("wrote %s (%lld vertices, %s coordinates in a %lld-vertex, %lld-face cage: %.3g s, deformation %.3g ms)\n",
                   o->out.c_str(), static_cast<long long>(mesh.positions.rows()), to_string(method),

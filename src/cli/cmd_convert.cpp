@@ -18,8 +18,10 @@ Runner add_convert(CLI::App& app) {
     double scale = 1, fps = 0;
     std::optional<double> start, end;
     bool json = false;
+    LoadOptions load;
   };
   auto o = std::make_shared<Opts>();
+  add_load_options(app, &o->load);
   app.add_option("IN", o->in, "Input (.bvh, .gltf, .glb)")->required();
   app.add_option("OUT", o->out, "Output (.bvh, .gltf, .glb)")->required();
   app.add_option("--clip", o->clip, "Clip to write to BVH (name or index; default the first)");
@@ -36,7 +38,7 @@ Runner add_convert(CLI::App& app) {
     const std::string out_ext = file_extension(o->out);
     if (out_ext != ".bvh" && out_ext != ".gltf" && out_ext != ".glb")
       throw InputError(o->out, "OUT", "unknown output type \"" + out_ext + "\" (animkit writes .bvh, .gltf and .glb)");
-    Scene s = load_scene(o->in);
+    Scene s = load_scene(o->in, o->load);
     if (o->up == "z") rotate_scene(s, z_up_to_y_up());
     if (o->scale != 1) scale_scene(s, static_cast<float>(o->scale));
     const Clip* clip = nullptr;
@@ -74,7 +76,7 @@ Runner add_convert(CLI::App& app) {
     if (o->json) {
       nlohmann::ordered_json j = {{"in", o->in}, {"out", o->out}, {"nodes", s.nodes.size()}, {"clips", s.clips.size()},
                                   {"frames", frames}};
-      std::printf("%s\n", j.dump(2).c_str());
+      print_json(j, 2, o->in);
     } else {
       std::printf("wrote %s (%zu nodes, %zu frames)\n", o->out.c_str(), s.nodes.size(), frames);
     }

@@ -59,7 +59,7 @@ Runner add_demo(CLI::App& app) {
                                   {"vertices", prim.vertex_count()}, {"triangles", prim.triangle_count()},
                                   {"clip", walk.name}, {"duration", walk.duration()}};
       if (!gif.empty()) j["gif"] = gif;
-      std::printf("%s\n", j.dump(2).c_str());
+      print_json(j, 2, glb);
     } else {
       std::printf("wrote %s (%zu joints, %zu vertices, %zu triangles, 1 blend shape, clip \"%s\" %.2f s)\n", glb.c_str(),
                   scene.skins[0].joints.size(), prim.vertex_count(), prim.triangle_count(), walk.name.c_str(), walk.duration());

@@ -46,6 +46,8 @@ TargetSpec parse_target(const std::string& text, const Skeleton& sk, const std::
     const double d = std::strtod(item.c_str(), &end);
     if (item.empty() || end != item.c_str() + item.size()) throw InputError("", where, "\"" + item + "\" is not a number");
     if (!std::isfinite(d)) throw InputError("", where, "coordinates must be finite (got \"" + item + "\")");
+    // Squared distances must stay finite in the solver: no scene is a million light-years wide.
+    if (std::abs(d) > 1e15) throw InputError("", where, "\"" + item + "\" is beyond animkit's limit of 1e15 for coordinates");
     v.push_back(d);
     pos = comma + 1;
   }
@@ -110,8 +112,10 @@ Runner add_ik(CLI::App& app) {
     std::vector<std::string> targets, locks;
     bool json = false, root_translates = false;
     SkinningMethod skinning = SkinningMethod::Linear;
+    LoadOptions load;
   };
   auto o = std::make_shared<Opts>();
+  add_load_options(app, &o->load);
   app.add_option("FILE", o->file, "Scene file (.gltf, .glb, .bvh)")->required();
   add_skinning_option(app, &o->skinning);
   app.add_option("--clip", o->clip, "Clip name or index to start from (default: the first clip when --time/--frame is given)");
@@ -132,7 +136,7 @@ Runner add_ik(CLI::App& app) {
     if (!o->out.empty() && out_ext != ".bvh" && out_ext != ".glb" && out_ext != ".gltf" && out_ext != ".obj")
       throw InputError(o->out, "--out", "ik writes .bvh, .glb, .gltf or .obj files");
     if (!std::isfinite(o->time)) throw InputError("", "--time", "must be a finite number of seconds");
-    const Scene scene = load_scene(o->file);
+    const Scene scene = load_scene(o->file, o->load);
     const Skeleton& sk = scene.skeleton;
     if (sk.size() == 0) throw InputError(o->file, "", "the file has no joints to pose");
 
@@ -237,7 +241,7 @@ Runner add_ik(CLI::App& app) {
         joints.push_back(jj);
       }
       j["joints"] = joints;
-      std::printf("%s\n", j.dump().c_str());
+      print_json(j, -1, o->file);
     } else {
       std::printf("%s: %s after %d iterations\n", o->solver.c_str(), ik::to_string(result.status), result.iterations);
       for (size_t i = 0; i < problem.effectors.size(); ++i) {

@@ -15,32 +15,6 @@
 
 namespace animkit::cli {
 
-double parse_length_unit(const std::string& s, const std::string& option) {
-  if (const double u = metres_per_unit(s); u > 0) return u;
-  double v = 0;
-  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || p != s.data() + s.size() || !(v > 0) || !std::isfinite(v))
-    throw InputError("", option, "\"" + s + "\" is neither m, cm, mm, in nor a positive number of metres per unit");
-  return v;
-}
-
-void add_skinning_option(CLI::App& app, SkinningMethod* method) {
-  *method = SkinningMethod::Linear;
-  app.add_option_function<std::string>(
-         "--skinning",
-         [method](const std::string& s) {
-           *method = s == "dqs" ? SkinningMethod::DualQuaternion : s == "rigid" ? SkinningMethod::Rigid : SkinningMethod::Linear;
-         },
-         "lbs (linear blend, default), dqs (dual quaternion) or rigid (heaviest joint)")
-      ->check(CLI::IsMember({"lbs", "dqs", "rigid"}));
-}
-
-nlohmann::ordered_json matrix_json(const Mat4& m) {
-  nlohmann::ordered_json a = nlohmann::ordered_json::array();
-  for (int k = 0; k < 16; ++k) a.push_back(m.data()[k]);
-  return a;
-}
-
 static nlohmann::ordered_json describe(const Scene& s) {
   using json = nlohmann::ordered_json;
   json j;
@@ -110,7 +84,7 @@ static int info_markers(const std::string& path, bool as_json) {
                                 {"duration", duration}, {"units", m.source_units}, {"gaps", total_gaps},
                                 {"marker_list", markers}};
     if (c3d) j["processor"] = std::string(1, file.processor);
-    std::printf("%s\n", j.dump(2).c_str());
+    print_json(j, 2, path);
   } else {
     std::printf("%s: %s%s\nmarkers: %d, frames: %d from %d at %.6g Hz (%.4g s), units %s\ngaps: %d of %lld samples\n",
                 path.c_str(), c3d ? "C3D" : "TRC",
@@ -139,7 +113,7 @@ static int info_bvh(const std::string& path, bool as_json) {
     nlohmann::ordered_json j = {{"file", path}, {"format", "BVH"}, {"joint_count", joints}, {"end_sites", end_sites},
                                 {"channels", b.channel_count}, {"frames", b.frame_count()}, {"frame_time", b.frame_time},
                                 {"fps", 1.0 / b.frame_time}, {"duration", duration}, {"joints", jj}};
-    std::printf("%s\n", j.dump(2).c_str());
+    print_json(j, 2, path);
   } else {
     std::printf("%s: BVH\njoints: %d (+%d End Sites), channels: %d\nframes: %d at %.7g s (%.4g fps), duration %.4g s\n",
                 path.c_str(), joints, end_sites, b.channel_count, b.frame_count(), b.frame_time, 1.0 / b.frame_time, duration);
@@ -148,18 +122,20 @@ static int info_bvh(const std::string& path, bool as_json) {
 }
 
 Runner add_info(CLI::App& app) {
-  struct Opts { std::string file; bool json = false; };
+  struct Opts { std::string file; bool json = false; LoadOptions load; };
   auto o = std::make_shared<Opts>();
+  add_load_options(app, &o->load);
   app.add_option("FILE", o->file, "Scene, model or marker file (.gltf, .glb, .bvh, .osim, .c3d, .trc)")->required();
   app.add_flag("--json", o->json, "Print one JSON object");
   return [o]() {
     const std::string ext = file_extension(o->file);
     if (ext == ".bvh") return info_bvh(o->file, o->json);
     if (ext == ".c3d" || ext == ".trc") return info_markers(o->file, o->json);
-    const Scene s = load_scene(o->file, /*bind=*/false);  // the structure; no cage coordinates needed
+    o->load.bind_cages = false;
+    const Scene s = load_scene(o->file, o->load);  // the structure; no cage coordinates needed
     const nlohmann::ordered_json j = describe(s);
     if (o->json) {
-      std::printf("%s\n", j.dump(2).c_str());
+      print_json(j, 2, o->file);
       return 0;
     }
     std::printf("%s: %s\n", s.source.c_str(), s.format.c_str());

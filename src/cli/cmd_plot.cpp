@@ -39,8 +39,10 @@ Runner add_plot(CLI::App& app) {
   struct Opts {
     std::string file, clip, joint, knots = "0:0,1:2,1.5:1.2,3:1.8,4:-0.5,5.5:0.5", tangents = "2.5,0,-1.5,0.5,0,1", out;
     int samples = 400;
+    LoadOptions load;
   };
   auto o = std::make_shared<Opts>();
+  add_load_options(app, &o->load);
   app.add_option("FILE", o->file, "Scene file (.gltf, .glb, .bvh): plot a joint's tracks (with --joint)");
   app.add_option("--clip", o->clip, "Clip name or index (default: the first)");
   app.add_option("--joint", o->joint, "Node name whose tracks are plotted");
@@ -56,7 +58,7 @@ Runner add_plot(CLI::App& app) {
     if (!o->file.empty()) {
       if (o->joint.empty()) throw InputError(o->file, "--joint", "name the node whose tracks to plot (--joint NAME)");
       if (knots->count() || tangents->count()) throw InputError(o->file, "--knots", "--knots/--tangents plot curves, not a file's tracks");
-      const Scene scene = load_scene(o->file);
+      const Scene scene = load_scene(o->file, o->load);
       if (scene.clips.empty()) throw InputError(o->file, "--clip", "the file has no clips");
       const Clip& clip = scene.clips[o->clip.empty() ? 0 : scene.find_clip(o->clip)];
       int node = -1;

@@ -18,8 +18,10 @@ Runner add_pose(CLI::App& app) {
     double time = 0;
     int frame = -1;
     bool json = false, loop = false;
+    LoadOptions load;
   };
   auto o = std::make_shared<Opts>();
+  add_load_options(app, &o->load);
   app.add_option("FILE", o->file, "Scene file (.gltf, .glb, .bvh)")->required();
   app.add_option("--clip", o->clip, "Clip name or index (default: the first clip, if any)");
   auto* time = app.add_option("--time", o->time, "Time in seconds");
@@ -34,10 +36,12 @@ Runner add_pose(CLI::App& app) {
   app.add_option("--out", o->out, "Write the posed geometry as OBJ");
   add_skinning_option(app, &o->skinning);
   return [o]() {
-    if (!std::isfinite(o->time)) throw InputError("", "--time", "must be a finite number of seconds");
+    // Times are compared in single precision: beyond its range a time would be infinite.
+    if (!std::isfinite(o->time) || std::abs(o->time) > 3.4028234663852886e38)
+      throw InputError("", "--time", "must be a finite number of seconds within single precision");
     if (!o->out.empty() && file_extension(o->out) != ".obj")
       throw InputError(o->out, "--out", "pose writes .obj files");
-    const Scene s = load_scene(o->file);
+    const Scene s = load_scene(o->file, o->load);
     const Clip* clip = nullptr;
     if (!o->clip.empty()) clip = &s.clips[s.find_clip(o->clip)];
     else if (!s.clips.empty()) clip = &s.clips[0];
@@ -73,7 +77,7 @@ Runner add_pose(CLI::App& app) {
         meshes.push_back({{"node", pm.node}, {"mesh", pm.mesh}, {"primitives", prims}});
       }
       j["meshes"] = meshes;
-      std::printf("%s\n", j.dump().c_str());
+      print_json(j, -1, o->file);
     } else if (o->out.empty()) {
       std::printf("posed %zu nodes and %zu mesh instance(s) at t = %g s%s; use --json or --out to see them\n",
                   s.nodes.size(), posed.meshes.size(), o->time, clip ? (" of \"" + clip->name + "\"").c_str() : "");

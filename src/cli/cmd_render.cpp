@@ -68,15 +68,9 @@ render::MarkerFrame markers_at(const MarkerTrajectories& m, double t) {
   return f;
 }
 
-/// Writes a PNG-sized probe beside the output and removes it: an unwritable output is an
-/// error before any loading or rendering happens.
-void check_writable(const std::string& path) {
-  const std::string probe = path + ".tmp-probe";
-  FILE* f = std::fopen(probe.c_str(), "wb");
-  if (!f) throw InputError(path, "--out", std::string("cannot write: ") + std::strerror(errno));
-  std::fclose(f);
-  std::remove(probe.c_str());
-}
+/// Creates (exclusively, never through a link) and removes a temporary beside the output: an
+/// unwritable output is an error before any loading or rendering happens.
+void check_writable(const std::string& path) { std::remove(create_temporary_beside(path).c_str()); }
 
 void progress(int done, int total, bool tty) {
   if (!tty || total < 2) return;
@@ -95,8 +89,10 @@ Runner add_render(CLI::App& app) {
     std::string file, clip, markers, solved_markers, marker_up, units = "m", size = "640x480", camera, out;
     double time = 0, fps = 0, duration = -1;
     bool skeleton = false, cages = false, wireframe = false, no_ground = false, no_caption = false, no_mesh = false;
+    LoadOptions load;
   };
   auto o = std::make_shared<Opts>();
+  add_load_options(app, &o->load);
   app.add_option("FILE", o->file, "Scene file (.gltf, .glb, .bvh)")->required();
   app.add_option("--clip", o->clip, "Clip name or index (default: the first clip, if any)");
   auto* time = app.add_option("--time", o->time, "Time in seconds of a single image (default: the clip's start)");
@@ -141,7 +137,7 @@ Runner add_render(CLI::App& app) {
     }
     check_writable(o->out);
 
-    const Scene scene = load_scene(o->file);
+    const Scene scene = load_scene(o->file, o->load);
     const Clip* clip = nullptr;
     if (!o->clip.empty()) clip = &scene.clips[scene.find_clip(o->clip)];
     else if (!scene.clips.empty()) clip = &scene.clips[0];

@@ -32,8 +32,10 @@ Runner add_solve(CLI::App& app) {
     double placement_sigma = 0.01, refine_sigma = 0.004, robust_scale = 0.02, scale_sigma = 0.1;
     int threads = 0;
     bool json = false, smooth = false, bone_scales = false;
+    LoadOptions load;
   };
   auto o = std::make_shared<Opts>();
+  add_load_options(app, &o->load);
   app.add_option("MARKERS", o->markers, "Marker trajectories (.c3d or .trc)")->required();
   app.add_option("--skeleton", o->skeleton,
                  "Skeleton to solve (.bvh, .glb, .gltf: its rest pose; .osim: an OpenSim 4 model, a ball joint per body)")
@@ -115,7 +117,7 @@ Runner add_solve(CLI::App& app) {
     OsimModel osim_model;
     Scene scene = bvh    ? bvh_to_scene(layout = load_bvh(o->skeleton), "skeleton")
                   : osim ? osim_to_scene(osim_model = load_osim(o->skeleton), o->skeleton)
-                         : load_scene(o->skeleton);
+                         : load_scene(o->skeleton, o->load);
     scene.source = o->skeleton;
     const Skeleton& sk = scene.skeleton;
     mocap::MarkerSet set = o->markerset.empty() ? mocap::marker_set_from_osim(osim_model, sk, o->skeleton)
@@ -281,11 +283,11 @@ Runner add_solve(CLI::App& app) {
       full["rms_error_m"] = rms;
       full["max_error_m"] = mx;
       full["max_error_marker"] = worst;
-      const std::string text = full.dump(1) + "\n";
+      const std::string text = json_text(full, 1, o->markers) + "\n";
       write_file_atomic(o->report, [&](std::ostream& out) { out << text; });
     }
     if (o->json) {
-      std::printf("%s\n", report.dump(2).c_str());
+      print_json(report, 2, o->markers);
     } else {
       std::printf("solved %d frames at %.0f frames/s: marker RMS %.1f mm mean, max %.1f mm%s\n", nf,
                   report["solve_frames_per_second"].get<double>(), 1000 * report["mean_rms_error_m"].get<double>(), 1000 * max_all,

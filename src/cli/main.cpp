@@ -1,8 +1,11 @@
 // animkit: the command-line front end. Exit codes: 0 ok, 1 error (bad input, I/O), 2 usage.
 #include <cstdio>
 #include <map>
+#include <new>
+#include <system_error>
 
 #include "animkit/core/error.h"
+#include "animkit/core/file_io.h"
 #include "cli_common.h"
 
 int main(int argc, char** argv) {
@@ -25,20 +28,43 @@ int main(int argc, char** argv) {
   add("demo", "Generate the built-in rigged, animated character (.glb + posed .obj)", animkit::cli::add_demo);
   add("render", "Draw a scene (one image, GIF or MP4) without a display", animkit::cli::add_render);
   add("plot", "Plot curves as SVG/PNG: interpolants through knots, or a clip's tracks of a joint", animkit::cli::add_plot);
+  animkit::cli::require_finite_options(app);
   try {
     app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    std::fprintf(stderr, "animkit: error: %s\n", e.what());
+    std::fprintf(stderr, "Run with --help for more information.\n");
+    return 2;
   }
+  // Every output of the verb is staged and appears only when the verb succeeds (all or none).
+  animkit::OutputTransaction outputs;
   try {
     for (auto& [sub, run] : runners)
-      if (sub->parsed()) return run();
+      if (sub->parsed()) {
+        const int code = run();
+        if (code == 0) outputs.commit();
+        std::fflush(stdout);
+        return code;
+      }
   } catch (const animkit::InputError& e) {
     std::fprintf(stderr, "animkit: error: %s\n", e.what());
     return 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "animkit: error: %s\n", e.what());
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "animkit: error: out of memory (the input is larger than this machine can hold)\n");
+    return 1;
+  } catch (const std::system_error& e) {
+    std::fprintf(stderr, "animkit: error: system error: %s\n", e.code().message().c_str());
+    return 1;
+  } catch (const std::exception&) {
+    // Raw library texts ("vector::reserve", "[json.exception...]") mean nothing to a user; a
+    // reader that lets one through has a bug.
+    std::fprintf(stderr, "animkit: error: internal error (an unexpected exception; please report the input)\n");
     return 1;
   }
   return 2;

@@ -8,7 +8,7 @@
 
 #include "animkit/core/error.h"
 #include "animkit/core/file_io.h"
-#include "animkit/deform/cage_parallel.h"
+#include "animkit/core/parallel.h"
 #include "animkit/deform/green_coordinates.h"
 
 namespace animkit {
@@ -118,7 +118,7 @@ void deform_with_cage(const CageWeightsT<Scalar>& w,
   Eigen::Matrix<Scalar, 3, Eigen::Dynamic, Eigen::RowMajor> ct;
   if (!w.is_sparse) ct = controls.transpose();
   // Row blocks of at least 2048 points: below that a thread costs more than it saves.
-  detail::parallel_ranges(static_cast<size_t>(n), threads, 2048, [&](size_t b, size_t e) {
+  parallel_ranges(static_cast<size_t>(n), threads, 2048, [&](size_t b, size_t e) {
     const Eigen::Index rows = static_cast<Eigen::Index>(e - b);
     if (w.is_sparse) {
       out.middleRows(b, rows).noalias() = w.sparse.middleRows(b, rows) * controls;

@@ -1,6 +1,7 @@
 #include "animkit/deform/dual_quaternion_skinning.h"
 
 #include "animkit/core/multiversion.h"
+#include "animkit/core/parallel.h"
 
 #include "animkit/deform/skin_buffers.h"
 
@@ -433,12 +434,7 @@ bool run_parallel(const DualQuatSkinningJob& job, int threads) {
   const size_t n = job.vertex_count();
   threads = std::max(1, threads);
   if (threads == 1 || n < 4096) return job.Run();
-  const size_t chunk = (n + threads - 1) / threads;
-  std::vector<std::thread> pool;
-  for (int i = 1; i < threads; ++i)
-    pool.emplace_back([&, i] { job.Run(std::min(n, i * chunk), std::min(n, (i + 1) * chunk)); });
-  job.Run(0, std::min(n, chunk));
-  for (auto& t : pool) t.join();
+  parallel_ranges(n, threads, 2048, [&](size_t b, size_t e) { job.Run(b, e); });
   return true;
 }
 

@@ -5,7 +5,7 @@
 #include <numbers>
 #include <vector>
 
-#include "animkit/deform/cage_parallel.h"
+#include "animkit/core/parallel.h"
 
 namespace animkit {
 
@@ -90,7 +90,7 @@ void green_coordinates(const CagePoints& V, const CageFaces& F, const CagePoints
   for (Eigen::Index j = 0; j < F.rows(); ++j)
     normals[j] = (V.row(F(j, 1)) - V.row(F(j, 0))).cross(V.row(F(j, 2)) - V.row(F(j, 0))).normalized().transpose();
   const double tiny = 1e-12 * cage_size(V);
-  detail::parallel_ranges(static_cast<size_t>(P.rows()), threads, 16, [&](size_t b, size_t e) {
+  parallel_ranges(static_cast<size_t>(P.rows()), threads, 16, [&](size_t b, size_t e) {
     for (size_t p = b; p < e; ++p) green_point(V, F, normals, P.row(p).transpose(), tiny, phi.row(p).data(), psi.row(p).data());
   });
 }

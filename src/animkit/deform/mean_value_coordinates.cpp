@@ -4,7 +4,7 @@
 #include <cmath>
 #include <vector>
 
-#include "animkit/deform/cage_parallel.h"
+#include "animkit/core/parallel.h"
 
 namespace animkit {
 
@@ -119,7 +119,7 @@ void mean_value_coordinates(const CagePoints& V, const CageFaces& F, const CageP
     faces[f].n = (V.row(F(f, 1)) - V.row(F(f, 0))).cross(V.row(F(f, 2)) - V.row(F(f, 0))).transpose();
     faces[f].n_norm = faces[f].n.norm();
   }
-  detail::parallel_ranges(static_cast<size_t>(P.rows()), threads, 64, [&](size_t b, size_t e) {
+  parallel_ranges(static_cast<size_t>(P.rows()), threads, 64, [&](size_t b, size_t e) {
     Scratch s;
     s.d.resize(V.rows());
     for (size_t p = b; p < e; ++p)

@@ -1,12 +1,12 @@
 #include "animkit/deform/skinning.h"
 
 #include "animkit/core/multiversion.h"
+#include "animkit/core/parallel.h"
 
 #include "animkit/deform/skin_buffers.h"
 
 #include <algorithm>
 #include <atomic>
-#include <barrier>
 #include <cassert>
 #include <cstring>
 #include <thread>
@@ -337,26 +337,18 @@ bool SkinningJob::Run(size_t begin, size_t end) const {
 bool run_parallel(const SkinningJob& job, int threads) {
   if (!sizes_ok(job, nullptr)) return false;
   const size_t n = job.vertex_count();
-  threads = std::max(1, threads);
+  threads = resolve_thread_count(std::max(1, threads));
   if (threads == 1 || n < 4096) return job.Validate() && job.Run();
-  // Each thread checks the joint indices of its own range, all wait at a barrier, and only if
-  // every range passed do they skin: the job is fully validated before any output is written,
-  // with the O(n) index scan split over the threads too.
-  const size_t chunk = (n + threads - 1) / threads;
+  // The joint indices of every range are checked (over the threads too) before any range is
+  // skinned: the job is fully validated before any output is written.
   const size_t K = static_cast<size_t>(job.influences);
   std::atomic<bool> bad{false};
-  std::barrier sync(threads);
-  auto work = [&](int i) {
-    const size_t b = std::min(n, i * chunk), e = std::min(n, (i + 1) * chunk);
+  parallel_ranges(n, threads, 2048, [&](size_t b, size_t e) {
     if (!joints_ok(job, b * K, (e - b) * K)) bad.store(true, std::memory_order_relaxed);
-    sync.arrive_and_wait();
-    if (!bad.load(std::memory_order_relaxed)) job.Run(b, e);
-  };
-  std::vector<std::thread> pool;
-  for (int i = 1; i < threads; ++i) pool.emplace_back(work, i);
-  work(0);
-  for (auto& t : pool) t.join();
-  return !bad.load();
+  });
+  if (bad.load()) return false;
+  parallel_ranges(n, threads, 2048, [&](size_t b, size_t e) { job.Run(b, e); });
+  return true;
 }
 
 }  // namespace animkit

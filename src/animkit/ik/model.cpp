@@ -7,6 +7,8 @@
 #include <sstream>
 
 #include "animkit/core/error.h"
+#include "animkit/core/file_io.h"
+#include "animkit/core/limits.h"
 
 namespace animkit::ik {
 
@@ -214,13 +216,11 @@ struct JsonReader {
 }  // namespace
 
 std::vector<ChainDescription> load_chains_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot open the file");
-  std::stringstream ss;
-  ss << in.rdbuf();
+  const std::vector<unsigned char> bytes = read_file_bytes(path);
+  limits::check_json_structure(bytes.data(), bytes.size(), path);
   json doc;
   try {
-    doc = json::parse(ss.str());
+    doc = json::parse(bytes.begin(), bytes.end());
   } catch (const json::parse_error& e) {
     throw InputError(path, "byte " + std::to_string(e.byte), "not valid JSON");
   }

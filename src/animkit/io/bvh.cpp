@@ -11,9 +11,14 @@
 
 #include "animkit/core/error.h"
 #include "animkit/core/file_io.h"
+#include "animkit/core/limits.h"
+#include "animkit/core/text.h"
 
 namespace animkit {
 namespace {
+
+// Animation data is kept in float: a number beyond float's range would become infinite.
+constexpr double kMaxValue = 3.4028234663852886e38;
 
 // A forward-only tokenizer over the whole text that knows its line number. Tokens are views
 // into the text: no per-token allocation.
@@ -72,6 +77,7 @@ class Lexer {
     auto [ptr, ec] = std::from_chars(b, t.data() + t.size(), v);
     if (ec != std::errc() || ptr != t.data() + t.size() || !std::isfinite(v))
       fail("\"" + std::string(t) + "\" is not a finite number");
+    if (std::abs(v) > kMaxValue) fail("\"" + std::string(t) + "\" is beyond single precision (animkit keeps motion in float)");
     return v;
   }
   const char* pos() const { return p_; }
@@ -109,7 +115,14 @@ const char* channel_name(BvhChannel c) {
   return "?";
 }
 
-void parse_joint(Lexer& lx, BvhData& bvh, int parent, std::unordered_set<std::string>& names, bool end_site) {
+struct JointContext {
+  std::unordered_set<std::string> names;
+  LegacyTextReport legacy;
+};
+
+void parse_joint(Lexer& lx, BvhData& bvh, int parent, JointContext& ctx, bool end_site, int depth) {
+  if (depth > limits::kMaxHierarchyDepth)
+    lx.fail("joints nest deeper than " + std::to_string(limits::kMaxHierarchyDepth) + " levels (animkit's limit)");
   BvhJoint j;
   j.parent = parent;
   j.end_site = end_site;
@@ -126,8 +139,8 @@ void parse_joint(Lexer& lx, BvhData& bvh, int parent, std::unordered_set<std::st
       brace_on_name_line = true;
     }
     if (nm.empty()) lx.fail("joint without a name");
-    j.name = std::string(nm);
-    if (!names.insert(j.name).second) lx.fail_at(name_line, "duplicate joint name \"" + j.name + "\"");
+    j.name = ctx.legacy(nm, "line " + std::to_string(name_line));
+    if (!ctx.names.insert(j.name).second) lx.fail_at(name_line, "duplicate joint name \"" + j.name + "\"");
   }
   if (!brace_on_name_line) {
     lx.skip_space();
@@ -165,13 +178,13 @@ void parse_joint(Lexer& lx, BvhData& bvh, int parent, std::unordered_set<std::st
       bvh.channel_count += static_cast<int>(n);
     } else if (t == "JOINT") {
       if (end_site) lx.fail("an End Site cannot have children");
-      parse_joint(lx, bvh, self, names, false);
+      parse_joint(lx, bvh, self, ctx, false, depth + 1);
     } else if (t == "End") {
       if (end_site) lx.fail("an End Site cannot have children");
       lx.expect("Site");
       if (lx.peek() != "{") lx.fail("expected \"{\" after End Site");
       lx.token();
-      parse_joint(lx, bvh, self, names, true);
+      parse_joint(lx, bvh, self, ctx, true, depth + 1);
     } else if (t == "MOTION" || t == "ROOT") {
       lx.fail_at(tline, "missing \"}\" before " + std::string(t) + " (joint \"" + bvh.joints[self].name + "\" is still open)");
     } else {
@@ -186,12 +199,12 @@ void parse_joint(Lexer& lx, BvhData& bvh, int parent, std::unordered_set<std::st
 BvhData parse_bvh(const char* text, size_t size, const std::string& name) {
   Lexer lx(text, size, name);
   BvhData bvh;
-  std::unordered_set<std::string> names;
+  JointContext ctx{{}, LegacyTextReport(name)};
   if (lx.at_end()) lx.fail("empty file");
   lx.expect("HIERARCHY");
   while (lx.peek() == "ROOT") {
     lx.token();
-    parse_joint(lx, bvh, -1, names, false);
+    parse_joint(lx, bvh, -1, ctx, false, 1);
   }
   if (bvh.joints.empty()) lx.fail("no ROOT joint");
   const std::string_view m = lx.token();
@@ -237,6 +250,8 @@ BvhData parse_bvh(const char* text, size_t size, const std::string& name) {
       auto [ptr, ec] = std::from_chars(nb, q, v);
       if (ec != std::errc() || ptr != q || !std::isfinite(v))
         lx.fail_at(line, "\"" + std::string(tb, q) + "\" is not a finite number (frame " + std::to_string(got) + ")");
+      if (std::abs(v) > kMaxValue)
+        lx.fail_at(line, "\"" + std::string(tb, q) + "\" is beyond single precision (frame " + std::to_string(got) + ")");
       if (count < nc) bvh.frames.push_back(v);
       ++count;
       while (q < e && (*q == ' ' || *q == '\t' || *q == '\r')) ++q;
@@ -266,6 +281,7 @@ namespace {
 // Fixed six decimals, as BVH files are usually written; |v| up to DBL_MAX needs 309 digits
 // before the point (found by the fuzzer), so the buffer is sized for the worst case.
 void append_number(std::string& out, double v) {
+  if (!std::isfinite(v)) throw InputError("", "BVH output", "a value is not finite (the input's numbers overflow); nothing was written");
   char buf[400];
   const int n = std::snprintf(buf, sizeof buf, "%.6f", v);
   out.append(buf, static_cast<size_t>(std::clamp(n, 0, static_cast<int>(sizeof buf) - 1)));
@@ -326,7 +342,12 @@ std::string format_bvh(const BvhData& bvh) {
 }
 
 void save_bvh(const BvhData& bvh, const std::string& path) {
-  const std::string text = format_bvh(bvh);
+  std::string text;
+  try {
+    text = format_bvh(bvh);
+  } catch (const InputError& e) {
+    throw InputError(path, e.where(), e.problem());
+  }
   write_file_atomic(path, [&](std::ostream& out) { out.write(text.data(), static_cast<std::streamsize>(text.size())); });
 }
 
@@ -513,7 +534,16 @@ BvhData scene_to_bvh(const Scene& scene, const Clip* clip, const BvhExportOption
   if (o.end) end = std::min(end, *o.end);
   if (end < start) throw InputError(scene.source, "trim", "the range is empty (start after end)");
   // Times are float: allow a little slack so the last frame of a take is not lost to rounding.
-  const int nf = static_cast<int>(std::floor((end - start) * fps + 1e-3)) + 1;
+  const double frames_wanted = std::floor((end - start) * fps + 1e-3) + 1;
+  // The output's size is checked before any frame is made: a huge --fps (or a clip spanning
+  // 1e30 s) is an error, not hours of work and gigabytes.
+  if (!(frames_wanted * std::max(1, bvh.channel_count) <= limits::kMaxOutputSamples))
+    throw InputError(scene.source, o.fps > 0 ? "--fps" : "clip",
+                     "resampling " + std::to_string(end - start) + " s at " + std::to_string(fps) + " frames/s would make " +
+                         std::to_string(frames_wanted) + " frames of " + std::to_string(bvh.channel_count) +
+                         " channels, more than animkit's limit of " + std::to_string(static_cast<long long>(limits::kMaxOutputSamples)) +
+                         " numbers");
+  const int nf = static_cast<int>(frames_wanted);
   SamplingCursor cursor;
   if (clip) cursor.reset(*clip);
   std::vector<Transform> locals(nj);

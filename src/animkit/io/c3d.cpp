@@ -6,6 +6,7 @@
 
 #include "animkit/core/error.h"
 #include "animkit/core/file_io.h"
+#include "animkit/core/text.h"
 
 namespace animkit {
 namespace {
@@ -79,20 +80,20 @@ std::string trim(std::string s) {
   return s.substr(b);
 }
 
-void read_parameters(const Bytes& b, size_t start, C3dFile& c) {
+void read_parameters(const Bytes& b, size_t start, C3dFile& c, LegacyTextReport& legacy) {
   // Parameter section header: byte 2 = number of blocks, byte 3 = processor (83 + type).
   const uint8_t blocks = b.u8(start + 2);
   const size_t end = std::min(b.size(), start + static_cast<size_t>(std::max<int>(blocks, 1)) * 512);
   std::map<int, std::string> group_names;
   struct Pending { int group; std::string name; C3dParameter p; };
   std::vector<Pending> params;
-  size_t at = start + 4;
+  size_t at = start + 4, kept = 0;
   for (int guard = 0; guard < 100000; ++guard) {
     if (at + 2 > end) break;
     const int name_len = std::abs(b.i8(at));
     const int group = b.i8(at + 1);
     if (name_len == 0 || group == 0) break;  // end of the parameter records
-    const std::string name = upper_trim(b.chars(at + 2, name_len));
+    const std::string name = legacy(upper_trim(b.chars(at + 2, name_len)), "byte " + std::to_string(at + 2));
     const size_t offset_at = at + 2 + name_len;
     const int next = b.i16(offset_at);  // bytes from offset_at to the next record; 0 = last
     if (group < 0) {
@@ -102,21 +103,30 @@ void read_parameters(const Bytes& b, size_t start, C3dFile& c) {
       size_t q = offset_at + 2;
       p.type = b.i8(q);
       const int ndim = b.u8(q + 1);
-      q += 2;
       size_t count = 1;
-      for (int d = 0; d < ndim; ++d) {
-        p.dimensions.push_back(b.u8(q + d));
-        count *= p.dimensions.back();
-      }
-      q += ndim;
       const int esize = std::abs(p.type);
       if (esize != 1 && esize != 2 && esize != 4) b.fail(offset_at + 2, "parameter " + name + " has unknown data type " + std::to_string(p.type));
-      b.need(q, count * esize, ("parameter " + name).c_str());
+      for (int d = 0; d < ndim; ++d) {
+        p.dimensions.push_back(b.u8(q + 2 + d));
+        // The data lies inside the parameter section: the product of the dimensions cannot
+        // pass its size (checked at every step, so it cannot wrap either).
+        if (__builtin_mul_overflow(count, static_cast<size_t>(p.dimensions.back()), &count) || count > end)
+          b.fail(q + 2 + d, "parameter " + name + "'s dimensions ask for more data than the parameter section holds");
+      }
+      q += 2 + ndim;
+      if (q > end || count * esize > end - q)
+        b.fail(q, "parameter " + name + "'s " + std::to_string(count * esize) + " bytes of data run past the parameter section (byte " +
+                      std::to_string(end) + ")");
+      // Records may overlap only by a corrupt `next`; the total kept stays a small multiple of
+      // the section's size whatever the records claim.
+      kept += count * esize;
+      if (kept > 4 * (end - start) + 65536) b.fail(q, "parameter records overlap (their data adds up to more than the section holds)");
       if (p.type == -1) {
-        if (ndim <= 1) p.strings.push_back(trim(b.chars(q, count)));
+        const std::string where = "byte " + std::to_string(q);
+        if (ndim <= 1) p.strings.push_back(legacy(trim(b.chars(q, count)), where));
         else {
           const size_t len = p.dimensions[0], n = count / std::max<size_t>(1, len);
-          for (size_t i = 0; i < n; ++i) p.strings.push_back(trim(b.chars(q + i * len, len)));
+          for (size_t i = 0; i < n; ++i) p.strings.push_back(legacy(trim(b.chars(q + i * len, len)), "byte " + std::to_string(q + i * len)));
         }
       } else {
         p.numbers.reserve(count);
@@ -167,7 +177,8 @@ C3dFile parse_c3d(const unsigned char* bytes, size_t size, const std::string& na
   c.scale = b.f32(12);
   c.data_start_block = b.u16(16);
   c.rate = b.f32(20);
-  read_parameters(b, pstart, c);
+  LegacyTextReport legacy(name);
+  read_parameters(b, pstart, c, legacy);
 
   // Parameters override the header where they are more precise (frame counts > 65535, labels).
   // POINT:USED is an int16 that writers use as unsigned (up to 65535 points).
@@ -234,7 +245,9 @@ C3dFile parse_c3d(const unsigned char* bytes, size_t size, const std::string& na
       frames = static_cast<int>(present);
     }
   } else if (c.point_count == 0) {
-    frames = std::max(frames, 0);
+    // No points: the frames hold no marker data; a declared count alone makes no frames (it
+    // would otherwise cost memory per frame for nothing the file holds).
+    frames = frame_bytes > 0 ? static_cast<int>(std::min<size_t>(std::max(frames, 0), (size - data_at) / frame_bytes)) : 0;
   }
   const double s = std::abs(c.scale);
   m.positions.setConstant(frames, 3 * c.point_count, std::numeric_limits<double>::quiet_NaN());

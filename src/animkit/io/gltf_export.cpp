@@ -3,6 +3,7 @@
 #define TINYGLTF_NO_EXTERNAL_IMAGE
 #include <tiny_gltf.h>
 
+#include <cmath>
 #include <cstring>
 #include <sstream>
 
@@ -17,7 +18,7 @@ namespace {
 // Appends typed arrays to one buffer, one bufferView + accessor per array, 4-byte aligned.
 class Packer {
  public:
-  explicit Packer(tinygltf::Model& m) : m_(m) { m_.buffers.emplace_back(); }
+  Packer(tinygltf::Model& m, const std::string& path) : m_(m), path_(path) { m_.buffers.emplace_back(); }
 
   int add(const void* data, size_t bytes, size_t count, int component_type, int type, int target,
           bool normalized = false) {
@@ -43,6 +44,10 @@ class Packer {
 
   // Float data with min/max (required for POSITION and animation inputs, harmless elsewhere).
   int add_floats(const float* data, size_t count, int components, int type, int target, bool bounds) {
+    for (size_t i = 0; i < count * components; ++i)
+      if (!std::isfinite(data[i]))
+        throw InputError(path_, "accessors[" + std::to_string(m_.accessors.size()) + "]",
+                         "element " + std::to_string(i / components) + " is not finite (the input's numbers overflow); nothing was written");
     const int ai = add(data, count * components * sizeof(float), count, TINYGLTF_COMPONENT_TYPE_FLOAT, type, target);
     if (bounds && count) {
       auto& a = m_.accessors[ai];
@@ -59,6 +64,7 @@ class Packer {
 
  private:
   tinygltf::Model& m_;
+  std::string path_;
 };
 
 constexpr int kArrayBuffer = 34962, kElementArrayBuffer = 34963;
@@ -73,7 +79,7 @@ void save_gltf(const Scene& scene, const std::string& path) {
   tinygltf::Model m;
   m.asset.version = "2.0";
   m.asset.generator = "animkit 0.1.0";
-  Packer pack(m);
+  Packer pack(m, path);
 
   for (const Node& n : scene.nodes) {
     tinygltf::Node gn;
@@ -90,6 +96,10 @@ void save_gltf(const Scene& scene, const std::string& path) {
     gn.mesh = n.mesh;
     gn.skin = n.skin;
     gn.weights.assign(n.weights.begin(), n.weights.end());
+    for (const std::vector<double>* v : {&gn.matrix, &gn.translation, &gn.rotation, &gn.scale, &gn.weights})
+      for (double x : *v)
+        if (!std::isfinite(x))
+          throw InputError(path, "nodes[" + std::to_string(m.nodes.size()) + "]", "a transform is not finite (the input's numbers overflow); nothing was written");
     m.nodes.push_back(gn);
   }
   for (const CageBinding& b : scene.cages) {

@@ -6,10 +6,14 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "animkit/core/error.h"
 #include "animkit/core/file_io.h"
+#include "animkit/core/limits.h"
+#include "animkit/core/text.h"
 #include "animkit/deform/blend_shapes.h"
 #include "animkit/deform/cage_deformer.h"
 #include "animkit/io/gltf.h"
@@ -67,13 +71,26 @@ double decode(const unsigned char* p, int ct, bool normalized) {
   return 0;
 }
 
+// glTF stores floats: a JSON number beyond float's range would become infinite.
+bool fits_float(double v) { return std::isfinite(v) && std::abs(v) <= std::numeric_limits<float>::max(); }
+
 // An upper bound on decoded elements, so that a corrupt count cannot ask for gigabytes.
 constexpr size_t kMaxElements = size_t(1) << 27;
 
 class Reader {
  public:
-  Reader(const Model& m, std::string file) : m_(m), file_(std::move(file)) {}
+  // `bytes_read`: the file and its external buffers; the decoded data may be at most a fixed
+  // multiple of it (accessors can share bytes, so a small file could otherwise ask for gigabytes).
+  Reader(const Model& m, std::string file, size_t bytes_read)
+      : m_(m), file_(std::move(file)), budget_(limits::kDecodeAllowance + limits::kDecodeMultiple * bytes_read) {}
   const std::string& file() const { return file_; }
+
+  void charge(size_t bytes, const std::string& where) const {
+    if (bytes > budget_ - used_)
+      fail(where, "decoding it would bring the accessors' data to more than " + std::to_string(budget_ >> 20) +
+                      " MiB, " + std::to_string(limits::kDecodeMultiple) + " times the bytes read (accessors reused too often?)");
+    used_ += bytes;
+  }
 
   [[noreturn]] void fail(const std::string& where, const std::string& what) const { throw InputError(file_, where, what); }
 
@@ -101,11 +118,17 @@ class Reader {
     size_t s = bv.byteStride ? bv.byteStride : elem_size;
     if (s < elem_size) fail(vwhere, "byteStride " + std::to_string(s) + " is smaller than an element (" + std::to_string(elem_size) + " bytes)");
     *stride = s;
+    // offset + (count - 1) · stride + element ≤ byteLength, in arithmetic that cannot wrap.
+    if (offset > bv.byteLength)
+      fail(where, "byteOffset " + std::to_string(offset) + " lies beyond bufferView " + std::to_string(view_index) + " (" +
+                      std::to_string(bv.byteLength) + " bytes)");
     if (count > 0) {
-      const size_t last = offset + (count - 1) * s + elem_size;  // count ≤ kMaxElements: no overflow
-      if (last > bv.byteLength)
-        fail(where, "reads bytes up to " + std::to_string(last) + " but bufferView " + std::to_string(view_index) +
-                        " is " + std::to_string(bv.byteLength) + " bytes long");
+      size_t span = 0, last = 0;
+      if (__builtin_mul_overflow(count - 1, s, &span) || __builtin_add_overflow(span, elem_size, &last) ||
+          __builtin_add_overflow(last, offset, &last) || last > bv.byteLength)
+        fail(where, std::to_string(count) + " elements of " + std::to_string(elem_size) + " bytes (stride " + std::to_string(s) +
+                        ") from byte " + std::to_string(offset) + " do not fit in bufferView " + std::to_string(view_index) + " (" +
+                        std::to_string(bv.byteLength) + " bytes)");
     }
     return data.data() + bv.byteOffset + offset;
   }
@@ -121,11 +144,14 @@ class Reader {
     if (want_components && nc != want_components)
       fail(where, "has " + std::to_string(nc) + " components per element, " + user + " needs " + std::to_string(want_components));
     if (a.count > kMaxElements) fail(where, "count " + std::to_string(a.count) + " is implausibly large");
-    std::vector<double> out(a.count * nc, 0.0);
     const size_t elem = static_cast<size_t>(nc) * cs;
-    if (a.bufferView >= 0) {
-      size_t stride = 0;
-      const unsigned char* p = view_data(a.bufferView, a.byteOffset, a.count, elem, &stride, where);
+    // Every bound is checked before anything is allocated.
+    size_t stride = 0;
+    const unsigned char* p = a.bufferView >= 0 ? view_data(a.bufferView, a.byteOffset, a.count, elem, &stride, where) : nullptr;
+    if (a.bufferView < 0 && a.byteOffset != 0) fail(where + ".byteOffset", "is given without a bufferView");
+    charge(a.count * nc * sizeof(double), where);
+    std::vector<double> out(a.count * nc, 0.0);
+    if (p) {
       for (size_t i = 0; i < a.count; ++i)
         for (int c = 0; c < nc; ++c) out[i * nc + c] = decode(p + i * stride + c * cs, a.componentType, a.normalized);
     }
@@ -137,6 +163,7 @@ class Reader {
       if (ics == 0 || sp.indices.componentType == TINYGLTF_COMPONENT_TYPE_BYTE || sp.indices.componentType == TINYGLTF_COMPONENT_TYPE_SHORT)
         fail(swhere + ".indices", "componentType must be an unsigned integer type");
       size_t istride = 0, vstride = 0;
+      if (sp.indices.byteOffset < 0 || sp.values.byteOffset < 0) fail(swhere, "byteOffset must not be negative");
       const unsigned char* ip = view_data(sp.indices.bufferView, std::max(0, sp.indices.byteOffset), sp.count, ics, &istride, swhere + ".indices");
       const unsigned char* vp = view_data(sp.values.bufferView, std::max(0, sp.values.byteOffset), sp.count, elem, &vstride, swhere + ".values");
       istride = ics;  // sparse indices and values are tightly packed
@@ -174,6 +201,8 @@ class Reader {
  private:
   const Model& m_;
   std::string file_;
+  size_t budget_;
+  mutable size_t used_ = 0;
 };
 
 Transform node_trs(const tinygltf::Node& n) {
@@ -195,21 +224,22 @@ void read_nodes(const Model& m, const Reader& r, Scene& s) {
     if (gn.matrix.size() == 16) {
       Mat4 mat;
       for (int k = 0; k < 16; ++k) {
-        if (!std::isfinite(gn.matrix[k])) r.fail(where + ".matrix", "is not finite");
+        if (!fits_float(gn.matrix[k])) r.fail(where + ".matrix", "element " + std::to_string(k) + " is not a finite single-precision number");
         mat.data()[k] = static_cast<float>(gn.matrix[k]);
       }
       node.matrix = mat;
       node.local = Transform::from_matrix(mat);
     } else {
-      for (double v : gn.translation) if (!std::isfinite(v)) r.fail(where + ".translation", "is not finite");
-      for (double v : gn.rotation) if (!std::isfinite(v)) r.fail(where + ".rotation", "is not finite");
-      for (double v : gn.scale) if (!std::isfinite(v)) r.fail(where + ".scale", "is not finite");
+      for (double v : gn.translation) if (!fits_float(v)) r.fail(where + ".translation", "is not a finite single-precision number");
+      for (double v : gn.rotation) if (!fits_float(v)) r.fail(where + ".rotation", "is not a finite single-precision number");
+      for (double v : gn.scale) if (!fits_float(v)) r.fail(where + ".scale", "is not a finite single-precision number");
       node.local = node_trs(gn);
     }
     if (gn.mesh >= 0 && static_cast<size_t>(gn.mesh) >= m.meshes.size()) r.fail(where + ".mesh", "mesh index " + std::to_string(gn.mesh) + " out of range");
     if (gn.skin >= 0 && static_cast<size_t>(gn.skin) >= m.skins.size()) r.fail(where + ".skin", "skin index " + std::to_string(gn.skin) + " out of range");
     node.mesh = gn.mesh;
     node.skin = gn.skin;
+    for (double v : gn.weights) if (!fits_float(v)) r.fail(where + ".weights", "is not a finite single-precision number");
     node.weights.assign(gn.weights.begin(), gn.weights.end());
   }
   std::vector<int> parent(n, -1);
@@ -336,6 +366,7 @@ void read_meshes(const Model& m, const Reader& r, Scene& s, WeightReport& report
       for (size_t ti = 0; ti < gp.targets.size(); ++ti) {
         const auto& tgt = gp.targets[ti];
         const std::string twhere = where + ".targets[" + std::to_string(ti) + "]";
+        r.charge(nv * 3 * sizeof(double), twhere);
         Points dp = Points::Zero(nv, 3), dn;
         if (auto it = tgt.find("POSITION"); it != tgt.end()) {
           dp = r.read_points(it->second, twhere + ".POSITION");
@@ -348,6 +379,7 @@ void read_meshes(const Model& m, const Reader& r, Scene& s, WeightReport& report
         prim.targets.push_back(make_sparse_target(dp, dn, ti < target_names.size() ? target_names[ti] : ""));
       }
     }
+    for (double v : gm.weights) if (!fits_float(v)) r.fail(idx("meshes", mi) + ".weights", "is not a finite single-precision number");
     mesh.default_weights.assign(gm.weights.begin(), gm.weights.end());
     if (!mesh.default_weights.empty() && mesh.default_weights.size() != ntargets)
       r.fail(idx("meshes", mi) + ".weights", "has " + std::to_string(mesh.default_weights.size()) + " weights for " + std::to_string(ntargets) + " morph targets");
@@ -494,8 +526,8 @@ void read_cage_bindings(const Model& m, const Reader& r, Scene& s) {
   }
 }
 
-Scene convert(const Model& m, const std::string& file, const std::string& format) {
-  Reader r(m, file);
+Scene convert(const Model& m, const std::string& file, const std::string& format, size_t bytes_read) {
+  Reader r(m, file, bytes_read);
   Scene s;
   s.source = file;
   s.format = format;
@@ -516,31 +548,143 @@ bool no_image_loader(tinygltf::Image*, const int, std::string*, std::string*, in
   return true;  // images are not decoded: animkit never needs their pixels
 }
 
-// tinygltf reports a missing external buffer without saying which one; check them first so the
-// message names buffers[i].uri and the directory searched.
-void check_external_buffers(const unsigned char* bytes, size_t size, const std::string& name, const std::string& base_dir) {
-  const nlohmann::json j = nlohmann::json::parse(bytes, bytes + size, nullptr, /*allow_exceptions=*/false);
-  if (!j.is_object() || !j.contains("buffers") || !j["buffers"].is_array()) return;
-  const auto& buffers = j["buffers"];
-  for (size_t i = 0; i < buffers.size(); ++i) {
-    if (!buffers[i].is_object() || !buffers[i].contains("uri") || !buffers[i]["uri"].is_string()) continue;
-    const std::string uri = buffers[i]["uri"].get<std::string>();
-    if (uri.rfind("data:", 0) == 0) continue;
-    std::string decoded;  // URIs are percent-encoded ("my%20file.bin")
-    for (size_t k = 0; k < uri.size(); ++k) {
-      if (uri[k] == '%' && k + 2 < uri.size() && std::isxdigit(static_cast<unsigned char>(uri[k + 1])) &&
-          std::isxdigit(static_cast<unsigned char>(uri[k + 2]))) {
-        decoded += static_cast<char>(std::stoi(uri.substr(k + 1, 2), nullptr, 16));
-        k += 2;
-      } else {
-        decoded += uri[k];
-      }
+// RFC 3986 percent-decoding ("my%20file.bin"); a malformed escape stays as written.
+std::string percent_decode(const std::string& uri) {
+  std::string out;
+  for (size_t k = 0; k < uri.size(); ++k) {
+    auto hex = [](char c) { return std::isdigit(static_cast<unsigned char>(c)) ? c - '0' : (std::tolower(static_cast<unsigned char>(c)) - 'a' + 10); };
+    if (uri[k] == '%' && k + 2 < uri.size() && std::isxdigit(static_cast<unsigned char>(uri[k + 1])) &&
+        std::isxdigit(static_cast<unsigned char>(uri[k + 2]))) {
+      out += static_cast<char>(hex(uri[k + 1]) * 16 + hex(uri[k + 2]));
+      k += 2;
+    } else {
+      out += uri[k];
     }
-    const std::filesystem::path p = std::filesystem::path(base_dir.empty() ? "." : base_dir) / decoded;
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(p, ec))
-      throw InputError(name, idx("buffers", i) + ".uri", "external buffer \"" + uri + "\" not found (looked for " + p.string() + ")");
   }
+  return out;
+}
+
+// tinygltf's own decoding of a URI (it also reads '+' as a space), to recognise its requests.
+std::string tinygltf_decode(const std::string& uri) {
+  std::string out;
+  for (size_t i = 0; i < uri.size(); ++i) {
+    auto hex = [](unsigned char c) -> unsigned char {
+      if (c >= '0' && c <= '9') return c - '0';
+      if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+      if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+      return 0;
+    };
+    if (uri[i] == '+') {
+      out += ' ';
+    } else if (uri[i] == '%' && uri.size() > i + 2) {
+      out += static_cast<char>((hex(static_cast<unsigned char>(uri[i + 1])) << 4) | hex(static_cast<unsigned char>(uri[i + 2])));
+      i += 2;
+    } else {
+      out += uri[i];
+    }
+  }
+  return out;
+}
+
+bool has_scheme(const std::string& uri, std::string* scheme) {
+  size_t k = 0;
+  while (k < uri.size() && (std::isalnum(static_cast<unsigned char>(uri[k])) || uri[k] == '+' || uri[k] == '-' || uri[k] == '.')) ++k;
+  if (k < 2 || k >= uri.size() || uri[k] != ':' || !std::isalpha(static_cast<unsigned char>(uri[0]))) return false;  // "C:" is a drive
+  *scheme = uri.substr(0, k);
+  return true;
+}
+
+bool inside(const std::filesystem::path& p, const std::filesystem::path& dir) {
+  auto d = dir.begin(), q = p.begin();
+  for (; d != dir.end(); ++d, ++q) {
+    if (d->empty()) continue;  // a trailing separator
+    if (q == p.end() || *q != *d) return false;
+  }
+  return true;
+}
+
+// The external files a glTF may read: each buffers[i].uri resolved against the folder that holds
+// the file (percent-encoding decoded, "..", and symbolic links followed) and required to stay
+// inside it unless the caller allows external URIs; images[i].uri is checked by the same rule
+// (their pixels are not read). tinygltf then reads only the files listed here.
+struct ExternalFiles {
+  std::string base_dir;
+  std::map<std::string, std::string> by_request;  // the path tinygltf asks for → the file to read
+  size_t bytes = 0;                               // their total size
+};
+
+std::string join_like_tinygltf(const std::string& base, const std::string& rel) {
+  if (base.empty()) return rel;
+  return base.back() == '/' ? base + rel : base + "/" + rel;
+}
+
+ExternalFiles resolve_external_files(const unsigned char* json, size_t size, const std::string& name, const std::string& base_dir,
+                                     const GltfReadOptions& options) {
+  ExternalFiles files;
+  files.base_dir = base_dir;
+  limits::check_json_structure(json, size, name);
+  const nlohmann::json j = nlohmann::json::parse(json, json + size, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object()) return files;  // tinygltf reports the syntax error
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path dir = fs::canonical(base_dir.empty() ? "." : base_dir, ec);
+  for (const char* kind : {"buffers", "images"}) {
+    auto list = j.find(kind);
+    if (list == j.end() || !list->is_array()) continue;
+    for (size_t i = 0; i < list->size(); ++i) {
+      const auto& item = (*list)[i];
+      if (!item.is_object()) continue;
+      auto u = item.find("uri");
+      if (u == item.end() || !u->is_string()) continue;
+      const std::string uri = u->get<std::string>();
+      const std::string where = idx(kind, i) + ".uri";
+      std::string scheme;
+      if (has_scheme(uri, &scheme)) {
+        if (scheme == "data") continue;
+        throw InputError(name, where, "\"" + uri.substr(0, 200) + "\": animkit reads no \"" + scheme +
+                                          ":\" URIs (only data: URIs and files beside the glTF; nothing is fetched from a network)");
+      }
+      const std::string decoded = percent_decode(uri);
+      if (decoded.find('\0') != std::string::npos) throw InputError(name, where, "contains a NUL character");
+      const fs::path wanted = fs::path(decoded).is_absolute() ? fs::path(decoded) : fs::path(base_dir.empty() ? "." : base_dir) / decoded;
+      const fs::path real = fs::weakly_canonical(wanted, ec);
+      if (!options.allow_external_uris && (ec || dir.empty() || !inside(real, dir)))
+        throw InputError(name, where, "\"" + uri.substr(0, 200) + "\" points outside the folder that holds the glTF (" +
+                                          (dir.empty() ? base_dir : dir.string()) +
+                                          "); animkit reads only files inside it (--allow-external-uris lifts this for trusted files)");
+      if (std::string(kind) == "images") continue;  // pixels are never read
+      if (!fs::is_regular_file(real, ec))
+        throw InputError(name, where, "external buffer \"" + uri.substr(0, 200) + "\" not found (looked for " + wanted.string() + ")");
+      const uintmax_t file_size = fs::file_size(real, ec);
+      auto bl = item.find("byteLength");
+      if (bl != item.end() && bl->is_number_unsigned() && !ec && bl->get<uint64_t>() != file_size)
+        throw InputError(name, idx(kind, i) + ".byteLength",
+                         std::to_string(bl->get<uint64_t>()) + " but the file \"" + uri.substr(0, 200) + "\" has " + std::to_string(file_size) + " bytes");
+      files.by_request[join_like_tinygltf(base_dir, tinygltf_decode(uri))] = real.string();
+      files.bytes += ec ? 0 : static_cast<size_t>(file_size);
+    }
+  }
+  return files;
+}
+
+// tinygltf's file-system hooks: only the files resolve_external_files() admitted exist.
+bool fs_exists(const std::string& path, void* user) {
+  return static_cast<const ExternalFiles*>(user)->by_request.count(path) > 0;
+}
+std::string fs_expand(const std::string& path, void*) { return path; }  // no ~ or $VAR expansion
+bool fs_read(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
+  const auto& files = static_cast<const ExternalFiles*>(user)->by_request;
+  auto it = files.find(path);
+  if (it == files.end()) {
+    if (err) *err = "not admitted";
+    return false;
+  }
+  *out = read_file_bytes(it->second);
+  return true;
+}
+bool fs_write(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+  if (err) *err = "animkit's reader writes no files";
+  return false;
 }
 
 // GLB header and chunk headers (glTF 2.0 §4.4), checked here so that a corrupt container is
@@ -568,7 +712,8 @@ std::string first_line_of(const std::string& s) {
 
 }  // namespace
 
-Scene load_gltf_from_memory(const unsigned char* bytes, size_t size, const std::string& name, const std::string& base_dir) {
+Scene load_gltf_from_memory(const unsigned char* bytes, size_t size, const std::string& name, const std::string& base_dir,
+                            const GltfReadOptions& options) {
   if (size > 0xFFFFFFFFu) throw InputError(name, "", "file larger than 4 GiB");
   if (size == 0) throw InputError(name, "byte 0", "empty file");
   tinygltf::TinyGLTF loader;
@@ -576,7 +721,9 @@ Scene load_gltf_from_memory(const unsigned char* bytes, size_t size, const std::
   Model model;
   std::string err, warn_msg;
   const bool glb = size >= 4 && std::memcmp(bytes, "glTF", 4) == 0;
-  bool ok;
+  ExternalFiles files;
+  const unsigned char* json = bytes;
+  size_t json_size = size;
   if (glb) {
     if (size < 20) throw InputError(name, "byte 0", "truncated GLB: " + std::to_string(size) + " bytes, the header and first chunk header need 20");
     uint32_t declared;
@@ -584,10 +731,25 @@ Scene load_gltf_from_memory(const unsigned char* bytes, size_t size, const std::
     if (declared > size)
       throw InputError(name, "byte 8", "truncated GLB: header declares " + std::to_string(declared) + " bytes, the file has " + std::to_string(size));
     check_glb_chunks(bytes, declared, name);
-    ok = loader.LoadBinaryFromMemory(&model, &err, &warn_msg, bytes, static_cast<unsigned>(size), base_dir);
-  } else {
-    check_external_buffers(bytes, size, name, base_dir);
-    ok = loader.LoadASCIIFromString(&model, &err, &warn_msg, reinterpret_cast<const char*>(bytes), static_cast<unsigned>(size), base_dir);
+    std::memcpy(&json_size, bytes + 12, 4);
+    json_size = static_cast<uint32_t>(json_size);
+    json = bytes + 20;
+  }
+  files = resolve_external_files(json, json_size, name, base_dir, options);
+  tinygltf::FsCallbacks callbacks{&fs_exists, &fs_expand, &fs_read, &fs_write, &files};
+  loader.SetFsCallbacks(callbacks);
+  bool ok;
+  try {
+    ok = glb ? loader.LoadBinaryFromMemory(&model, &err, &warn_msg, bytes, static_cast<unsigned>(size), base_dir)
+             : loader.LoadASCIIFromString(&model, &err, &warn_msg, reinterpret_cast<const char*>(bytes), static_cast<unsigned>(size),
+                                          base_dir);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    throw InputError(name, glb ? "GLB container" : "JSON", "too large to load (out of memory)");
+  } catch (const std::exception&) {
+    // tinygltf indexes some arrays with at() (e.g. an image's bufferView into an empty buffer).
+    throw InputError(name, glb ? "GLB container" : "JSON", "inconsistent file (an index or size out of range)");
   }
   if (!ok) throw InputError(name, glb ? "GLB container" : "JSON", first_line_of(err.empty() ? "tinygltf could not parse the file" : err));
   // tinygltf reports some problems (e.g. a channel target without "node", as in pre-release
@@ -595,13 +757,13 @@ Scene load_gltf_from_memory(const unsigned char* bytes, size_t size, const std::
   if (!err.empty()) warn(name + ": " + first_line_of(err) + " (element ignored)");
   if (model.asset.version.rfind("2.", 0) != 0)
     throw InputError(name, "asset.version", "\"" + model.asset.version + "\" is not glTF 2.x");
-  return convert(model, name, glb ? "glTF 2.0 binary (.glb)" : "glTF 2.0 (.gltf)");
+  return convert(model, name, glb ? "glTF 2.0 binary (.glb)" : "glTF 2.0 (.gltf)", size + files.bytes);
 }
 
-Scene load_gltf(const std::string& path) {
+Scene load_gltf(const std::string& path, const GltfReadOptions& options) {
   const std::vector<unsigned char> bytes = read_file_bytes(path);
   std::string base = std::filesystem::path(path).parent_path().string();
-  return load_gltf_from_memory(bytes.data(), bytes.size(), path, base);
+  return load_gltf_from_memory(bytes.data(), bytes.size(), path, base, options);
 }
 
 }  // namespace animkit

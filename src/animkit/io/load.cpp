@@ -12,10 +12,16 @@
 namespace animkit {
 
 Scene load_scene(const std::string& path, bool bind) {
+  LoadOptions o;
+  o.bind_cages = bind;
+  return load_scene(path, o);
+}
+
+Scene load_scene(const std::string& path, const LoadOptions& options) {
   const std::string ext = file_extension(path);
   if (ext == ".gltf" || ext == ".glb") {
-    Scene s = load_gltf(path);
-    if (bind) bind_cages(s);
+    Scene s = load_gltf(path, options.gltf);
+    if (options.bind_cages) bind_cages(s);
     return s;
   }
   if (ext == ".bvh") {

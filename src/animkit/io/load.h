@@ -2,14 +2,22 @@
 // Format dispatch: one entry point for every scene file animkit reads or writes.
 #include <string>
 
+#include "animkit/io/gltf.h"
 #include "animkit/scene/scene.h"
 
 namespace animkit {
+
+/// How load_scene reads a file.
+struct LoadOptions {
+  bool bind_cages = true;             ///< compute cage rigs' coordinates (false: structure only)
+  GltfReadOptions gltf;               ///< what a glTF may reference outside its own bytes
+};
 
 /// Loads a scene by extension: .gltf/.glb (glTF 2.0), .bvh (one clip named after the file).
 /// Throws InputError for an unknown format or a malformed file. Cage rigs are bound
 /// (bind_cages: their coordinates computed) unless `bind` is false (structure only, e.g. for
 /// `animkit info`).
+Scene load_scene(const std::string& path, const LoadOptions& options);
 Scene load_scene(const std::string& path, bool bind = true);
 
 /// Writes a scene by extension: .gltf/.glb (all clips) or .bvh (`clip` sampled at `fps`,

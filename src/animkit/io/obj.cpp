@@ -23,6 +23,8 @@ void save_posed_obj(const Scene& scene, const PosedScene& posed, const std::stri
         const PosedPrimitive& pp = pm.primitives[pi];
         const Primitive& src = mesh.primitives[pi];
         const bool normals = pp.normals.rows() == pp.positions.rows() && pp.normals.rows() > 0;
+        if (!pp.positions.allFinite() || !pp.normals.allFinite())
+          throw InputError(path, "o node" + std::to_string(pm.node), "the posed geometry is not finite (the input's numbers overflow); nothing was written");
         for (Eigen::Index v = 0; v < pp.positions.rows(); ++v) {
           std::snprintf(line, sizeof line, "v %.9g %.9g %.9g\n", pp.positions(v, 0), pp.positions(v, 1), pp.positions(v, 2));
           out << line;
@@ -122,6 +124,7 @@ ObjMesh parse_obj(const char* data, size_t size, const std::string& name) {
         const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
         if (r.ec != std::errc() || r.ptr != t.data() + t.size() || !std::isfinite(v))
           fail(quoted(t) + " is not a finite number");
+        if (std::abs(v) > 3.4028234663852886e38) fail(quoted(t) + " is beyond single precision (animkit's limit for coordinates)");
         xyz.push_back(v);
       }
       // An optional w (and vertex colours some tools append) are ignored.
@@ -170,6 +173,8 @@ void save_obj(const ObjMesh& mesh, const std::string& path, const std::string& n
     out << "# animkit\no " << name << "\n";
     char line[128];
     for (Eigen::Index v = 0; v < mesh.positions.rows(); ++v) {
+      if (!mesh.positions.row(v).allFinite())
+        throw InputError(path, "vertex " + std::to_string(v + 1), "is not finite (the deformation overflows); nothing was written");
       // 17 significant digits: a double written and read back is the same double.
       std::snprintf(line, sizeof line, "v %.17g %.17g %.17g\n", mesh.positions(v, 0), mesh.positions(v, 1),
                     mesh.positions(v, 2));

@@ -289,39 +289,34 @@ Scene osim_to_scene(const OsimModel& model, const std::string& file) {
   scene.source = file;
   scene.format = "OpenSim model (.osim)";
   std::map<std::string, int> index;  // body → node
-  // Parents first: repeatedly add bodies whose parent is placed (the ground is placed).
-  std::vector<const OsimJoint*> pending;
-  for (const OsimJoint& j : model.joints) pending.push_back(&j);
-  while (!pending.empty()) {
-    bool progress = false;
-    for (size_t k = 0; k < pending.size();) {
-      const OsimJoint& j = *pending[k];
-      const bool root = j.parent_body == "ground";
-      if (!root && !index.count(j.parent_body)) {
-        ++k;
-        continue;
-      }
-      // The child's joint frame M in the parent's skeleton frame (the parent's own M; the
-      // ground's frame for a root): (parent M in parent body)⁻¹ · F · X_FM.
-      Eigen::Isometry3d parent_m = Eigen::Isometry3d::Identity();
-      if (!root) parent_m = joint_of.at(j.parent_body)->child_offset;
-      const Eigen::Isometry3d local = parent_m.inverse() * j.parent_offset * j.default_motion;
-      Transform t;
-      t.translation = local.translation().cast<float>();
-      t.rotation = Quat(Eigen::Quaterniond(local.linear()).normalized().cast<float>());
-      Node node;
-      node.name = j.child_body;
-      node.parent = root ? -1 : index.at(j.parent_body);
-      node.local = t;
-      index[j.child_body] = static_cast<int>(scene.nodes.size());
-      scene.nodes.push_back(std::move(node));
-      pending.erase(pending.begin() + static_cast<std::ptrdiff_t>(k));
-      progress = true;
-    }
-    if (!progress)
-      throw InputError(file, "line " + std::to_string(pending.front()->line),
-                       "joint " + pending.front()->name + " does not connect body " + pending.front()->child_body + " to the ground");
+  // Parents first, breadth-first from the ground (O(n log n), whatever the file's order).
+  std::map<std::string, std::vector<const OsimJoint*>> joints_from;  // parent body → its joints, in file order
+  for (const OsimJoint& j : model.joints) joints_from[j.parent_body].push_back(&j);
+  std::vector<const OsimJoint*> queue = joints_from["ground"];
+  for (size_t q = 0; q < queue.size(); ++q) {
+    const OsimJoint& j = *queue[q];
+    const bool root = j.parent_body == "ground";
+    // The child's joint frame M in the parent's skeleton frame (the parent's own M; the
+    // ground's frame for a root): (parent M in parent body)⁻¹ · F · X_FM.
+    Eigen::Isometry3d parent_m = Eigen::Isometry3d::Identity();
+    if (!root) parent_m = joint_of.at(j.parent_body)->child_offset;
+    const Eigen::Isometry3d local = parent_m.inverse() * j.parent_offset * j.default_motion;
+    Transform t;
+    t.translation = local.translation().cast<float>();
+    t.rotation = Quat(Eigen::Quaterniond(local.linear()).normalized().cast<float>());
+    Node node;
+    node.name = j.child_body;
+    node.parent = root ? -1 : index.at(j.parent_body);
+    node.local = t;
+    index[j.child_body] = static_cast<int>(scene.nodes.size());
+    scene.nodes.push_back(std::move(node));
+    if (auto it = joints_from.find(j.child_body); it != joints_from.end())
+      queue.insert(queue.end(), it->second.begin(), it->second.end());
   }
+  if (queue.size() != model.joints.size())
+    for (const OsimJoint& j : model.joints)
+      if (!index.count(j.child_body))
+        throw InputError(file, "line " + std::to_string(j.line), "joint " + j.name + " does not connect body " + j.child_body + " to the ground");
   if (scene.nodes.empty()) throw InputError(file, "JointSet", "no joint connects a body to the ground");
   scene.build_skeleton();  // parents first: joint i is node i
   return scene;

@@ -9,6 +9,7 @@
 
 #include "animkit/core/error.h"
 #include "animkit/core/file_io.h"
+#include "animkit/core/text.h"
 
 namespace animkit {
 namespace {
@@ -98,10 +99,11 @@ MarkerTrajectories parse_trc(const char* text, size_t size, const std::string& n
   m.rate = rate;
   m.source_units = units;
   // "Frame#  Time  NAME1  ''  ''  NAME2 ..." : names every third column from column 2.
+  LegacyTextReport legacy(name);
   for (size_t k = 2; k < cells.size(); k += 3) {
     const std::string_view n = trim(cells[k]);
     if (n.empty()) continue;  // trailing tabs
-    m.names.emplace_back(n);
+    m.names.push_back(legacy(n, "line 4, column " + std::to_string(k + 1)));
   }
   // Compared as doubles: a declared count is only advice, and converting a huge one to an integer is undefined.
   if (markers_declared >= 0 && markers_declared != static_cast<double>(m.names.size()))
@@ -123,6 +125,12 @@ MarkerTrajectories parse_trc(const char* text, size_t size, const std::string& n
     if (cells.size() < 2 || !number(cells[1], &t)) fail(lines.number(), "Time is missing or not a number");
     if (!(fr >= -1e9 && fr <= 1e9)) fail(lines.number(), "Frame# " + std::string(trim(cells[0])) + " is out of range");
     if (first_frame < 0) first_frame = static_cast<int>(fr);
+    // A frame keeps a slot per named marker even where its line is short: the slots stay within
+    // a small multiple of the bytes read (a few bytes of text cannot make a million markers'
+    // worth of frames).
+    if ((static_cast<double>(frames) + 1) * nm > static_cast<double>(size) + 65536)
+      fail(lines.number(), "the frame lines are far shorter than the " + std::to_string(nm) +
+                               " markers named on line 4 need (animkit keeps at most one marker slot per byte read)");
     // Cells beyond the markers must be empty (trailing tabs are common).
     for (size_t k = 2 + 3 * static_cast<size_t>(nm); k < cells.size(); ++k)
       if (!trim(cells[k]).empty())

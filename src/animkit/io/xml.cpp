@@ -4,6 +4,8 @@
 
 #include "animkit/core/error.h"
 #include "animkit/core/file_io.h"
+#include "animkit/core/limits.h"
+#include "animkit/core/text.h"
 
 namespace animkit {
 
@@ -21,7 +23,7 @@ const std::string* XmlNode::attribute(std::string_view n) const {
 
 namespace {
 
-constexpr int kMaxDepth = 256;
+constexpr int kMaxDepth = limits::kMaxXmlDepth;
 
 class XmlParser {
  public:
@@ -204,7 +206,23 @@ class XmlParser {
 
 }  // namespace
 
-XmlNode parse_xml(const char* text, size_t size, const std::string& file) { return XmlParser(text, size, file).document(); }
+XmlNode parse_xml(const char* text, size_t size, const std::string& file) {
+  XmlNode doc = XmlParser(text, size, file).document();
+  // XML says UTF-8 unless declared otherwise; files from older tools are Latin-1 without saying
+  // so. Every name, attribute and text is valid UTF-8 from here on.
+  LegacyTextReport legacy(file);
+  std::vector<XmlNode*> stack{&doc};
+  while (!stack.empty()) {
+    XmlNode& n = *stack.back();
+    stack.pop_back();
+    const std::string where = "line " + std::to_string(n.line);
+    n.name = legacy(n.name, where);
+    n.text = legacy(n.text, where);
+    for (auto& [k, v] : n.attributes) k = legacy(k, where), v = legacy(v, where);
+    for (XmlNode& c : n.children) stack.push_back(&c);
+  }
+  return doc;
+}
 
 XmlNode load_xml(const std::string& path) {
   const std::vector<unsigned char> bytes = read_file_bytes(path);

@@ -1,5 +1,7 @@
 #include "animkit/mocap/batch_smoother.h"
 
+#include "animkit/core/parallel.h"
+
 #include <ceres/ceres.h>
 
 #include <atomic>
@@ -193,22 +195,20 @@ void smooth_take(Tracker& tracker, const MarkerTrajectories& m, TakeResult& take
   // then one window across every seam between parts, holding two refined frames at each end,
   // so that a seam is joined as any two windows are. Parts shorter than four windows are not
   // worth a seam.
-  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int parts = std::max(1, std::min(o.threads > 0 ? o.threads : hw, nf / (4 * o.window)));
+  const int parts = std::max(1, std::min(resolve_thread_count(o.threads), nf / (4 * o.window)));
   std::vector<int> bounds;
   for (int p = 0; p <= parts; ++p) bounds.push_back(static_cast<int>(static_cast<long long>(nf) * p / parts));
   std::atomic<int> done{0};
   std::vector<int> windows(parts, 0);
-  {
-    std::vector<std::thread> pool;
-    for (int p = 1; p < parts; ++p)
-      pool.emplace_back([&, p] { windows[p] = solve_chain(w, bounds[p], bounds[p + 1], take.configurations, done, {}); });
-    // The calling thread takes the first part and reports progress (from this thread only).
-    windows[0] = solve_chain(w, bounds[0], bounds[1], take.configurations, done, [&] {
-      if (progress) progress(std::min(nf, done.load()));
-    });
-    for (std::thread& t : pool) t.join();
-  }
+  // The calling thread takes the first part and reports progress (from this thread only).
+  parallel_ranges(static_cast<size_t>(parts), parts, 1, [&](size_t b, size_t e) {
+    for (size_t p = b; p < e; ++p)
+      windows[p] = solve_chain(w, bounds[p], bounds[p + 1], take.configurations, done,
+                               p == 0 ? std::function<void()>([&] {
+                                 if (progress) progress(std::min(nf, done.load()));
+                               })
+                                      : std::function<void()>());
+  });
   for (int n : windows) rep.windows += n;
   for (int p = 1; p < parts; ++p) {
     const int begin = std::max(0, bounds[p] - o.window / 2), end = std::min(nf, bounds[p] + o.window / 2);

@@ -6,6 +6,7 @@
 
 #include "animkit/core/error.h"
 #include "animkit/core/file_io.h"
+#include "animkit/core/limits.h"
 
 namespace animkit::mocap {
 
@@ -16,6 +17,7 @@ int MarkerSet::find(const std::string& name) const {
 }
 
 MarkerSet parse_marker_set(const std::string& text, const Skeleton& skeleton, const std::string& file) {
+  limits::check_json_structure(reinterpret_cast<const unsigned char*>(text.data()), text.size(), file);
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);

@@ -1,5 +1,7 @@
 #include "animkit/mocap/tracker.h"
 
+#include "animkit/core/parallel.h"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -183,35 +185,25 @@ TakeResult track_take(Tracker& tracker, const MarkerTrajectories& m, const std::
   Eigen::MatrixXd errors(nf, static_cast<Eigen::Index>(nm));
   // Chunks of at least a few lead-ins each, so the thrown-away frames stay a small overhead.
   const int min_chunk = std::max(1, 4 * options.lead_in);
-  const int wanted = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int threads = std::clamp(std::min(wanted, nf / min_chunk), 1, 64);
+  const int threads = std::clamp(std::min(resolve_thread_count(options.threads), nf / min_chunk), 1, 64);
   std::atomic<int> done{0};
   std::vector<Tracker> copies(static_cast<size_t>(threads - 1), tracker);
-  std::vector<std::thread> pool;
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  for (int c = 1; c < threads; ++c)
-    pool.emplace_back([&, c] {
-      try {
-        track_range(copies[c - 1], m, static_cast<int>(int64_t(nf) * c / threads), static_cast<int>(int64_t(nf) * (c + 1) / threads),
-                    options.lead_in, out, errors, [&](int) { done.fetch_add(1, std::memory_order_relaxed); });
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(failure_mutex);
-        failure = std::current_exception();
-      }
-    });
   int reported = 0;
-  try {
-    track_range(tracker, m, 0, nf / threads, options.lead_in, out, errors, [&](int) {
-      reported = std::min(done.fetch_add(1, std::memory_order_relaxed) + 1, nf);
-      if (progress) progress(reported);
-    });
-  } catch (...) {
-    for (std::thread& t : pool) t.join();
-    throw;
-  }
-  for (std::thread& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
+  // Part c of the take on its own copy of the tracker; the calling thread takes part 0 and
+  // reports progress (from this thread only).
+  parallel_ranges(static_cast<size_t>(threads), threads, 1, [&](size_t b, size_t e) {
+    for (size_t c = b; c < e; ++c) {
+      const int first = static_cast<int>(int64_t(nf) * c / threads), last = static_cast<int>(int64_t(nf) * (c + 1) / threads);
+      if (c == 0)
+        track_range(tracker, m, first, last, options.lead_in, out, errors, [&](int) {
+          reported = std::min(done.fetch_add(1, std::memory_order_relaxed) + 1, nf);
+          if (progress) progress(reported);
+        });
+      else
+        track_range(copies[c - 1], m, first, last, options.lead_in, out, errors,
+                    [&](int) { done.fetch_add(1, std::memory_order_relaxed); });
+    }
+  });
   if (progress && reported < nf) progress(nf);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   finish_take(tracker, m, out, errors);

@@ -77,17 +77,10 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
   validate_image_size(width, height);
   if (!(fps > 0) || !std::isfinite(fps) || fps > 1000) throw InputError(path, "--fps", "must be between 0 and 1000 frames per second");
   if (const std::string why = ffmpeg_problem(); !why.empty()) throw InputError(path, "--out", "cannot write video: " + why);
-  std::random_device rd;
-  char suffix[32];
-  std::snprintf(suffix, sizeof suffix, ".tmp-%08x", static_cast<unsigned>(rd()));
-  tmp_ = path + suffix;
-  log_ = tmp_ + ".log";
-  // Create the temporary now: an unwritable directory is reported before any frame is rendered.
-  {
-    const int fd = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd < 0) throw InputError(path, "", std::string("cannot write: ") + std::strerror(errno));
-    ::close(fd);
-  }
+  // Created now (exclusively, never through a link): an unwritable directory is reported
+  // before any frame is rendered.
+  tmp_ = create_temporary_beside(path, format == VideoFormat::Gif ? ".gif" : ".mp4");
+  log_ = create_temporary_beside(path, ".log");
   char size[32], rate[32];
   std::snprintf(size, sizeof size, "%dx%d", width, height);
   std::snprintf(rate, sizeof rate, "%.6g", fps);
@@ -114,7 +107,7 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
   posix_spawn_file_actions_adddup2(&actions, fds[0], 0);
   posix_spawn_file_actions_addclose(&actions, fds[1]);
   posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 2, log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 2, log_.c_str(), O_WRONLY | O_NOFOLLOW, 0);
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -193,13 +186,19 @@ void VideoWriter::finish() {
     abort();
     throw InputError(path_, "", "ffmpeg failed" + (msg.empty() ? std::string() : ": " + msg));
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp_, path_, ec);
-  if (ec) {
-    abort();
-    throw InputError(path_, "", "cannot rename the temporary output into place: " + ec.message());
-  }
   std::remove(log_.c_str());
+  log_.clear();
+  if (OutputTransaction* tx = OutputTransaction::current()) {
+    tx->adopt(tmp_, path_);  // appears with the command's other outputs
+  } else {
+    std::error_code ec;
+    std::filesystem::rename(tmp_, path_, ec);
+    if (ec) {
+      abort();
+      throw InputError(path_, "", "cannot rename the temporary output into place: " + ec.message());
+    }
+  }
+  tmp_.clear();
   finished_ = true;
 }
 

@@ -3,6 +3,7 @@
 #include <charconv>
 
 #include "animkit/core/error.h"
+#include "animkit/core/limits.h"
 
 namespace animkit {
 
@@ -22,7 +23,7 @@ void Scene::build_skeleton() {
   // breadth-first from the roots, roots and children in file order, which is stable.
   bool parent_first = true;
   for (int i = 0; i < n; ++i) parent_first &= nodes[i].parent < i;
-  std::vector<int> queue;
+  std::vector<int> queue, depth(n, 0);
   if (parent_first)
     for (int i = 0; i < n; ++i) queue.push_back(i);
   else
@@ -30,6 +31,11 @@ void Scene::build_skeleton() {
   for (size_t q = 0; q < queue.size(); ++q) {
     const int i = queue[q];
     const int parent_joint = nodes[i].parent < 0 ? -1 : joint_of_node[nodes[i].parent];
+    // Recursive walks over the hierarchy (writers, renderers, users' code) stay bounded.
+    depth[i] = nodes[i].parent < 0 ? 1 : depth[nodes[i].parent] + 1;
+    if (depth[i] > limits::kMaxHierarchyDepth)
+      throw InputError(source, "nodes[" + std::to_string(i) + "]",
+                       "the hierarchy nests deeper than " + std::to_string(limits::kMaxHierarchyDepth) + " levels (animkit's limit)");
     joint_of_node[i] = skeleton.add_joint(nodes[i].name, parent_joint, nodes[i].local);
     node_of_joint.push_back(i);
     if (!parent_first)

@@ -1,0 +1,26 @@
+// libFuzzer target: the marker-set JSON reader (structure check, JSON parse, every field against
+// a real skeleton, CMU 01_01's) must turn any bytes into a marker set or an InputError.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "animkit/core/error.h"
+#include "animkit/io/load.h"
+#include "animkit/mocap/marker_set.h"
+
+static void quiet(const std::string&) {}
+static animkit::Scene* g_scene = nullptr;
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  animkit::set_warning_sink(&quiet);
+  g_scene = new animkit::Scene(animkit::load_scene(ANIMKIT_FUZZ_SKELETON));
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  try {
+    (void)animkit::mocap::parse_marker_set(std::string(reinterpret_cast<const char*>(data), size), g_scene->skeleton, "fuzz-input");
+  } catch (const animkit::InputError&) {
+  }
+  return 0;
+}

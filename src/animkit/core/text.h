@@ -1,0 +1,31 @@
+#pragma once
+// Text that reaches a user or an output file is UTF-8. Names in older files (BVH joints, C3D
+// labels, OpenSim markers written by European tools) are often Latin-1: they are transcoded
+// byte by byte (Latin-1 maps one-to-one onto U+0000..U+00FF), and the reader warns once.
+#include <string>
+#include <string_view>
+
+namespace animkit {
+
+/// True when `s` is well-formed UTF-8 (no overlong forms, no surrogates, at most U+10FFFF).
+bool is_valid_utf8(std::string_view s);
+
+/// `s` itself when it is valid UTF-8; otherwise `s` read as Latin-1 (ISO 8859-1) and written
+/// as UTF-8, with *transcoded set to true.
+std::string utf8_from_legacy(std::string_view s, bool* transcoded = nullptr);
+
+/// Collects the transcodings of one file's names and warns once, naming the file and the first
+/// place (e.g. "line 12"), when the reader is done.
+class LegacyTextReport {
+ public:
+  explicit LegacyTextReport(std::string file) : file_(std::move(file)) {}
+  ~LegacyTextReport();
+  /// `s` as UTF-8; `where` names the place of the first transcoded name in the warning.
+  std::string operator()(std::string_view s, const std::string& where);
+
+ private:
+  std::string file_, first_where_;
+  size_t count_ = 0;
+};
+
+}  // namespace animkit
