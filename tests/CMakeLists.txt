@@ -38,3 +38,12 @@ if(NODE_EXECUTABLE)
 else()
   message(WARNING "node not found: the reference agreement tests are not registered (scripts/setup-deps.sh installs it)")
 endif()
+
+# Hostile inputs: every reader fed truncated, flipped, oversized, deeply nested, cyclic,
+# non-finite, non-UTF-8 and path-escaping variants through the CLI under resource limits
+# (tests/hostile/hostile_inputs.py; --only SUBSTRING and --list select cases).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME hostile.inputs COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/hostile/hostile_inputs.py --cli $<TARGET_FILE:animkit_cli> --data ${ANIMKIT_SHARED_DIR}/data)
+  set_tests_properties(hostile.inputs PROPERTIES LABELS "cli;hostile" TIMEOUT 900)
+endif()

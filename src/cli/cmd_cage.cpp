@@ -48,7 +48,7 @@ static std::vector<std::pair<double, std::string>> parse_keys(const std::vector<
     if (eq == std::string::npos || eq == 0 || eq + 1 == key.size()) throw CLI::ValidationError(where, "expected T=CAGE.obj");
     char* end = nullptr;
     const double t = std::strtod(key.c_str(), &end);
-    if (end != key.c_str() + eq || !std::isfinite(t))
+    if (end != key.c_str() + eq || !std::isfinite(t) || std::abs(t) > 3.4028234663852886e38)  // times are float in glTF
       throw CLI::ValidationError(where, "\"" + key.substr(0, eq) + "\" is not a time in seconds");
     if (!out.empty() && !(t > out.back().first))
       throw CLI::ValidationError(where, "key times must increase (" + key.substr(0, eq) + " after " + std::to_string(out.back().first) + ")");

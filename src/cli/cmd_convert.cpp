@@ -26,7 +26,7 @@ Runner add_convert(CLI::App& app) {
   app.add_option("OUT", o->out, "Output (.bvh, .gltf, .glb)")->required();
   app.add_option("--clip", o->clip, "Clip to write to BVH (name or index; default the first)");
   app.add_option("--scale", o->scale, "Multiply every length by this (e.g. 0.01 for centimetres to metres)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1e-12, 1e12));
   app.add_option("--up", o->up, "Up axis of the input: y (default) or z (rotated to Y-up, -90 deg about X)")
       ->check(CLI::IsMember({"y", "z"}));
   app.add_option("--euler", o->euler, "Rotation channel order for BVH output (default: the input BVH's own orders, else ZXY)");

@@ -198,6 +198,7 @@ Runner add_ik(CLI::App& app) {
         PoseOptions po;
         po.skinning = o->skinning;
         pose_scene(posed, nullptr, 0.0f, po, pw, ps);
+        require_finite_pose(posed, ps, 0.0f);
         save_posed_obj(posed, ps, o->out);
       } else if (out_ext == ".bvh") {
         BvhExportOptions bo;

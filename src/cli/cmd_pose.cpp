@@ -57,6 +57,7 @@ Runner add_pose(CLI::App& app) {
     PoseWorkspace ws;
     PosedScene posed;
     pose_scene(s, clip, static_cast<float>(o->time), opt, ws, posed);
+    require_finite_pose(s, posed, static_cast<float>(o->time));
     if (!o->out.empty()) save_posed_obj(s, posed, o->out);
     if (o->json) {
       using json = nlohmann::ordered_json;

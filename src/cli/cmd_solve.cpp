@@ -11,6 +11,7 @@
 #include <fstream>
 
 #include "animkit/core/error.h"
+#include "animkit/core/text.h"
 #include "animkit/core/file_io.h"
 #include "animkit/io/bvh.h"
 #include "animkit/io/c3d.h"
@@ -125,9 +126,7 @@ Runner add_solve(CLI::App& app) {
     if (!o->ik_tasks.empty()) {
       const std::vector<std::string> unknown = mocap::apply_marker_weights(set, load_osim_marker_weights(o->ik_tasks));
       if (!unknown.empty()) {
-        std::string list;
-        for (const std::string& n : unknown) list += (list.empty() ? "" : ", ") + n;
-        warn(o->ik_tasks + ": task(s) for " + list + ", which the marker set lacks, are ignored");
+        warn(o->ik_tasks + ": task(s) for " + name_list(unknown) + ", which the marker set lacks, are ignored");
       }
     }
     const std::vector<int> columns = mocap::bind_markers(set, markers, o->markers);

@@ -9,6 +9,7 @@
 #include "animkit/core/error.h"
 #include "animkit/io/bvh.h"
 #include "animkit/scene/pose.h"
+#include "../test_support.h"
 
 using namespace animkit;
 
@@ -273,11 +274,18 @@ TEST(Bvh, GltfToBvhPosesIdentically) {
 }
 
 // Found by the fuzzer: a finite but huge value overflowed the number formatter.
-TEST(Bvh, HugeFiniteValuesFormat) {
-  BvhData b = parse(one_joint("Xrotation Yrotation Zrotation", "1e300 -1.7e308 3"));
+TEST(Bvh, HugeFiniteValuesFormatButAreNotReadBack) {
+  // The writer copes with any double (~300 digits before the point, found by the fuzzer); the
+  // reader refuses values beyond single precision, the precision motion is kept in.
+  BvhData b = parse(one_joint("Xrotation Yrotation Zrotation", "1 2 3"));
+  b.frames[0] = 1e300;
+  b.frames[1] = -1.7e308;
   const std::string text = format_bvh(b);
   EXPECT_GT(text.size(), 600u);  // two numbers of ~300 digits each
-  const BvhData back = parse(text);
-  EXPECT_DOUBLE_EQ(back.frames[0], 1e300);
-  EXPECT_DOUBLE_EQ(back.frames[1], -1.7e308);
+  animkit::test::expect_input_error([&] { parse(text); }, {"line ", "beyond single precision"});
+  b.frames[0] = 3e38f;
+  b.frames[1] = -3e38f;
+  const BvhData back = parse(format_bvh(b));
+  EXPECT_NEAR(back.frames[0], 3e38f, 1e32);
+  EXPECT_NEAR(back.frames[1], -3e38f, 1e32);
 }

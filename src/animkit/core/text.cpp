@@ -49,6 +49,33 @@ std::string utf8_from_legacy(std::string_view s, bool* transcoded) {
   return out;
 }
 
+std::string user_message(std::string_view t, size_t max) {
+  while (!t.empty() && t.front() == '[') {
+    const size_t close = t.find("] ");
+    if (close == std::string_view::npos || t.substr(0, close).find(' ') != std::string_view::npos) break;
+    t.remove_prefix(close + 2);
+  }
+  std::string out;
+  for (const char c : t) {
+    if (out.size() >= max) {
+      // Cut on a character boundary, never inside a UTF-8 sequence.
+      while (!out.empty() && (static_cast<unsigned char>(out.back()) & 0xC0) == 0x80) out.pop_back();
+      if (!out.empty() && static_cast<unsigned char>(out.back()) >= 0xC0) out.pop_back();
+      return out + "...";
+    }
+    out += (c == '\n' || c == '\r') ? ';' : c;
+  }
+  while (!out.empty() && (out.back() == ';' || out.back() == ' ')) out.pop_back();
+  return utf8_from_legacy(out);
+}
+
+std::string name_list(const std::vector<std::string>& names, size_t max) {
+  std::string out;
+  for (size_t i = 0; i < names.size() && i < max; ++i) out += (i ? ", " : "") + names[i];
+  if (names.size() > max) out += ", and " + std::to_string(names.size() - max) + " more";
+  return out;
+}
+
 LegacyTextReport::~LegacyTextReport() {
   if (count_ == 0) return;
   try {

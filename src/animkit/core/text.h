@@ -4,6 +4,7 @@
 // byte by byte (Latin-1 maps one-to-one onto U+0000..U+00FF), and the reader warns once.
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace animkit {
 
@@ -13,6 +14,13 @@ bool is_valid_utf8(std::string_view s);
 /// `s` itself when it is valid UTF-8; otherwise `s` read as Latin-1 (ISO 8859-1) and written
 /// as UTF-8, with *transcoded set to true.
 std::string utf8_from_legacy(std::string_view s, bool* transcoded = nullptr);
+
+/// A library's message made fit for a user: a leading "[json.exception.parse_error.101] " (or
+/// any "[lib.tag] " prefix) removed, newlines folded, and cut to `max` bytes with "...".
+std::string user_message(std::string_view library_text, size_t max = 300);
+
+/// "a, b, c" for at most `max` names, then ", and N more".
+std::string name_list(const std::vector<std::string>& names, size_t max = 10);
 
 /// Collects the transcodings of one file's names and warns once, naming the file and the first
 /// place (e.g. "line 12"), when the reader is done.

@@ -9,6 +9,7 @@
 #include "animkit/core/error.h"
 #include "animkit/core/file_io.h"
 #include "animkit/core/limits.h"
+#include "animkit/core/text.h"
 
 namespace animkit::ik {
 
@@ -222,7 +223,9 @@ std::vector<ChainDescription> load_chains_json(const std::string& path) {
   try {
     doc = json::parse(bytes.begin(), bytes.end());
   } catch (const json::parse_error& e) {
-    throw InputError(path, "byte " + std::to_string(e.byte), "not valid JSON");
+    throw InputError(path, "byte " + std::to_string(e.byte), "not valid JSON: " + user_message(e.what()));
+  } catch (const json::exception& e) {
+    throw InputError(path, "JSON", user_message(e.what()));
   }
   JsonReader r{path};
   const json& chains = r.member(doc, "chains", "");

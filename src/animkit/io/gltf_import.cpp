@@ -618,13 +618,52 @@ std::string join_like_tinygltf(const std::string& base, const std::string& rel) 
   return base.back() == '/' ? base + rel : base + "/" + rel;
 }
 
-ExternalFiles resolve_external_files(const unsigned char* json, size_t size, const std::string& name, const std::string& base_dir,
-                                     const GltfReadOptions& options) {
+// Offsets and lengths as the JSON writes them: tinygltf keeps some in an int (sparse offsets)
+// and would wrap 2^32 to 0 or keep -16; both are errors here, with their JSON path.
+void check_offsets(const nlohmann::json& j, const std::string& name) {
+  auto check = [&](const nlohmann::json& o, const char* key, const std::string& where, uint64_t max) {
+    if (!o.is_object()) return;
+    auto it = o.find(key);
+    if (it == o.end()) return;
+    if (!it->is_number_unsigned() || it->get<uint64_t>() > max)
+      throw InputError(name, where + "." + key, "must be an integer from 0 to " + std::to_string(max));
+  };
+  constexpr uint64_t kInt = 0x7FFFFFFF, kSize = uint64_t(1) << 62;
+  if (auto a = j.find("accessors"); a != j.end() && a->is_array())
+    for (size_t i = 0; i < a->size(); ++i) {
+      const auto& acc = (*a)[i];
+      const std::string w = idx("accessors", i);
+      check(acc, "byteOffset", w, kSize);
+      check(acc, "count", w, kSize);
+      if (acc.is_object() && acc.contains("sparse") && acc["sparse"].is_object()) {
+        const auto& sp = acc["sparse"];
+        check(sp, "count", w + ".sparse", kInt);
+        for (const char* part : {"indices", "values"})
+          if (sp.contains(part)) check(sp[part], "byteOffset", w + ".sparse." + part, kInt);
+      }
+    }
+  if (auto v = j.find("bufferViews"); v != j.end() && v->is_array())
+    for (size_t i = 0; i < v->size(); ++i)
+      for (const char* key : {"byteOffset", "byteLength", "byteStride"}) check((*v)[i], key, idx("bufferViews", i), kSize);
+  if (auto b = j.find("buffers"); b != j.end() && b->is_array())
+    for (size_t i = 0; i < b->size(); ++i) check((*b)[i], "byteLength", idx("buffers", i), kSize);
+}
+
+ExternalFiles resolve_external_files(const unsigned char* json, size_t size, size_t json_offset, const std::string& name,
+                                     const std::string& base_dir, const GltfReadOptions& options) {
   ExternalFiles files;
   files.base_dir = base_dir;
   limits::check_json_structure(json, size, name);
-  const nlohmann::json j = nlohmann::json::parse(json, json + size, nullptr, /*allow_exceptions=*/false);
-  if (!j.is_object()) return files;  // tinygltf reports the syntax error
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(json, json + size);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(name, "byte " + std::to_string(e.byte - 1 + (json_offset)), "not valid JSON: " + user_message(e.what()));
+  } catch (const nlohmann::json::exception& e) {  // a number beyond double's range
+    throw InputError(name, "JSON", user_message(e.what()));
+  }
+  if (!j.is_object()) throw InputError(name, "JSON", "the top level is not an object");
+  check_offsets(j, name);
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::path dir = fs::canonical(base_dir.empty() ? "." : base_dir, ec);
@@ -703,12 +742,9 @@ void check_glb_chunks(const unsigned char* bytes, uint32_t declared, const std::
     throw InputError(name, "byte " + std::to_string(bin), "BIN chunk length " + std::to_string(u32(bin)) + " exceeds the " + std::to_string(declared - bin - 8) + " bytes after its header");
 }
 
-std::string first_line_of(const std::string& s) {
-  std::string t = s;
-  while (!t.empty() && (t.back() == '\n' || t.back() == '\r')) t.pop_back();
-  for (char& c : t) if (c == '\n') c = ';';
-  return t;
-}
+// tinygltf's messages: the first 300 bytes (one quotes a whole data URI), without the JSON
+// library's "[json.exception...]" tags.
+std::string first_line_of(const std::string& s) { return user_message(s, 300); }
 
 }  // namespace
 
@@ -735,7 +771,7 @@ Scene load_gltf_from_memory(const unsigned char* bytes, size_t size, const std::
     json_size = static_cast<uint32_t>(json_size);
     json = bytes + 20;
   }
-  files = resolve_external_files(json, json_size, name, base_dir, options);
+  files = resolve_external_files(json, json_size, glb ? 20 : 0, name, base_dir, options);
   tinygltf::FsCallbacks callbacks{&fs_exists, &fs_expand, &fs_read, &fs_write, &files};
   loader.SetFsCallbacks(callbacks);
   bool ok;

@@ -2,11 +2,13 @@
 
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <unordered_map>
 #include <unordered_set>
 
 #include "animkit/core/error.h"
 #include "animkit/core/file_io.h"
 #include "animkit/core/limits.h"
+#include "animkit/core/text.h"
 
 namespace animkit::mocap {
 
@@ -22,7 +24,9 @@ MarkerSet parse_marker_set(const std::string& text, const Skeleton& skeleton, co
   try {
     j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(file, "byte " + std::to_string(e.byte), "not valid JSON");
+    throw InputError(file, "byte " + std::to_string(e.byte), "not valid JSON: " + user_message(e.what()));
+  } catch (const nlohmann::json::exception& e) {  // e.g. a number beyond double's range
+    throw InputError(file, "JSON", user_message(e.what()));
   }
   if (!j.is_object() || !j.contains("markers") || !j["markers"].is_array())
     throw InputError(file, "markers", "expected an object with a \"markers\" array");
@@ -47,10 +51,12 @@ MarkerSet parse_marker_set(const std::string& text, const Skeleton& skeleton, co
         throw InputError(file, where + "." + key, "must be three numbers");
       Eigen::Vector3d v(o[0].get<double>(), o[1].get<double>(), o[2].get<double>());
       if (!v.allFinite()) throw InputError(file, where + "." + key, "must be finite");
+      // Squared residuals must stay finite: no marker sits a billion kilometres from its joint.
+      if (v.cwiseAbs().maxCoeff() > 1e12) throw InputError(file, where + "." + key, "is beyond animkit's limit of 1e12 skeleton units");
       (std::string(key) == "offset" ? s.offset : s.guess) = v;
     }
     if (m.contains("weight")) {
-      if (!m["weight"].is_number() || !(m["weight"].get<double>() >= 0) || !std::isfinite(m["weight"].get<double>()))
+      if (!m["weight"].is_number() || !(m["weight"].get<double>() >= 0) || !(m["weight"].get<double>() <= 1e12))
         throw InputError(file, where + ".weight", "must be a non-negative number");
       s.weight = m["weight"].get<double>();
     }
@@ -84,18 +90,22 @@ std::string format_marker_set(const MarkerSet& set) {
 std::vector<int> bind_markers(const MarkerSet& set, const MarkerTrajectories& t, const std::string& file) {
   std::vector<int> column(set.markers.size(), -1);
   int bound = 0;
-  std::string missing;
+  std::vector<std::string> missing, unused;
+  std::unordered_map<std::string, int> in_take, in_set;
+  for (size_t k = 0; k < t.names.size(); ++k) in_take.emplace(t.names[k], static_cast<int>(k));
+  for (size_t i = 0; i < set.markers.size(); ++i) in_set.emplace(set.markers[i].name, static_cast<int>(i));
   for (size_t i = 0; i < set.markers.size(); ++i) {
-    column[i] = t.find(set.markers[i].name);
+    const auto it = in_take.find(set.markers[i].name);
+    column[i] = it == in_take.end() ? -1 : it->second;
     if (column[i] >= 0) ++bound;
-    else missing += (missing.empty() ? "" : ", ") + set.markers[i].name;
+    else missing.push_back(set.markers[i].name);
   }
   if (bound == 0) throw InputError(file, "markers", "the marker set names none of the file's markers");
-  if (!missing.empty()) warn(file + ": the file has no marker(s) " + missing + " of the marker set; they are ignored");
-  std::string unused;
+  if (!missing.empty())
+    warn(file + ": the file has no marker(s) " + name_list(missing) + " of the marker set; they are ignored");
   for (const std::string& n : t.names)
-    if (set.find(n) < 0) unused += (unused.empty() ? "" : ", ") + n;
-  if (!unused.empty()) warn(file + ": marker(s) " + unused + " are not in the marker set and are ignored");
+    if (!in_set.count(n)) unused.push_back(n);
+  if (!unused.empty()) warn(file + ": marker(s) " + name_list(unused) + " are not in the marker set and are ignored");
   return column;
 }
 

@@ -333,7 +333,7 @@ struct Renderer::Impl {
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, msaa_color);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, msaa_depth);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-      throw InputError("", "render", "cannot allocate a " + std::to_string(w) + "x" + std::to_string(h) + " framebuffer");
+      throw InputError("", "--size", "cannot allocate a " + std::to_string(w) + "x" + std::to_string(h) + " framebuffer (too large for the renderer)");
     glGenFramebuffers(1, &resolve_fbo);
     glGenRenderbuffers(1, &resolve_color);
     glBindRenderbuffer(GL_RENDERBUFFER, resolve_color);
@@ -341,7 +341,7 @@ struct Renderer::Impl {
     glBindFramebuffer(GL_FRAMEBUFFER, resolve_fbo);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolve_color);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-      throw InputError("", "render", "cannot allocate a " + std::to_string(w) + "x" + std::to_string(h) + " framebuffer");
+      throw InputError("", "--size", "cannot allocate a " + std::to_string(w) + "x" + std::to_string(h) + " framebuffer (too large for the renderer)");
     fbo_w = w, fbo_h = h, fbo_samples = samples;
   }
 
@@ -375,6 +375,20 @@ struct Renderer::Impl {
     Eigen::Matrix3f nm = model.block<3, 3>(0, 0).inverse().transpose();
     surface.set("normal_matrix", nm);
     draw_indexed(s.positions, s.normals, s.indices);
+  }
+
+  /// Beyond a few thousand joints or markers (a crafted file, a crowd) each is a point and each
+  /// bone a line, in one draw call: a picture in bounded time instead of 100 000 shape uploads.
+  static constexpr size_t kManyShapes = 2000;
+  void draw_primitives(const std::vector<float>& xyz, GLenum mode) {
+    if (xyz.empty()) return;
+    surface.set("model", Mat4(Mat4::Identity()));
+    surface.set("normal_matrix", Eigen::Matrix3f(Eigen::Matrix3f::Identity()));
+    surface.set("unlit", 1);
+    std::vector<uint32_t> idx(xyz.size() / 3);
+    for (size_t i = 0; i < idx.size(); ++i) idx[i] = static_cast<uint32_t>(i);
+    draw_indexed(xyz, {}, idx, mode);
+    surface.set("unlit", 0);
   }
 
   Image render(const FrameContent& content, const RenderSettings& st);
@@ -541,19 +555,34 @@ Image Renderer::Impl::render(const FrameContent& content, const RenderSettings& 
   const float joint_radius = std::min(0.011f * size, std::isfinite(shortest) ? 0.5f * shortest + 0.004f * size : INFINITY);
   surface.set("specular", 0.3f);
   surface.set("base_color", Vec3(0.93f, 0.55f, 0.20f));
+  const bool many = content.joints.size() > kManyShapes || content.bones.size() > kManyShapes;
+  std::vector<float> xyz;
   for (const Bone& b : content.bones) {
     if (!b.head.allFinite() || !b.tail.allFinite() || (b.tail - b.head).norm() <= 1e-4f * size) continue;
-    draw_shape(bone, bone_matrix(b.head, b.tail));
+    if (many) xyz.insert(xyz.end(), {b.head.x(), b.head.y(), b.head.z(), b.tail.x(), b.tail.y(), b.tail.z()});
+    else draw_shape(bone, bone_matrix(b.head, b.tail));
   }
+  draw_primitives(xyz, GL_LINES);
   surface.set("base_color", Vec3(0.30f, 0.32f, 0.38f));
-  for (const Vec3& j : content.joints)
-    if (j.allFinite()) draw_shape(sphere, sphere_matrix(j, joint_radius));
+  xyz.clear();
+  for (const Vec3& j : content.joints) {
+    if (!j.allFinite()) continue;
+    if (many) xyz.insert(xyz.end(), {j.x(), j.y(), j.z()});
+    else draw_shape(sphere, sphere_matrix(j, joint_radius));
+  }
+  draw_primitives(xyz, GL_POINTS);
 
   const MarkerFrame& mk = content.markers;
   const float marker_radius = 0.008f * size;
   surface.set("base_color", Vec3(0.16f, 0.45f, 0.85f));
-  for (size_t i = 0; i < mk.positions.size(); ++i)
-    if ((i >= mk.valid.size() || mk.valid[i]) && mk.positions[i].allFinite()) draw_shape(sphere, sphere_matrix(mk.positions[i], marker_radius));
+  xyz.clear();
+  const bool many_markers = mk.positions.size() > kManyShapes;
+  for (size_t i = 0; i < mk.positions.size(); ++i) {
+    if (!((i >= mk.valid.size() || mk.valid[i]) && mk.positions[i].allFinite())) continue;
+    if (many_markers) xyz.insert(xyz.end(), {mk.positions[i].x(), mk.positions[i].y(), mk.positions[i].z()});
+    else draw_shape(sphere, sphere_matrix(mk.positions[i], marker_radius));
+  }
+  draw_primitives(xyz, GL_POINTS);
   if (!mk.solved.empty()) {
     std::vector<float> line;
     std::vector<uint32_t> idx;

@@ -157,4 +157,18 @@ void pose_scene(const Scene& scene, const Clip* clip, float t, const PoseOptions
   pose_cage_bound_meshes(scene, ws, out);
 }
 
+void require_finite_pose(const Scene& scene, const PosedScene& posed, float t) {
+  auto fail = [&](const std::string& where, const char* what) {
+    throw InputError(scene.source, where, std::string(what) + " at t = " + std::to_string(t) +
+                                              " is not finite (the file's numbers overflow when combined)");
+  };
+  for (size_t i = 0; i < posed.node_world.size(); ++i)
+    if (!posed.node_world[i].allFinite()) fail("nodes[" + std::to_string(i) + "]", "the world transform");
+  for (const PosedMesh& m : posed.meshes)
+    for (size_t p = 0; p < m.primitives.size(); ++p)
+      if (!m.primitives[p].positions.allFinite() || !m.primitives[p].normals.allFinite())
+        fail("meshes[" + std::to_string(m.mesh) + "].primitives[" + std::to_string(p) + "] (node " + std::to_string(m.node) + ")",
+             "the posed geometry");
+}
+
 }  // namespace animkit

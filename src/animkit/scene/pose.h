@@ -55,6 +55,11 @@ struct PoseOptions {
 void pose_scene(const Scene& scene, const Clip* clip, float t, const PoseOptions& options, PoseWorkspace& ws,
                 PosedScene& out);
 
+/// Throws InputError naming the scene's file and the first node or mesh primitive whose posed
+/// numbers are not finite (values that are finite in the file can overflow when multiplied
+/// down a hierarchy): a verb checks before it writes, so exit 0 means finite output.
+void require_finite_pose(const Scene& scene, const PosedScene& posed, float t);
+
 /// Morph weights that apply to a node's mesh when nothing animates them: node.weights, else
 /// mesh.weights, else zeros.
 std::vector<float> default_morph_weights(const Scene& scene, int node);
