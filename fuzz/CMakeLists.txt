@@ -1,22 +1,27 @@
 # libFuzzer targets (clang only), one per reader. Each corpus is made at test time from the
-# real assets in ../shared/data plus truncations of them; nothing is stored in the repository.
+# real assets in ../shared/data plus truncations of them, and the hostile generators' variants
+# (tests/hostile/hostile_inputs.py --emit-corpus <name>); nothing is stored in the repository.
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "ANIMKIT_FUZZ needs clang (CMAKE_CXX_COMPILER=clang++)")
 endif()
 get_filename_component(ANIMKIT_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" ABSOLUTE)
 set(ANIMKIT_FUZZ_SECONDS 45 CACHE STRING "Seconds of mutation per fuzz target in the test suite")
 
-# animkit_fuzz_target(name GLOBS glob... [SEEDS script]): builds <name>_fuzz from <name>_fuzz.cpp and adds
-# two tests: fuzz.<name>.corpus (make the seeds) and fuzz.<name>.run (every seed, then
+# animkit_fuzz_target(name GLOBS glob... [SEEDS script] [HOSTILE reader]): builds <name>_fuzz from
+# <name>_fuzz.cpp and adds two tests: fuzz.<name>.corpus (make the seeds; HOSTILE, <name> unless
+# given, names the hostile_inputs.py reader whose variants join them) and fuzz.<name>.run (every seed, then
 # mutations for ANIMKIT_FUZZ_SECONDS). A crash fails the test and leaves crash-* here.
 function(animkit_fuzz_target name)
-  cmake_parse_arguments(F "" "SEEDS" "GLOBS" ${ARGN})
+  cmake_parse_arguments(F "" "SEEDS;HOSTILE" "GLOBS" ${ARGN})
+  if(NOT F_HOSTILE)
+    set(F_HOSTILE ${name})
+  endif()
   add_executable(${name}_fuzz ${name}_fuzz.cpp)
   target_link_libraries(${name}_fuzz PRIVATE animkit)
   target_link_options(${name}_fuzz PRIVATE -fsanitize=fuzzer)
   set(corpus ${CMAKE_CURRENT_BINARY_DIR}/${name}_corpus)
   add_test(NAME fuzz.${name}.corpus
-           COMMAND ${CMAKE_COMMAND} -DSHARED=${ANIMKIT_SHARED_DIR} -DSOURCE=${PROJECT_SOURCE_DIR} -DOUT=${corpus} "-DGLOBS=${F_GLOBS}" "-DSEEDS=${F_SEEDS}"
+           COMMAND ${CMAKE_COMMAND} -DSHARED=${ANIMKIT_SHARED_DIR} -DSOURCE=${PROJECT_SOURCE_DIR} -DOUT=${corpus} "-DGLOBS=${F_GLOBS}" "-DSEEDS=${F_SEEDS}" -DHOSTILE=${F_HOSTILE}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/make_corpus.cmake)
   set_tests_properties(fuzz.${name}.corpus PROPERTIES FIXTURES_SETUP ${name}_corpus LABELS fuzz)
   add_test(NAME fuzz.${name}.run

@@ -1,6 +1,8 @@
 # Seeds for a fuzz target (cmake -P; deterministic): the real assets matching GLOBS under
 # SHARED, each cut to at most 400 kB (libFuzzer's -max_len), plus cuts at 1/8, 3/8 and 7/8 of
-# that length, written to OUT. libFuzzer mutates from there.
+# that length, written to OUT; with HOSTILE (a reader name: gltf, bvh, c3d, ...) also the main
+# input of every case tests/hostile/hostile_inputs.py generates for that reader (up to 400 kB).
+# libFuzzer mutates from there.
 file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
 set(assets "")
@@ -29,3 +31,18 @@ foreach(a ${assets})
   endforeach()
 endforeach()
 message(STATUS "corpus: ${i} assets and their truncations in ${OUT}")
+# HOSTILE (optional): the hostile-input generators' variants for this reader (python3, stdlib only).
+if(HOSTILE)
+  find_program(ANIMKIT_PYTHON3 python3)
+  if(NOT ANIMKIT_PYTHON3)
+    message(STATUS "corpus: python3 not found, no hostile-input seeds for ${HOSTILE}")
+  else()
+    execute_process(COMMAND ${ANIMKIT_PYTHON3} ${SOURCE}/tests/hostile/hostile_inputs.py --data ${SHARED}/data
+                            --emit-corpus ${HOSTILE} ${OUT}
+                    RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err OUTPUT_STRIP_TRAILING_WHITESPACE)
+    if(NOT rc EQUAL 0)
+      message(FATAL_ERROR "hostile_inputs.py --emit-corpus ${HOSTILE} failed (${rc}):\n${out}\n${err}")
+    endif()
+    message(STATUS "corpus: ${out}")
+  endif()
+endif()

@@ -24,6 +24,9 @@ resource limits (address space, no core files, wall-clock timeout) and checks:
 Usage: hostile_inputs.py --cli build/animkit --data ../shared/data [--only SUBSTRING]... [--list]
        [--keep-failed DIR] (inputs of failing cases kept there; the printed command then runs as is)
        [--show] (every run's exit code and stderr) [--verbose] (passing cases and the slowest runs)
+       hostile_inputs.py --data ../shared/data --emit-corpus READER OUTDIR: writes the main input
+       file of every case for READER (gltf, bvh, c3d, trc, osim, obj, iktasks, markerset) into
+       OUTDIR as a libFuzzer seed corpus (fuzz/make_corpus.cmake) and exits without the CLI
 """
 
 import argparse
@@ -1839,6 +1842,53 @@ def build_cases(data_dir):
 
 
 # --------------------------------------------------------------------------------------------
+# Fuzz corpus (--emit-corpus)
+# --------------------------------------------------------------------------------------------
+
+# fuzz target name -> extensions of the main input files its reader takes
+CORPUS_READERS = {'gltf': ('.gltf', '.glb'), 'bvh': ('.bvh',), 'c3d': ('.c3d',), 'trc': ('.trc',), 'osim': ('.osim',),
+                  'obj': ('.obj',), 'iktasks': ('.xml',), 'markerset': ('.json',)}
+CORPUS_MAX_LEN = 400000  # libFuzzer's -max_len in fuzz/CMakeLists.txt
+
+
+def emit_corpus(reader, outdir):
+    """Writes the main input of every variant whose main file READER reads into outdir, one
+    file per distinct content (in case order; names from the case names, so deterministic).
+    Symlinks, FIFOs, directories, side files and inputs over CORPUS_MAX_LEN are left out."""
+    exts = CORPUS_READERS[reader]
+    os.makedirs(outdir, exist_ok=True)
+    seen_v, seen_b, names = set(), set(), set()
+    written = too_big = not_bytes = dup = 0
+    for c in CASES:
+        v = c.variant
+        if id(v) in seen_v or os.path.splitext(v.main)[1].lower() not in exts:
+            continue
+        seen_v.add(id(v))
+        content = v._make().get(v.main)  # not files(): no caching of every variant at once
+        if not isinstance(content, bytes):
+            not_bytes += 1
+            continue
+        if len(content) > CORPUS_MAX_LEN:
+            too_big += 1
+            continue
+        if content in seen_b:
+            dup += 1
+            continue
+        seen_b.add(content)
+        stem = re.sub(r'[^A-Za-z0-9._=+-]+', '_', 'hostile_%s_%s%s' % (v.cls, v.seed, '_' + v.label if v.label else ''))[:120]
+        name, k = stem, 2
+        while name in names:
+            name, k = '%s_%d' % (stem, k), k + 1
+        names.add(name)
+        with open(os.path.join(outdir, name + os.path.splitext(v.main)[1]), 'wb') as f:
+            f.write(content)
+        written += 1
+    print('hostile corpus %s: %d files in %s (left out: %d over %d bytes, %d duplicates, %d not regular files)'
+          % (reader, written, outdir, too_big, CORPUS_MAX_LEN, dup, not_bytes))
+    return 0
+
+
+# --------------------------------------------------------------------------------------------
 # Running and checking
 # --------------------------------------------------------------------------------------------
 
@@ -2153,9 +2203,16 @@ def main():
     ap.add_argument('--keep-failed', default=None, help='copy the inputs of failing cases into this directory')
     ap.add_argument('--verbose', action='store_true', help='also print passing cases with their time')
     ap.add_argument('--show', action='store_true', help='print every run\'s exit code and the end of its stderr')
+    ap.add_argument('--emit-corpus', nargs=2, metavar=('READER', 'OUTDIR'), default=None,
+                    help='write the main input of every case for READER (%s) into OUTDIR as a fuzz seed corpus and exit '
+                         '(no CLI runs)' % ', '.join(CORPUS_READERS))
     args = ap.parse_args()
 
+    if args.emit_corpus and args.emit_corpus[0] not in CORPUS_READERS:
+        ap.error('--emit-corpus: unknown reader %r (one of %s)' % (args.emit_corpus[0], ', '.join(CORPUS_READERS)))
     build_cases(args.data)
+    if args.emit_corpus:
+        return emit_corpus(*args.emit_corpus)
     cases = [c for c in CASES if not args.only or any(o in c.name for o in args.only)]
     if args.list:
         for c in cases:
