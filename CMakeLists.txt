@@ -13,6 +13,7 @@ option(ANIMKIT_TESTS "Build the unit tests" ON)
 option(ANIMKIT_BENCH "Build the benchmarks" ON)
 option(ANIMKIT_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(ANIMKIT_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
+option(ANIMKIT_PCH "Precompiled headers for the heavy dependencies (Eigen, GoogleTest, nlohmann-json)" ON)
 
 if(ANIMKIT_SANITIZE OR ANIMKIT_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -38,6 +39,10 @@ function(animkit_module name)
   target_link_libraries(animkit_${name} PUBLIC Eigen3::Eigen ${M_DEPS})
   target_compile_options(animkit_${name} PRIVATE -Wall -Wextra -Wno-unused-parameter)
   set_target_properties(animkit_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  # Eigen is in nearly every translation unit: parse it once per module.
+  if(ANIMKIT_PCH)
+    target_precompile_headers(animkit_${name} PRIVATE <Eigen/Core> <Eigen/Geometry> <string> <vector>)
+  endif()
 endfunction()
 
 animkit_module(core)

@@ -1,9 +1,19 @@
 #!/usr/bin/env bash
-# Configures and builds animkit (Release) in build/. Usage: scripts/build.sh [cmake --build args]
+# Configures and builds animkit (Release) in build/.
+# Usage: scripts/build.sh [--tests] [cmake --build args]
+#   --tests  with the tests and benchmarks (scripts/test); without it only the library and the
+#            CLI are configured (scripts/animkit), so GoogleTest and the rest need not be there.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 jobs=$(nproc 2>/dev/null || echo 2)
-if [ ! -f "$here/build/CMakeCache.txt" ]; then
-  cmake -S "$here" -B "$here/build" -DCMAKE_BUILD_TYPE=Release >/dev/null
+tests=OFF
+if [ "${1:-}" = "--tests" ]; then
+  tests=ON
+  shift
+fi
+# (Re)configured when build/ is new or was configured the other way: a build/ made by one
+# script serves the other, reusing every object file.
+if ! grep -q "^ANIMKIT_TESTS:BOOL=$tests\$" "$here/build/CMakeCache.txt" 2>/dev/null; then
+  cmake -S "$here" -B "$here/build" -DCMAKE_BUILD_TYPE=Release -DANIMKIT_TESTS=$tests -DANIMKIT_BENCH=$tests >/dev/null
 fi
 cmake --build "$here/build" -j"$jobs" "$@"

@@ -1,21 +1,30 @@
 #!/usr/bin/env bash
-# Installs the Debian packages animkit needs, only those missing, and the npm tools used by the
-# tests (the independent glTF reference and the Khronos validator). Safe to run repeatedly.
+# Installs the Debian packages animkit needs, only those missing; with --with-test-tools also
+# those of the tests and benchmarks and the npm tools the tests use (the independent glTF
+# reference and the Khronos validator). Safe to run repeatedly.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 
+# What building and running animkit needs (scripts/animkit installs only these)...
 packages=(
   cmake g++ make            # build
   libeigen3-dev             # linear algebra, quaternions
   libtinygltf-dev libstb-dev nlohmann-json3-dev  # glTF container + JSON
   libcli11-dev              # command line
   libceres-dev              # sparse nonlinear least squares (marker calibration)
-  libgtest-dev libbenchmark-dev  # tests, benchmarks
   libosmesa6-dev            # headless OpenGL (Mesa OSMesa) for animkit render
   ffmpeg                    # GIF/MP4 output of animkit render and demo
-  liborocos-kdl-dev         # Orocos KDL: the peer in the IK benchmark (bench/ik_vs_kdl)
-  clang libclang-rt-14-dev  # libFuzzer + sanitizers for the parser tests
 )
+# ...and what the tests and benchmarks add (scripts/test: --with-test-tools).
+test_packages=(
+  libgtest-dev libbenchmark-dev  # tests, benchmarks
+  liborocos-kdl-dev         # Orocos KDL: the peer in the IK benchmark (bench/ik_vs_kdl)
+  clang libclang-rt-14-dev  # libFuzzer + sanitizers for the ASan stage
+  python3                   # the hostile-input suite (standard library only)
+)
+with_tests=0
+[ "${1:-}" = "--with-test-tools" ] && with_tests=1
+((with_tests)) && packages+=("${test_packages[@]}")
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -23,8 +32,10 @@ done
 # Node.js and npm (test-only: the three.js reference poser and the Khronos gltf-validator) are
 # wanted as commands: a machine may have them from another packaging (e.g. a nodejs package that
 # bundles npm and conflicts with Debian's npm), so ask for Debian's only when a command is absent.
-command -v node >/dev/null 2>&1 || missing+=(nodejs)
-command -v npm >/dev/null 2>&1 || missing+=(npm)
+if ((with_tests)); then
+  command -v node >/dev/null 2>&1 || missing+=(nodejs)
+  command -v npm >/dev/null 2>&1 || missing+=(npm)
+fi
 if ((${#missing[@]})); then
   echo "animkit: installing Debian packages: ${missing[*]}" >&2
   sudo_cmd=()
@@ -33,6 +44,6 @@ if ((${#missing[@]})); then
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
 
-if [ "${1:-}" = "--with-node-tools" ]; then
+if ((with_tests)); then
   bash "$here/tools/reference/check_setup.sh"
 fi

@@ -18,6 +18,22 @@ function(animkit_module_tests module)
     ANIMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     ANIMKIT_CLI_PATH="$<TARGET_FILE:animkit_cli>")
   add_dependencies(${module}_tests animkit_cli)
+  # One precompiled header of GoogleTest, Eigen and nlohmann-json for every test binary (they
+  # share their flags, so the first one's is reused).
+  if(ANIMKIT_PCH)
+    if(NOT TARGET animkit_test_pch)
+      add_library(animkit_test_pch OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/pch.cpp)
+      target_link_libraries(animkit_test_pch PRIVATE animkit GTest::gtest nlohmann_json::nlohmann_json)
+      target_include_directories(animkit_test_pch PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+      target_compile_definitions(animkit_test_pch PRIVATE
+        ANIMKIT_SHARED_DIR="${ANIMKIT_SHARED_DIR}"
+        ANIMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+        ANIMKIT_CLI_PATH="$<TARGET_FILE:animkit_cli>")
+      target_precompile_headers(animkit_test_pch PRIVATE <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry> <nlohmann/json.hpp>
+                                <string> <vector> <functional> <filesystem>)
+    endif()
+    target_precompile_headers(${module}_tests REUSE_FROM animkit_test_pch)
+  endif()
   gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
 endfunction()
 
@@ -42,8 +58,14 @@ endif()
 # Hostile inputs: every reader fed truncated, flipped, oversized, deeply nested, cyclic,
 # non-finite, non-UTF-8 and path-escaping variants through the CLI under resource limits
 # (tests/hostile/hostile_inputs.py; --only SUBSTRING and --list select cases).
-find_package(Python3 COMPONENTS Interpreter)
-if(Python3_Interpreter_FOUND)
-  add_test(NAME hostile.inputs COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/hostile/hostile_inputs.py --cli $<TARGET_FILE:animkit_cli> --data ${ANIMKIT_SHARED_DIR}/data)
+# Debian's interpreter (scripts/test installs python3), standard library only.
+find_program(ANIMKIT_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT ANIMKIT_PYTHON3)
+  find_program(ANIMKIT_PYTHON3 NAMES python3)
+endif()
+if(ANIMKIT_PYTHON3)
+  add_test(NAME hostile.inputs COMMAND ${ANIMKIT_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/hostile/hostile_inputs.py --cli $<TARGET_FILE:animkit_cli> --data ${ANIMKIT_SHARED_DIR}/data)
   set_tests_properties(hostile.inputs PROPERTIES LABELS "cli;hostile" TIMEOUT 900)
+else()
+  message(WARNING "python3 not found: the hostile-input suite is not registered (scripts/test installs it)")
 endif()

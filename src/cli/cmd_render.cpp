@@ -30,12 +30,8 @@ namespace {
 /// Marker trajectories in the scene's frame and units: from metres into `metres_per_unit`
 /// scene units, and a Z-up file (C3D's POINT:Y_SCREEN, or `up`) turned to Y-up, exactly as
 /// `animkit solve` does. Returns the up axis used, so a solved-markers file can follow.
-MarkerTrajectories load_markers(const std::string& path, double metres_per_unit, char up, char* used_up = nullptr) {
-  const std::string ext = file_extension(path);
-  MarkerTrajectories m;
-  if (ext == ".c3d") m = load_c3d(path).markers;
-  else if (ext == ".trc") m = load_trc(path);
-  else throw InputError(path, "--markers", "unknown extension \"" + ext + "\": markers are read from .c3d or .trc");
+MarkerTrajectories load_markers_in(const std::string& path, double metres_per_unit, char up, char* used_up = nullptr) {
+  const MarkerTrajectories m = load_markers(path, "--markers");
   const char u = up ? up : m.up_axis ? m.up_axis : 'y';
   if (used_up) *used_up = u;
   return mocap::to_skeleton_frame(m, metres_per_unit, u);
@@ -146,8 +142,8 @@ Runner add_render(CLI::App& app) {
       throw InputError(o->solved_markers, "--solved-markers", "needs --markers (the measured markers to connect)");
     const double mpu = parse_length_unit(o->units, "--skeleton-units");
     char up = o->marker_up.empty() ? 0 : o->marker_up[0];
-    if (!o->markers.empty()) markers = load_markers(o->markers, mpu, up, &up);
-    if (!o->solved_markers.empty()) solved = load_markers(o->solved_markers, mpu, up);
+    if (!o->markers.empty()) markers = load_markers_in(o->markers, mpu, up, &up);
+    if (!o->solved_markers.empty()) solved = load_markers_in(o->solved_markers, mpu, up);
 
     const double start = clip ? clip->start_time() : 0.0;
     const double clip_length = clip ? clip->duration() : 0.0;

@@ -97,11 +97,7 @@ Runner add_solve(CLI::App& app) {
     const double mpu = parse_length_unit(o->units, "--skeleton-units");
     // Markers, in metres.
     auto load_metres = [](const std::string& path) {
-      const std::string ext = file_extension(path);
-      MarkerTrajectories m;
-      if (ext == ".c3d") m = load_c3d(path).markers;
-      else if (ext == ".trc") m = load_trc(path);
-      else throw InputError(path, "", "markers must be .c3d or .trc");
+      MarkerTrajectories m = load_markers(path);
       if (m.frame_count() == 0 || m.marker_count() == 0) throw InputError(path, "", "no marker data");
       return m;
     };

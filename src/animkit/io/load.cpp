@@ -1,12 +1,16 @@
 #include "animkit/io/load.h"
 
 #include <filesystem>
+#include <new>
+#include <stdexcept>
 
 #include "animkit/core/error.h"
 #include "animkit/core/file_io.h"
 #include "animkit/io/bvh.h"
+#include "animkit/io/c3d.h"
 #include "animkit/io/gltf.h"
 #include "animkit/io/osim.h"
+#include "animkit/io/trc.h"
 #include "animkit/scene/cage_rig.h"
 
 namespace animkit {
@@ -17,7 +21,8 @@ Scene load_scene(const std::string& path, bool bind) {
   return load_scene(path, o);
 }
 
-Scene load_scene(const std::string& path, const LoadOptions& options) {
+namespace {
+Scene load_scene_unguarded(const std::string& path, const LoadOptions& options) {
   const std::string ext = file_extension(path);
   if (ext == ".gltf" || ext == ".glb") {
     Scene s = load_gltf(path, options.gltf);
@@ -31,6 +36,33 @@ Scene load_scene(const std::string& path, const LoadOptions& options) {
   }
   if (ext == ".osim") return osim_to_scene(load_osim(path), path);  // the body tree at its default pose
   throw InputError(path, "", "unknown file type \"" + ext + "\" (animkit reads .gltf, .glb, .bvh and .osim)");
+}
+
+// Every reader bounds what it allocates by what it reads; a file that is simply larger than the
+// machine still gets a message naming it.
+template <class F>
+auto guarded(const std::string& path, F&& f) {
+  try {
+    return f();
+  } catch (const std::bad_alloc&) {
+    throw InputError(path, "", "too large to load on this machine (out of memory)");
+  } catch (const std::length_error&) {
+    throw InputError(path, "", "too large to load (a size beyond what can be allocated)");
+  }
+}
+}  // namespace
+
+Scene load_scene(const std::string& path, const LoadOptions& options) {
+  return guarded(path, [&] { return load_scene_unguarded(path, options); });
+}
+
+MarkerTrajectories load_markers(const std::string& path, const std::string& option) {
+  return guarded(path, [&] {
+    const std::string ext = file_extension(path);
+    if (ext == ".c3d") return load_c3d(path).markers;
+    if (ext == ".trc") return load_trc(path);
+    throw InputError(path, option, "unknown extension \"" + ext + "\": markers are read from .c3d or .trc");
+  });
 }
 
 void save_scene(const Scene& scene, const Clip* clip, const std::string& path, const std::string& euler_order, double fps) {

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "animkit/io/gltf.h"
+#include "animkit/io/markers.h"
 #include "animkit/scene/scene.h"
 
 namespace animkit {
@@ -14,11 +15,16 @@ struct LoadOptions {
 };
 
 /// Loads a scene by extension: .gltf/.glb (glTF 2.0), .bvh (one clip named after the file).
-/// Throws InputError for an unknown format or a malformed file. Cage rigs are bound
+/// Throws InputError for an unknown format or a malformed file, also when memory runs out
+/// (naming the file, never std::bad_alloc). Cage rigs are bound
 /// (bind_cages: their coordinates computed) unless `bind` is false (structure only, e.g. for
 /// `animkit info`).
 Scene load_scene(const std::string& path, const LoadOptions& options);
 Scene load_scene(const std::string& path, bool bind = true);
+
+/// Loads marker trajectories by extension: .c3d or .trc (in metres, the file's own axes).
+/// `option` names the command-line option in the message for another extension.
+MarkerTrajectories load_markers(const std::string& path, const std::string& option = "");
 
 /// Writes a scene by extension: .gltf/.glb (all clips) or .bvh (`clip` sampled at `fps`,
 /// 0 = its own rate, rotations as Euler angles in `euler_order`).
