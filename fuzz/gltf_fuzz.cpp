@@ -5,6 +5,7 @@
 
 #include "animkit/core/error.h"
 #include "animkit/io/gltf.h"
+#include "animkit/scene/cage_rig.h"
 #include "animkit/scene/pose.h"
 
 static void quiet(const std::string&) {}
@@ -14,6 +15,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     // No base directory: external URIs must not reach the file system from fuzz input.
     animkit::Scene s = animkit::load_gltf_from_memory(data, size, "fuzz-input", "/nonexistent-fuzz-dir");
+    animkit::bind_cages(s);  // as load_scene does: a cage rig's coordinates before posing
     // A scene that loads must also pose.
     animkit::PoseWorkspace ws;
     animkit::PosedScene posed;

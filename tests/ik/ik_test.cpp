@@ -880,7 +880,8 @@ TEST(IkCli, SolvesABvhFrameAndWritesEveryFormat) {
   // The written BVH, posed again, puts the hand on the target.
   const test::CommandResult again = test::run_cli("pose " + test::shell_quote(dir.file("posed.bvh")) + " --frame 0 --json");
   ASSERT_EQ(again.exit_code, 0) << again.err;
-  for (const auto& n : nlohmann::json::parse(again.out)["nodes"])
+  const nlohmann::json again_json = nlohmann::json::parse(again.out);  // outlives the loop (a temporary's member would not)
+  for (const auto& n : again_json["nodes"])
     if (n["name"] == "LeftHand") {
       EXPECT_NEAR(n["world"][12].get<double>(), hand[0] + 2, 1e-2);
       EXPECT_NEAR(n["world"][13].get<double>(), hand[1] - 3, 1e-2);

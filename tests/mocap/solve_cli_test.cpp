@@ -263,7 +263,8 @@ TEST(SolveCli, BoneScalesFitALargerSubject) {
                           " --bone-scales --save-markerset " + shell_quote(saved)).exit_code, 0);
   ASSERT_EQ(test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(out) + " --markerset " + shell_quote(saved) +
                           " --report " + shell_quote(report2)).exit_code, 0);
-  for (const auto& e : test::read_json(report2)["rms_error_m"]) EXPECT_LT(e.get<double>(), 1e-3);
+  const nlohmann::json report2_json = test::read_json(report2);  // outlives the loop
+  for (const auto& e : report2_json["rms_error_m"]) EXPECT_LT(e.get<double>(), 1e-3);
   // A glTF output carries the scaled bones in its nodes.
   const std::string glb = dir.file("out.glb");
   ASSERT_EQ(test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " + shell_quote(set_json) +

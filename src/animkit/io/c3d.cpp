@@ -108,19 +108,21 @@ void read_parameters(const Bytes& b, size_t start, C3dFile& c, LegacyTextReport&
       if (esize != 1 && esize != 2 && esize != 4) b.fail(offset_at + 2, "parameter " + name + " has unknown data type " + std::to_string(p.type));
       for (int d = 0; d < ndim; ++d) {
         p.dimensions.push_back(b.u8(q + 2 + d));
-        // The data lies inside the parameter section: the product of the dimensions cannot
-        // pass its size (checked at every step, so it cannot wrap either).
-        if (__builtin_mul_overflow(count, static_cast<size_t>(p.dimensions.back()), &count) || count > end)
-          b.fail(q + 2 + d, "parameter " + name + "'s dimensions ask for more data than the parameter section holds");
+        // The data lies inside the file: the product of the dimensions cannot pass its size
+        // (checked at every step, so it cannot wrap either).
+        if (__builtin_mul_overflow(count, static_cast<size_t>(p.dimensions.back()), &count) || count > b.size())
+          b.fail(q + 2 + d, "parameter " + name + "'s dimensions ask for more data than the file holds");
       }
       q += 2 + ndim;
-      if (q > end || count * esize > end - q)
-        b.fail(q, "parameter " + name + "'s " + std::to_string(count * esize) + " bytes of data run past the parameter section (byte " +
-                      std::to_string(end) + ")");
-      // Records may overlap only by a corrupt `next`; the total kept stays a small multiple of
-      // the section's size whatever the records claim.
+      // Some writers understate the section's block count, so the data may run past it, never
+      // past the file.
+      if (q > b.size() || count * esize > b.size() - q)
+        b.fail(q, "parameter " + name + "'s " + std::to_string(count * esize) + " bytes of data run past the end of the file (byte " +
+                      std::to_string(b.size()) + ")");
+      // Records overlap only through a corrupt `next`; what is kept stays a small multiple of
+      // the file's size whatever the records claim.
       kept += count * esize;
-      if (kept > 4 * (end - start) + 65536) b.fail(q, "parameter records overlap (their data adds up to more than the section holds)");
+      if (kept > 2 * (b.size() - start) + 65536) b.fail(q, "parameter records overlap (their data adds up to more than the file holds)");
       if (p.type == -1) {
         const std::string where = "byte " + std::to_string(q);
         if (ndim <= 1) p.strings.push_back(legacy(trim(b.chars(q, count)), where));
