@@ -33,7 +33,9 @@
 #include <vector>
 
 #include "animkit/ik/limits.h"
+#include "animkit/io/ik_chains.h"
 #include "animkit/ik/model.h"
+#include "animkit/ik/kinematics_internal.h"
 #include "animkit/ik/solve.h"
 
 namespace fs = std::filesystem;
@@ -189,7 +191,7 @@ int main(int argc, char** argv) {
   }
   std::vector<ChainDescription> chains;
   try {
-    chains = animkit::ik::load_chains_json(data + "/chains.json");
+    chains = animkit::load_ik_chains(data + "/chains.json");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ik_vs_kdl: %s\n", e.what());
     return 1;

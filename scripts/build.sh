@@ -13,7 +13,7 @@ if [ "${1:-}" = "--tests" ]; then
 fi
 # (Re)configured when build/ is new or was configured the other way: a build/ made by one
 # script serves the other, reusing every object file.
-if ! grep -q "^ANIMKIT_TESTS:BOOL=$tests\$" "$here/build/CMakeCache.txt" 2>/dev/null; then
-  cmake -S "$here" -B "$here/build" -DCMAKE_BUILD_TYPE=Release -DANIMKIT_TESTS=$tests -DANIMKIT_BENCH=$tests >/dev/null
+if ! grep -q "^ANIMKIT_BUILD_TESTS:BOOL=$tests\$" "$here/build/CMakeCache.txt" 2>/dev/null; then
+  cmake -S "$here" -B "$here/build" -DCMAKE_BUILD_TYPE=Release -DANIMKIT_BUILD_TESTS=$tests -DANIMKIT_BUILD_BENCH=$tests >/dev/null
 fi
 cmake --build "$here/build" -j"$jobs" "$@"

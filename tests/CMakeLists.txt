@@ -12,7 +12,7 @@ function(animkit_module_tests module)
   endif()
   add_executable(${module}_tests ${srcs})
   target_link_libraries(${module}_tests PRIVATE animkit GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
-  target_include_directories(${module}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${module}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(${module}_tests PRIVATE
     ANIMKIT_SHARED_DIR="${ANIMKIT_SHARED_DIR}"
     ANIMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -24,7 +24,7 @@ function(animkit_module_tests module)
     if(NOT TARGET animkit_test_pch)
       add_library(animkit_test_pch OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/pch.cpp)
       target_link_libraries(animkit_test_pch PRIVATE animkit GTest::gtest nlohmann_json::nlohmann_json)
-      target_include_directories(animkit_test_pch PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+      target_include_directories(animkit_test_pch PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
       target_compile_definitions(animkit_test_pch PRIVATE
         ANIMKIT_SHARED_DIR="${ANIMKIT_SHARED_DIR}"
         ANIMKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -1,11 +1,15 @@
 // Pieces shared by the animkit verbs: option helpers, the JSON output gate.
+#include <unistd.h>
+
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 
 #include "animkit/core/error.h"
+#include "animkit/core/file_io.h"
 #include "animkit/core/text.h"
-#include "animkit/io/markers.h"
+#include "animkit/core/markers.h"
 #include "cli_common.h"
 
 namespace animkit::cli {
@@ -18,6 +22,41 @@ double parse_length_unit(const std::string& s, const std::string& option) {
     throw InputError("", option, "\"" + s + "\" is neither m, cm, mm, in nor a positive number of metres per unit");
   return v;
 }
+
+std::pair<int, int> parse_frame_range(const std::string& s, const std::string& option) {
+  const size_t colon = s.find(':');
+  int a = -1, b = -1;
+  const char* p = s.data();
+  if (colon == std::string::npos || std::from_chars(p, p + colon, a).ec != std::errc() ||
+      std::from_chars(p + colon + 1, p + s.size(), b).ec != std::errc() || a < 0 || b < a)
+    throw InputError("", option, "\"" + s + "\" is not FIRST:LAST with 0 <= FIRST <= LAST");
+  return {a, b};
+}
+
+std::function<void(const char*, int, int)> progress_bar(const char* unit) {
+  if (!isatty(STDERR_FILENO)) return {};
+  struct State {
+    std::string stage;
+    int fill = -1;
+  };
+  auto st = std::make_shared<State>();
+  return [st, unit](const char* stage, int done, int total) {
+    constexpr int width = 40;
+    const int fill = total > 0 ? static_cast<int>(static_cast<long long>(width) * done / total) : width;
+    if (st->stage == stage && fill == st->fill && done != total) return;  // redraw only when it changes
+    st->stage = stage;
+    st->fill = fill;
+    std::fprintf(stderr, "\ranimkit: %s [%.*s%*s] %d/%d %s", stage, fill, "########################################", width - fill, "",
+                 done, total, unit);
+    if (done >= total) std::fprintf(stderr, "\n");
+  };
+}
+
+void save_text(const std::string& path, const std::string& text) {
+  write_file_atomic(path, [&](std::ostream& out) { out << text; });
+}
+
+nlohmann::ordered_json parse_json(const std::string& text) { return nlohmann::ordered_json::parse(text); }
 
 void add_skinning_option(CLI::App& app, SkinningMethod* method) {
   *method = SkinningMethod::Linear;

@@ -2,7 +2,9 @@
 // Shared pieces of the animkit command-line verbs.
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <functional>
 #include <string>
+#include <utility>
 
 #include "animkit/deform/skinning.h"
 #include "animkit/io/load.h"
@@ -27,6 +29,19 @@ Runner add_solve(CLI::App& app);
 /// Metres per unit from "m", "cm", "mm", "in" or a positive number; InputError naming
 /// `option` otherwise.
 double parse_length_unit(const std::string& text, const std::string& option);
+
+/// "FIRST:LAST" (0-based, inclusive); InputError naming `option` otherwise.
+std::pair<int, int> parse_frame_range(const std::string& text, const std::string& option);
+
+/// A progress callback (stage, done, total) drawing a bar on stderr when it is a terminal, an
+/// empty function otherwise.
+std::function<void(const char*, int, int)> progress_bar(const char* unit);
+
+/// Writes `text` to `path` atomically (within the command's output transaction).
+void save_text(const std::string& path, const std::string& text);
+
+/// JSON text the library made, for the output gate (json_text, print_json).
+nlohmann::ordered_json parse_json(const std::string& text);
 
 /// `--skinning lbs|dqs|rigid` on every verb that poses a mesh; the choice lands in `*method`
 /// (default linear blend).

@@ -9,6 +9,7 @@
 #include "animkit/core/error.h"
 #include "animkit/core/file_io.h"
 #include "animkit/deform/cage_deformer.h"
+#include "animkit/io/cage_weights.h"
 #include "animkit/io/gltf.h"
 #include "animkit/io/obj.h"
 #include "animkit/scene/cage_rig.h"

@@ -104,7 +104,9 @@ static int info_bvh(const std::string& path, bool as_json) {
     std::string ch;
     for (BvhChannel c : j.channels) {
       static const char* names[] = {"Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"};
-      ch += (ch.empty() ? "" : " ") + std::string(names[static_cast<int>(c)]);
+      // Appended piecewise: `(…) + std::string(…)` trips GCC 12's -Wrestrict false positive.
+      if (!ch.empty()) ch += ' ';
+      ch += names[static_cast<int>(c)];
     }
     jj.push_back({{"name", j.name}, {"parent", j.parent}, {"end_site", j.end_site}, {"channels", ch}});
   }

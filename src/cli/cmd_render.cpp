@@ -1,83 +1,20 @@
 // animkit render FILE [--clip C] [--time T | --fps F [--duration D]] [--skinning lbs|dqs|rigid]
 //                [--skeleton] [--cage] [--markers M.(c3d|trc)] [--size WxH] [--camera E/T/U] --out OUT.(png|gif|mp4)
-#include <unistd.h>
-
-#include <algorithm>
-#include <cerrno>
-#include <cstring>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
+#include <limits>
+#include <tuple>
 
 #include "animkit/core/error.h"
 #include "animkit/core/file_io.h"
-#include "animkit/io/c3d.h"
+#include "animkit/core/markers.h"
 #include "animkit/io/load.h"
-#include "animkit/io/trc.h"
-#include "animkit/mocap/tracker.h"
 #include "animkit/render/camera.h"
-#include "animkit/render/image.h"
+#include "animkit/render/clip_video.h"
 #include "animkit/render/renderer.h"
-#include "animkit/render/scene_frame.h"
-#include "animkit/render/video.h"
-#include "animkit/scene/pose.h"
 #include "cli_common.h"
 
 namespace animkit::cli {
-
-namespace {
-
-/// Marker trajectories in the scene's frame and units: from metres into `metres_per_unit`
-/// scene units, and a Z-up file (C3D's POINT:Y_SCREEN, or `up`) turned to Y-up, exactly as
-/// `animkit solve` does. Returns the up axis used, so a solved-markers file can follow.
-MarkerTrajectories load_markers_in(const std::string& path, double metres_per_unit, char up, char* used_up = nullptr) {
-  const MarkerTrajectories m = load_markers(path, "--markers");
-  const char u = up ? up : m.up_axis ? m.up_axis : 'y';
-  if (used_up) *used_up = u;
-  return mocap::to_skeleton_frame(m, metres_per_unit, u);
-}
-
-/// Solved marker positions (e.g. `animkit solve --filled-markers`) matched to `frame` by name.
-void attach_solved(render::MarkerFrame& frame, const MarkerTrajectories& solved, double t) {
-  if (solved.frame_count() == 0) return;
-  const long fi = std::lround(t * (solved.rate > 0 ? solved.rate : 1));
-  const int row = static_cast<int>(std::clamp<long>(fi, 0, solved.frame_count() - 1));
-  frame.solved.assign(frame.names.size(), Vec3::Constant(std::numeric_limits<float>::quiet_NaN()));
-  for (size_t k = 0; k < frame.names.size(); ++k) {
-    const int i = solved.find(frame.names[k]);
-    if (i >= 0 && solved.valid(row, i)) frame.solved[k] = solved.at(row, i).cast<float>();
-  }
-}
-
-/// The markers' frame nearest to time t (clamped to the recording).
-render::MarkerFrame markers_at(const MarkerTrajectories& m, double t) {
-  render::MarkerFrame f;
-  if (m.frame_count() == 0) return f;
-  const long frame = std::lround(t * (m.rate > 0 ? m.rate : 1));
-  const int row = static_cast<int>(std::clamp<long>(frame, 0, m.frame_count() - 1));
-  f.names = m.names;
-  for (int k = 0; k < m.marker_count(); ++k) {
-    const Eigen::Vector3d p = m.at(row, k);
-    f.positions.push_back(p.cast<float>());
-    f.valid.push_back(m.valid(row, k) && p.allFinite());
-  }
-  return f;
-}
-
-/// Creates (exclusively, never through a link) and removes a temporary beside the output: an
-/// unwritable output is an error before any loading or rendering happens.
-void check_writable(const std::string& path) { std::remove(create_temporary_beside(path).c_str()); }
-
-void progress(int done, int total, bool tty) {
-  if (!tty || total < 2) return;
-  const int width = 30, filled = done * width / total;
-  std::fprintf(stderr, "\ranimkit: rendering [%.*s%*s] %d/%d frames", filled, "##############################", width - filled, "",
-               done, total);
-  if (done == total) std::fprintf(stderr, "\n");
-  std::fflush(stderr);
-}
-
-}  // namespace
 
 Runner add_render(CLI::App& app) {
   struct Opts {
@@ -115,101 +52,51 @@ Runner add_render(CLI::App& app) {
   app.add_option("--camera", o->camera, "Camera EX,EY,EZ/TX,TY,TZ[/UX,UY,UZ] (eye/target/up; default: framed automatically)");
   app.add_option("--out", o->out, "Output: .png (one image), .gif or .mp4 (animation)")->required();
   return [o, time, fps, duration]() {
-    const std::string ext = file_extension(o->out);
-    if (ext != ".png" && ext != ".gif" && ext != ".mp4")
-      throw InputError(o->out, "--out", "unknown extension \"" + ext + "\": render writes .png, .gif or .mp4");
-    const bool still = ext == ".png";
+    render::check_output(o->out);
+    const bool still = file_extension(o->out) == ".png";
     if (still && (fps->count() || duration->count()))
       throw InputError(o->out, "--fps", "a .png is one image: give --time, or write a .gif or .mp4");
-    if (!std::isfinite(o->time)) throw InputError("", "--time", "must be a finite number of seconds");
-    const auto [width, height] = render::parse_image_size(o->size);
-    render::Camera user_camera;
-    if (!o->camera.empty()) user_camera = render::parse_camera(o->camera);
-    PoseOptions pose;
-    pose.skinning = o->skinning;
-    if (!still) {
-      if (const std::string why = render::ffmpeg_problem(); !why.empty())
-        throw InputError(o->out, "--out", "cannot write video: " + why);
-    }
-    check_writable(o->out);
-
-    const Scene scene = load_scene(o->file, o->load);
-    const Clip* clip = nullptr;
-    if (!o->clip.empty()) clip = &scene.clips[scene.find_clip(o->clip)];
-    else if (!scene.clips.empty()) clip = &scene.clips[0];
-    MarkerTrajectories markers, solved;
     if (!o->solved_markers.empty() && o->markers.empty())
       throw InputError(o->solved_markers, "--solved-markers", "needs --markers (the measured markers to connect)");
+    render::ClipVideoOptions vo;
+    std::tie(vo.width, vo.height) = render::parse_image_size(o->size);
+    if (!o->camera.empty()) vo.camera = render::parse_camera(o->camera);
+    vo.fps = fps->count() ? o->fps : file_extension(o->out) == ".gif" ? 25 : 30;
+    if (duration->count()) vo.duration = o->duration;
+    if (time->count()) {
+      if (!(std::abs(o->time) <= std::numeric_limits<float>::max())) throw InputError("", "--time", "must be a finite number of seconds");
+      vo.still_time = static_cast<float>(o->time);
+    }
+    vo.pose.skinning = o->skinning;
+    vo.draw.skeleton = o->skeleton || o->no_mesh;
+    vo.draw.cages = o->cages;
+    vo.draw.meshes = !o->no_mesh;
+    vo.ground = !o->no_ground;
+    vo.caption = !o->no_caption;
+    vo.wireframe = o->wireframe;
+
+    const Scene scene = load_scene(o->file, o->load);
+    const Clip* clip = o->clip.empty() ? (scene.clips.empty() ? nullptr : &scene.clips[0]) : &scene.clips[scene.find_clip(o->clip)];
+    // Markers in the scene's units and Y-up frame; the solved ones follow the measured ones' axes.
     const double mpu = parse_length_unit(o->units, "--skeleton-units");
-    char up = o->marker_up.empty() ? 0 : o->marker_up[0];
-    if (!o->markers.empty()) markers = load_markers_in(o->markers, mpu, up, &up);
-    if (!o->solved_markers.empty()) solved = load_markers_in(o->solved_markers, mpu, up);
-
-    const double start = clip ? clip->start_time() : 0.0;
-    const double clip_length = clip ? clip->duration() : 0.0;
-    if (!still && !fps->count()) o->fps = ext == ".gif" ? 25 : 30;
-    std::vector<float> times;
-    if (still) times = {static_cast<float>(time->count() ? o->time : start)};
-    else times = render::frame_times(start, o->duration >= 0 ? o->duration : clip_length, o->fps);
-
-    render::SceneDrawOptions draw;
-    draw.skeleton = o->skeleton || o->no_mesh;
-    draw.cages = o->cages;
-    draw.meshes = !o->no_mesh;
-    // Frame the whole clip (sampled at 30 fps, at most 600 poses) so stills of one clip share a camera.
-    std::vector<float> framing_times = times;
-    if (clip && clip_length > 0) {
-      const double rate = std::min(30.0, 600.0 / clip_length);
-      framing_times = render::frame_times(start, clip_length, rate);
-      framing_times.push_back(static_cast<float>(start + clip_length));
-      framing_times.insert(framing_times.end(), times.begin(), times.end());
+    MarkerTrajectories markers, solved;
+    if (!o->markers.empty()) {
+      const MarkerTrajectories m = load_markers(o->markers, "--markers");
+      const char up = !o->marker_up.empty() ? o->marker_up[0] : m.up_axis ? m.up_axis : 'y';
+      markers = to_scene_frame(m, mpu, up);
+      if (!o->solved_markers.empty()) solved = to_scene_frame(load_markers(o->solved_markers, "--markers"), mpu, up);
+      vo.markers = &markers;
+      if (!o->solved_markers.empty()) vo.solved_markers = &solved;
     }
-    render::Bounds3 box = render::animation_bounds(scene, clip, framing_times, pose, draw);
-    if (!markers.names.empty())
-      for (float t : framing_times) {
-        const render::MarkerFrame mf = markers_at(markers, t - start);
-        for (size_t k = 0; k < mf.positions.size(); ++k)
-          if (mf.valid[k]) box.add(mf.positions[k]);
-      }
-    if (box.empty()) throw InputError(o->file, "", "nothing to draw: the scene has no meshes and no nodes");
-
-    render::RenderSettings settings;
-    settings.width = width;
-    settings.height = height;
-    settings.camera = o->camera.empty() ? render::frame_bounds(box, float(width) / float(height)) : user_camera;
-    settings.ground = render::ground_for_bounds(box);
-    settings.draw_ground = !o->no_ground;
-    settings.wireframe = o->wireframe;
-
-    render::Renderer renderer;
-    PoseWorkspace ws;
-    PosedScene posed;
-    pose.meshes = draw.meshes;
-    auto render_at = [&](size_t k) {
-      pose_scene(scene, clip, times[k], pose, ws, posed);
-      render::FrameContent content = render::scene_frame(scene, posed, draw);
-      if (!markers.names.empty()) {
-        content.markers = markers_at(markers, times[k] - start);
-        attach_solved(content.markers, solved, times[k] - start);
-      }
-      if (!o->no_caption)
-        content.caption = render::frame_caption(clip ? clip->name : "", int(k) + 1, int(times.size()), times[k]);
-      return renderer.render(content, settings);
-    };
-
-    const bool tty = isatty(fileno(stderr));
-    if (still) {
-      render::save_png(render_at(0), o->out);
-      std::printf("wrote %s (%dx%d, t = %.3f s)\n", o->out.c_str(), width, height, times[0]);
-      return 0;
-    }
-    render::VideoWriter video(o->out, width, height, o->fps);
-    for (size_t k = 0; k < times.size(); ++k) {
-      video.add_frame(render_at(k));
-      progress(int(k) + 1, int(times.size()), tty);
-    }
-    video.finish();
-    std::printf("wrote %s (%zu frames, %dx%d, %g fps)\n", o->out.c_str(), times.size(), width, height, o->fps);
+    const auto bar = progress_bar("frames");
+    const int frames = render::write_clip_video(scene, clip, o->out, vo, [&](int done, int total) {
+      if (bar && total > 1) bar("rendering", done, total);
+    });
+    if (still)
+      std::printf("wrote %s (%dx%d, t = %.3f s)\n", o->out.c_str(), vo.width, vo.height,
+                  vo.still_time.value_or(clip ? clip->start_time() : 0.0f));
+    else
+      std::printf("wrote %s (%d frames, %dx%d, %g fps)\n", o->out.c_str(), frames, vo.width, vo.height, vo.fps);
     return 0;
   };
 }

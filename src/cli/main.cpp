@@ -6,11 +6,12 @@
 
 #include "animkit/core/error.h"
 #include "animkit/core/file_io.h"
+#include "animkit/core/version.h"
 #include "cli_common.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"animkit: keyframes, skeletons, skinning and glTF from the command line"};
-  app.set_version_flag("--version", "animkit 0.1.0");
+  app.set_version_flag("--version", std::string("animkit ") + animkit::version_string);
   app.require_subcommand(1);
   std::map<CLI::App*, animkit::cli::Runner> runners;
   auto add = [&](const char* name, const char* help, animkit::cli::Runner (*fn)(CLI::App&)) {

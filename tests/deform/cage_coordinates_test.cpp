@@ -18,6 +18,9 @@ using test::affine;
 using test::asset_points;
 using animkit::box_cage;
 using test::enclosing_box;
+using test::cesium_in_box;
+using test::diagonal;
+using test::Rig;
 
 // A generic affine map with a non-trivial linear part (shear, anisotropic scale, rotation).
 void some_affine(Eigen::Matrix3d& A, Eigen::Vector3d& b) {
@@ -26,22 +29,6 @@ void some_affine(Eigen::Matrix3d& A, Eigen::Vector3d& b) {
 }
 
 double max_row_distance(const CagePoints& a, const CagePoints& b) { return (a - b).rowwise().norm().maxCoeff(); }
-
-double diagonal(const CagePoints& P) { return (P.colwise().maxCoeff() - P.colwise().minCoeff()).norm(); }
-
-struct Rig {
-  CagePoints mesh, cage;
-  CageFaces faces;
-};
-
-Rig cesium_in_box(int n = 3, double margin = 0.05) {
-  Rig r;
-  r.mesh = asset_points("CesiumMan.glb");
-  Eigen::Vector3d lo, hi;
-  enclosing_box(r.mesh, margin, lo, hi);
-  box_cage(lo, hi, n, r.cage, r.faces);
-  return r;
-}
 
 Rig fox_in_icosphere() {
   Rig r;
@@ -277,31 +264,6 @@ TEST(CageWeights, SparsifiedWithinTheDocumentedBound) {
     // (To Σ φ's own precision for Green, 1e-9.)
     EXPECT_LT(max_row_distance(deform(sparse, r, moved), expected), 1e-8 * diagonal(r.mesh)) << to_string(method);
   }
-}
-
-TEST(CageWeights, FileRoundTripAndFloatDeformation) {
-  const Rig r = cesium_in_box(2);
-  const CageWeights w = compute_cage_weights(r.cage, r.faces, r.mesh, CageMethod::Green);
-  test::TempDir dir;
-  save_cage_weights(w, dir.file("w.bin"));
-  const CageWeights back = load_cage_weights(dir.file("w.bin"));
-  EXPECT_EQ(back.method, CageMethod::Green);
-  EXPECT_EQ(back.cage_faces, r.faces.rows());
-  EXPECT_EQ(back.points(), r.mesh.rows());
-  EXPECT_EQ((CageWeightMatrix(back.sparse) - w.dense).cwiseAbs().maxCoeff(), 0.0);
-  // Float copy: the mesh moves as in double, to float precision.
-  const CageWeightsF wf = to_float(w);
-  CagePoints controls;
-  cage_controls(w.method, r.cage, r.cage * 2.0, r.faces, controls);
-  Points out;
-  deform_with_cage(wf, Points(controls.cast<float>()), out);
-  EXPECT_LT((out.cast<double>() - r.mesh * 2.0).cwiseAbs().maxCoeff(), 1e-5 * diagonal(r.mesh));
-  // A truncated or foreign file is an error naming the byte.
-  const auto bytes = test::read_bytes(dir.file("w.bin"));
-  test::write_bytes(dir.file("cut.bin"), bytes.data(), bytes.size() / 2);
-  test::expect_input_error([&] { load_cage_weights(dir.file("cut.bin")); }, {"cut.bin", "byte"});
-  test::write_text(dir.file("foreign.bin"), "not a weights file at all");
-  test::expect_input_error([&] { load_cage_weights(dir.file("foreign.bin")); }, {"byte 0", "not an animkit cage weights file"});
 }
 
 }  // namespace

@@ -78,4 +78,22 @@ inline CagePoints affine(const CagePoints& P, const Eigen::Matrix3d& A, const Ei
   return out;
 }
 
+inline double diagonal(const CagePoints& P) { return (P.colwise().maxCoeff() - P.colwise().minCoeff()).norm(); }
+
+/// A mesh (points) and its cage.
+struct Rig {
+  CagePoints mesh, cage;
+  CageFaces faces;
+};
+
+/// CesiumMan's vertices inside a box cage of n×n×n cells.
+inline Rig cesium_in_box(int n = 3, double margin = 0.05) {
+  Rig r;
+  r.mesh = asset_points("CesiumMan.glb");
+  Eigen::Vector3d lo, hi;
+  enclosing_box(r.mesh, margin, lo, hi);
+  box_cage(lo, hi, n, r.cage, r.faces);
+  return r;
+}
+
 }  // namespace animkit::test

@@ -11,7 +11,9 @@
 
 #include "../test_support.h"
 #include "animkit/ik/limits.h"
+#include "animkit/io/ik_chains.h"
 #include "animkit/ik/skeleton_ik.h"
+#include "animkit/ik/kinematics_internal.h"
 #include "animkit/ik/solve.h"
 #include "animkit/scene/procedural_character.h"
 
@@ -424,7 +426,7 @@ struct ChainTargets {
 std::vector<ChainTargets> bench_chains(int rows_per_chain) {
   const std::string dir = test::shared_path("bench/ik");
   std::vector<ChainTargets> out;
-  for (ChainDescription& c : load_chains_json(dir + "/chains.json")) {
+  for (ChainDescription& c : load_ik_chains(dir + "/chains.json")) {
     ChainTargets ct{std::move(c), {}};
     std::ifstream in(dir + "/" + ct.chain.targets_file);
     std::string line;

@@ -4,6 +4,7 @@
 
 #include "../test_support.h"
 #include "animkit/deform/cage_deformer.h"
+#include "animkit/io/cage_weights.h"
 #include "animkit/io/gltf.h"
 #include "animkit/io/obj.h"
 

@@ -58,7 +58,7 @@ const Cmu& cmu() {
     Cmu x;
     const std::string dir = test::shared_path("data/");
     x.scene = bvh_to_scene(load_bvh(dir + "bvh/cmu/01_01.bvh"), "01_01");
-    x.markers = to_skeleton_frame(load_c3d(dir + "markers/cmu_01_01/01_01.c3d").markers, kMetresPerUnit, 'z');
+    x.markers = to_scene_frame(load_c3d(dir + "markers/cmu_01_01/01_01.c3d").markers, kMetresPerUnit, 'z');
     x.solution = x.scene.clips[0];
     for (Track& tr : x.solution.tracks) {  // drop BVH frame 0, the converter's rest frame
       tr.times.erase(tr.times.begin());

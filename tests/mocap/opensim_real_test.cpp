@@ -102,7 +102,7 @@ TEST(OpensimReal, HamnerRunningFitsTheMarkersAsOpensimDoesAndFollowsItsKnee) {
   MarkerSet set = marker_set_from_osim(model, sk, "subject02_registered.osim");
   EXPECT_EQ(set.markers.size(), 46u);
   EXPECT_TRUE(apply_marker_weights(set, load_osim_marker_weights(dir + "Tasks_IK.xml")).empty());  // OpenSim's own weights
-  const MarkerTrajectories m = to_skeleton_frame(load_trc(dir + "subject02_running.trc"), 1.0, 'y');
+  const MarkerTrajectories m = to_scene_frame(load_trc(dir + "subject02_running.trc"), 1.0, 'y');
   const std::vector<int> columns = bind_markers(set, m, "subject02_running.trc");
   // OpenSim's IK is plain weighted least squares: no robust loss (a scale far above any
   // residual), and iterations enough to converge on every frame.
@@ -179,7 +179,7 @@ TEST(OpensimReal, GaitWalkFitsTheMarkersAndFollowsOpensimsKnee) {
   const Skeleton& sk = scene.skeleton;
   MarkerSet set = marker_set_from_osim(model, sk, "subject01_simbody.osim");
   apply_marker_weights(set, load_osim_marker_weights(dir + "subject01_Setup_IK.xml"));  // OpenSim's own weights
-  const MarkerTrajectories m = to_skeleton_frame(load_trc(dir + "subject01_walk1.trc"), 1.0, 'y');
+  const MarkerTrajectories m = to_scene_frame(load_trc(dir + "subject01_walk1.trc"), 1.0, 'y');
   const std::vector<int> columns = bind_markers(set, m, "subject01_walk1.trc");
   TrackerOptions to;  // as OpenSim: plain weighted least squares
   to.robust_scale = 10.0;
@@ -263,7 +263,7 @@ TEST(OpensimReal, GaitModelScaledOnTheStaticTrial) {
   MarkerSet set = marker_set_from_osim(model, scene.skeleton, "subject01_simbody.osim");
   apply_marker_weights(set, load_osim_marker_weights(dir + "subject01_Setup_IK.xml"));
   for (MarkerSpec& s : set.markers) *s.offset *= 0.9;
-  const MarkerTrajectories stat = to_skeleton_frame(load_trc(dir + "subject01_static.trc"), 1.0, 'y');
+  const MarkerTrajectories stat = to_scene_frame(load_trc(dir + "subject01_static.trc"), 1.0, 'y');
   CalibrationOptions co;  // animkit solve --bone-scales --calibration-trial subject01_static.trc
   co.robust_scale = 0.02;
   co.marker_sigma = 0.005;
@@ -286,7 +286,7 @@ TEST(OpensimReal, GaitModelScaledOnTheStaticTrial) {
   to.robust_scale = 10.0;
   to.iterations = 10;
 
-  const MarkerTrajectories walk = to_skeleton_frame(load_trc(dir + "subject01_walk1.trc"), 1.0, 'y');
+  const MarkerTrajectories walk = to_scene_frame(load_trc(dir + "subject01_walk1.trc"), 1.0, 'y');
   auto mean_rms = [&](const Skeleton& sk, const MarkerSet& s) {
     Tracker tracker(sk, s, bind_markers(s, walk, "subject01_walk1.trc"), to);
     const TakeResult take = track_take(tracker, walk);

@@ -187,9 +187,9 @@ void sample_track(const Track& track, float t, int& key_hint, float* out) {
 
 void sample_clip_reference(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor,
                            std::span<Transform> locals, std::span<std::vector<float>> weights) {
-  if (cursor.keys.size() != clip.tracks.size()) cursor.keys.assign(clip.tracks.size(), 0);
+  if (cursor.keys_.size() != clip.tracks.size()) cursor.keys_.assign(clip.tracks.size(), 0);
   const float u = clip_local_time(clip, t, mode);
-  for (size_t i = 0; i < clip.tracks.size(); ++i) detail::apply_track(clip.tracks[i], u, cursor.keys[i], locals, weights);
+  for (size_t i = 0; i < clip.tracks.size(); ++i) detail::apply_track(clip.tracks[i], u, cursor.keys_[i], locals, weights);
 }
 
 namespace detail {

@@ -539,38 +539,38 @@ bool sampler_uses_avx512() { return use_avx512(); }
 
 void sample_prepared(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor,
                      std::span<Transform> locals, std::span<std::vector<float>> weights, bool avx512) {
-  const PreparedClip* P = cursor.prepared.get();
+  const PreparedClip* P = cursor.prepared_.get();
   if (!P || P->clip != &clip || P->tracks != clip.tracks.data() || P->track_count != clip.tracks.size()) {
     cursor.reset(clip);
-    P = cursor.prepared.get();
+    P = cursor.prepared_.get();
   }
   const float u = mode == Extrapolation::Loop && P->track_count > 0 ? wrap_time(P->start, P->end - P->start, t) : t;
   if (!P->usable || !(std::abs(u) <= kMaxTime) || P->max_target >= static_cast<long>(locals.size())) {
     sample_clip_reference(clip, t, mode, cursor, locals, weights);
     return;
   }
-  float* st = cursor.state.data();
+  float* st = cursor.state_.data();
   for (int gi = 0; gi < 2; ++gi) {
     const Group& g = P->groups[gi];
-    advance(g, st + g.state_offset, cursor.stream_pos[gi], u, cursor.positioned, cursor.last_time);
+    advance(g, st + g.state_offset, cursor.stream_pos_[gi], u, cursor.positioned_, cursor.last_time_);
   }
-  cursor.positioned = true;
-  cursor.last_time = u;
+  cursor.positioned_ = true;
+  cursor.last_time_ = u;
   interpolate_groups(*P, st, u, reinterpret_cast<char*>(locals.data()), avx512);
 
-  if (cursor.keys.size() != clip.tracks.size()) cursor.keys.assign(clip.tracks.size(), 0);
-  for (size_t i : P->general) apply_track(clip.tracks[i], u, cursor.keys[i], locals, weights);
+  if (cursor.keys_.size() != clip.tracks.size()) cursor.keys_.assign(clip.tracks.size(), 0);
+  for (size_t i : P->general) apply_track(clip.tracks[i], u, cursor.keys_[i], locals, weights);
 }
 
 }  // namespace detail
 
 void SamplingCursor::reset(const Clip& clip) {
-  keys.assign(clip.tracks.size(), 0);
-  prepared = detail::prepare_clip(clip);
-  state.assign(prepared->state_floats, 0.0f);
+  keys_.assign(clip.tracks.size(), 0);
+  prepared_ = detail::prepare_clip(clip);
+  state_.assign(prepared_->state_floats, 0.0f);
   // Padding lanes: finite keys at times 0 and 1 (their results are never stored).
-  for (const detail::Group& g : prepared->groups) {
-    float* st = state.data() + g.state_offset;
+  for (const detail::Group& g : prepared_->groups) {
+    float* st = state_.data() + g.state_offset;
     const size_t P = g.padded;
     for (size_t l = 0; l < P; ++l) {
       st[l] = 0;
@@ -578,9 +578,9 @@ void SamplingCursor::reset(const Clip& clip) {
       if (g.width == 4) st[4 * 2 * P + l] = st[4 * 2 * P + P + l] = 1;  // w = 1
     }
   }
-  stream_pos[0] = stream_pos[1] = 0;
-  last_time = 0;
-  positioned = false;
+  stream_pos_[0] = stream_pos_[1] = 0;
+  last_time_ = 0;
+  positioned_ = false;
 }
 
 void sample_clip(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor,

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <limits>
 
+#include "animkit/ik/kinematics_internal.h"
 #include "animkit/ik/solve.h"
 
 namespace animkit::ik::detail {

@@ -1,4 +1,5 @@
 #include "animkit/ik/kinematics.h"
+#include "animkit/ik/kinematics_internal.h"
 
 #include <cmath>
 

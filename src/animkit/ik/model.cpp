@@ -2,14 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "animkit/core/error.h"
-#include "animkit/core/file_io.h"
-#include "animkit/core/limits.h"
-#include "animkit/core/text.h"
 
 namespace animkit::ik {
 
@@ -171,113 +165,6 @@ Model model_from_chain(const ChainDescription& chain) {
   m.add_joint(std::move(tip));
   m.finalize();
   return m;
-}
-
-namespace {
-
-using json = nlohmann::json;
-
-struct JsonReader {
-  std::string file;
-
-  [[noreturn]] void fail(const std::string& where, const std::string& what) const { throw InputError(file, where, what); }
-
-  const json& member(const json& obj, const char* key, const std::string& where) const {
-    if (!obj.is_object() || !obj.contains(key)) fail(where, std::string("missing \"") + key + "\"");
-    return obj[key];
-  }
-  double number(const json& v, const std::string& where) const {
-    if (!v.is_number()) fail(where, "expected a number");
-    const double d = v.get<double>();
-    if (!std::isfinite(d)) fail(where, "expected a finite number");
-    return d;
-  }
-  Eigen::Vector3d vec3(const json& v, const std::string& where) const {
-    if (!v.is_array() || v.size() != 3) fail(where, "expected 3 numbers");
-    return {number(v[0], where + "[0]"), number(v[1], where + "[1]"), number(v[2], where + "[2]")};
-  }
-  /// A placement: quat_xyzw when given (exact), else rpy.
-  Eigen::Quaterniond rotation(const json& origin, const std::string& where) const {
-    if (origin.contains("quat_xyzw")) {
-      const json& q = origin["quat_xyzw"];
-      if (!q.is_array() || q.size() != 4) fail(where + ".quat_xyzw", "expected 4 numbers");
-      Eigen::Quaterniond r(number(q[3], where + ".quat_xyzw[3]"), number(q[0], where + ".quat_xyzw[0]"),
-                           number(q[1], where + ".quat_xyzw[1]"), number(q[2], where + ".quat_xyzw[2]"));
-      if (std::abs(r.norm() - 1) > 1e-6) fail(where + ".quat_xyzw", "not a unit quaternion");
-      return r.normalized();
-    }
-    if (origin.contains("rpy")) {
-      const Eigen::Vector3d rpy = vec3(origin["rpy"], where + ".rpy");
-      return quaternion_from_rpy(rpy[0], rpy[1], rpy[2]);
-    }
-    return Eigen::Quaterniond::Identity();
-  }
-};
-
-}  // namespace
-
-std::vector<ChainDescription> load_chains_json(const std::string& path) {
-  const std::vector<unsigned char> bytes = read_file_bytes(path);
-  limits::check_json_structure(bytes.data(), bytes.size(), path);
-  json doc;
-  try {
-    doc = json::parse(bytes.begin(), bytes.end());
-  } catch (const json::parse_error& e) {
-    throw InputError(path, "byte " + std::to_string(e.byte), "not valid JSON: " + user_message(e.what()));
-  } catch (const json::exception& e) {
-    throw InputError(path, "JSON", user_message(e.what()));
-  }
-  JsonReader r{path};
-  const json& chains = r.member(doc, "chains", "");
-  if (!chains.is_array()) r.fail("chains", "expected an array");
-  std::vector<ChainDescription> out;
-  for (size_t c = 0; c < chains.size(); ++c) {
-    const std::string cw = "chains[" + std::to_string(c) + "]";
-    const json& cj = chains[c];
-    ChainDescription d;
-    const json& name = r.member(cj, "name", cw);
-    if (!name.is_string()) r.fail(cw + ".name", "expected a string");
-    d.name = name.get<std::string>();
-    const json& joints = r.member(cj, "joints", cw);
-    if (!joints.is_array() || joints.empty()) r.fail(cw + ".joints", "expected a non-empty array");
-    for (size_t i = 0; i < joints.size(); ++i) {
-      const std::string jw = cw + ".joints[" + std::to_string(i) + "]";
-      const json& jj = joints[i];
-      ChainJoint j;
-      if (jj.contains("name") && jj["name"].is_string()) j.name = jj["name"].get<std::string>();
-      const json& type = r.member(jj, "type", jw);
-      if (type == "revolute" || type == "continuous") j.prismatic = false;
-      else if (type == "prismatic") j.prismatic = true;
-      else r.fail(jw + ".type", "expected \"revolute\", \"continuous\" or \"prismatic\"");
-      j.axis = r.vec3(r.member(jj, "axis", jw), jw + ".axis");
-      if (!(j.axis.norm() > 1e-12)) r.fail(jw + ".axis", "zero axis");
-      j.axis.normalize();
-      if (jj.contains("origin")) {
-        const json& o = jj["origin"];
-        if (o.contains("xyz")) j.origin_xyz = r.vec3(o["xyz"], jw + ".origin.xyz");
-        j.origin_rotation = r.rotation(o, jw + ".origin");
-      }
-      if (jj.contains("lower")) j.lower = r.number(jj["lower"], jw + ".lower");
-      if (jj.contains("upper")) j.upper = r.number(jj["upper"], jw + ".upper");
-      if (!(j.lower <= j.upper)) r.fail(jw, "lower limit exceeds upper limit");
-      d.joints.push_back(std::move(j));
-    }
-    if (cj.contains("tip")) {
-      const json& t = cj["tip"];
-      if (t.contains("xyz")) d.tip_xyz = r.vec3(t["xyz"], cw + ".tip.xyz");
-      d.tip_rotation = r.rotation(t, cw + ".tip");
-    }
-    if (cj.contains("dof") && (!cj["dof"].is_number_integer() || cj["dof"].get<size_t>() != d.joints.size()))
-      r.fail(cw + ".dof", "does not match the number of joints");
-    if (cj.contains("seed_mid")) {
-      const json& s = cj["seed_mid"];
-      if (!s.is_array() || s.size() != d.joints.size()) r.fail(cw + ".seed_mid", "expected one number per joint");
-      for (size_t i = 0; i < s.size(); ++i) d.seed_mid.push_back(r.number(s[i], cw + ".seed_mid[" + std::to_string(i) + "]"));
-    }
-    if (cj.contains("targets_file") && cj["targets_file"].is_string()) d.targets_file = cj["targets_file"].get<std::string>();
-    out.push_back(std::move(d));
-  }
-  return out;
 }
 
 }  // namespace animkit::ik

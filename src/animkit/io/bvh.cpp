@@ -493,7 +493,8 @@ BvhData scene_to_bvh(const Scene& scene, const Clip* clip, const BvhExportOption
       b.name = sk.names[j].empty() ? "joint" + std::to_string(j) : sk.names[j];
       for (char& c : b.name) if (c == ' ' || c == '\t' || c == '{' || c == '}') c = '_';
       if (b.end_site) b.name = bvh.joints[b.parent].name + "_end";
-      while (!b.end_site && !used.insert(b.name).second) b.name += "_" + std::to_string(j);
+      // append(), not += "_" + …: GCC 12 reports a false -Wstringop-overflow for the latter.
+      while (!b.end_site && !used.insert(b.name).second) b.name.append(1, '_').append(std::to_string(j));
       b.offset = sk.rest[j].translation.cast<double>();
       if (!b.end_site) {
         b.first_channel = bvh.channel_count;

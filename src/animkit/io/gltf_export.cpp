@@ -9,6 +9,7 @@
 
 #include "animkit/core/error.h"
 #include "animkit/core/file_io.h"
+#include "animkit/core/version.h"
 #include "animkit/deform/cage_deformer.h"
 #include "animkit/io/gltf.h"
 
@@ -78,7 +79,7 @@ void save_gltf(const Scene& scene, const std::string& path) {
   if (ext != ".glb" && ext != ".gltf") throw InputError(path, "", "glTF output must end in .glb or .gltf");
   tinygltf::Model m;
   m.asset.version = "2.0";
-  m.asset.generator = "animkit 0.1.0";
+  m.asset.generator = std::string("animkit ") + version_string;
   Packer pack(m, path);
 
   for (const Node& n : scene.nodes) {

@@ -56,6 +56,24 @@ Scene load_scene(const std::string& path, const LoadOptions& options) {
   return guarded(path, [&] { return load_scene_unguarded(path, options); });
 }
 
+SkeletonSource load_skeleton_source(const std::string& path, const LoadOptions& options) {
+  return guarded(path, [&] {
+    SkeletonSource out;
+    const std::string ext = file_extension(path);
+    if (ext == ".bvh") {
+      out.bvh = load_bvh(path);
+      out.scene = bvh_to_scene(*out.bvh, "skeleton");
+    } else if (ext == ".osim") {
+      out.osim = load_osim(path);
+      out.scene = osim_to_scene(*out.osim, path);
+    } else {
+      out.scene = load_scene_unguarded(path, options);
+    }
+    out.scene.source = path;
+    return out;
+  });
+}
+
 MarkerTrajectories load_markers(const std::string& path, const std::string& option) {
   return guarded(path, [&] {
     const std::string ext = file_extension(path);

@@ -16,60 +16,56 @@
 
 namespace animkit::mocap {
 
-MarkerTrajectories to_skeleton_frame(const MarkerTrajectories& m, double metres_per_unit, char up) {
-  MarkerTrajectories out = m;
-  const double s = 1.0 / metres_per_unit;
-  for (int f = 0; f < m.frame_count(); ++f)
-    for (int i = 0; i < m.marker_count(); ++i) {
-      Eigen::Vector3d p = m.at(f, i);
-      if (up == 'z') p = Eigen::Vector3d(p.x(), p.z(), -p.y());
-      out.positions.block<1, 3>(f, 3 * i) = (s * p).transpose();
-    }
-  out.up_axis = 'y';
-  return out;
-}
-
-Tracker::Tracker(const Skeleton& skeleton, const MarkerSet& set, std::vector<int> columns, const TrackerOptions& options)
-    : skeleton_(skeleton), set_(set), columns_(std::move(columns)), options_(options) {
+TrackerModel::TrackerModel(const Skeleton& skeleton_in, const MarkerSet& set_in, std::vector<int> columns_in,
+                           const TrackerOptions& options_in)
+    : skeleton(skeleton_in), set(set_in), columns(std::move(columns_in)), options(options_in) {
   ik::SkeletonModelOptions mo;
   mo.root_translates = true;
-  model_ = ik::model_from_skeleton(skeleton_, {}, mo);
-  for (size_t i = 0; i < set_.markers.size(); ++i) {
-    const MarkerSpec& s = set_.markers[i];
+  model = ik::model_from_skeleton(skeleton, {}, mo);
+  for (size_t i = 0; i < set.markers.size(); ++i) {
+    const MarkerSpec& s = set.markers[i];
     if (!s.offset) throw InputError("", "marker " + s.name, "has no offset: calibrate the marker set first");
     ik::Effector e;
     e.joint = s.joint;
     e.point = *s.offset;
     e.position_weight = 0;
-    problem_.effectors.push_back(e);
+    problem.effectors.push_back(e);
   }
-  visible_.assign(problem_.effectors.size(), 0);
-  ws_.prepare(model_, problem_);  // FK buffers for predict() before the first solve
 }
+
+TrackerData::TrackerData(const TrackerModel& m) : problem(m.problem) {
+  visible.assign(problem.effectors.size(), 0);
+  ws.prepare(m.model, problem);  // FK buffers for predict_markers() before the first solve
+}
+
+Tracker::Tracker(const Skeleton& skeleton, const MarkerSet& set, std::vector<int> columns, const TrackerOptions& options)
+    : Tracker(std::make_shared<const TrackerModel>(skeleton, set, std::move(columns), options)) {}
+
+Tracker::Tracker(std::shared_ptr<const TrackerModel> model) : shared_(std::move(model)), data_(*shared_) {}
 
 void Tracker::pose(const Eigen::VectorXd& q, std::vector<Transform>& locals) const {
-  locals.assign(skeleton_.rest.begin(), skeleton_.rest.end());
-  ik::pose_from_configuration(model_, skeleton_, q, locals);
+  locals.assign(shared_->skeleton.rest.begin(), shared_->skeleton.rest.end());
+  ik::pose_from_configuration(shared_->model, shared_->skeleton, q, locals);
 }
 
-void Tracker::predict(const Eigen::VectorXd& q, std::vector<Eigen::Vector3d>& out) {
-  ik::forward_kinematics(model_, q, ws_);
-  out.resize(problem_.effectors.size());
-  for (size_t i = 0; i < problem_.effectors.size(); ++i) out[i] = ik::effector_position(ws_, problem_.effectors[i]);
+void predict_markers(const TrackerModel& M, TrackerData& D, const Eigen::VectorXd& q, std::vector<Eigen::Vector3d>& out) {
+  ik::forward_kinematics(M.model, q, D.ws);
+  out.resize(D.problem.effectors.size());
+  for (size_t i = 0; i < D.problem.effectors.size(); ++i) out[i] = ik::effector_position(D.ws, D.problem.effectors[i]);
 }
 
 // Rigid (Kabsch) fit of the rest-pose markers to the observed ones, applied to the root, so the
 // first frame's solve starts near the answer instead of across the room.
-void Tracker::align_root(const MarkerTrajectories& m, int frame, Eigen::VectorXd& q) {
-  q = model_.neutral;
+static void align_root(const TrackerModel& M, TrackerData& D, const MarkerTrajectories& m, int frame, Eigen::VectorXd& q) {
+  q = M.model.neutral;
   std::vector<Eigen::Vector3d> pred;
-  predict(q, pred);
+  predict_markers(M, D, q, pred);
   Eigen::Vector3d cp = Eigen::Vector3d::Zero(), co = Eigen::Vector3d::Zero();
   int n = 0;
   for (size_t i = 0; i < pred.size(); ++i)
-    if (columns_[i] >= 0 && m.valid(frame, columns_[i])) {
+    if (M.columns[i] >= 0 && m.valid(frame, M.columns[i])) {
       cp += pred[i];
-      co += m.at(frame, columns_[i]);
+      co += m.at(frame, M.columns[i]);
       ++n;
     }
   if (n == 0) return;
@@ -77,7 +73,7 @@ void Tracker::align_root(const MarkerTrajectories& m, int frame, Eigen::VectorXd
   co /= n;
   Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
   for (size_t i = 0; i < pred.size(); ++i)
-    if (columns_[i] >= 0 && m.valid(frame, columns_[i])) H += (pred[i] - cp) * (m.at(frame, columns_[i]) - co).transpose();
+    if (M.columns[i] >= 0 && m.valid(frame, M.columns[i])) H += (pred[i] - cp) * (m.at(frame, M.columns[i]) - co).transpose();
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   if (n >= 3) {
     Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -86,7 +82,7 @@ void Tracker::align_root(const MarkerTrajectories& m, int frame, Eigen::VectorXd
   }
   const Eigen::Vector3d t = co - R * cp;
   // Root world = [R_o q_r | t_o + R_o q_t]; the new world is (R, t) ∘ old.
-  const ik::Joint& root = model_.joints[0];
+  const ik::Joint& root = M.model.joints[0];
   if (root.type != ik::JointType::Free) return;
   const Eigen::Matrix3d Ro = root.origin_rotation.toRotationMatrix();
   const Eigen::Matrix3d Rw = R * Ro;  // q_r is identity at neutral
@@ -95,22 +91,23 @@ void Tracker::align_root(const MarkerTrajectories& m, int frame, Eigen::VectorXd
   q.segment<4>(root.iq + 3) = Eigen::Quaterniond(Ro.transpose() * Rw).normalized().coeffs();
 }
 
-FrameReport Tracker::solve_frame(const MarkerTrajectories& m, int frame, Eigen::VectorXd& q, bool first) {
+FrameReport solve_frame(const TrackerModel& M, TrackerData& D, const MarkerTrajectories& m, int frame, Eigen::VectorXd& q,
+                        bool first) {
   FrameReport rep;
-  if (first || q.size() != model_.nq) align_root(m, frame, q);
-  for (size_t i = 0; i < problem_.effectors.size(); ++i) {
-    ik::Effector& e = problem_.effectors[i];
-    const bool vis = columns_[i] >= 0 && m.valid(frame, columns_[i]);
-    e.position_weight = vis ? set_.markers[i].weight : 0.0;
-    visible_[i] = vis;
-    if (vis) e.target_position = m.at(frame, columns_[i]);
+  if (first || q.size() != M.model.nq) align_root(M, D, m, frame, q);
+  for (size_t i = 0; i < D.problem.effectors.size(); ++i) {
+    ik::Effector& e = D.problem.effectors[i];
+    const bool vis = M.columns[i] >= 0 && m.valid(frame, M.columns[i]);
+    e.position_weight = vis ? M.set.markers[i].weight : 0.0;
+    D.visible[i] = vis;
+    if (vis) e.target_position = m.at(frame, M.columns[i]);
     rep.visible += vis;
   }
   if (rep.visible == 0) return rep;  // nothing seen: hold the previous pose
-  problem_.regularization = first ? 0 : options_.smoothness;
-  problem_.reference = q;
+  D.problem.regularization = first ? 0 : M.options.smoothness;
+  D.problem.reference = q;
   ik::SolveOptions so;
-  so.max_iterations = first ? options_.first_frame_iterations : options_.iterations;
+  so.max_iterations = first ? M.options.first_frame_iterations : M.options.iterations;
   so.position_tolerance = 1e-7;  // least squares: never "met"; stop on stalled progress
   // Warm-started from the previous frame the step is nearly Gauss–Newton: start with little
   // damping so the first step is accepted instead of spending iterations shrinking λ.
@@ -119,29 +116,29 @@ FrameReport Tracker::solve_frame(const MarkerTrajectories& m, int frame, Eigen::
   // w = w0 / (1 + (r/c)²): a mislabelled or swapped marker stops pulling. Between frames the
   // residuals change little, so each frame starts from the previous frame's weights and one
   // solve suffices; the first frame (no history) reweights `robust_passes` times.
-  const int passes = first ? options_.robust_passes + 1 : 1;
+  const int passes = first ? M.options.robust_passes + 1 : 1;
   for (int pass = 0; pass < passes; ++pass) {
     if (pass > 0 || !first) {
-      for (size_t i = 0; i < problem_.effectors.size(); ++i) {
-        ik::Effector& e = problem_.effectors[i];
+      for (size_t i = 0; i < D.problem.effectors.size(); ++i) {
+        ik::Effector& e = D.problem.effectors[i];
         if (e.position_weight == 0) continue;
-        const double r = (robust_residual_.size() > i ? robust_residual_[i] : 0.0) / options_.robust_scale;
-        e.position_weight = set_.markers[i].weight / (1 + r * r);
+        const double r = (D.robust_residual.size() > i ? D.robust_residual[i] : 0.0) / M.options.robust_scale;
+        e.position_weight = M.set.markers[i].weight / (1 + r * r);
       }
     }
-    ik::solve_dls(model_, problem_, so, ws_, q, result_);
-    rep.iterations += result_.iterations;
-    robust_residual_.resize(problem_.effectors.size());
-    for (size_t i = 0; i < problem_.effectors.size(); ++i)
-      if (visible_[i]) robust_residual_[i] = result_.errors[i].position;
+    ik::solve_dls(M.model, D.problem, so, D.ws, q, D.result);
+    rep.iterations += D.result.iterations;
+    D.robust_residual.resize(D.problem.effectors.size());
+    for (size_t i = 0; i < D.problem.effectors.size(); ++i)
+      if (D.visible[i]) D.robust_residual[i] = D.result.errors[i].position;
   }
   // The frame's fit over the markers the solve uses: a marker of weight 0 (e.g. an OpenSim IK
   // task not applied) is reported per marker but is no part of the fit.
   double sum = 0;
   int fitted = 0;
-  for (size_t i = 0; i < problem_.effectors.size(); ++i) {
-    if (!(columns_[i] >= 0 && m.valid(frame, columns_[i])) || set_.markers[i].weight <= 0) continue;
-    const double r = result_.errors[i].position;
+  for (size_t i = 0; i < D.problem.effectors.size(); ++i) {
+    if (!(M.columns[i] >= 0 && m.valid(frame, M.columns[i])) || M.set.markers[i].weight <= 0) continue;
+    const double r = D.result.errors[i].position;
     sum += r * r;
     ++fitted;
     if (rep.worst_marker < 0 || r > rep.max_error) rep.max_error = r, rep.worst_marker = static_cast<int>(i);
@@ -187,9 +184,12 @@ TakeResult track_take(Tracker& tracker, const MarkerTrajectories& m, const std::
   const int min_chunk = std::max(1, 4 * options.lead_in);
   const int threads = std::clamp(std::min(resolve_thread_count(options.threads), nf / min_chunk), 1, 64);
   std::atomic<int> done{0};
-  std::vector<Tracker> copies(static_cast<size_t>(threads - 1), tracker);
+  // One TrackerData per further thread over the one shared TrackerModel.
+  std::vector<Tracker> copies;
+  copies.reserve(static_cast<size_t>(threads - 1));
+  for (int c = 1; c < threads; ++c) copies.emplace_back(tracker.shared_model());
   int reported = 0;
-  // Part c of the take on its own copy of the tracker; the calling thread takes part 0 and
+  // Part c of the take on its own workspace; the calling thread takes part 0 and
   // reports progress (from this thread only).
   parallel_ranges(static_cast<size_t>(threads), threads, 1, [&](size_t b, size_t e) {
     for (size_t c = b; c < e; ++c) {
@@ -305,7 +305,7 @@ MarkerTrajectories filled_markers(Tracker& tracker, const TakeResult& take, cons
   for (const MarkerSpec& s : set.markers) out.names.push_back(s.name);
   out.rate = original.rate;
   out.first_frame = original.first_frame;
-  out.source_units = "m";
+  out.source_units.assign(1, 'm');  // (not = "m": a GCC 12 -Wstringop-overflow false positive)
   out.up_axis = up;
   const int nf = static_cast<int>(take.configurations.size());
   out.positions.resize(nf, 3 * out.names.size());

@@ -1,21 +1,90 @@
 #include "animkit/render/clip_video.h"
 
+#include <algorithm>
+#include <cstdio>
+#include <cmath>
+#include <limits>
+
+#include "animkit/core/error.h"
+#include "animkit/core/file_io.h"
+#include "animkit/render/image.h"
 #include "animkit/render/video.h"
 
 namespace animkit::render {
 
+MarkerFrame markers_at(const MarkerTrajectories& m, double t) {
+  MarkerFrame f;
+  if (m.frame_count() == 0) return f;
+  const long frame = std::lround(t * (m.rate > 0 ? m.rate : 1));
+  const int row = static_cast<int>(std::clamp<long>(frame, 0, m.frame_count() - 1));
+  f.names = m.names;
+  for (int k = 0; k < m.marker_count(); ++k) {
+    const Eigen::Vector3d p = m.at(row, k);
+    f.positions.push_back(p.cast<float>());
+    f.valid.push_back(m.valid(row, k) && p.allFinite());
+  }
+  return f;
+}
+
+void attach_solved(MarkerFrame& frame, const MarkerTrajectories& solved, double t) {
+  if (solved.frame_count() == 0) return;
+  const long fi = std::lround(t * (solved.rate > 0 ? solved.rate : 1));
+  const int row = static_cast<int>(std::clamp<long>(fi, 0, solved.frame_count() - 1));
+  frame.solved.assign(frame.names.size(), Vec3::Constant(std::numeric_limits<float>::quiet_NaN()));
+  for (size_t k = 0; k < frame.names.size(); ++k) {
+    const int i = solved.find(frame.names[k]);
+    if (i >= 0 && solved.valid(row, i)) frame.solved[k] = solved.at(row, i).cast<float>();
+  }
+}
+
+void check_output(const std::string& path) {
+  const std::string ext = file_extension(path);
+  if (ext != ".png" && ext != ".gif" && ext != ".mp4")
+    throw InputError(path, "--out", "unknown extension \"" + ext + "\": render writes .png, .gif or .mp4");
+  if (ext != ".png") {
+    if (const std::string why = ffmpeg_problem(); !why.empty()) throw InputError(path, "--out", "cannot write video: " + why);
+  }
+  // Created exclusively (never through a link) and removed again.
+  std::remove(create_temporary_beside(path).c_str());
+}
+
 int write_clip_video(const Scene& scene, const Clip* clip, const std::string& path, const ClipVideoOptions& o,
                      const std::function<void(int, int)>& progress) {
-  VideoWriter video(path, o.width, o.height, o.fps);  // checks the path and ffmpeg first
+  check_output(path);
+  const bool still = file_extension(path) == ".png";
+  validate_image_size(o.width, o.height);
+  std::optional<VideoWriter> video;
+  if (!still) video.emplace(path, o.width, o.height, o.fps);
+
   const double start = clip ? clip->start_time() : 0.0, length = clip ? clip->duration() : 0.0;
-  const std::vector<float> times = frame_times(start, length, o.fps);
+  std::vector<float> times;
+  if (still) times = {o.still_time.value_or(static_cast<float>(start))};
+  else times = frame_times(start, o.duration.value_or(length), o.fps);
+
+  // Frame the whole clip (sampled at 30 fps, at most 600 poses) so that stills of one clip share
+  // a camera.
   std::vector<float> framing = times;
-  framing.push_back(static_cast<float>(start + length));
-  const Bounds3 box = animation_bounds(scene, clip, framing, o.pose, o.draw);
+  if (clip && length > 0) {
+    framing = frame_times(start, length, std::min(30.0, 600.0 / length));
+    framing.push_back(static_cast<float>(start + length));
+    framing.insert(framing.end(), times.begin(), times.end());
+  }
+  Bounds3 box = animation_bounds(scene, clip, framing, o.pose, o.draw);
+  if (o.markers)
+    for (float t : framing) {
+      const MarkerFrame mf = markers_at(*o.markers, t - start);
+      for (size_t k = 0; k < mf.positions.size(); ++k)
+        if (mf.valid[k]) box.add(mf.positions[k]);
+    }
+  if (box.empty()) throw InputError(scene.source, "", "nothing to draw: the scene has no meshes and no nodes");
+
   RenderSettings settings;
-  settings.width = o.width, settings.height = o.height;
-  settings.camera = frame_bounds(box, float(o.width) / float(o.height));
+  settings.width = o.width;
+  settings.height = o.height;
+  settings.camera = o.camera ? *o.camera : frame_bounds(box, float(o.width) / float(o.height));
   settings.ground = ground_for_bounds(box);
+  settings.draw_ground = o.ground;
+  settings.wireframe = o.wireframe;
   Renderer renderer;
   PoseWorkspace ws;
   PosedScene posed;
@@ -24,11 +93,17 @@ int write_clip_video(const Scene& scene, const Clip* clip, const std::string& pa
   for (size_t k = 0; k < times.size(); ++k) {
     pose_scene(scene, clip, times[k], pose, ws, posed);
     FrameContent content = scene_frame(scene, posed, o.draw);
+    if (o.markers) {
+      content.markers = markers_at(*o.markers, times[k] - start);
+      if (o.solved_markers) attach_solved(content.markers, *o.solved_markers, times[k] - start);
+    }
     if (o.caption) content.caption = frame_caption(clip ? clip->name : "", int(k) + 1, int(times.size()), times[k]);
-    video.add_frame(renderer.render(content, settings));
+    const Image image = renderer.render(content, settings);
+    if (still) save_png(image, path);
+    else video->add_frame(image);
     if (progress) progress(int(k) + 1, int(times.size()));
   }
-  video.finish();
+  if (video) video->finish();
   return static_cast<int>(times.size());
 }
 

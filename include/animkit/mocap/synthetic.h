@@ -5,7 +5,7 @@
 #include <cstdint>
 
 #include "animkit/clips/clip.h"
-#include "animkit/io/markers.h"
+#include "animkit/core/markers.h"
 #include "animkit/mocap/marker_set.h"
 
 namespace animkit::mocap {

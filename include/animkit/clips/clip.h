@@ -46,9 +46,18 @@ struct Clip {
   float duration() const { return end_time() - start_time(); }
 };
 
+/// How times outside a clip's range are handled.
+enum class Extrapolation {
+  Clamp,  ///< before a track's first key: its first key; after its last key: its last key
+  Loop,   ///< wrap the time into [start_time, end_time] of the clip, then clamp per track
+};
+
+class SamplingCursor;
 namespace detail {
 struct PreparedClip;  // clips/clip_sampler.cpp
-}
+void sample_prepared(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor, std::span<Transform> locals,
+                     std::span<std::vector<float>> weights, bool avx512);
+}  // namespace detail
 
 /// Playback state of one clip instance (one cursor per playing instance; it belongs to one
 /// clip). reset(clip) prepares it: the LINEAR and STEP translation/rotation/scale tracks are
@@ -63,23 +72,23 @@ struct PreparedClip;  // clips/clip_sampler.cpp
 /// sample_clip re-prepares the cursor by itself when it is given a different Clip object (or the
 /// clip's track list was reallocated or resized). After editing a clip's keys in place, call
 /// reset(clip) again: the cursor works from its copy of the keys.
-struct SamplingCursor {
-  std::vector<int> keys;  ///< per-track key hints of the tracks sampled track by track
+class SamplingCursor {
+ public:
   void reset(const Clip& clip);
 
-  // Internal: the prepared clip (immutable, shared by copies of this cursor) and the per-instance
-  // SoA state (two keys per track and the read position in each sorted key stream).
-  std::shared_ptr<const detail::PreparedClip> prepared;
-  std::vector<float> state;
-  size_t stream_pos[2] = {0, 0};
-  float last_time = 0;
-  bool positioned = false;
-};
-
-/// How times outside a clip's range are handled.
-enum class Extrapolation {
-  Clamp,  ///< before a track's first key: its first key; after its last key: its last key
-  Loop,   ///< wrap the time into [start_time, end_time] of the clip, then clamp per track
+ private:
+  friend void sample_clip_reference(const Clip&, float, Extrapolation, SamplingCursor&, std::span<Transform>,
+                                    std::span<std::vector<float>>);
+  friend void detail::sample_prepared(const Clip&, float, Extrapolation, SamplingCursor&, std::span<Transform>,
+                                      std::span<std::vector<float>>, bool);
+  std::vector<int> keys_;  // per-track key hints of the tracks sampled track by track
+  // The prepared clip (immutable, shared by copies of this cursor) and the per-instance SoA
+  // state (two keys per track and the read position in each sorted key stream).
+  std::shared_ptr<const detail::PreparedClip> prepared_;
+  std::vector<float> state_;
+  size_t stream_pos_[2] = {0, 0};
+  float last_time_ = 0;
+  bool positioned_ = false;
 };
 
 namespace detail {

@@ -1,4 +1,4 @@
-#include "animkit/io/markers.h"
+#include "animkit/core/markers.h"
 
 #include <algorithm>
 #include <cctype>
@@ -26,6 +26,19 @@ double metres_per_unit(const std::string& units) {
   if (u == "m" || u == "meters" || u == "metres") return 1.0;
   if (u == "in" || u == "inch" || u == "inches") return 0.0254;
   return 0;
+}
+
+MarkerTrajectories to_scene_frame(const MarkerTrajectories& m, double metres_per_unit, char up) {
+  MarkerTrajectories out = m;
+  const double s = 1.0 / metres_per_unit;
+  for (int f = 0; f < m.frame_count(); ++f)
+    for (int i = 0; i < m.marker_count(); ++i) {
+      Eigen::Vector3d p = m.at(f, i);
+      if (up == 'z') p = Eigen::Vector3d(p.x(), p.z(), -p.y());
+      out.positions.block<1, 3>(f, 3 * i) = (s * p).transpose();
+    }
+  out.up_axis = 'y';
+  return out;
 }
 
 }  // namespace animkit

@@ -7,6 +7,7 @@
 // optional pull towards the previous frame's pose in the targets' null space (smoothness).
 #include <Eigen/Core>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -14,15 +15,12 @@
 #include "animkit/ik/model.h"
 #include "animkit/ik/problem.h"
 #include "animkit/ik/kinematics.h"
-#include "animkit/io/markers.h"
+#include "animkit/core/markers.h"
 #include "animkit/mocap/marker_set.h"
 #include "animkit/skeleton/skeleton.h"
 
 namespace animkit::mocap {
 
-/// Converts trajectories in metres, `up` 'y' or 'z', into skeleton units and the skeleton's
-/// Y-up frame (Z-up data turns −90° about X: (x, y, z) → (x, z, −y)).
-MarkerTrajectories to_skeleton_frame(const MarkerTrajectories& metres, double metres_per_unit, char up);
 
 struct TrackerOptions {
   int iterations = 3;           ///< LM iterations per frame (warm-started at capture rates: few are needed)
@@ -39,44 +37,69 @@ struct FrameReport {
   int iterations = 0;
 };
 
-/// One solver for one skeleton and marker set (Model) with its buffers (Data): construct once,
-/// then solve frames in order. Every marker must have an offset (calibrate first otherwise).
+/// The immutable part of a solver (Pinocchio's Model): the skeleton, the marker set and its
+/// file columns, the options, the IK model and the markers' effectors. Built once, shared (read
+/// only) by every thread that solves frames of a take.
+struct TrackerModel {
+  /// Every marker must have an offset (calibrate first otherwise): InputError naming it.
+  TrackerModel(const Skeleton& skeleton, const MarkerSet& set, std::vector<int> columns, const TrackerOptions& options = {});
+  Skeleton skeleton;
+  MarkerSet set;
+  std::vector<int> columns;
+  TrackerOptions options;
+  ik::Model model;
+  ik::Problem problem;  ///< one effector per marker, weights 0 (TrackerData's copy gets the frame's)
+};
+
+/// The per-thread part (Pinocchio's Data): the frame's targets and weights, the IK workspace and
+/// result, the visibility and the last residuals that the robust weights use.
+struct TrackerData {
+  explicit TrackerData(const TrackerModel& model);
+  ik::Problem problem;
+  ik::Workspace ws;
+  ik::Result result;
+  std::vector<char> visible;
+  std::vector<double> robust_residual;  ///< last residual of each marker (IRLS weights)
+};
+
+/// Solves `frame` of `markers` (skeleton units, Y-up), starting from `q` (the previous frame's
+/// answer, or anything for the first frame when `first` is true: then the root is first aligned
+/// rigidly to the markers). q holds the answer on return; never NaN.
+FrameReport solve_frame(const TrackerModel& model, TrackerData& data, const MarkerTrajectories& markers, int frame,
+                        Eigen::VectorXd& q, bool first);
+/// Marker positions predicted by configuration q (skeleton units), one per marker of the set.
+void predict_markers(const TrackerModel& model, TrackerData& data, const Eigen::VectorXd& q, std::vector<Eigen::Vector3d>& out);
+
+/// A TrackerModel (shared) with one TrackerData: construct once, then solve frames in order.
+/// Copies share the model and own their buffers.
 class Tracker {
  public:
   Tracker(const Skeleton& skeleton, const MarkerSet& set, std::vector<int> columns, const TrackerOptions& options = {});
+  explicit Tracker(std::shared_ptr<const TrackerModel> model);
 
-  /// Solves `frame` of `markers` (skeleton units, Y-up), starting from `q` (the previous
-  /// frame's answer, or anything for the first frame when `first` is true: then the root is
-  /// first aligned rigidly to the markers). q holds the answer on return; never NaN.
-  FrameReport solve_frame(const MarkerTrajectories& markers, int frame, Eigen::VectorXd& q, bool first);
-
-  /// Marker positions predicted by configuration q (skeleton units), one per marker of the set.
-  void predict(const Eigen::VectorXd& q, std::vector<Eigen::Vector3d>& out);
+  FrameReport solve_frame(const MarkerTrajectories& markers, int frame, Eigen::VectorXd& q, bool first) {
+    return mocap::solve_frame(*shared_, data_, markers, frame, q, first);
+  }
+  void predict(const Eigen::VectorXd& q, std::vector<Eigen::Vector3d>& out) { predict_markers(*shared_, data_, q, out); }
 
   /// Residual of each marker of the set at the last solved frame, and whether it was visible.
-  double last_error(size_t marker) const { return result_.errors.size() > marker ? result_.errors[marker].position : 0.0; }
-  bool last_visible(size_t marker) const { return visible_[marker] != 0; }
-  size_t marker_count() const { return problem_.effectors.size(); }
-  const MarkerSet& marker_set() const { return set_; }
-  const std::vector<int>& columns() const { return columns_; }
+  double last_error(size_t marker) const {
+    return data_.result.errors.size() > marker ? data_.result.errors[marker].position : 0.0;
+  }
+  bool last_visible(size_t marker) const { return data_.visible[marker] != 0; }
+  size_t marker_count() const { return shared_->problem.effectors.size(); }
+  const MarkerSet& marker_set() const { return shared_->set; }
+  const std::vector<int>& columns() const { return shared_->columns; }
 
-  const ik::Model& model() const { return model_; }
-  const Skeleton& skeleton() const { return skeleton_; }
+  const ik::Model& model() const { return shared_->model; }
+  const Skeleton& skeleton() const { return shared_->skeleton; }
+  const std::shared_ptr<const TrackerModel>& shared_model() const { return shared_; }
   /// Local transforms of configuration q (rest translations except the root's).
   void pose(const Eigen::VectorXd& q, std::vector<Transform>& locals) const;
 
  private:
-  void align_root(const MarkerTrajectories& markers, int frame, Eigen::VectorXd& q);
-  Skeleton skeleton_;
-  MarkerSet set_;
-  std::vector<int> columns_;
-  TrackerOptions options_;
-  ik::Model model_;
-  ik::Problem problem_;
-  ik::Workspace ws_;
-  ik::Result result_;
-  std::vector<char> visible_;
-  std::vector<double> robust_residual_;  ///< last residual of each marker (IRLS weights)
+  std::shared_ptr<const TrackerModel> shared_;
+  TrackerData data_;
 };
 
 struct TakeResult {
@@ -90,7 +113,7 @@ struct TakeResult {
 
 struct TakeOptions {
   /// Threads (0: every hardware thread); the take is cut into that many consecutive chunks,
-  /// each solved in order with warm starts by its own copy of the tracker. 1: one pass over the
+  /// each solved in order with warm starts by its own TrackerData over the shared TrackerModel. 1: one pass over the
   /// whole take. Takes shorter than 4 lead-ins per chunk use fewer.
   int threads = 1;
   /// Frames solved before a chunk's first frame (from a cold start) and thrown away, so that the

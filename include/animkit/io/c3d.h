@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "animkit/io/markers.h"
+#include "animkit/core/markers.h"
 
 namespace animkit {
 

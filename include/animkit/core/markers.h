@@ -1,5 +1,6 @@
 #pragma once
-// Optical motion-capture marker trajectories, as read from C3D or TRC files.
+// Optical motion-capture marker trajectories (io reads them from C3D and TRC files; mocap
+// solves from them, render draws them).
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -29,5 +30,9 @@ struct MarkerTrajectories {
 
 /// Metres per unit for "mm", "cm", "m", "in" (case-insensitive), or 0 if unknown.
 double metres_per_unit(const std::string& units);
+
+/// Converts trajectories in metres, `up` 'y' or 'z', into a scene's units and Y-up frame (Z-up
+/// data turns −90° about X: (x, y, z) → (x, z, −y)).
+MarkerTrajectories to_scene_frame(const MarkerTrajectories& metres, double metres_per_unit, char up);
 
 }  // namespace animkit

@@ -90,7 +90,7 @@ struct Model {
 };
 
 // ------------------------------------------------------------------------------------------
-// Chain descriptions (URDF-like serial chains, e.g. ../shared/bench/ik/chains.json).
+// Chain descriptions (URDF-like serial chains; io/ik_chains.h reads them from chains.json).
 
 struct ChainJoint {
   std::string name;
@@ -109,11 +109,6 @@ struct ChainDescription {
   std::vector<double> seed_mid;  ///< start configuration (one value per joint), may be empty
   std::string targets_file;
 };
-
-/// Reads a chains.json file (format: ../shared/bench/ik/README.md). URDF semantics:
-/// T_tip(q) = Π_i Trans(xyz_i)·Rot(origin_i)·Motion_i(q_i) · Trans(tip.xyz)·Rot(tip).
-/// Throws InputError naming the JSON path of any malformed field.
-std::vector<ChainDescription> load_chains_json(const std::string& path);
 
 /// A serial model: one hinge (or slide) per chain joint, then a Fixed joint named "tip" at the
 /// tip transform (the natural end effector).

@@ -1,9 +1,12 @@
 #pragma once
 // Format dispatch: one entry point for every scene file animkit reads or writes.
+#include <optional>
 #include <string>
 
+#include "animkit/io/bvh.h"
 #include "animkit/io/gltf.h"
-#include "animkit/io/markers.h"
+#include "animkit/core/markers.h"
+#include "animkit/io/osim.h"
 #include "animkit/scene/scene.h"
 
 namespace animkit {
@@ -21,6 +24,17 @@ struct LoadOptions {
 /// `animkit info`).
 Scene load_scene(const std::string& path, const LoadOptions& options);
 Scene load_scene(const std::string& path, bool bind = true);
+
+/// A skeleton to solve motion for (or retarget onto), with what its format keeps beside the
+/// scene: a BVH's channel layout (to write motion back in it), an OpenSim model (its markers).
+struct SkeletonSource {
+  Scene scene;  ///< source = the path
+  std::optional<BvhData> bvh;
+  std::optional<OsimModel> osim;
+};
+/// By extension: .bvh, .glb/.gltf (its rest pose), .osim (an OpenSim 4 model, a ball joint per
+/// body). Errors as load_scene.
+SkeletonSource load_skeleton_source(const std::string& path, const LoadOptions& options = {});
 
 /// Loads marker trajectories by extension: .c3d or .trc (in metres, the file's own axes).
 /// `option` names the command-line option in the message for another extension.

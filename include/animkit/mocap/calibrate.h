@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "animkit/clips/clip.h"
-#include "animkit/io/markers.h"
+#include "animkit/core/markers.h"
 #include "animkit/mocap/marker_set.h"
 #include "animkit/skeleton/skeleton.h"
 

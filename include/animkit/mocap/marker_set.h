@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "animkit/io/markers.h"
+#include "animkit/core/markers.h"
 #include "animkit/io/osim.h"
 #include "animkit/skeleton/skeleton.h"
 

@@ -2,7 +2,7 @@
 // TRC, OpenSim's tab-separated marker format: reader and writer.
 #include <string>
 
-#include "animkit/io/markers.h"
+#include "animkit/core/markers.h"
 
 namespace animkit {
 

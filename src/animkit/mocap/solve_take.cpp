@@ -1,0 +1,209 @@
+#include "animkit/mocap/solve_take.h"
+
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "animkit/core/error.h"
+#include "animkit/core/text.h"
+#include "animkit/mocap/batch_smoother.h"
+#include "animkit/mocap/calibrate.h"
+
+namespace animkit::mocap {
+
+namespace {
+
+char up_axis(const SolveTakeOptions& o, const MarkerTrajectories& m) { return o.marker_up ? o.marker_up : m.up_axis ? m.up_axis : 'y'; }
+
+void require_markers(const MarkerTrajectories& m, const std::string& file) {
+  if (m.frame_count() == 0 || m.marker_count() == 0) throw InputError(file, "", "no marker data");
+}
+
+/// Calibrates `set` (and with bone_scales the skeleton of `scene`) on the take or the trial.
+void calibrate_set(SolveTakeInput& in, const SolveTakeOptions& o, const MarkerTrajectories& take_markers,
+                   const std::vector<int>& take_columns, CalibrationSummary& summary) {
+  const double mpu = o.metres_per_unit;
+  const bool trial = in.calibration_trial.has_value();
+  MarkerTrajectories trial_markers;
+  std::vector<int> trial_columns;
+  if (trial) {
+    require_markers(*in.calibration_trial, in.calibration_file);
+    trial_markers = to_scene_frame(*in.calibration_trial, mpu, up_axis(o, *in.calibration_trial));
+    trial_columns = bind_markers(in.set, trial_markers, in.calibration_file);
+  }
+  const MarkerTrajectories& markers = trial ? trial_markers : take_markers;
+  const std::vector<int>& columns = trial ? trial_columns : take_columns;
+  const std::string& file = trial ? in.calibration_file : in.markers_file;
+
+  CalibrationOptions co;
+  co.robust_scale = 0.02 / mpu;
+  co.guess_sigma = o.placement_sigma / mpu;
+  // Chosen frames (or a trial) on a set with offsets (a subject calibration) refine them for
+  // this session.
+  co.refine_known = o.calibrate_frames.has_value() || trial;
+  co.known_sigma = o.refine_sigma / mpu;
+  co.marker_sigma = 0.005 / mpu;  // a good optical system's noise
+  co.bone_scales = o.bone_scales;
+  co.scale_sigma = o.scale_sigma;
+  if (o.calibrate_frames) {
+    const auto [a, b] = *o.calibrate_frames;
+    if (a < 0 || b < a) throw InputError("", "--calibrate", "FIRST:LAST needs 0 <= FIRST <= LAST");
+    if (a >= markers.frame_count())
+      throw InputError(file, "--calibrate", "first frame past the file's " + std::to_string(markers.frame_count()) + " frames");
+    co.first_frame = a;
+    co.last_frame = b;
+  } else if (trial) {
+    co.first_frame = 0;
+    co.last_frame = markers.frame_count() - 1;
+  }
+
+  Skeleton& sk = in.scene.skeleton;
+  CalibrationReport cr;
+  Calibration cal = calibrate(sk, in.set, columns, markers, co, &cr);
+  in.set = std::move(cal.set);
+  summary.ran = true;
+  summary.file = file;
+  summary.frames = cr.frames_used;
+  summary.rms_before_m = cr.rms_before * mpu;
+  summary.rms_after_m = cr.rms_after * mpu;
+  summary.ceres_summary = cr.ceres_summary;
+  if (!o.bone_scales) return;
+  summary.fitted_bone_scales = true;
+  for (int j = 0; j < sk.size(); ++j) {
+    if (cal.bone_scales[j] != 1.0) summary.bone_scales.emplace_back(sk.names[j], cal.bone_scales[j]);
+    // A segment's scale, not each joint's (children of a scaled joint share it).
+    if ((cal.bone_scales[j] <= co.min_scale + 1e-9 || cal.bone_scales[j] >= co.max_scale - 1e-9) &&
+        (sk.parents[j] < 0 || cal.bone_scales[sk.parents[j]] != cal.bone_scales[j]))
+      summary.scales_at_bound.push_back(sk.names[j]);
+  }
+  // A scale at its bound is the frames failing to measure the segment, not a measurement.
+  if (!summary.scales_at_bound.empty()) {
+    std::ostringstream msg;
+    msg << file << ": --bone-scales: the scale of " << name_list(summary.scales_at_bound) << " reached its bound (" << co.min_scale
+        << " or " << co.max_scale << "); give the markers' offsets or a --calibration-trial that moves those joints";
+    warn(msg.str());
+  }
+  // The scaled bones replace the skeleton's everywhere downstream: the solve, the scene's nodes
+  // and the BVH layout's offsets.
+  sk = std::move(cal.skeleton);
+  for (int j = 0; j < sk.size(); ++j) {
+    const int node = j < static_cast<int>(in.scene.node_of_joint.size()) ? in.scene.node_of_joint[j] : -1;
+    if (node >= 0) in.scene.nodes[node].local.translation = sk.rest[j].translation;
+    if (in.bvh_layout && j < static_cast<int>(in.bvh_layout->joints.size()))
+      in.bvh_layout->joints[j].offset = sk.rest[j].translation.cast<double>();
+  }
+}
+
+void summarise(const SolveTakeInput& in, const SolveTakeOptions& o, const MarkerTrajectories& markers, const TakeResult& take,
+               SolveReport& r) {
+  const double mpu = o.metres_per_unit;
+  const MarkerSet& set = in.set;
+  const int nf = markers.frame_count();
+  r.markers_file = in.markers_file;
+  r.skeleton_file = in.skeleton_file;
+  r.frames = nf;
+  r.rate = markers.rate;
+  r.solve_seconds = take.seconds;
+  r.frames_per_second = take.seconds > 0 ? nf / take.seconds : 0.0;
+  std::vector<int> over_4cm(set.markers.size(), 0);
+  double rms_sum = 0;
+  for (const FrameReport& fr : take.frames) {
+    r.rms_error_m.push_back(fr.rms_error * mpu);
+    r.max_error_m_per_frame.push_back(fr.max_error * mpu);
+    r.max_error_marker.push_back(fr.worst_marker >= 0 ? set.markers[fr.worst_marker].name : "");
+    if (fr.worst_marker >= 0 && fr.max_error * mpu >= 0.04) ++over_4cm[fr.worst_marker];
+    rms_sum += fr.rms_error * mpu;
+    r.max_error_m = std::max(r.max_error_m, fr.max_error * mpu);
+  }
+  r.mean_rms_error_m = nf ? rms_sum / nf : 0.0;
+  for (size_t i = 0; i < set.markers.size(); ++i) {
+    MarkerSummary m;
+    m.name = set.markers[i].name;
+    m.joint = set.markers[i].joint_name;
+    m.mean_error_m = take.marker_mean_error[i] * mpu;
+    m.missing_frames = take.marker_missing[i];
+    m.frames_worst_over_4cm = over_4cm[i];
+    m.offset = set.markers[i].offset.value_or(Eigen::Vector3d::Zero());
+    r.markers.push_back(std::move(m));
+  }
+}
+
+}  // namespace
+
+SolveTakeResult solve_take(SolveTakeInput in, const SolveTakeOptions& o, const SolveProgress& progress) {
+  if (!(o.metres_per_unit > 0)) throw InputError("", "skeleton units", "metres per unit must be positive");
+  require_markers(in.markers, in.markers_file);
+  const double mpu = o.metres_per_unit;
+  const char up = up_axis(o, in.markers);
+  const MarkerTrajectories markers = to_scene_frame(in.markers, mpu, up);
+  const std::vector<int> columns = bind_markers(in.set, markers, in.markers_file);
+
+  SolveTakeResult out;
+  bool need_calibration = o.calibrate_frames.has_value() || o.bone_scales || in.calibration_trial.has_value();
+  for (const MarkerSpec& m : in.set.markers) need_calibration |= !m.offset;
+  if (need_calibration) calibrate_set(in, o, markers, columns, out.report.calibration);
+
+  TrackerOptions to;
+  // 0 (no robust loss): a scale far beyond any residual, and iterations to converge without the
+  // reweighting's help.
+  to.robust_scale = o.robust_scale > 0 ? o.robust_scale / mpu : 1e3 / mpu;
+  if (o.robust_scale == 0) to.iterations = 10;
+  Tracker tracker(in.scene.skeleton, in.set, columns, to);
+  const int nf = markers.frame_count();
+  TakeOptions take_options;
+  take_options.threads = o.threads;
+  out.take = track_take(tracker, markers, [&](int done) { if (progress) progress("solving", done, nf); }, take_options);
+  if (o.smooth) {
+    SmootherOptions so = SmootherOptions::for_units(mpu);
+    so.robust_scale = to.robust_scale;
+    so.threads = o.threads;
+    SmootherReport sr;
+    smooth_take(tracker, markers, out.take, so, &sr, [&](int done) { if (progress) progress("smoothing", done, nf); });
+    out.report.smoothing = {true, sr.windows, sr.seconds, sr.rms_before * mpu, sr.rms_after * mpu};
+  }
+  if (o.fill_markers) out.filled = filled_markers(tracker, out.take, in.markers, in.set, mpu, up);
+  summarise(in, o, markers, out.take, out.report);
+
+  out.scene = std::move(in.scene);
+  out.scene.clips = {out.take.clip};
+  out.scene.clips[0].name = "solve";
+  out.set = std::move(in.set);
+  return out;
+}
+
+std::string solve_report_json(const SolveReport& r, bool per_frame, int indent) {
+  nlohmann::ordered_json j;
+  if (r.calibration.ran) {
+    const CalibrationSummary& c = r.calibration;
+    j["calibration"] = {{"file", c.file}, {"frames", c.frames}, {"rms_before_m", c.rms_before_m}, {"rms_after_m", c.rms_after_m},
+                        {"ceres", c.ceres_summary}};
+    if (c.fitted_bone_scales) {
+      nlohmann::ordered_json scales = nlohmann::ordered_json::object();
+      for (const auto& [name, s] : c.bone_scales) scales[name] = s;
+      j["calibration"]["bone_scales"] = scales;
+    }
+  }
+  if (r.smoothing.ran)
+    j["smoothing"] = {{"windows", r.smoothing.windows}, {"seconds", r.smoothing.seconds},
+                      {"mean_rms_before_m", r.smoothing.mean_rms_before_m}, {"mean_rms_after_m", r.smoothing.mean_rms_after_m}};
+  j["markers_file"] = r.markers_file;
+  j["skeleton"] = r.skeleton_file;
+  j["frames"] = r.frames;
+  j["rate"] = r.rate;
+  j["solve_seconds"] = r.solve_seconds;
+  j["solve_frames_per_second"] = r.frames_per_second;
+  j["mean_rms_error_m"] = r.mean_rms_error_m;
+  j["max_error_m_overall"] = r.max_error_m;
+  nlohmann::ordered_json markers = nlohmann::ordered_json::array();
+  for (const MarkerSummary& m : r.markers)
+    markers.push_back({{"name", m.name}, {"joint", m.joint}, {"mean_error_m", m.mean_error_m}, {"missing_frames", m.missing_frames},
+                       {"frames_worst_over_4cm", m.frames_worst_over_4cm}, {"offset", {m.offset.x(), m.offset.y(), m.offset.z()}}});
+  j["markers"] = markers;
+  if (per_frame) {
+    j["rms_error_m"] = r.rms_error_m;
+    j["max_error_m"] = r.max_error_m_per_frame;
+    j["max_error_marker"] = r.max_error_marker;
+  }
+  return j.dump(indent, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+}
+
+}  // namespace animkit::mocap
