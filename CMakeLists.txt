@@ -152,6 +152,11 @@ foreach(m IN LISTS ANIMKIT_MODULES)
 endforeach()
 install(FILES ${PROJECT_BINARY_DIR}/include/animkit/core/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/animkit/core)
 install(EXPORT animkitTargets NAMESPACE animkit:: DESTINATION ${ANIMKIT_CMAKE_DIR})
+# Compiled dependencies that a static module links (none appear in public headers).
+set(ANIMKIT_CONFIG_DEPENDENCIES "")
+if(ANIMKIT_WITH_MOCAP)
+  set(ANIMKIT_CONFIG_DEPENDENCIES "# The static mocap library links Ceres.\nfind_dependency(Ceres 2)\n")
+endif()
 configure_package_config_file(cmake/animkitConfig.cmake.in ${PROJECT_BINARY_DIR}/animkitConfig.cmake
                               INSTALL_DESTINATION ${ANIMKIT_CMAKE_DIR})
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/animkitConfigVersion.cmake COMPATIBILITY SameMinorVersion)
@@ -170,6 +175,8 @@ endif()
 if(ANIMKIT_WITH_RENDER)
   string(APPEND ANIMKIT_PC_LIBS_PRIVATE " -lOSMesa")
 endif()
+# The .pc file finds its prefix from where it lies (relocatable, as the CMake package is).
+file(RELATIVE_PATH ANIMKIT_PC_TO_PREFIX /${CMAKE_INSTALL_LIBDIR}/pkgconfig /)
 configure_file(cmake/animkit.pc.in ${PROJECT_BINARY_DIR}/animkit.pc @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/animkit.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 

@@ -21,6 +21,7 @@ test_packages=(
   liborocos-kdl-dev         # Orocos KDL: the peer in the IK benchmark (bench/ik_vs_kdl)
   clang libclang-rt-14-dev  # libFuzzer + sanitizers for the ASan stage
   python3                   # the hostile-input suite (standard library only)
+  pkgconf                   # the pkg-config consumer (scripts/test-package.sh)
 )
 with_tests=0
 [ "${1:-}" = "--with-test-tools" ] && with_tests=1
