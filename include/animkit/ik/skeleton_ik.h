@@ -1,9 +1,12 @@
 #pragma once
 // The bridge between animkit's float skeletons (glTF, BVH, procedural) and the double-precision
 // IK model: joint j of the model is joint j of the skeleton.
+#include <optional>
 #include <span>
+#include <vector>
 
 #include "animkit/ik/model.h"
+#include "animkit/ik/problem.h"
 #include "animkit/skeleton/skeleton.h"
 
 namespace animkit::ik {
@@ -28,5 +31,33 @@ void configuration_from_pose(const Model& model, const Skeleton& skeleton, std::
 /// scales and other translations are left as they are.
 void pose_from_configuration(const Model& model, const Skeleton& skeleton, const Eigen::Ref<const Eigen::VectorXd>& q,
                              std::span<Transform> pose);
+
+/// A world position (and optionally rotation) that a skeleton joint's origin must reach.
+struct JointTarget {
+  int joint = -1;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  std::optional<Eigen::Quaterniond> rotation;  ///< the joint's world rotation (unit)
+};
+
+struct PoseSkeletonOptions {
+  Solver solver = Solver::DampedLeastSquares;
+  bool root_translates = false;
+  std::vector<int> locked;  ///< joints held at their starting rotation
+  int max_iterations = 200;
+};
+
+struct PoseSkeletonResult {
+  std::vector<Transform> pose;             ///< the solved local transforms
+  Result result;                           ///< status, iterations, per-target errors
+  std::vector<Eigen::Vector3d> reached;    ///< per target: where its joint ended up
+  std::vector<unsigned char> translates;   ///< per joint: a free joint (its translation was solved)
+};
+
+/// Poses `skeleton` from `start` (its local transforms) so that the targets' joints reach them:
+/// the IK that `animkit ik` runs. Redundant chains stay near the start (a pull towards it), no
+/// random restarts (deterministic), tolerances relative to the skeleton's size (so centimetre
+/// BVH and metre glTF agree). InputError for a target or lock outside the skeleton.
+PoseSkeletonResult pose_skeleton(const Skeleton& skeleton, std::span<const Transform> start, std::span<const JointTarget> targets,
+                                 const PoseSkeletonOptions& options = {});
 
 }  // namespace animkit::ik

@@ -1,5 +1,8 @@
 #pragma once
-// Whole-scene edits used by conversion: unit scaling, up-axis change, trimming.
+// Whole-scene edits: unit scaling, up-axis change, a pose made the scene's own.
+#include <span>
+#include <vector>
+
 #include "animkit/scene/scene.h"
 
 namespace animkit {
@@ -16,5 +19,15 @@ void rotate_scene(Scene& scene, const Quat& r);
 
 /// The rotation taking a Z-up frame to animkit's and glTF's Y-up frame (−90° about X).
 Quat z_up_to_y_up();
+
+/// The skeleton's local transforms at time t of `clip` (clamped; nullptr: the rest pose).
+std::vector<Transform> sample_skeleton_pose(const Scene& scene, const Clip* clip, float t);
+
+/// A copy of `scene` whose joints rest at `locals` (their node matrices replaced by the TRS),
+/// with one single-key clip `clip_name` holding that pose — rotations of every joint,
+/// translations of the roots and of the joints `source_clip` translates — so that writers keep
+/// it both as the rest pose and as an animation. Everything else is kept.
+Scene scene_with_pose(const Scene& scene, std::span<const Transform> locals, const Clip* source_clip,
+                      const std::string& clip_name);
 
 }  // namespace animkit

@@ -1,9 +1,13 @@
 #include "animkit/ik/skeleton_ik.h"
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "animkit/core/error.h"
+#include "animkit/ik/kinematics.h"
 #include "animkit/ik/limits.h"
+#include "animkit/ik/solve.h"
 
 namespace animkit::ik {
 
@@ -97,6 +101,46 @@ void pose_from_configuration(const Model& m, const Skeleton& sk, const Eigen::Re
     }
     pose[j].rotation = (jt.origin_rotation * local.normalized()).normalized().cast<float>();
   }
+}
+
+PoseSkeletonResult pose_skeleton(const Skeleton& sk, std::span<const Transform> start, std::span<const JointTarget> targets,
+                                 const PoseSkeletonOptions& o) {
+  SkeletonModelOptions mo;
+  mo.root_translates = o.root_translates;
+  const Model model = model_from_skeleton(sk, start, mo);
+  Problem problem;
+  for (const JointTarget& t : targets) {
+    if (t.joint < 0 || t.joint >= sk.size()) throw InputError("", "target", "joint index " + std::to_string(t.joint) + " is not in the skeleton");
+    Effector e;
+    e.joint = t.joint;
+    e.target_position = t.position;
+    e.use_orientation = t.rotation.has_value();
+    if (t.rotation) e.target_orientation = t.rotation->normalized();
+    problem.effectors.push_back(e);
+  }
+  for (int j : o.locked) {
+    if (j < 0 || j >= sk.size()) throw InputError("", "lock", "joint index " + std::to_string(j) + " is not in the skeleton");
+    problem.locked.push_back(j);
+  }
+  Eigen::VectorXd q(model.nq);
+  configuration_from_pose(model, sk, start, q);
+  problem.reference = q;  // redundant chains stay near the starting pose
+  SolveOptions so;
+  so.solver = o.solver;
+  so.max_iterations = o.max_iterations;
+  so.max_restarts = 0;
+  double size = 0;
+  for (const Joint& jt : model.joints) size += jt.origin_translation.norm();
+  so.position_tolerance = std::max(1e-6 * size, 1e-9);
+  Workspace ws;
+  PoseSkeletonResult out;
+  solve(model, problem, so, ws, q, out.result);
+  out.pose.assign(start.begin(), start.end());
+  pose_from_configuration(model, sk, q, out.pose);
+  forward_kinematics(model, q, ws);
+  for (const Effector& e : problem.effectors) out.reached.push_back(effector_position(ws, e));
+  for (const Joint& jt : model.joints) out.translates.push_back(jt.type == JointType::Free);
+  return out;
 }
 
 }  // namespace animkit::ik

@@ -57,4 +57,54 @@ void rotate_scene(Scene& scene, const Quat& r) {
   // matrices unchanged every skinned vertex becomes R·p, which is the rotated scene.
 }
 
+
+std::vector<Transform> sample_skeleton_pose(const Scene& scene, const Clip* clip, float t) {
+  std::vector<Transform> locals = scene.skeleton.rest;
+  if (clip) {
+    SamplingCursor cursor;
+    std::vector<std::vector<float>> weights(scene.skeleton.size());
+    sample_clip(*clip, t, Extrapolation::Clamp, cursor, locals, weights);
+  }
+  return locals;
+}
+
+Scene scene_with_pose(const Scene& scene, std::span<const Transform> locals, const Clip* source_clip,
+                      const std::string& clip_name) {
+  Scene s = scene;
+  for (int j = 0; j < s.skeleton.size(); ++j) {
+    Node& n = s.nodes[s.node_of_joint[j]];
+    n.local = locals[j];
+    n.matrix.reset();
+  }
+  s.build_skeleton();
+  Clip clip;
+  clip.name = clip_name;
+  clip.sample_period = source_clip && source_clip->sample_period > 0 ? source_clip->sample_period : 1.0 / 30;
+  std::vector<char> moves(s.skeleton.size(), 0);
+  if (source_clip)
+    for (const Track& t : source_clip->tracks)
+      if (t.path == TrackPath::Translation && t.target >= 0 && t.target < s.skeleton.size()) moves[t.target] = 1;
+  for (int j = 0; j < s.skeleton.size(); ++j) {
+    Track r;
+    r.target = j;
+    r.path = TrackPath::Rotation;
+    r.width = 4;
+    r.times = {0.0f};
+    const Quat& q = locals[j].rotation;
+    r.values = {q.x(), q.y(), q.z(), q.w()};
+    clip.tracks.push_back(std::move(r));
+    if (s.skeleton.parents[j] < 0 || moves[j]) {
+      Track t;
+      t.target = j;
+      t.path = TrackPath::Translation;
+      t.width = 3;
+      t.times = {0.0f};
+      t.values = {locals[j].translation.x(), locals[j].translation.y(), locals[j].translation.z()};
+      clip.tracks.push_back(std::move(t));
+    }
+  }
+  s.clips = {std::move(clip)};
+  return s;
+}
+
 }  // namespace animkit
