@@ -206,7 +206,7 @@ bool check_dqs() {
   q.weights = W1;
   q.in_positions = {d.P.data(), 3 * n};
   q.out_positions = dp;
-  if (!l.Run() || !q.Run()) return false;
+  if (!l.run() || !q.run()) return false;
   for (size_t i = 0; i < lp.size(); ++i)
     if (std::abs(lp[i] - dp[i]) > 1e-5f) return false;
   return true;

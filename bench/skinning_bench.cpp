@@ -204,14 +204,14 @@ void skin_bench(benchmark::State& state, SkinningMethod method, bool normals) {
   Mesh& m = mesh();
   const SkinningJob job = m.job(method, normals);
   std::string why;
-  if (!job.Validate(&why)) {
+  if (!job.validate(&why)) {
     state.SkipWithError(why.c_str());
     return;
   }
   for (auto _ : state) {
-    // One core: Run() (the caller validated once, as the contract asks). All cores:
+    // One core: run() (the caller validated once, as the contract asks). All cores:
     // run_parallel, which validates the job (joint indices included) on every call.
-    const bool ok = threads == 1 ? job.Run() : run_parallel(job, threads);
+    const bool ok = threads == 1 ? job.run() : run_parallel(job, threads);
     if (!ok) {
       state.SkipWithError("skinning failed");
       return;
@@ -240,7 +240,7 @@ void BM_LBS4_PositionsNormals_PairedWithTriad(benchmark::State& state) {
   Mesh& m = mesh();
   const SkinningJob job = m.job(SkinningMethod::Linear, true);
   std::string why;
-  if (!job.Validate(&why)) {
+  if (!job.validate(&why)) {
     state.SkipWithError(why.c_str());
     return;
   }
@@ -254,7 +254,7 @@ void BM_LBS4_PositionsNormals_PairedWithTriad(benchmark::State& state) {
     benchmark::DoNotOptimize(t.a.p);
     benchmark::ClobberMemory();
     const auto t1 = clock::now();
-    const bool ok = threads == 1 ? job.Run() : run_parallel(job, threads);
+    const bool ok = threads == 1 ? job.run() : run_parallel(job, threads);
     benchmark::DoNotOptimize(m.out_pos.p);
     benchmark::ClobberMemory();
     const auto t2 = clock::now();
@@ -301,7 +301,7 @@ void skin_bench_in_cache(benchmark::State& state, SkinningMethod method) {
   job.out_positions = job.out_positions.first(3 * n);
   job.out_normals = job.out_normals.first(3 * n);
   for (auto _ : state) {
-    if (!job.Run()) {
+    if (!job.run()) {
       state.SkipWithError("skinning failed");
       return;
     }
@@ -354,12 +354,12 @@ DualQuatSkinningJob dqs_job() {
 void BM_DQS4_PositionsNormals(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
   const DualQuatSkinningJob job = dqs_job();
-  if (!job.Validate()) {
+  if (!job.validate()) {
     state.SkipWithError("invalid DQS job");
     return;
   }
   for (auto _ : state) {
-    const bool ok = threads == 1 ? job.Run() : run_parallel(job, threads);
+    const bool ok = threads == 1 ? job.run() : run_parallel(job, threads);
     if (!ok) {
       state.SkipWithError("skinning failed");
       return;
@@ -394,7 +394,7 @@ bool self_check() {
         // Odd sub-ranges too, so vector remainders and unaligned starts are exercised.
         bool run_ok;
         if (threads == 1) {
-          run_ok = job.Run(0, 7) && job.Run(7, 1000003) && job.Run(1000003, n);
+          run_ok = job.run(0, 7) && job.run(7, 1000003) && job.run(1000003, n);
         } else {
           run_ok = run_parallel(job, threads);
         }
@@ -439,7 +439,7 @@ bool self_check() {
     std::fill_n(m.out_pos.p, 3 * n, std::nanf(""));
     std::fill_n(m.out_nrm.p, 3 * n, std::nanf(""));
     const DualQuatSkinningJob job = dqs_job();
-    const bool run_ok = threads == 1 ? job.Run(0, 7) && job.Run(7, 1000003) && job.Run(1000003, n)
+    const bool run_ok = threads == 1 ? job.run(0, 7) && job.run(7, 1000003) && job.run(1000003, n)
                                      : run_parallel(job, threads);
     const std::vector<DualQuat>& pal = dqs_palette().dq;
     double dp = 0, dn = 0;

@@ -17,29 +17,6 @@
 
 namespace animkit::cli {
 
-static CageFaces faces_of(const ObjMesh& m) {
-  CageFaces F(static_cast<Eigen::Index>(m.triangle_count()), 3);
-  for (size_t t = 0; t < m.triangle_count(); ++t)
-    for (int k = 0; k < 3; ++k) F(t, k) = static_cast<int>(m.triangles[3 * t + k]);
-  return F;
-}
-
-// Cage errors name "face k" (a triangle); in an OBJ file the user wants the line of its `f`.
-template <class Fn>
-static void with_obj_lines(const ObjMesh& m, Fn&& fn) {
-  try {
-    fn();
-  } catch (const InputError& e) {
-    const std::string& w = e.where();
-    if (w.rfind("face ", 0) == 0) {
-      const size_t f = std::stoul(w.substr(5));
-      if (f < m.triangle_lines.size())
-        throw InputError(e.file(), "line " + std::to_string(m.triangle_lines[f]) + " (" + w + ")", e.problem());
-    }
-    throw;
-  }
-}
-
 // --key T=CAGE.obj, checked while parsing (a malformed or out-of-order key is a usage error).
 static std::vector<std::pair<double, std::string>> parse_keys(const std::vector<std::string>& keys) {
   std::vector<std::pair<double, std::string>> out;
@@ -68,19 +45,16 @@ struct CageOpts {
 
 // --out RIG.glb: the mesh, the cage and its keys as one glTF file (scene/cage_rig.h).
 static int write_rig(const CageOpts& o) {
-  const ObjMesh mesh = load_obj(o.mesh), cage = load_obj(o.cage);
+  const ObjMesh mesh = load_obj(o.mesh), cage = load_obj_cage(o.cage);
   if (mesh.positions.rows() == 0) throw InputError(o.mesh, "", "has no vertices");
-  const CageFaces F = faces_of(cage);
-  with_obj_lines(cage, [&] { validate_cage(cage.positions, F, o.cage); });
+  const CageFaces F = cage_faces(cage);
   std::vector<float> times;
   std::vector<CagePoints> key_cages;
   for (const auto& key : parse_keys(o.keys)) {
     const double t = key.first;
-    const std::string& path = key.second;  // not a structured binding: clang before 16 cannot capture one in a lambda
-    const ObjMesh kc = load_obj(path);
-    with_obj_lines(kc, [&] { check_same_cage_topology(cage.positions, F, kc.positions, faces_of(kc), path); });
+    const std::string& path = key.second;
     times.push_back(static_cast<float>(t));
-    key_cages.push_back(kc.positions);
+    key_cages.push_back(load_obj_cage_pose(path, cage).positions);
   }
   const CageMethod method = o.method == "green" ? CageMethod::Green : CageMethod::MeanValue;
   const auto t0 = std::chrono::steady_clock::now();
@@ -146,13 +120,9 @@ Runner add_cage(CLI::App& app) {
   return [o]() {
     const std::string ext = file_extension(o->out);
     if (ext == ".glb" || ext == ".gltf") return write_rig(*o);
-    const ObjMesh mesh = load_obj(o->mesh), cage = load_obj(o->cage), deformed = load_obj(o->deformed);
+    const ObjMesh mesh = load_obj(o->mesh), cage = load_obj_cage(o->cage), deformed = load_obj_cage_pose(o->deformed, cage);
     if (mesh.positions.rows() == 0) throw InputError(o->mesh, "", "has no vertices");
-    const CageFaces F = faces_of(cage);
-    with_obj_lines(cage, [&] { validate_cage(cage.positions, F, o->cage); });
-    with_obj_lines(deformed, [&] {
-      check_same_cage_topology(cage.positions, F, deformed.positions, faces_of(deformed), o->deformed);
-    });
+    const CageFaces F = cage_faces(cage);
     const CageMethod method = o->method == "green" ? CageMethod::Green : CageMethod::MeanValue;
     const auto t0 = std::chrono::steady_clock::now();
     CageWeights w = compute_cage_weights(cage.positions, F, mesh.positions, method, o->threads, o->mesh);

@@ -68,8 +68,8 @@ TEST(DualQuaternionSkinning, ReproducesRigidTransformsExactly) {
   Verts v(1000, 8, 1);
   const DualQuatSkinningJob job = v.job(pal);
   std::string why;
-  ASSERT_TRUE(job.Validate(&why)) << why;
-  ASSERT_TRUE(job.Run());
+  ASSERT_TRUE(job.validate(&why)) << why;
+  ASSERT_TRUE(job.run());
   for (size_t i = 0; i < 1000; ++i) {
     const Eigen::Vector3f p(v.P[3 * i], v.P[3 * i + 1], v.P[3 * i + 2]), n(v.N[3 * i], v.N[3 * i + 1], v.N[3 * i + 2]);
     const Eigen::Vector3f ep = M.block<3, 3>(0, 0) * p + M.block<3, 1>(0, 3), en = M.block<3, 3>(0, 0) * n;
@@ -91,7 +91,7 @@ TEST(DualQuaternionSkinning, SingleInfluenceEqualsTheJointMatrix) {
     v.W[4 * i] = 1;
     v.W[4 * i + 1] = v.W[4 * i + 2] = v.W[4 * i + 3] = 0;
   }
-  ASSERT_TRUE(v.job(pal).Run());
+  ASSERT_TRUE(v.job(pal).run());
   for (size_t i = 0; i < 500; ++i) {
     const Mat4 M = mats[v.J[4 * i]].to_mat4();
     const Eigen::Vector3f p(v.P[3 * i], v.P[3 * i + 1], v.P[3 * i + 2]);
@@ -106,10 +106,10 @@ TEST(DualQuaternionSkinning, AntipodalQuaternionsAreAligned) {
                                   SkinMatrix::from(rigid(Vec3(1, 0, 0), Quat(Eigen::AngleAxisf(2.9f, Vec3::UnitY()))))};
   std::vector<DualQuat> pal = dq_palette(mats);
   Verts a(200, 2, 5), b(200, 2, 5);
-  ASSERT_TRUE(a.job(pal).Run());
+  ASSERT_TRUE(a.job(pal).run());
   for (float& x : pal[1].real) x = -x;
   for (float& x : pal[1].dual) x = -x;
-  ASSERT_TRUE(b.job(pal).Run());
+  ASSERT_TRUE(b.job(pal).run());
   for (size_t i = 0; i < a.PO.size(); ++i) EXPECT_NEAR(a.PO[i], b.PO[i], 1e-5f);
   // And a vertex half-way between identity and a 350° turn (= −10°) goes the short way: the
   // blend of q(0) and q(350°) is −5°, not 175°.
@@ -125,7 +125,7 @@ TEST(DualQuaternionSkinning, AntipodalQuaternionsAreAligned) {
   job.weights = W;
   job.in_positions = P;
   job.out_positions = PO;
-  ASSERT_TRUE(job.Run());
+  ASSERT_TRUE(job.run());
   EXPECT_NEAR(std::atan2(PO[1], PO[0]), -5 * kPi / 180, 1e-5f);
 }
 
@@ -184,7 +184,7 @@ TEST(DualQuaternionSkinning, TwistedCylinderKeepsItsVolume) {
   l.weights = cyl.W;
   l.in_positions = cyl.P;
   l.out_positions = lbs;
-  ASSERT_TRUE(l.Run());
+  ASSERT_TRUE(l.run());
   const std::vector<DualQuat> pal = dq_palette(mats);
   DualQuatSkinningJob d;
   d.palette = pal;
@@ -192,7 +192,7 @@ TEST(DualQuaternionSkinning, TwistedCylinderKeepsItsVolume) {
   d.weights = cyl.W;
   d.in_positions = cyl.P;
   d.out_positions = dqs;
-  ASSERT_TRUE(d.Run());
+  ASSERT_TRUE(d.run());
   const double v_lbs = cyl.volume(lbs) / v0, v_dqs = cyl.volume(dqs) / v0;
   RecordProperty("volume_ratio_lbs", std::to_string(v_lbs));
   RecordProperty("volume_ratio_dqs", std::to_string(v_dqs));
@@ -212,7 +212,7 @@ TEST(DualQuaternionSkinning, ScaledJointsTwoPhaseAndMirrorsRejected) {
     const std::vector<DualQuat> pal = dq_palette(mats, &st, &non_rigid);
     EXPECT_TRUE(non_rigid);
     Verts v(300, 4, 9);
-    ASSERT_TRUE(v.job(pal, st).Run());
+    ASSERT_TRUE(v.job(pal, st).run());
     const Eigen::Matrix3f NM = M.block<3, 3>(0, 0).inverse().transpose();
     for (size_t i = 0; i < 300; ++i) {
       const Eigen::Vector3f p(v.P[3 * i], v.P[3 * i + 1], v.P[3 * i + 2]), n(v.N[3 * i], v.N[3 * i + 1], v.N[3 * i + 2]);
@@ -240,19 +240,19 @@ TEST(DualQuaternionSkinning, ValidateAndThreads) {
     mats.push_back(SkinMatrix::from(rigid(Vec3(u(rng), u(rng), u(rng)), Quat(Eigen::AngleAxisf(3 * u(rng), Vec3(u(rng), 1, u(rng)).normalized())))));
   const std::vector<DualQuat> pal = dq_palette(mats);
   Verts a(20000, 30, 12), b(20000, 30, 12);
-  ASSERT_TRUE(a.job(pal).Run());
+  ASSERT_TRUE(a.job(pal).run());
   ASSERT_TRUE(run_parallel(b.job(pal), 3));
   EXPECT_EQ(a.PO, b.PO);
   EXPECT_EQ(a.NO, b.NO);
   b.J[17] = 30;
   std::string why;
-  EXPECT_FALSE(b.job(pal).Validate(&why));
+  EXPECT_FALSE(b.job(pal).validate(&why));
   EXPECT_TRUE(test::contains(why, "outside the palette")) << why;
   EXPECT_FALSE(run_parallel(b.job(pal), 2));
   DualQuatSkinningJob bad = a.job(pal);
   bad.out_positions = {a.PO.data(), a.PO.size() - 3};
-  EXPECT_FALSE(bad.Validate(&why));
-  EXPECT_FALSE(bad.Run());
+  EXPECT_FALSE(bad.validate(&why));
+  EXPECT_FALSE(bad.run());
 }
 
 TEST(DualQuaternionSkinning, PosesRealAssetsLikeLinearBlendWhereJointsAreRigid) {
@@ -354,8 +354,8 @@ TEST(DualQuaternionSkinningKernel, MatchesThePortableKernelForEveryPaletteSizeAn
       Verts v(n, joints, 1000 + joints + unsigned(n));
       add_ties(v);
       const DualQuatSkinningJob job = v.job(pal);
-      ASSERT_TRUE(job.Validate());
-      ASSERT_TRUE(job.Run());
+      ASSERT_TRUE(job.validate());
+      ASSERT_TRUE(job.run());
       const std::vector<float> kp = v.PO, kn = v.NO;
       std::fill(v.PO.begin(), v.PO.end(), NAN);
       std::fill(v.NO.begin(), v.NO.end(), NAN);
@@ -367,7 +367,7 @@ TEST(DualQuaternionSkinningKernel, MatchesThePortableKernelForEveryPaletteSizeAn
       pos_only.out_normals = {};
       std::vector<float> po(v.PO.size(), NAN);
       pos_only.out_positions = po;
-      ASSERT_TRUE(pos_only.Run());
+      ASSERT_TRUE(pos_only.run());
       EXPECT_EQ(po, kp) << "positions do not depend on whether normals are skinned";
     }
   }
@@ -378,13 +378,13 @@ TEST(DualQuaternionSkinningKernel, SubRangesAreBitIdenticalAndTouchOnlyTheirVert
   for (int joints : {3, 64}) {
     const std::vector<DualQuat> pal = random_dq_palette(joints, 70 + joints);
     Verts v(n, joints, 80 + joints);
-    ASSERT_TRUE(v.job(pal).Run());
+    ASSERT_TRUE(v.job(pal).run());
     const std::vector<float> whole_p = v.PO, whole_n = v.NO;
     const size_t cuts[] = {0, 1, 4, 21, 22, 100, 517, 998, 1000};
     std::fill(v.PO.begin(), v.PO.end(), NAN);
     std::fill(v.NO.begin(), v.NO.end(), NAN);
     for (size_t i = 0; i + 1 < std::size(cuts); ++i) {
-      ASSERT_TRUE(v.job(pal).Run(cuts[i], cuts[i + 1]));
+      ASSERT_TRUE(v.job(pal).run(cuts[i], cuts[i + 1]));
       for (size_t u = cuts[i + 1]; u < std::min(n, cuts[i + 1] + 20); ++u)
         ASSERT_TRUE(std::isnan(v.PO[3 * u]) && std::isnan(v.NO[3 * u + 2])) << "vertex " << u << " written early";
     }
@@ -404,7 +404,7 @@ TEST(DualQuaternionSkinningKernel, LargeRangesWithUnalignedOutputsMatchThePortab
       DualQuatSkinningJob job = v.job(pal);
       job.out_positions = std::span<float>(PO).subspan(po_off, 3 * n);
       job.out_normals = std::span<float>(NO).subspan(no_off, 3 * n);
-      ASSERT_TRUE(job.Run());
+      ASSERT_TRUE(job.run());
       DualQuatSkinningJob ref = job;
       ref.out_positions = RP;
       ref.out_normals = RN;

@@ -90,8 +90,8 @@ TEST(SkinningPalette, IsWorldTimesInverseBind) {
 TEST(LinearBlendSkinning, IdentityPaletteReturnsTheInput) {
   Data d(100, 4, 3, 1);
   for (auto& m : d.palette) m = SkinMatrix::from(Mat4::Identity());
-  ASSERT_TRUE(d.job(4).Validate());
-  ASSERT_TRUE(d.job(4).Run());
+  ASSERT_TRUE(d.job(4).validate());
+  ASSERT_TRUE(d.job(4).run());
   for (size_t i = 0; i < d.P.size(); ++i) {
     EXPECT_NEAR(d.PO[i], d.P[i], 1e-6f) << i;
     EXPECT_NEAR(d.NO[i], d.N[i], 1e-6f) << i;
@@ -102,7 +102,7 @@ TEST(LinearBlendSkinning, SingleJointWithWeightOneIsTheRigidTransform) {
   Data d(64, 4, 1, 2, /*used_slots=*/1);
   const Mat4 m = rigid(Vec3(0.5f, -2, 3), Quat(Eigen::AngleAxisf(2.0f, Vec3(1, 2, 3).normalized())));
   d.palette[0] = SkinMatrix::from(m);
-  ASSERT_TRUE(d.job(4).Run());
+  ASSERT_TRUE(d.job(4).run());
   for (size_t v = 0; v < 64; ++v) {
     const Vec3 p(d.P[3 * v], d.P[3 * v + 1], d.P[3 * v + 2]);
     const Vec3 n(d.N[3 * v], d.N[3 * v + 1], d.N[3 * v + 2]);
@@ -127,8 +127,8 @@ TEST(LinearBlendSkinning, HalfAndHalfOfTwoTranslationsIsTheMidpoint) {
   job.in_normals = N;
   job.out_positions = PO;
   job.out_normals = NO;
-  ASSERT_TRUE(job.Validate());
-  ASSERT_TRUE(job.Run());
+  ASSERT_TRUE(job.validate());
+  ASSERT_TRUE(job.run());
   EXPECT_FLOAT_EQ(PO[0], 2);  // (1,1,1) + ((2,0,0) + (0,4,−2)) / 2
   EXPECT_FLOAT_EQ(PO[1], 3);
   EXPECT_FLOAT_EQ(PO[2], 0);
@@ -150,7 +150,7 @@ TEST(LinearBlendSkinning, NormalsFollowTheRotation) {
   job.in_normals = N;
   job.out_positions = PO;
   job.out_normals = NO;
-  ASSERT_TRUE(job.Run());
+  ASSERT_TRUE(job.run());
   EXPECT_NEAR(PO[0], 5, 1e-6f);
   EXPECT_NEAR(PO[1], 6, 1e-6f);
   EXPECT_NEAR(PO[2], 5, 1e-6f);
@@ -163,8 +163,8 @@ TEST(LinearBlendSkinning, NormalsAreOptional) {
   Data d(10, 4, 2, 3);
   SkinningJob job = d.job(4);
   job.out_normals = {};
-  ASSERT_TRUE(job.Validate());
-  ASSERT_TRUE(job.Run());
+  ASSERT_TRUE(job.validate());
+  ASSERT_TRUE(job.run());
   for (float v : d.NO) EXPECT_TRUE(std::isnan(v));  // untouched
   for (float v : d.PO) EXPECT_TRUE(std::isfinite(v));
 }
@@ -188,9 +188,9 @@ TEST(LinearBlendSkinning, EightInfluencesEqualFourWhenTheExtraWeightsAreZero) {
   j8.weights = W8;
   j8.out_positions = PO8;
   j8.out_normals = NO8;
-  ASSERT_TRUE(j8.Validate());
-  ASSERT_TRUE(j8.Run());
-  ASSERT_TRUE(d4.job(4).Run());
+  ASSERT_TRUE(j8.validate());
+  ASSERT_TRUE(j8.run());
+  ASSERT_TRUE(d4.job(4).run());
   for (size_t i = 0; i < 3 * n; ++i) {
     EXPECT_NEAR(PO8[i], d4.PO[i], 1e-5f) << i;
     EXPECT_NEAR(NO8[i], d4.NO[i], 1e-5f) << i;
@@ -208,7 +208,7 @@ TEST(LinearBlendSkinning, EightInfluencesEqualFourWhenTheExtraWeightsAreZero) {
   j.weights = W;
   j.in_positions = P;
   j.out_positions = PO;
-  ASSERT_TRUE(j.Run());
+  ASSERT_TRUE(j.run());
   EXPECT_FLOAT_EQ(PO[0], 2);  // two of eight slots at x = 8
 }
 
@@ -227,8 +227,8 @@ TEST(RigidSkinning, FollowsTheHeaviestJoint) {
   job.weights = W;
   job.in_positions = P;
   job.out_positions = PO;
-  ASSERT_TRUE(job.Validate());
-  ASSERT_TRUE(job.Run());
+  ASSERT_TRUE(job.validate());
+  ASSERT_TRUE(job.run());
   EXPECT_EQ(std::vector<float>(PO.begin(), PO.begin() + 3), (std::vector<float>{0, 0, 1}));
   EXPECT_EQ(std::vector<float>(PO.begin() + 3, PO.begin() + 6), (std::vector<float>{0, 1, 0}));
   EXPECT_EQ(std::vector<float>(PO.begin() + 6, PO.end()), (std::vector<float>{0, 0, 1}));
@@ -240,10 +240,10 @@ TEST(RigidSkinning, EqualsLinearForOneInfluencePerVertex) {
   SkinningJob lin = d.job(4);
   lin.out_positions = lin_p;
   lin.out_normals = lin_n;
-  ASSERT_TRUE(lin.Run());
+  ASSERT_TRUE(lin.run());
   SkinningJob rig = d.job(4);
   rig.method = SkinningMethod::Rigid;
-  ASSERT_TRUE(rig.Run());
+  ASSERT_TRUE(rig.run());
   for (size_t i = 0; i < lin_p.size(); ++i) {
     EXPECT_NEAR(d.PO[i], lin_p[i], 1e-6f);
     EXPECT_NEAR(d.NO[i], lin_n[i], 1e-6f);
@@ -255,7 +255,7 @@ TEST(RigidSkinning, EqualsLinearForOneInfluencePerVertex) {
 TEST(SkinningJobValidate, AcceptsAGoodJob) {
   Data d(20, 4, 3, 7);
   std::string why = "unchanged";
-  EXPECT_TRUE(d.job(4).Validate(&why));
+  EXPECT_TRUE(d.job(4).validate(&why));
   EXPECT_EQ(why, "unchanged");
 }
 
@@ -264,40 +264,40 @@ TEST(SkinningJobValidate, RejectsMismatchedSizes) {
   std::string why;
   SkinningJob j = d.job(4);
   j.out_positions = std::span<float>(d.PO).first(30);
-  EXPECT_FALSE(j.Validate(&why));
+  EXPECT_FALSE(j.validate(&why));
   EXPECT_NE(why.find("output positions"), std::string::npos) << why;
-  EXPECT_FALSE(j.Run());
+  EXPECT_FALSE(j.run());
 
   j = d.job(4);
   j.in_positions = std::span<const float>(d.P).first(59);
   j.out_positions = std::span<float>(d.PO).first(59);
-  EXPECT_FALSE(j.Validate(&why));
+  EXPECT_FALSE(j.validate(&why));
   EXPECT_NE(why.find("multiple of 3"), std::string::npos) << why;
 
   j = d.job(4);
   j.weights = std::span<const float>(d.W).first(79);
-  EXPECT_FALSE(j.Validate(&why));
+  EXPECT_FALSE(j.validate(&why));
   EXPECT_NE(why.find("joints/weights"), std::string::npos) << why;
-  EXPECT_FALSE(j.Run());
+  EXPECT_FALSE(j.run());
 
   j = d.job(4);
   j.joints = std::span<const uint16_t>(d.J).first(40);
-  EXPECT_FALSE(j.Validate(&why));
+  EXPECT_FALSE(j.validate(&why));
   EXPECT_NE(why.find("joints/weights"), std::string::npos) << why;
 
   j = d.job(4);
   j.in_normals = std::span<const float>(d.N).first(30);
-  EXPECT_FALSE(j.Validate(&why));
+  EXPECT_FALSE(j.validate(&why));
   EXPECT_NE(why.find("normals"), std::string::npos) << why;
 
   j = d.job(4);
   j.out_normals = std::span<float>(d.NO).first(30);
-  EXPECT_FALSE(j.Validate(&why));
+  EXPECT_FALSE(j.validate(&why));
   EXPECT_NE(why.find("normals"), std::string::npos) << why;
 
   j = d.job(4);
   j.influences = 0;
-  EXPECT_FALSE(j.Validate(&why));
+  EXPECT_FALSE(j.validate(&why));
   EXPECT_NE(why.find("influences"), std::string::npos) << why;
 }
 
@@ -306,23 +306,23 @@ TEST(SkinningJobValidate, RejectsOverlappingBuffers) {
   std::string why;
   SkinningJob j = d.job(4);
   j.out_positions = std::span<float>(d.P);  // in place
-  EXPECT_FALSE(j.Validate(&why));
+  EXPECT_FALSE(j.validate(&why));
   EXPECT_NE(why.find("overlap"), std::string::npos) << why;
 
   std::vector<float> big(200);
   j = d.job(4);
   j.in_positions = std::span<const float>(big).subspan(0, 60);
   j.out_positions = std::span<float>(big).subspan(59, 60);  // one float shared
-  EXPECT_FALSE(j.Validate(&why));
+  EXPECT_FALSE(j.validate(&why));
 
   j = d.job(4);
   j.out_normals = std::span<float>(d.P);  // normals written over the input positions
-  EXPECT_FALSE(j.Validate(&why));
+  EXPECT_FALSE(j.validate(&why));
   EXPECT_NE(why.find("overlap"), std::string::npos) << why;
 
   j = d.job(4);
   j.out_normals = std::span<float>(d.PO);  // both outputs into the same buffer
-  EXPECT_FALSE(j.Validate(&why));
+  EXPECT_FALSE(j.validate(&why));
   EXPECT_NE(why.find("overlap"), std::string::npos) << why;
 
   // Adjacent but disjoint ranges are fine.
@@ -331,16 +331,16 @@ TEST(SkinningJobValidate, RejectsOverlappingBuffers) {
   j.out_positions = std::span<float>(big).subspan(60, 60);
   j.in_normals = {};
   j.out_normals = {};
-  EXPECT_TRUE(j.Validate(&why)) << why;
+  EXPECT_TRUE(j.validate(&why)) << why;
 }
 
 TEST(SkinningJobValidate, RejectsOutOfRangeJoints) {
   Data d(20, 4, 3, 7);
   d.J[4 * 13 + 2] = 3;  // palette has 3 entries
   std::string why;
-  EXPECT_FALSE(d.job(4).Validate(&why));
+  EXPECT_FALSE(d.job(4).validate(&why));
   EXPECT_NE(why.find("outside the palette"), std::string::npos) << why;
-  EXPECT_TRUE(d.job(4).Validate(&why, /*check_joint_indices=*/false));
+  EXPECT_TRUE(d.job(4).validate(&why, /*check_joint_indices=*/false));
   EXPECT_FALSE(run_parallel(d.job(4), 2));
 }
 
@@ -349,7 +349,7 @@ TEST(SkinningJobValidate, RejectsOutOfRangeJoints) {
 TEST(RunParallel, IdenticalToRunOn100kRandomVertices) {
   const size_t n = 100000;
   Data d(n, 4, 30, 10);
-  ASSERT_TRUE(d.job(4).Run());
+  ASSERT_TRUE(d.job(4).run());
   const std::vector<float> serial_p = d.PO, serial_n = d.NO;
   for (int threads : {1, 2, 3, 7}) {
     std::fill(d.PO.begin(), d.PO.end(), NAN);
@@ -360,14 +360,14 @@ TEST(RunParallel, IdenticalToRunOn100kRandomVertices) {
   }
   // The generic (8-influence) kernel and rigid skinning as well.
   Data d8(n, 8, 30, 11);
-  ASSERT_TRUE(d8.job(8).Run());
+  ASSERT_TRUE(d8.job(8).run());
   const std::vector<float> s8 = d8.PO;
   std::fill(d8.PO.begin(), d8.PO.end(), NAN);
   ASSERT_TRUE(run_parallel(d8.job(8), 3));
   EXPECT_EQ(d8.PO, s8);
   SkinningJob rig = d.job(4);
   rig.method = SkinningMethod::Rigid;
-  ASSERT_TRUE(rig.Run());
+  ASSERT_TRUE(rig.run());
   const std::vector<float> sr = d.PO;
   std::fill(d.PO.begin(), d.PO.end(), NAN);
   ASSERT_TRUE(run_parallel(rig, 4));
@@ -376,9 +376,9 @@ TEST(RunParallel, IdenticalToRunOn100kRandomVertices) {
 
 TEST(RunPartial, RangeRunsTouchOnlyTheirVertices) {
   Data d(10, 4, 3, 12);
-  ASSERT_TRUE(d.job(4).Run(2, 5));
+  ASSERT_TRUE(d.job(4).run(2, 5));
   for (size_t v = 0; v < 10; ++v) EXPECT_EQ(std::isnan(d.PO[3 * v]), v < 2 || v >= 5) << v;
-  ASSERT_TRUE(d.job(4).Run(8, 1000));  // end clamped to the vertex count
+  ASSERT_TRUE(d.job(4).run(8, 1000));  // end clamped to the vertex count
   EXPECT_FALSE(std::isnan(d.PO[27]));
 }
 
@@ -422,8 +422,8 @@ TEST(SkinningKernel, MatchesThePortableKernelForEveryPaletteSizeAndTail) {
         d.palette = affine_palette(joints, 7 * joints + unsigned(n));
         SkinningJob job = d.job(4);
         job.method = method;
-        ASSERT_TRUE(job.Validate());
-        ASSERT_TRUE(job.Run());
+        ASSERT_TRUE(job.validate());
+        ASSERT_TRUE(job.run());
         const std::vector<float> kp = d.PO, kn = d.NO;
         std::fill(d.PO.begin(), d.PO.end(), NAN);
         std::fill(d.NO.begin(), d.NO.end(), NAN);
@@ -436,7 +436,7 @@ TEST(SkinningKernel, MatchesThePortableKernelForEveryPaletteSizeAndTail) {
         pos_only.out_normals = {};
         std::vector<float> po(d.PO.size(), NAN);
         pos_only.out_positions = po;
-        ASSERT_TRUE(pos_only.Run());
+        ASSERT_TRUE(pos_only.run());
         EXPECT_EQ(po, kp) << "positions do not depend on whether normals are skinned";
       }
     }
@@ -448,14 +448,14 @@ TEST(SkinningKernel, SubRangesAreBitIdenticalAndTouchOnlyTheirVertices) {
   for (int joints : {3, 64, 300}) {
     Data d(n, 4, joints, 200 + joints);
     d.palette = affine_palette(joints, 300 + joints);
-    ASSERT_TRUE(d.job(4).Run());
+    ASSERT_TRUE(d.job(4).run());
     const std::vector<float> whole_p = d.PO, whole_n = d.NO;
     // Uneven pieces: partial steps at both ends, unaligned starts.
     const size_t cuts[] = {0, 1, 4, 21, 22, 100, 517, 998, 1000};
     std::fill(d.PO.begin(), d.PO.end(), NAN);
     std::fill(d.NO.begin(), d.NO.end(), NAN);
     for (size_t i = 0; i + 1 < std::size(cuts); ++i) {
-      ASSERT_TRUE(d.job(4).Run(cuts[i], cuts[i + 1]));
+      ASSERT_TRUE(d.job(4).run(cuts[i], cuts[i + 1]));
       for (size_t v = cuts[i + 1]; v < std::min(n, cuts[i + 1] + 20); ++v)
         ASSERT_TRUE(std::isnan(d.PO[3 * v]) && std::isnan(d.NO[3 * v + 2])) << "vertex " << v << " written early";
     }
@@ -481,7 +481,7 @@ TEST(SkinningKernel, LargeRangesWithUnalignedOutputsMatchThePortableKernel) {
       job.in_normals = job.in_normals.first(3 * n);
       job.out_positions = std::span<float>(PO).subspan(po_off, 3 * n);
       job.out_normals = std::span<float>(NO).subspan(no_off, 3 * n);
-      ASSERT_TRUE(job.Run());
+      ASSERT_TRUE(job.run());
       SkinningJob ref = job;
       ref.out_positions = RP;
       ref.out_normals = RN;

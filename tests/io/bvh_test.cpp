@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "animkit/core/error.h"
+#include "animkit/core/euler.h"
 #include "animkit/io/bvh.h"
 #include "animkit/scene/pose.h"
 #include "../test_support.h"
@@ -210,9 +211,9 @@ TEST(Bvh, EulerDecompositionRoundTripsAndStaysContinuous) {
     for (int f = 0; f < 400; ++f) {
       // A rotation sweeping far past ±180° on its first axis.
       const Eigen::Vector3d a(0.05 * f, 0.4 * std::sin(0.03 * f), 0.02 * f);
-      const Eigen::Quaterniond q = quaternion_from_euler(a, ord);
-      const Eigen::Vector3d e = euler_from_quaternion(q, ord, prev);
-      EXPECT_TRUE(quaternion_from_euler(e, ord).toRotationMatrix().isApprox(q.toRotationMatrix(), 1e-9)) << ord;
+      const Eigen::Quaterniond q = quaternion_from_euler(a, parse_euler_order(ord));
+      const Eigen::Vector3d e = euler_from_quaternion_near(q, parse_euler_order(ord), prev);
+      EXPECT_TRUE(quaternion_from_euler(e, parse_euler_order(ord)).toRotationMatrix().isApprox(q.toRotationMatrix(), 1e-9)) << ord;
       if (f > 0) EXPECT_LT((e - prev).cwiseAbs().maxCoeff(), 0.2) << ord << " frame " << f;
       prev = e;
     }

@@ -2,7 +2,7 @@
 // Dual quaternion skinning (Kavan, Collins, Žára and O'Sullivan 2007/2008): each vertex follows
 // the normalised blend of its joints' dual quaternions, a rigid transform, so twisting joints
 // keep their volume where linear blend skinning collapses them ("candy wrapper").
-// ozz-style like SkinningJob: a job of spans, Validate() then Run(begin, end), no allocation.
+// ozz-style like SkinningJob: a job of spans, validate() then run(begin, end), no allocation.
 #include <cstdint>
 #include <span>
 #include <string>
@@ -54,12 +54,13 @@ struct DualQuatSkinningJob {
   size_t vertex_count() const { return in_positions.size() / 3; }
   /// Sizes agree, buffers do not overlap, `stretch` is empty or one per palette entry and (with
   /// `check_joint_indices`, O(n)) every joint index is inside the palette.
-  bool Validate(std::string* why = nullptr, bool check_joint_indices = true) const;
+  bool validate(std::string* why = nullptr, bool check_joint_indices = true) const;
   /// Vertices [begin, end); checks sizes (O(1)), not joint indices; false if they disagree.
-  bool Run(size_t begin = 0, size_t end = SIZE_MAX) const;
+  bool run(size_t begin = 0, size_t end = SIZE_MAX) const;
 };
 
-/// Validates once, then runs on `threads` threads over contiguous vertex ranges.
+/// Validates once, then runs on `threads` threads (0: every hardware thread) over contiguous
+/// vertex ranges.
 bool run_parallel(const DualQuatSkinningJob& job, int threads);
 
 }  // namespace animkit

@@ -1,6 +1,6 @@
 #pragma once
 // Skinning jobs: each vertex follows a weighted blend of joint transforms.
-// ozz-style: a job is a plain struct of input/output spans, Validate() then Run(); it owns no
+// ozz-style: a job is a plain struct of input/output spans, validate() then run(); it owns no
 // memory and allocates nothing, so one job can run on disjoint vertex ranges in parallel.
 #include <cstdint>
 #include <span>
@@ -45,14 +45,15 @@ struct SkinningJob {
   size_t vertex_count() const { return in_positions.size() / 3; }
   /// Sizes agree, spans do not alias and (with `check_joint_indices`, an O(n) scan) every joint
   /// index is inside the palette. Returns false and fills `why` (if given) otherwise.
-  bool Validate(std::string* why = nullptr, bool check_joint_indices = true) const;
+  bool validate(std::string* why = nullptr, bool check_joint_indices = true) const;
   /// Runs on vertices [begin, end) (all by default). Checks the sizes (O(1)) but not the joint
   /// indices, which the caller validates once per mesh (the glTF importer does); returns false
   /// if the sizes disagree.
-  bool Run(size_t begin = 0, size_t end = SIZE_MAX) const;
+  bool run(size_t begin = 0, size_t end = SIZE_MAX) const;
 };
 
-/// Runs a validated job on `threads` threads over contiguous vertex ranges.
+/// Validates, then runs the job on `threads` threads (0: every hardware thread) over contiguous
+/// vertex ranges; nothing is written unless the whole job is valid.
 bool run_parallel(const SkinningJob& job, int threads);
 
 }  // namespace animkit

@@ -15,11 +15,6 @@ void swing_twist(const Eigen::Quaterniond& q, const Eigen::Vector3d& axis, Eigen
 /// Signed twist angle in (−π, π] and swing angle in [0, π] of q about `axis`.
 void swing_twist_angles(const Eigen::Quaterniond& q, const Eigen::Vector3d& axis, double& swing_angle, double& twist_angle);
 
-/// Intrinsic Euler angles of R for `axes` (R = R_a0(θ0)·R_a1(θ1)·R_a2(θ2)), the branch whose
-/// clamped version is nearest to R when limits are given.
-Eigen::Vector3d euler_angles(const Eigen::Quaterniond& q, const std::array<int, 3>& axes);
-Eigen::Quaterniond from_euler_angles(const Eigen::Vector3d& angles, const std::array<int, 3>& axes);
-
 /// The ball rotation nearest (in the limit parametrisation) to q that respects `limits`.
 Eigen::Quaterniond project_ball(const Eigen::Quaterniond& q, const BallLimits& limits);
 

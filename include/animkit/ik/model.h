@@ -21,6 +21,8 @@
 #include <string_view>
 #include <vector>
 
+#include "animkit/core/euler.h"
+
 namespace animkit::ik {
 
 enum class JointType : unsigned char { Fixed, Hinge, Slide, Ball, Free };
@@ -41,7 +43,7 @@ struct BallLimits {
   Eigen::Vector3d twist_axis = Eigen::Vector3d::UnitY();  ///< unit, in the joint frame (the bone direction)
   double swing_max = M_PI;
   double twist_min = -M_PI, twist_max = M_PI;
-  std::array<int, 3> euler_axes{2, 0, 1};  ///< 0 = X, 1 = Y, 2 = Z; {2,0,1} means R = Rz·Rx·Ry
+  EulerAxes euler_axes{2, 0, 1};  ///< 0 = X, 1 = Y, 2 = Z; {2,0,1} means R = Rz·Rx·Ry (core/euler.h)
   Eigen::Vector3d euler_min = Eigen::Vector3d::Constant(-M_PI), euler_max = Eigen::Vector3d::Constant(M_PI);
 };
 

@@ -59,11 +59,5 @@ struct BvhExportOptions {
 /// with 6 channels, joints whose translation is animated with 6, others with 3.
 BvhData scene_to_bvh(const Scene& scene, const Clip* clip, const BvhExportOptions& options);
 
-/// Euler angles (radians, in `order`, e.g. "ZXY": R = Rz(a0)·Rx(a1)·Ry(a2)) of a rotation,
-/// choosing among the equivalent solutions the one closest to `previous` (continuity across
-/// frames; pass zeros for the first frame).
-Eigen::Vector3d euler_from_quaternion(const Eigen::Quaterniond& q, const std::string& order,
-                                      const Eigen::Vector3d& previous);
-Eigen::Quaterniond quaternion_from_euler(const Eigen::Vector3d& angles, const std::string& order);
 
 }  // namespace animkit

@@ -1,9 +1,11 @@
 #pragma once
 // Wavefront OBJ output of posed geometry (one object per mesh instance, positions + normals),
 // and OBJ input of plain triangle meshes (cages, meshes to embed in them).
+#include <functional>
 #include <string>
 #include <vector>
 
+#include "animkit/deform/cage_mesh.h"
 #include "animkit/scene/pose.h"
 
 namespace animkit {
@@ -27,6 +29,19 @@ struct ObjMesh {
 /// a reference to a vertex that does not exist (yet).
 ObjMesh load_obj(const std::string& path);
 ObjMesh parse_obj(const char* data, size_t size, const std::string& name);
+
+/// The mesh's triangles as cage faces.
+CageFaces cage_faces(const ObjMesh& mesh);
+
+/// Runs `check` (a cage validation that names "face k") and renames a face to the line of its
+/// `f` statement in the OBJ file (InputError "line N (face k)"), which is what the user edits.
+void with_obj_face_lines(const ObjMesh& mesh, const std::function<void()>& check);
+
+/// An OBJ file read as a cage: closed, oriented, triangles (validate_cage), errors at its lines.
+ObjMesh load_obj_cage(const std::string& path);
+/// An OBJ file read as a pose of `rest` (a deformed or keyed cage): the same vertex count and
+/// faces (check_same_cage_topology), errors at its lines.
+ObjMesh load_obj_cage_pose(const std::string& path, const ObjMesh& rest);
 
 /// Writes positions and triangles (no normals) as one object `name`, atomically.
 void save_obj(const ObjMesh& mesh, const std::string& path, const std::string& name = "mesh");

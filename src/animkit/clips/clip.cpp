@@ -1,11 +1,13 @@
 #include "animkit/clips/clip.h"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <cstring>
 
 #include "animkit/core/error.h"
+#include "animkit/curves/hermite_spline.h"
 #include "animkit/curves/quaternion.h"
 
 namespace animkit {
@@ -168,9 +170,8 @@ void sample_track(const Track& track, float t, int& key_hint, float* out) {
       return;
     case Interpolation::CubicSpline: {
       // glTF 2.0 Appendix C: p(s) = h00 v_k + td h10 b_k + h01 v_{k+1} + td h11 a_{k+1}.
-      const float s2 = s * s, s3 = s2 * s;
-      const float h00 = 2 * s3 - 3 * s2 + 1, h10 = td * (s3 - 2 * s2 + s);
-      const float h01 = -2 * s3 + 3 * s2, h11 = td * (s3 - s2);
+      const std::array<float, 4> h = curves::hermite_basis<0>(s);  // the curves module's basis
+      const float h00 = h[0], h10 = td * h[1], h01 = h[2], h11 = td * h[3];
       const float* vk = a + w;       // value of key k
       const float* bk = a + 2 * w;   // out-tangent of key k
       const float* ak1 = b;          // in-tangent of key k+1

@@ -4,6 +4,8 @@
 // the first range. A thread that cannot be started (the system's limit) does not fail the job:
 // its range runs on the calling thread instead.
 #include <algorithm>
+#include <atomic>
+#include <barrier>
 #include <cstddef>
 #include <system_error>
 #include <thread>
@@ -56,6 +58,58 @@ void parallel_ranges(size_t n, int threads, size_t min_per_thread, Fn&& fn) {
   for (auto& t : pool) t.join();
   for (auto& e : errors)
     if (e) std::rethrow_exception(e);
+}
+
+/// Two phases over the same ranges with one set of threads: every range is checked
+/// (check(begin, end) → bool), all threads meet, and only if every check passed is every range
+/// run (run(begin, end)). For jobs that must be validated in full before any output is written,
+/// without paying the thread start-up twice. Returns whether the checks passed. check and run
+/// must not throw.
+template <class Check, class Run>
+bool parallel_check_then_run(size_t n, int threads, size_t min_per_thread, Check&& check, Run&& run) {
+  threads = resolve_thread_count(threads);
+  threads = static_cast<int>(std::min<size_t>(static_cast<size_t>(threads), std::max<size_t>(1, n / std::max<size_t>(1, min_per_thread))));
+  if (threads <= 1) {
+    if (!n) return true;
+    if (!check(size_t(0), n)) return false;
+    run(size_t(0), n);
+    return true;
+  }
+  const size_t chunk = (n + threads - 1) / threads;
+  auto range = [&](int i) { return std::pair<size_t, size_t>{std::min(n, i * chunk), std::min(n, (i + 1) * chunk)}; };
+  std::atomic<bool> bad{false};
+  std::barrier<> meet(threads);
+  auto worker = [&](int i) {
+    const auto [b, e] = range(i);
+    if (b < e && !check(b, e)) bad.store(true, std::memory_order_relaxed);
+    meet.arrive_and_wait();
+    if (b < e && !bad.load(std::memory_order_relaxed)) run(b, e);
+  };
+  std::vector<std::thread> pool;
+  pool.reserve(static_cast<size_t>(threads));
+  int started = 1;
+  for (; started < threads; ++started) {
+    try {
+      pool.emplace_back(worker, started);
+    } catch (const std::system_error&) {
+      break;  // no more threads to be had: the rest runs here
+    }
+  }
+  // The calling thread checks its range and those no thread took, then meets the others (the
+  // ranges without a thread leave the barrier's count).
+  for (int i = started; i < threads; ++i) {
+    const auto [b, e] = range(i);
+    if (b < e && !check(b, e)) bad.store(true, std::memory_order_relaxed);
+    (void)meet.arrive_and_drop();
+  }
+  worker(0);
+  if (!bad.load(std::memory_order_relaxed))
+    for (int i = started; i < threads; ++i) {
+      const auto [b, e] = range(i);
+      if (b < e) run(b, e);
+    }
+  for (auto& t : pool) t.join();
+  return !bad.load();
 }
 
 }  // namespace animkit

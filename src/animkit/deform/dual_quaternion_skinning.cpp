@@ -78,7 +78,7 @@ static bool joints_ok(std::span<const uint16_t> joints, size_t palette) {
   return joints.empty() || detail::max_joint_index(joints) < palette;
 }
 
-bool DualQuatSkinningJob::Validate(std::string* why, bool check_joint_indices) const {
+bool DualQuatSkinningJob::validate(std::string* why, bool check_joint_indices) const {
   if (!sizes_ok(*this, why)) return false;
   if (check_joint_indices && !joints_ok(joints, palette.size())) {
     if (why) *why = "a joint index is outside the palette";
@@ -160,7 +160,7 @@ ANIMKIT_CLONES static void dqs(const DualQuat* __restrict pal, const StretchMatr
 }
 
 // Rigid joints, 4 influences (the common case): straight-line code over flat arrays. GCC 12
-// keeps it scalar (its cost model rejects the palette gathers), so on AVX-512 CPUs Run uses the
+// keeps it scalar (its cost model rejects the palette gathers), so on AVX-512 CPUs run() uses the
 // hand-written kernel below instead (palettes of up to 64 joints); this is the fallback and the
 // reference.
 ANIMKIT_CLONES static void dqs4(const float* __restrict pal, const uint16_t* __restrict J,
@@ -411,7 +411,7 @@ bool detail::run_dual_quat_skinning_scalar(const DualQuatSkinningJob& job, size_
   return true;
 }
 
-bool DualQuatSkinningJob::Run(size_t begin, size_t end) const {
+bool DualQuatSkinningJob::run(size_t begin, size_t end) const {
   if (!sizes_ok(*this, nullptr)) return false;
   end = std::min(end, vertex_count());
   if (begin >= end) return true;
@@ -430,11 +430,11 @@ bool DualQuatSkinningJob::Run(size_t begin, size_t end) const {
 }
 
 bool run_parallel(const DualQuatSkinningJob& job, int threads) {
-  if (!job.Validate()) return false;
+  if (!job.validate()) return false;
   const size_t n = job.vertex_count();
-  threads = std::max(1, threads);
-  if (threads == 1 || n < 4096) return job.Run();
-  parallel_ranges(n, threads, 2048, [&](size_t b, size_t e) { job.Run(b, e); });
+  threads = resolve_thread_count(threads);
+  if (threads == 1 || n < 4096) return job.run();
+  parallel_ranges(n, threads, 2048, [&](size_t b, size_t e) { job.run(b, e); });
   return true;
 }
 

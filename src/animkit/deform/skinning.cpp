@@ -126,7 +126,7 @@ static bool joints_ok(const SkinningJob& job, size_t first, size_t count) {
   return size_t(max_joint(job.joints.data() + first, count)) < job.palette.size();
 }
 
-bool SkinningJob::Validate(std::string* why, bool check_joint_indices) const {
+bool SkinningJob::validate(std::string* why, bool check_joint_indices) const {
   if (!sizes_ok(*this, why)) return false;
   if (check_joint_indices && !joints_ok(*this, 0, joints.size())) {
     if (why) *why = "a joint index is outside the palette";
@@ -153,11 +153,11 @@ bool SkinningJob::Validate(std::string* why, bool check_joint_indices) const {
 // which did not fit in registers): that one saturated the load and shuffle ports, so it could
 // not overlap with the memory stream, and it was limited to 64 joints.
 //
-// Palettes of up to kTableJoints entries are copied once per Run into a stack table of padded,
+// Palettes of up to kTableJoints entries are copied once per run() into a stack table of padded,
 // 64-byte aligned matrices; larger ones are read in place with masked 48-byte loads.
 // Partial steps (range ends, alignment prologue) run the same code on a zero-padded copy of
 // their joints and weights with masked loads and stores, and no lane's arithmetic depends on
-// another's, so every vertex gets bit-identical results whichever range it is part of (Run and
+// another's, so every vertex gets bit-identical results whichever range it is part of (run() and
 // run_parallel agree exactly).
 #if !defined(__clang__)
 #pragma GCC diagnostic push
@@ -288,7 +288,7 @@ ANIMKIT_AVX512 void skin4_avx512(const SkinMatrix* pal, size_t np, const uint16_
 #endif
 #endif  // ANIMKIT_SKIN_AVX512
 
-// The portable kernels (target_clones), whatever the CPU: the fallback of Run, and the reference
+// The portable kernels (target_clones), whatever the CPU: the fallback of run(), and the reference
 // the tests compare the AVX-512 kernel with.
 static void run_scalar(const SkinningJob& job, size_t begin, size_t end) {
   const float* N = job.out_normals.empty() ? nullptr : job.in_normals.data();
@@ -312,7 +312,7 @@ bool detail::run_skinning_scalar(const SkinningJob& job, size_t begin, size_t en
   return true;
 }
 
-bool SkinningJob::Run(size_t begin, size_t end) const {
+bool SkinningJob::run(size_t begin, size_t end) const {
   if (!sizes_ok(*this, nullptr)) return false;
   end = std::min(end, vertex_count());
   if (begin >= end) return true;
@@ -337,18 +337,14 @@ bool SkinningJob::Run(size_t begin, size_t end) const {
 bool run_parallel(const SkinningJob& job, int threads) {
   if (!sizes_ok(job, nullptr)) return false;
   const size_t n = job.vertex_count();
-  threads = resolve_thread_count(std::max(1, threads));
-  if (threads == 1 || n < 4096) return job.Validate() && job.Run();
+  threads = resolve_thread_count(threads);
+  if (threads == 1 || n < 4096) return job.validate() && job.run();
   // The joint indices of every range are checked (over the threads too) before any range is
   // skinned: the job is fully validated before any output is written.
   const size_t K = static_cast<size_t>(job.influences);
-  std::atomic<bool> bad{false};
-  parallel_ranges(n, threads, 2048, [&](size_t b, size_t e) {
-    if (!joints_ok(job, b * K, (e - b) * K)) bad.store(true, std::memory_order_relaxed);
-  });
-  if (bad.load()) return false;
-  parallel_ranges(n, threads, 2048, [&](size_t b, size_t e) { job.Run(b, e); });
-  return true;
+  return parallel_check_then_run(
+      n, threads, 2048, [&](size_t b, size_t e) { return joints_ok(job, b * K, (e - b) * K); },
+      [&](size_t b, size_t e) { job.run(b, e); });
 }
 
 }  // namespace animkit

@@ -3,15 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "animkit/core/euler.h"
+
 namespace animkit::ik {
 
 namespace {
-
-Eigen::Quaterniond axis_quat(int axis, double angle) {
-  Eigen::Quaterniond q(std::cos(angle / 2), 0, 0, 0);
-  q.coeffs()[axis] = std::sin(angle / 2);
-  return q;
-}
 
 double wrap_pi(double a) {
   a = std::remainder(a, 2 * M_PI);
@@ -43,30 +39,6 @@ void swing_twist_angles(const Eigen::Quaterniond& q, const Eigen::Vector3d& axis
   swing_angle = 2 * std::atan2(s.vec().norm(), std::abs(s.w()));
 }
 
-Eigen::Quaterniond from_euler_angles(const Eigen::Vector3d& a, const std::array<int, 3>& axes) {
-  return axis_quat(axes[0], a[0]) * axis_quat(axes[1], a[1]) * axis_quat(axes[2], a[2]);
-}
-
-Eigen::Vector3d euler_angles(const Eigen::Quaterniond& q, const std::array<int, 3>& axes) {
-  const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
-  // Eigen gives θ0 ∈ [0, π]; the other branch covers θ0 ∈ [−π, 0].
-  Eigen::Vector3d a = R.eulerAngles(axes[0], axes[1], axes[2]);
-  for (int k = 0; k < 3; ++k) a[k] = wrap_pi(a[k]);
-  return a;
-}
-
-namespace {
-
-Eigen::Vector3d other_euler_branch(const Eigen::Vector3d& a, const std::array<int, 3>& axes) {
-  Eigen::Vector3d b;
-  if (axes[0] == axes[2]) b = Eigen::Vector3d(a[0] + M_PI, -a[1], a[2] + M_PI);  // proper Euler
-  else b = Eigen::Vector3d(a[0] + M_PI, M_PI - a[1], a[2] + M_PI);               // Tait–Bryan
-  for (int k = 0; k < 3; ++k) b[k] = wrap_pi(b[k]);
-  return b;
-}
-
-}  // namespace
-
 Eigen::Quaterniond project_ball(const Eigen::Quaterniond& q_in, const BallLimits& lim) {
   const Eigen::Quaterniond q = q_in.normalized();
   switch (lim.kind) {
@@ -89,11 +61,11 @@ Eigen::Quaterniond project_ball(const Eigen::Quaterniond& q_in, const BallLimits
       return (s2 * Eigen::Quaterniond(Eigen::AngleAxisd(tw, lim.twist_axis))).normalized();
     }
     case BallLimits::Kind::Euler: {
-      const Eigen::Vector3d a = euler_angles(q, lim.euler_axes);
-      const Eigen::Vector3d b = other_euler_branch(a, lim.euler_axes);
+      const Eigen::Vector3d a = euler_from_quaternion(q, lim.euler_axes);
+      const Eigen::Vector3d b = other_euler_solution(a, lim.euler_axes);
       const Eigen::Vector3d ca = a.cwiseMax(lim.euler_min).cwiseMin(lim.euler_max);
       const Eigen::Vector3d cb = b.cwiseMax(lim.euler_min).cwiseMin(lim.euler_max);
-      const Eigen::Quaterniond qa = from_euler_angles(ca, lim.euler_axes), qb = from_euler_angles(cb, lim.euler_axes);
+      const Eigen::Quaterniond qa = quaternion_from_euler(ca, lim.euler_axes), qb = quaternion_from_euler(cb, lim.euler_axes);
       return angular_distance(qa, q) <= angular_distance(qb, q) ? qa : qb;
     }
   }
@@ -109,8 +81,8 @@ bool ball_within_limits(const Eigen::Quaterniond& q, const BallLimits& lim, doub
       return sw <= lim.swing_max + tol && tw >= lim.twist_min - tol && tw <= lim.twist_max + tol;
     }
     case BallLimits::Kind::Euler: {
-      const Eigen::Vector3d a = euler_angles(q, lim.euler_axes);
-      const Eigen::Vector3d b = other_euler_branch(a, lim.euler_axes);
+      const Eigen::Vector3d a = euler_from_quaternion(q, lim.euler_axes);
+      const Eigen::Vector3d b = other_euler_solution(a, lim.euler_axes);
       auto inside = [&](const Eigen::Vector3d& x) {
         return (x.array() >= lim.euler_min.array() - tol).all() && (x.array() <= lim.euler_max.array() + tol).all();
       };

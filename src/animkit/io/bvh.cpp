@@ -10,6 +10,7 @@
 #include <unordered_set>
 
 #include "animkit/core/error.h"
+#include "animkit/core/euler.h"
 #include "animkit/core/file_io.h"
 #include "animkit/core/limits.h"
 #include "animkit/core/text.h"
@@ -351,45 +352,6 @@ void save_bvh(const BvhData& bvh, const std::string& path) {
   write_file_atomic(path, [&](std::ostream& out) { out.write(text.data(), static_cast<std::streamsize>(text.size())); });
 }
 
-// ---- Euler angles -------------------------------------------------------------------------
-
-static int axis_of(char c) { return c == 'X' || c == 'x' ? 0 : c == 'Y' || c == 'y' ? 1 : 2; }
-
-static void check_order(const std::string& order) {
-  if (order.size() != 3) throw InputError("", "Euler order", "\"" + order + "\" must be three axes such as ZXY");
-  int seen = 0;
-  for (char c : order) {
-    const char u = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-    if (u != 'X' && u != 'Y' && u != 'Z') throw InputError("", "Euler order", "\"" + order + "\" must use only X, Y and Z");
-    seen |= 1 << axis_of(u);
-  }
-  if (seen != 7) throw InputError("", "Euler order", "\"" + order + "\" must name each axis once");
-}
-
-Eigen::Quaterniond quaternion_from_euler(const Eigen::Vector3d& a, const std::string& order) {
-  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
-  for (int k = 0; k < 3; ++k) q = q * Eigen::Quaterniond(Eigen::AngleAxisd(a[k], Eigen::Vector3d::Unit(axis_of(order[k]))));
-  return q;
-}
-
-Eigen::Vector3d euler_from_quaternion(const Eigen::Quaterniond& q, const std::string& order, const Eigen::Vector3d& previous) {
-  check_order(order);
-  const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
-  const Eigen::Vector3d e = R.eulerAngles(axis_of(order[0]), axis_of(order[1]), axis_of(order[2]));
-  const double pi = std::numbers::pi;
-  // The two solutions of a Tait–Bryan decomposition, each unwrapped to within π of `previous`.
-  const Eigen::Vector3d candidates[2] = {e, Eigen::Vector3d(e[0] + pi, pi - e[1], e[2] + pi)};
-  Eigen::Vector3d best = e;
-  double best_d = std::numeric_limits<double>::infinity();
-  for (Eigen::Vector3d c : candidates) {
-    for (int k = 0; k < 3; ++k) c[k] -= 2 * pi * std::round((c[k] - previous[k]) / (2 * pi));
-    if (!quaternion_from_euler(c, order).toRotationMatrix().isApprox(R, 1e-9)) continue;
-    const double d = (c - previous).squaredNorm();
-    if (d < best_d) { best_d = d; best = c; }
-  }
-  return best;
-}
-
 // ---- BVH ↔ Scene --------------------------------------------------------------------------
 
 Scene bvh_to_scene(const BvhData& bvh, const std::string& clip_name) {
@@ -448,9 +410,7 @@ Scene bvh_to_scene(const BvhData& bvh, const std::string& clip_name) {
 }
 
 BvhData scene_to_bvh(const Scene& scene, const Clip* clip, const BvhExportOptions& o) {
-  check_order(o.euler_order);
-  std::string order;
-  for (char c : o.euler_order) order += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  const EulerAxes order = parse_euler_order(o.euler_order);
   const Skeleton& sk = scene.skeleton;
   const int nj = sk.size();
   BvhData bvh;
@@ -499,7 +459,7 @@ BvhData scene_to_bvh(const Scene& scene, const Clip* clip, const BvhExportOption
       if (!b.end_site) {
         b.first_channel = bvh.channel_count;
         if (sk.parents[j] < 0 || moves[j]) b.channels = {BvhChannel::Xposition, BvhChannel::Yposition, BvhChannel::Zposition};
-        for (char c : order) b.channels.push_back(static_cast<BvhChannel>(3 + axis_of(c)));
+        for (int axis : order) b.channels.push_back(static_cast<BvhChannel>(3 + axis));
         bvh.channel_count += static_cast<int>(b.channels.size());
       }
       bvh_of_joint[j] = static_cast<int>(bvh.joints.size());
@@ -563,7 +523,7 @@ BvhData scene_to_bvh(const Scene& scene, const Clip* clip, const BvhExportOption
       const Transform x = node.matrix ? Transform::from_matrix(*node.matrix) : locals[j];
       Eigen::Vector3d e = Eigen::Vector3d::Zero();
       if (rot_order[i].size() == 3) {
-        e = euler_from_quaternion(x.rotation.cast<double>(), rot_order[i], prev[i]);
+        e = euler_from_quaternion_near(x.rotation.cast<double>(), parse_euler_order(rot_order[i]), prev[i]);
         prev[i] = e;
       }
       int r = 0;

@@ -188,4 +188,37 @@ void save_obj(const ObjMesh& mesh, const std::string& path, const std::string& n
   });
 }
 
+CageFaces cage_faces(const ObjMesh& m) {
+  CageFaces F(static_cast<Eigen::Index>(m.triangle_count()), 3);
+  for (size_t t = 0; t < m.triangle_count(); ++t)
+    for (int k = 0; k < 3; ++k) F(static_cast<Eigen::Index>(t), k) = static_cast<int>(m.triangles[3 * t + k]);
+  return F;
+}
+
+void with_obj_face_lines(const ObjMesh& m, const std::function<void()>& check) {
+  try {
+    check();
+  } catch (const InputError& e) {
+    const std::string& w = e.where();
+    if (w.rfind("face ", 0) == 0) {
+      const size_t f = std::stoul(w.substr(5));
+      if (f < m.triangle_lines.size())
+        throw InputError(e.file(), "line " + std::to_string(m.triangle_lines[f]) + " (" + w + ")", e.problem());
+    }
+    throw;
+  }
+}
+
+ObjMesh load_obj_cage(const std::string& path) {
+  ObjMesh cage = load_obj(path);
+  with_obj_face_lines(cage, [&] { validate_cage(cage.positions, cage_faces(cage), path); });
+  return cage;
+}
+
+ObjMesh load_obj_cage_pose(const std::string& path, const ObjMesh& rest) {
+  ObjMesh pose = load_obj(path);
+  with_obj_face_lines(pose, [&] { check_same_cage_topology(rest.positions, cage_faces(rest), pose.positions, cage_faces(pose), path); });
+  return pose;
+}
+
 }  // namespace animkit

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "animkit/core/error.h"
+#include "animkit/core/euler.h"
 #include "animkit/core/file_io.h"
 #include "animkit/curves/cubic_spline.h"
 #include "animkit/io/xml.h"
@@ -72,10 +73,7 @@ std::string body_of_path(const Context& c, const XmlNode& n) {
 }
 
 // OpenSim's orientation: body-fixed X-Y-Z Euler angles, radians.
-Eigen::Quaterniond body_fixed_xyz(const Eigen::Vector3d& a) {
-  return Eigen::AngleAxisd(a.x(), Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(a.y(), Eigen::Vector3d::UnitY()) *
-         Eigen::AngleAxisd(a.z(), Eigen::Vector3d::UnitZ());
-}
+Eigen::Quaterniond body_fixed_xyz(const Eigen::Vector3d& a) { return quaternion_from_euler(a, EulerAxes{0, 1, 2}); }
 
 // A TransformAxis function at x.
 double function_value(const Context& c, const XmlNode& f, double x, int depth = 0) {

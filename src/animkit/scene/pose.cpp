@@ -137,14 +137,14 @@ void pose_scene(const Scene& scene, const Clip* clip, float t, const PoseOptions
         job.palette = ws.dq_palette;
         if (ws.dq_non_rigid) job.stretch = ws.dq_stretch;
         bind_mesh(job, prim, P, N, pp);
-        job.Run();
+        job.run();
         normalize_rows(pp.normals);
       } else if (skin && prim.influences.per_vertex > 0) {
         SkinningJob job;
         job.method = options.skinning;
         job.palette = ws.palette;
         bind_mesh(job, prim, P, N, pp);
-        job.Run();
+        job.run();
         normalize_rows(pp.normals);
       } else {
         for (Eigen::Index r = 0; r < P.rows(); ++r)
