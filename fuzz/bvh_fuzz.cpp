@@ -7,10 +7,9 @@
 #include "animkit/io/bvh.h"
 #include "animkit/scene/pose.h"
 
-static void quiet(const std::string&) {}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  animkit::set_warning_sink(&quiet);
+  static const animkit::ScopedWarningHandler quiet([](const std::string&) {});  // warnings are not failures
   try {
     const animkit::BvhData b = animkit::parse_bvh(reinterpret_cast<const char*>(data), size, "fuzz-input");
     if (b.frame_count() > 2000) return 0;  // valid but long: the reader is what is fuzzed

@@ -5,10 +5,9 @@
 #include "animkit/core/error.h"
 #include "animkit/io/c3d.h"
 
-static void quiet(const std::string&) {}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  animkit::set_warning_sink(&quiet);
+  static const animkit::ScopedWarningHandler quiet([](const std::string&) {});  // warnings are not failures
   try {
     (void)animkit::parse_c3d(data, size, "fuzz-input");
   } catch (const animkit::InputError&) {

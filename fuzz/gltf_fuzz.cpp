@@ -8,10 +8,9 @@
 #include "animkit/scene/cage_rig.h"
 #include "animkit/scene/pose.h"
 
-static void quiet(const std::string&) {}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  animkit::set_warning_sink(&quiet);
+  static const animkit::ScopedWarningHandler quiet([](const std::string&) {});  // warnings are not failures
   try {
     // No base directory: external URIs must not reach the file system from fuzz input.
     animkit::Scene s = animkit::load_gltf_from_memory(data, size, "fuzz-input", "/nonexistent-fuzz-dir");

@@ -6,10 +6,9 @@
 #include "animkit/core/error.h"
 #include "animkit/io/osim.h"
 
-static void quiet(const std::string&) {}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  animkit::set_warning_sink(&quiet);
+  static const animkit::ScopedWarningHandler quiet([](const std::string&) {});  // warnings are not failures
   try {
     (void)animkit::parse_osim_marker_weights(reinterpret_cast<const char*>(data), size, "fuzz-input");
   } catch (const animkit::InputError&) {

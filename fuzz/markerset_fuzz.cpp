@@ -8,16 +8,15 @@
 #include "animkit/io/load.h"
 #include "animkit/mocap/marker_set.h"
 
-static void quiet(const std::string&) {}
 static animkit::Scene* g_scene = nullptr;
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  animkit::set_warning_sink(&quiet);
   g_scene = new animkit::Scene(animkit::load_scene(ANIMKIT_FUZZ_SKELETON));
   return 0;
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  static const animkit::ScopedWarningHandler quiet([](const std::string&) {});  // warnings are not failures
   try {
     (void)animkit::mocap::parse_marker_set(std::string(reinterpret_cast<const char*>(data), size), g_scene->skeleton, "fuzz-input");
   } catch (const animkit::InputError&) {

@@ -8,10 +8,9 @@
 #include "animkit/deform/cage_mesh.h"
 #include "animkit/io/obj.h"
 
-static void quiet(const std::string&) {}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  animkit::set_warning_sink(&quiet);
+  static const animkit::ScopedWarningHandler quiet([](const std::string&) {});  // warnings are not failures
   try {
     const animkit::ObjMesh m = animkit::parse_obj(reinterpret_cast<const char*>(data), size, "fuzz-input");
     animkit::CageFaces F(static_cast<Eigen::Index>(m.triangle_count()), 3);

@@ -6,10 +6,9 @@
 #include "animkit/core/error.h"
 #include "animkit/io/osim.h"
 
-static void quiet(const std::string&) {}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  animkit::set_warning_sink(&quiet);
+  static const animkit::ScopedWarningHandler quiet([](const std::string&) {});  // warnings are not failures
   try {
     const animkit::OsimModel model = animkit::parse_osim(reinterpret_cast<const char*>(data), size, "fuzz-input");
     const animkit::Scene scene = animkit::osim_to_scene(model, "fuzz-input");

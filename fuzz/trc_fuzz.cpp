@@ -5,10 +5,9 @@
 #include "animkit/core/error.h"
 #include "animkit/io/trc.h"
 
-static void quiet(const std::string&) {}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  animkit::set_warning_sink(&quiet);
+  static const animkit::ScopedWarningHandler quiet([](const std::string&) {});  // warnings are not failures
   try {
     const animkit::MarkerTrajectories m = animkit::parse_trc(reinterpret_cast<const char*>(data), size, "fuzz-input");
     if (m.frame_count() < 5000) (void)animkit::format_trc(m, "x.trc");

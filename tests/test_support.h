@@ -18,6 +18,7 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -345,23 +346,19 @@ inline std::string expect_input_error(const std::function<void()>& f, std::initi
   return {};
 }
 
-/// Captures animkit::warn() messages while alive (the sink is a plain function pointer, so the
-/// store is a process-wide vector; tests in one binary run sequentially).
+/// Captures animkit::warn() messages while alive (a ScopedWarningHandler over its own list).
 class WarningCapture {
  public:
-  WarningCapture() {
-    store().clear();
-    set_warning_sink(&sink);
-  }
-  ~WarningCapture() { set_warning_sink(nullptr); }
-  const std::vector<std::string>& messages() const { return store(); }
+  WarningCapture() : scope_([this](const std::string& m) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    messages_.push_back(m);
+  }) {}
+  const std::vector<std::string>& messages() const { return messages_; }
 
  private:
-  static std::vector<std::string>& store() {
-    static std::vector<std::string> s;
-    return s;
-  }
-  static void sink(const std::string& m) { store().push_back(m); }
+  std::mutex mutex_;
+  std::vector<std::string> messages_;
+  ScopedWarningHandler scope_;  // last: opened after, closed before, the list it fills
 };
 
 inline bool contains(const std::string& haystack, const std::string& needle) {

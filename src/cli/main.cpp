@@ -56,6 +56,9 @@ int main(int argc, char** argv) {
   } catch (const animkit::InputError& e) {
     std::fprintf(stderr, "animkit: error: %s\n", e.what());
     return 1;
+  } catch (const animkit::EnvironmentError& e) {
+    std::fprintf(stderr, "animkit: error: %s\n", e.what());
+    return 1;
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "animkit: error: out of memory (the input is larger than this machine can hold)\n");
     return 1;

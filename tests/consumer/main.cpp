@@ -100,6 +100,9 @@ int main(int argc, char** argv) {
   } catch (const animkit::InputError& e) {
     std::fprintf(stderr, "consumer: %s\n", e.what());
     return 1;
+  } catch (const animkit::EnvironmentError& e) {
+    std::fprintf(stderr, "consumer: %s\n", e.what());
+    return 1;
   }
   return failures ? 1 : 0;
 }

@@ -1,5 +1,8 @@
 // UTF-8 validation and the Latin-1 rule; the JSON structure check; the thread splitter.
 #include <atomic>
+#include <thread>
+
+#include "animkit/core/error.h"
 
 #include "animkit/core/limits.h"
 #include "animkit/core/parallel.h"
@@ -89,3 +92,27 @@ TEST(Parallel, EveryItemOnceAndExceptionsArrive) {
 
 }  // namespace
 }  // namespace animkit::test
+
+namespace animkit {
+namespace {
+
+// Warning scopes nest: the inner one receives while it lives, then the outer one again; a
+// warning from another thread reaches the scope too.
+TEST(Warnings, ScopesNestAndReceiveFromEveryThread) {
+  std::vector<std::string> outer, inner;
+  {
+    const ScopedWarningHandler a([&](const std::string& m) { outer.push_back(m); });
+    warn("one");
+    {
+      const ScopedWarningHandler b([&](const std::string& m) { inner.push_back(m); });
+      warn("two");
+      std::thread([] { warn("three"); }).join();
+    }
+    warn("four");
+  }
+  EXPECT_EQ(outer, (std::vector<std::string>{"one", "four"}));
+  EXPECT_EQ(inner, (std::vector<std::string>{"two", "three"}));
+}
+
+}  // namespace
+}  // namespace animkit

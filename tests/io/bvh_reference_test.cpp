@@ -13,7 +13,7 @@ using namespace animkit;
 
 TEST(BvhReference, EveryFrameOfEverySharedFileAgrees) {
   ANIMKIT_REQUIRE_REFERENCE_TOOL();
-  set_warning_sink([](const std::string&) {});  // Boxing_Toes' frame-count warning
+  const ScopedWarningHandler quiet([](const std::string&) {});  // Boxing_Toes' frame-count warning
   std::vector<std::string> files;
   for (const auto& e : std::filesystem::recursive_directory_iterator(test::shared_path("data/bvh")))
     if (e.path().extension() == ".bvh") files.push_back(e.path().string());
@@ -57,5 +57,4 @@ TEST(BvhReference, EveryFrameOfEverySharedFileAgrees) {
     EXPECT_LE(worst, 1e-6 * height) << file << ": worst at frame " << worst_frame << ", joint " << worst_joint << " (" << worst / height
                                     << " of the height " << height << ")";
   }
-  set_warning_sink(nullptr);
 }

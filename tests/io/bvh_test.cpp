@@ -154,11 +154,12 @@ TEST(Bvh, RealFileCounts) {
 }
 
 TEST(Bvh, ExtraFrameLinesAreReadWithAWarning) {
-  static int warnings;
-  warnings = 0;
-  set_warning_sink([](const std::string&) { ++warnings; });
-  const BvhData b = load_bvh(kBvhDir + "assimp/Boxing_Toes.bvh");  // header says 3069, 3070 lines follow
-  set_warning_sink(nullptr);
+  int warnings = 0;
+  BvhData b;
+  {
+    const ScopedWarningHandler count([&](const std::string&) { ++warnings; });
+    b = load_bvh(kBvhDir + "assimp/Boxing_Toes.bvh");  // header says 3069, 3070 lines follow
+  }
   EXPECT_EQ(b.frame_count(), 3070);
   EXPECT_EQ(warnings, 1);
 }

@@ -31,8 +31,8 @@ std::string c3d_error(std::vector<unsigned char> bytes) {
 
 struct QuietWarnings {
   static inline int count = 0;
-  QuietWarnings() { count = 0; set_warning_sink([](const std::string&) { ++count; }); }
-  ~QuietWarnings() { set_warning_sink(nullptr); }
+  QuietWarnings() { count = 0; }
+  ScopedWarningHandler scope{[](const std::string&) { ++count; }};
 };
 }  // namespace
 

@@ -42,7 +42,7 @@ void check_output(const std::string& path) {
   if (ext != ".png" && ext != ".gif" && ext != ".mp4")
     throw InputError(path, "--out", "unknown extension \"" + ext + "\": render writes .png, .gif or .mp4");
   if (ext != ".png") {
-    if (const std::string why = ffmpeg_problem(); !why.empty()) throw InputError(path, "--out", "cannot write video: " + why);
+    if (const std::string why = ffmpeg_problem(); !why.empty()) throw EnvironmentError(path, "cannot write video: " + why);
   }
   // Created exclusively (never through a link) and removed again.
   std::remove(create_temporary_beside(path).c_str());

@@ -43,7 +43,7 @@ std::vector<uint8_t> encode_png(const Image& image) {
     v->insert(v->end(), static_cast<uint8_t*>(data), static_cast<uint8_t*>(data) + size);
   };
   if (image.empty() || !stbi_write_png_to_func(sink, &out, image.width, image.height, 3, image.rgb.data(), image.width * 3))
-    throw InputError("", "png", "cannot encode an image of " + std::to_string(image.width) + "x" + std::to_string(image.height));
+    throw EnvironmentError("", "png: cannot encode an image of " + std::to_string(image.width) + "x" + std::to_string(image.height));
   return out;
 }
 

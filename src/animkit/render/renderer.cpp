@@ -285,7 +285,7 @@ struct Renderer::Impl {
 
   Impl() {
     context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
-    if (!context) throw InputError("", "render", "cannot create an OSMesa (offscreen OpenGL) context");
+    if (!context) throw EnvironmentError("", "render: cannot create an OSMesa (offscreen OpenGL) context");
     make_current();
     background.build(kBackgroundVs, kBackgroundFs);
     ground.build(kGroundVs, kGroundFs);
@@ -308,7 +308,7 @@ struct Renderer::Impl {
   }
   void make_current() {
     if (!OSMesaMakeCurrent(context, dummy.data(), GL_UNSIGNED_BYTE, 4, 4))
-      throw InputError("", "render", "cannot make the OSMesa context current");
+      throw EnvironmentError("", "render: cannot make the OSMesa context current");
   }
   void release_targets() {
     if (!msaa_fbo) return;
@@ -619,7 +619,7 @@ Image Renderer::Impl::render(const FrameContent& content, const RenderSettings& 
   if (err != GL_NO_ERROR) {
     char code[16];
     std::snprintf(code, sizeof code, "0x%04x", err);
-    throw InputError("", "render", std::string("OpenGL error ") + code);
+    throw EnvironmentError("", std::string("render: OpenGL error ") + code);
   }
   const size_t stride = static_cast<size_t>(st.width) * 3;
   for (int y = 0; y < st.height; ++y)

@@ -76,7 +76,7 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
   const VideoFormat format = video_format_for(path);
   validate_image_size(width, height);
   if (!(fps > 0) || !std::isfinite(fps) || fps > 1000) throw InputError(path, "--fps", "must be between 0 and 1000 frames per second");
-  if (const std::string why = ffmpeg_problem(); !why.empty()) throw InputError(path, "--out", "cannot write video: " + why);
+  if (const std::string why = ffmpeg_problem(); !why.empty()) throw EnvironmentError(path, "cannot write video: " + why);
   // Created now (exclusively, never through a link): an unwritable directory is reported
   // before any frame is rendered.
   tmp_ = create_temporary_beside(path, format == VideoFormat::Gif ? ".gif" : ".mp4");
@@ -100,7 +100,7 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
   int fds[2];
   if (pipe(fds) != 0) {
     std::remove(tmp_.c_str());
-    throw InputError(path, "", std::string("cannot start ffmpeg: ") + std::strerror(errno));
+    throw EnvironmentError(path, std::string("cannot start ffmpeg: ") + std::strerror(errno));
   }
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
@@ -119,7 +119,7 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
     ::close(fds[1]);
     std::remove(tmp_.c_str());
     std::remove(log_.c_str());
-    throw InputError(path, "", std::string("cannot start ffmpeg: ") + std::strerror(rc));
+    throw EnvironmentError(path, std::string("cannot start ffmpeg: ") + std::strerror(rc));
   }
   pid_ = pid;
   pipe_fd_ = fds[1];
@@ -167,7 +167,7 @@ void VideoWriter::add_frame(const Image& frame) {
   if (left > 0) {
     const std::string msg = last_lines(log_);
     abort();
-    throw InputError(path_, "", "ffmpeg stopped reading frames (" + std::string(std::strerror(error)) + ")" +
+    throw EnvironmentError(path_, "ffmpeg stopped reading frames (" + std::string(std::strerror(error)) + ")" +
                                     (msg.empty() ? "" : ": " + msg));
   }
   ++frames_;
@@ -184,7 +184,7 @@ void VideoWriter::finish() {
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     const std::string msg = last_lines(log_);
     abort();
-    throw InputError(path_, "", "ffmpeg failed" + (msg.empty() ? std::string() : ": " + msg));
+    throw EnvironmentError(path_, "ffmpeg failed" + (msg.empty() ? std::string() : ": " + msg));
   }
   std::remove(log_.c_str());
   log_.clear();
