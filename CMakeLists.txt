@@ -105,7 +105,7 @@ set(ANIMKIT_LIBS_PRIVATE "")
 # Motion capture: reuses the ik solvers per frame; the io readers give the markers.
 if(ANIMKIT_WITH_MOCAP)
   find_package(Ceres 2 REQUIRED)
-  animkit_module(mocap DEPS animkit_clips animkit_core animkit_ik animkit_io animkit_skeleton
+  animkit_module(mocap DEPS animkit_clips animkit_core animkit_ik animkit_io animkit_scene animkit_skeleton
                  PRIVATE nlohmann_json::nlohmann_json)
   # Ceres is a compiled library: a static animkit_mocap needs it at link time, also when installed.
   target_link_libraries(animkit_mocap PRIVATE Ceres::ceres)

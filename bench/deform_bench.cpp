@@ -170,7 +170,7 @@ void BM_Skin_LBS(benchmark::State& state) {
   d.fill(job);
   for (auto _ : state) run_parallel(job, static_cast<int>(state.range(0)));
   state.counters["ns_per_vertex"] = benchmark::Counter(static_cast<double>(state.iterations() * kSkinVertices) / 1e9,
-                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 void BM_Skin_DQS(benchmark::State& state) {
   SkinData& d = skin();
@@ -179,7 +179,7 @@ void BM_Skin_DQS(benchmark::State& state) {
   d.fill(job);
   for (auto _ : state) run_parallel(job, static_cast<int>(state.range(0)));
   state.counters["ns_per_vertex"] = benchmark::Counter(static_cast<double>(state.iterations() * kSkinVertices) / 1e9,
-                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_Skin_LBS)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Skin_DQS)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);

@@ -65,8 +65,10 @@ std::vector<Target> load_targets(const std::string& path, int dof) {
     while (*s) {
       v.push_back(std::strtod(s, &end));
       s = end;
-      if (*s == ',') ++s;
-      else if (*s) break;
+      if (*s == ',')
+        ++s;
+      else if (*s)
+        break;
     }
     if (static_cast<int>(v.size()) != 1 + dof + 7 + dof) throw std::runtime_error(path + ": bad row: " + line);
     Target t;
@@ -87,8 +89,10 @@ Eigen::Isometry3d reference_fk(const ChainDescription& c, const double* q) {
     const auto& j = c.joints[i];
     T.translate(j.origin_xyz);
     T.rotate(j.origin_rotation);
-    if (j.prismatic) T.translate(j.axis * q[i]);
-    else T.rotate(Eigen::AngleAxisd(q[i], j.axis));
+    if (j.prismatic)
+      T.translate(j.axis * q[i]);
+    else
+      T.rotate(Eigen::AngleAxisd(q[i], j.axis));
   }
   T.translate(c.tip_xyz);
   T.rotate(c.tip_rotation);
@@ -112,7 +116,8 @@ KDL::Chain kdl_chain(const ChainDescription& c) {
   KDL::Chain chain;
   // URDF's Trans·Rot(origin_i)·Motion_i: KDL segments are Motion·f_tip, so the first origin is
   // a fixed segment and each joint's f_tip is the next joint's origin (the last one's the tip).
-  chain.addSegment(KDL::Segment("base", KDL::Joint(KDL::Joint::None), frame(c.joints[0].origin_xyz, c.joints[0].origin_rotation)));
+  chain.addSegment(
+      KDL::Segment("base", KDL::Joint(KDL::Joint::None), frame(c.joints[0].origin_xyz, c.joints[0].origin_rotation)));
   for (size_t i = 0; i < c.joints.size(); ++i) {
     const auto& j = c.joints[i];
     const KDL::Joint joint(j.name, KDL::Vector(0, 0, 0), KDL::Vector(j.axis.x(), j.axis.y(), j.axis.z()),
@@ -170,19 +175,31 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--json") json = true;
-    else if (a == "--data") data = value();
-    else if (a == "--solutions") solutions = value();
-    else if (a == "--limit") limit = std::atoi(value().c_str());
-    else if (a == "--baseline-limit") baseline_limit = std::atoi(value().c_str());
-    else if (a == "--budget-us") budget_us = std::atof(value().c_str());
-    else if (a == "--dls-iterations") dls_iterations = std::atoi(value().c_str());
-    else if (a == "--dls-damping") dls_damping = std::atof(value().c_str());
-    else if (a == "--solvers") solvers = split(value());
-    else if (a == "--chains") chains_wanted = split(value());
+    if (a == "--json")
+      json = true;
+    else if (a == "--data")
+      data = value();
+    else if (a == "--solutions")
+      solutions = value();
+    else if (a == "--limit")
+      limit = std::atoi(value().c_str());
+    else if (a == "--baseline-limit")
+      baseline_limit = std::atoi(value().c_str());
+    else if (a == "--budget-us")
+      budget_us = std::atof(value().c_str());
+    else if (a == "--dls-iterations")
+      dls_iterations = std::atoi(value().c_str());
+    else if (a == "--dls-damping")
+      dls_damping = std::atof(value().c_str());
+    else if (a == "--solvers")
+      solvers = split(value());
+    else if (a == "--chains")
+      chains_wanted = split(value());
     else if (a == "--help" || a == "-h") {
-      std::printf("usage: ik_vs_kdl [--json] [--data DIR] [--solutions OUT] [--limit N] [--solvers dls,jt,gd,ccd,fabrik,lma,lma_rr,nr_jl]\n"
-                  "                 [--chains a,b] [--budget-us 5000] [--baseline-limit 200]\n");
+      std::printf(
+          "usage: ik_vs_kdl [--json] [--data DIR] [--solutions OUT] [--limit N] [--solvers "
+          "dls,jt,gd,ccd,fabrik,lma,lma_rr,nr_jl]\n"
+          "                 [--chains a,b] [--budget-us 5000] [--baseline-limit 200]\n");
       return 0;
     } else {
       std::fprintf(stderr, "ik_vs_kdl: unknown option %s\n", a.c_str());
@@ -202,7 +219,8 @@ int main(int argc, char** argv) {
   double restarts_sum = 0;  // animkit's restarts, per row
 
   for (const ChainDescription& c : chains) {
-    if (!chains_wanted.empty() && std::find(chains_wanted.begin(), chains_wanted.end(), c.name) == chains_wanted.end()) continue;
+    if (!chains_wanted.empty() && std::find(chains_wanted.begin(), chains_wanted.end(), c.name) == chains_wanted.end())
+      continue;
     const int dof = static_cast<int>(c.joints.size());
     std::vector<Target> targets = load_targets(data + "/" + c.targets_file, dof);
     if (limit > 0 && static_cast<int>(targets.size()) > limit) targets.resize(limit);
@@ -252,7 +270,8 @@ int main(int argc, char** argv) {
             o.max_restarts = 1 << 20;
             o.max_iterations = o.solver == animkit::ik::Solver::DampedLeastSquares ? dls_iterations : 500;
             o.initial_damping = dls_damping;
-            if (o.solver != animkit::ik::Solver::DampedLeastSquares && baseline_limit > 0) n_targets = std::min(n_targets, baseline_limit);
+            if (o.solver != animkit::ik::Solver::DampedLeastSquares && baseline_limit > 0)
+              n_targets = std::min(n_targets, baseline_limit);
             fn = [&, o, six_d](const Target& t, const std::vector<double>& seed, std::vector<double>& out) {
               animkit::ik::Effector& e = problem.effectors[0];
               e.target_position = t.p;
@@ -269,7 +288,8 @@ int main(int argc, char** argv) {
           } else {
             const KDL::Frame goal(KDL::Rotation::Quaternion(0, 0, 0, 1), KDL::Vector(0, 0, 0));
             fn = [&, name, six_d](const Target& t, const std::vector<double>& seed, std::vector<double>& out) {
-              const KDL::Frame goal(KDL::Rotation::Quaternion(t.r.x(), t.r.y(), t.r.z(), t.r.w()), KDL::Vector(t.p.x(), t.p.y(), t.p.z()));
+              const KDL::Frame goal(KDL::Rotation::Quaternion(t.r.x(), t.r.y(), t.r.z(), t.r.w()),
+                                    KDL::Vector(t.p.x(), t.p.y(), t.p.z()));
               for (int i = 0; i < dof; ++i) kin(i) = seed[i];
               const auto t0 = Clock::now();
               auto elapsed = [&] { return std::chrono::duration<double, std::micro>(Clock::now() - t0).count(); };
@@ -288,7 +308,8 @@ int main(int argc, char** argv) {
                 if (name == "lma" || check(c, t, out.data(), six_d) || elapsed() >= budget_us) break;
                 if (name == "lma_rr") {
                   for (int i = 0; i < dof; ++i) {
-                    const double lo = std::isfinite(qmin(i)) ? qmin(i) : -M_PI, hi = std::isfinite(qmax(i)) ? qmax(i) : M_PI;
+                    const double lo = std::isfinite(qmin(i)) ? qmin(i) : -M_PI,
+                                 hi = std::isfinite(qmax(i)) ? qmax(i) : M_PI;
                     kin(i) = rng.uniform(lo, hi);
                   }
                 } else {
@@ -307,7 +328,8 @@ int main(int argc, char** argv) {
           std::vector<double> answer;
           std::ofstream csv;
           if (!solutions.empty()) {
-            csv.open(solutions + "/" + row.library + "_" + name + "_" + c.name + "_" + row.task + "_" + seed_mode + ".csv");
+            csv.open(solutions + "/" + row.library + "_" + name + "_" + c.name + "_" + row.task + "_" + seed_mode +
+                     ".csv");
             csv << "idx";
             for (int i = 0; i < dof; ++i) csv << ",q" << i;
             csv << "\n";
@@ -324,10 +346,13 @@ int main(int argc, char** argv) {
             const bool ok = check(c, t, answer.data(), six_d);
             row.successes += ok;
             if (!ok && verbose)
-              std::fprintf(stderr, "fail: %s %s %s %s target %d (%.0f us)%s\n", c.name.c_str(), name.c_str(), row.task.c_str(), seed_mode.c_str(),
-                           t.idx, times.back(),
-                           kdl ? "" : (std::string(" status ") + animkit::ik::to_string(result.status) + " pos " + std::to_string(result.errors[0].position) +
-                                       " rot " + std::to_string(result.errors[0].orientation)).c_str());
+              std::fprintf(stderr, "fail: %s %s %s %s target %d (%.0f us)%s\n", c.name.c_str(), name.c_str(),
+                           row.task.c_str(), seed_mode.c_str(), t.idx, times.back(),
+                           kdl ? ""
+                               : (std::string(" status ") + animkit::ik::to_string(result.status) + " pos " +
+                                  std::to_string(result.errors[0].position) + " rot " +
+                                  std::to_string(result.errors[0].orientation))
+                                     .c_str());
             if (csv.is_open()) {
               csv << t.idx;
               for (double v : answer) csv << "," << v;
@@ -343,19 +368,28 @@ int main(int argc, char** argv) {
           row.mean_iterations = iter_known && n_targets ? iter_sum / n_targets : -1;
           row.mean_restarts = kdl || !n_targets ? -1 : restarts_sum / n_targets;
           if (json) {
-            nlohmann::ordered_json j = {{"chain", row.chain}, {"solver", row.solver}, {"library", row.library}, {"task", row.task},
-                                        {"seed_mode", row.seed_mode}, {"targets", row.targets}, {"success_rate", row.success_rate()},
-                                        {"median_us", row.median_us}, {"p99_us", row.p99_us}, {"mean_us", row.mean_us}};
-            j["mean_iterations"] = row.mean_iterations >= 0 ? nlohmann::ordered_json(row.mean_iterations) : nlohmann::ordered_json(nullptr);
+            nlohmann::ordered_json j = {{"chain", row.chain},
+                                        {"solver", row.solver},
+                                        {"library", row.library},
+                                        {"task", row.task},
+                                        {"seed_mode", row.seed_mode},
+                                        {"targets", row.targets},
+                                        {"success_rate", row.success_rate()},
+                                        {"median_us", row.median_us},
+                                        {"p99_us", row.p99_us},
+                                        {"mean_us", row.mean_us}};
+            j["mean_iterations"] = row.mean_iterations >= 0 ? nlohmann::ordered_json(row.mean_iterations)
+                                                            : nlohmann::ordered_json(nullptr);
             if (row.mean_restarts >= 0) j["mean_restarts"] = row.mean_restarts;
             std::printf("%s\n", j.dump().c_str());
           } else {
             char iters[32] = "n/a", restarts[32] = "";
             if (row.mean_iterations >= 0) std::snprintf(iters, sizeof iters, "%.1f", row.mean_iterations);
             if (row.mean_restarts >= 0) std::snprintf(restarts, sizeof restarts, "  restarts %.2f", row.mean_restarts);
-            std::printf("%-13s %-8s %-7s %-3s %-6s %5d  success %6.2f%%  median %8.1f us  p99 %8.1f us  iters %s%s\n", row.chain.c_str(),
-                        row.solver.c_str(), row.library.c_str(), row.task.c_str(), row.seed_mode.c_str(), row.targets,
-                        100 * row.success_rate(), row.median_us, row.p99_us, iters, restarts);
+            std::printf("%-13s %-8s %-7s %-3s %-6s %5d  success %6.2f%%  median %8.1f us  p99 %8.1f us  iters %s%s\n",
+                        row.chain.c_str(), row.solver.c_str(), row.library.c_str(), row.task.c_str(),
+                        row.seed_mode.c_str(), row.targets, 100 * row.success_rate(), row.median_us, row.p99_us, iters,
+                        restarts);
           }
           std::fflush(stdout);
           rows.push_back(row);

@@ -47,7 +47,8 @@ void BM_TrackFrame(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
   state.counters["markers"] = static_cast<double>(set.markers.size());
-  state.counters["frames_per_second"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["frames_per_second"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 // min bone fraction 25% → 48 markers, 40% → fewer markers on the long bones only.
 BENCHMARK(BM_TrackFrame)->Arg(25)->Arg(40)->Unit(benchmark::kMicrosecond);
@@ -87,7 +88,13 @@ void BM_SmoothTake(benchmark::State& state) {
   state.counters["frames_per_second"] =
       benchmark::Counter(static_cast<double>(state.iterations()) * m.frame_count(), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_SmoothTake)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_SmoothTake)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2);
 
 }  // namespace
 

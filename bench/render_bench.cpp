@@ -25,7 +25,7 @@ struct Setup {
   size_t triangles = 0;
   Setup(int w, int h) {
     CharacterOptions o;
-    o.ring_segments = 20;    // 6.2k → ~10k triangles
+    o.ring_segments = 20;  // 6.2k → ~10k triangles
     o.ring_spacing = 0.02f;
     scene = make_procedural_character(o);
     clip = &scene.clips[0];
@@ -49,7 +49,8 @@ void run(benchmark::State& state, bool skeleton, bool pose_each_frame, bool grou
   draw.skeleton = skeleton;
   pose_scene(setup.scene, setup.clip, 0.3f, {}, ws, posed);
   // Warm up: the first frames compile llvmpipe's shaders and allocate the framebuffers.
-  for (int i = 0; i < 3; ++i) benchmark::DoNotOptimize(renderer.render(scene_frame(setup.scene, posed, draw), setup.settings).rgb.data());
+  for (int i = 0; i < 3; ++i)
+    benchmark::DoNotOptimize(renderer.render(scene_frame(setup.scene, posed, draw), setup.settings).rgb.data());
   int frame = 0;
   for (auto _ : state) {
     if (pose_each_frame) pose_scene(setup.scene, setup.clip, (frame++ % 30) / 30.0f, {}, ws, posed);

@@ -107,7 +107,8 @@ void BM_SampleClip(benchmark::State& state) {
   }
   const double joints = double(kJoints) * state.iterations();
   state.SetItemsProcessed(static_cast<int64_t>(joints));
-  state.counters["ns_per_joint"] = benchmark::Counter(joints * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_joint"] =
+      benchmark::Counter(joints * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_SampleClip);
 
@@ -134,7 +135,8 @@ void BM_LocalToModel(benchmark::State& state) {
   }
   const double joints = double(kJoints) * state.iterations();
   state.SetItemsProcessed(static_cast<int64_t>(joints));
-  state.counters["ns_per_joint"] = benchmark::Counter(joints * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_joint"] =
+      benchmark::Counter(joints * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_LocalToModel);
 
@@ -157,7 +159,8 @@ void BM_LocalMatricesOnly(benchmark::State& state) {
     if (++f == frames) f = 0;
   }
   const double joints = double(kJoints) * state.iterations();
-  state.counters["ns_per_joint"] = benchmark::Counter(joints * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_joint"] =
+      benchmark::Counter(joints * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_LocalMatricesOnly);
 
@@ -183,7 +186,8 @@ void BM_LocalToModelOnly(benchmark::State& state) {
     if (++f == frames) f = 0;
   }
   const double joints = double(kJoints) * state.iterations();
-  state.counters["ns_per_joint"] = benchmark::Counter(joints * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_joint"] =
+      benchmark::Counter(joints * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_LocalToModelOnly);
 
@@ -208,7 +212,8 @@ void BM_SampleAndLocalToModel(benchmark::State& state) {
   }
   const double joints = double(kJoints) * state.iterations();
   state.SetItemsProcessed(static_cast<int64_t>(joints));
-  state.counters["ns_per_joint"] = benchmark::Counter(joints * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_joint"] =
+      benchmark::Counter(joints * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_SampleAndLocalToModel);
 

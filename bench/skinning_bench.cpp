@@ -142,7 +142,8 @@ struct Triad {
     std::vector<std::thread> pool;
     const size_t chunk = (kTriadN + threads - 1) / threads;
     for (int t = 1; t < threads; ++t)
-      pool.emplace_back([=, this] { kernel(a.p, b.p, c.p, s, std::min(kTriadN, t * chunk), std::min(kTriadN, (t + 1) * chunk)); });
+      pool.emplace_back(
+          [=, this] { kernel(a.p, b.p, c.p, s, std::min(kTriadN, t * chunk), std::min(kTriadN, (t + 1) * chunk)); });
     kernel(a.p, b.p, c.p, s, 0, chunk);
     for (auto& th : pool) th.join();
   }
@@ -183,9 +184,8 @@ void BM_StreamTriad(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * Triad::bytes()));
   state.counters["GB_per_s"] =
       benchmark::Counter(Triad::bytes() * 1e-9 * state.iterations(), benchmark::Counter::kIsRate);
-  state.counters["ns_per_element"] =
-      benchmark::Counter(double(kTriadN) * state.iterations() * 1e-9,
-                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_element"] = benchmark::Counter(double(kTriadN) * state.iterations() * 1e-9,
+                                                        benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_StreamTriad)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
@@ -194,8 +194,8 @@ BENCHMARK(BM_StreamTriad)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Un
 
 double bytes_per_vertex(SkinningMethod method, bool normals) {
   double b = kInfluences * (sizeof(uint16_t) + sizeof(float));  // joints + weights
-  b += 2 * 3 * sizeof(float);                                  // positions in + out
-  if (normals) b += 2 * 3 * sizeof(float);                     // normals in + out
+  b += 2 * 3 * sizeof(float);                                   // positions in + out
+  if (normals) b += 2 * 3 * sizeof(float);                      // normals in + out
   return b;
 }
 
@@ -222,12 +222,14 @@ void skin_bench(benchmark::State& state, SkinningMethod method, bool normals) {
   const double bpv = bytes_per_vertex(method, normals);
   const double n = double(kVertices) * state.iterations();
   state.SetItemsProcessed(static_cast<int64_t>(n));
-  state.counters["ns_per_vertex"] = benchmark::Counter(n * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_vertex"] =
+      benchmark::Counter(n * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["GB_per_s"] = benchmark::Counter(n * bpv * 1e-9, benchmark::Counter::kIsRate);
   state.counters["bytes_per_vertex"] = bpv;
   // fraction_of_triad is GB_per_s / triad: a rate times a constant, so it is a rate counter too.
   const double tri = g_triad_gbs[std::min(threads, 2)];
-  if (tri > 0) state.counters["fraction_of_triad"] = benchmark::Counter(n * bpv * 1e-9 / tri, benchmark::Counter::kIsRate);
+  if (tri > 0)
+    state.counters["fraction_of_triad"] = benchmark::Counter(n * bpv * 1e-9 / tri, benchmark::Counter::kIsRate);
 }
 
 // Triad and LBS (positions + normals) alternated within each iteration, so both see the same
@@ -277,10 +279,16 @@ void BM_LBS4_PositionsNormals_PairedWithTriad(benchmark::State& state) {
   state.counters["triad_GB_per_s_best"] = Triad::bytes() / best_triad * 1e-9;
   state.counters["triad_GB_per_s_median"] = Triad::bytes() / median(triad_s) * 1e-9;
   state.counters["fraction_of_triad_paired_median"] = median(ratio);
-  state.counters["fraction_of_triad_best_vs_best"] = (double(kVertices) * bpv / best_skin) / (Triad::bytes() / best_triad);
+  state.counters["fraction_of_triad_best_vs_best"] =
+      (double(kVertices) * bpv / best_skin) / (Triad::bytes() / best_triad);
 }
 BENCHMARK(BM_LBS4_PositionsNormals_PairedWithTriad)
-    ->ArgName("threads")->Arg(1)->Arg(2)->Iterations(40)->UseRealTime()->Unit(benchmark::kMillisecond);
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->Iterations(40)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 void BM_LBS4_PositionsNormals(benchmark::State& s) { skin_bench(s, SkinningMethod::Linear, true); }
 void BM_LBS4_Positions(benchmark::State& s) { skin_bench(s, SkinningMethod::Linear, false); }
@@ -310,7 +318,8 @@ void skin_bench_in_cache(benchmark::State& state, SkinningMethod method) {
   }
   const double v = double(n) * state.iterations();
   state.SetItemsProcessed(static_cast<int64_t>(v));
-  state.counters["ns_per_vertex"] = benchmark::Counter(v * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_vertex"] =
+      benchmark::Counter(v * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 void BM_LBS4_PositionsNormals_InCache(benchmark::State& s) { skin_bench_in_cache(s, SkinningMethod::Linear); }
 void BM_Rigid_PositionsNormals_InCache(benchmark::State& s) { skin_bench_in_cache(s, SkinningMethod::Rigid); }
@@ -370,10 +379,12 @@ void BM_DQS4_PositionsNormals(benchmark::State& state) {
   const double bpv = bytes_per_vertex(SkinningMethod::Linear, true);
   const double n = double(kVertices) * state.iterations();
   state.SetItemsProcessed(static_cast<int64_t>(n));
-  state.counters["ns_per_vertex"] = benchmark::Counter(n * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_vertex"] =
+      benchmark::Counter(n * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["GB_per_s"] = benchmark::Counter(n * bpv * 1e-9, benchmark::Counter::kIsRate);
   const double tri = g_triad_gbs[std::min(threads, 2)];
-  if (tri > 0) state.counters["fraction_of_triad"] = benchmark::Counter(n * bpv * 1e-9 / tri, benchmark::Counter::kIsRate);
+  if (tri > 0)
+    state.counters["fraction_of_triad"] = benchmark::Counter(n * bpv * 1e-9 / tri, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_DQS4_PositionsNormals)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
@@ -439,8 +450,8 @@ bool self_check() {
     std::fill_n(m.out_pos.p, 3 * n, std::nanf(""));
     std::fill_n(m.out_nrm.p, 3 * n, std::nanf(""));
     const DualQuatSkinningJob job = dqs_job();
-    const bool run_ok = threads == 1 ? job.run(0, 7) && job.run(7, 1000003) && job.run(1000003, n)
-                                     : run_parallel(job, threads);
+    const bool run_ok =
+        threads == 1 ? job.run(0, 7) && job.run(7, 1000003) && job.run(1000003, n) : run_parallel(job, threads);
     const std::vector<DualQuat>& pal = dqs_palette().dq;
     double dp = 0, dn = 0;
     for (size_t v = 0; v < n; ++v) {

@@ -5,7 +5,6 @@
 #include "animkit/core/error.h"
 #include "animkit/io/c3d.h"
 
-
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const animkit::ScopedWarningHandler quiet([](const std::string&) {});  // warnings are not failures
   try {

@@ -8,7 +8,6 @@
 #include "animkit/scene/cage_rig.h"
 #include "animkit/scene/pose.h"
 
-
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const animkit::ScopedWarningHandler quiet([](const std::string&) {});  // warnings are not failures
   try {

@@ -8,7 +8,6 @@
 #include "animkit/deform/cage_mesh.h"
 #include "animkit/io/obj.h"
 
-
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const animkit::ScopedWarningHandler quiet([](const std::string&) {});  // warnings are not failures
   try {

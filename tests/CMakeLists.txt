@@ -66,6 +66,10 @@ endif()
 if(ANIMKIT_PYTHON3)
   add_test(NAME hostile.inputs COMMAND ${ANIMKIT_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/hostile/hostile_inputs.py --cli $<TARGET_FILE:animkit_cli> --data ${ANIMKIT_SHARED_DIR}/data)
   set_tests_properties(hostile.inputs PROPERTIES LABELS "cli;hostile" TIMEOUT 900)
+  # docs/ARCHITECTURE.md's dependency table against CMakeLists.txt and the includes.
+  add_test(NAME docs.architecture_matches_the_code
+           COMMAND ${ANIMKIT_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_architecture.py ${PROJECT_SOURCE_DIR})
+  set_tests_properties(docs.architecture_matches_the_code PROPERTIES LABELS docs)
 else()
   message(WARNING "python3 not found: the hostile-input suite is not registered (scripts/test installs it)")
 endif()

@@ -85,7 +85,9 @@ inline void write_bytes(const std::string& path, const void* data, size_t size) 
   out.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
   if (!out) throw std::runtime_error("cannot write " + path);
 }
-inline void write_bytes(const std::string& path, const std::vector<unsigned char>& b) { write_bytes(path, b.data(), b.size()); }
+inline void write_bytes(const std::string& path, const std::vector<unsigned char>& b) {
+  write_bytes(path, b.data(), b.size());
+}
 inline void write_text(const std::string& path, const std::string& s) { write_bytes(path, s.data(), s.size()); }
 
 inline nlohmann::json read_json(const std::string& path) { return nlohmann::json::parse(read_text(path)); }
@@ -206,7 +208,8 @@ struct CommandResult {
 inline CommandResult run_command(const std::string& command) {
   TempDir capture;
   const std::string out = capture.file("stdout"), err = capture.file("stderr");
-  const int status = std::system((command + " >" + shell_quote(out) + " 2>" + shell_quote(err) + " </dev/null").c_str());
+  const int status =
+      std::system((command + " >" + shell_quote(out) + " 2>" + shell_quote(err) + " </dev/null").c_str());
   CommandResult r;
   r.exit_code = (status != -1 && WIFEXITED(status)) ? WEXITSTATUS(status) : -1;
   r.out = read_text(out);
@@ -249,15 +252,15 @@ inline bool skip_reference_requested() {
 
 /// In a test body: FAIL if the reference tool is missing (CI installs it; a silent skip would
 /// hide regressions), or GTEST_SKIP when ANIMKIT_SKIP_REFERENCE=1 says so.
-#define ANIMKIT_REQUIRE_REFERENCE_TOOL()                                                                    \
-  do {                                                                                                      \
-    const std::string why_ = ::animkit::test::reference_tool_problem();                                     \
-    if (!why_.empty()) {                                                                                    \
-      if (::animkit::test::skip_reference_requested())                                                      \
+#define ANIMKIT_REQUIRE_REFERENCE_TOOL()                                                                   \
+  do {                                                                                                     \
+    const std::string why_ = ::animkit::test::reference_tool_problem();                                    \
+    if (!why_.empty()) {                                                                                   \
+      if (::animkit::test::skip_reference_requested())                                                     \
         GTEST_SKIP() << "reference tool unavailable (" << why_ << ") and ANIMKIT_SKIP_REFERENCE=1 is set"; \
-      FAIL() << "reference tool unavailable: " << why_                                                      \
-             << ". Run `bash tools/reference/check_setup.sh` (or set ANIMKIT_SKIP_REFERENCE=1 to skip).";   \
-    }                                                                                                       \
+      FAIL() << "reference tool unavailable: " << why_                                                     \
+             << ". Run `bash tools/reference/check_setup.sh` (or set ANIMKIT_SKIP_REFERENCE=1 to skip).";  \
+    }                                                                                                      \
   } while (0)
 
 // ------------------------------------------------------------------------------------------
@@ -321,7 +324,8 @@ inline double max_pose_difference(const PosedScene& a, const PosedScene& b) {
       const Points& pa = a.meshes[m].primitives[p].positions;
       const Points& pb = b.meshes[m].primitives[p].positions;
       EXPECT_EQ(pa.rows(), pb.rows());
-      if (pa.rows() == pb.rows() && pa.rows() > 0) d = std::max(d, static_cast<double>((pa - pb).cwiseAbs().maxCoeff()));
+      if (pa.rows() == pb.rows() && pa.rows() > 0)
+        d = std::max(d, static_cast<double>((pa - pb).cwiseAbs().maxCoeff()));
     }
   }
   return d;
@@ -336,7 +340,8 @@ inline std::string expect_input_error(const std::function<void()>& f, std::initi
     f();
   } catch (const InputError& e) {
     const std::string msg = e.what();
-    for (const auto& frag : fragments) EXPECT_NE(msg.find(frag), std::string::npos) << "expected \"" << frag << "\" in: " << msg;
+    for (const auto& frag : fragments)
+      EXPECT_NE(msg.find(frag), std::string::npos) << "expected \"" << frag << "\" in: " << msg;
     return msg;
   } catch (const std::exception& e) {
     ADD_FAILURE() << "expected animkit::InputError, got another exception: " << e.what();
@@ -349,10 +354,11 @@ inline std::string expect_input_error(const std::function<void()>& f, std::initi
 /// Captures animkit::warn() messages while alive (a ScopedWarningHandler over its own list).
 class WarningCapture {
  public:
-  WarningCapture() : scope_([this](const std::string& m) {
-    const std::lock_guard<std::mutex> lock(mutex_);
-    messages_.push_back(m);
-  }) {}
+  WarningCapture()
+      : scope_([this](const std::string& m) {
+          const std::lock_guard<std::mutex> lock(mutex_);
+          messages_.push_back(m);
+        }) {}
   const std::vector<std::string>& messages() const { return messages_; }
 
  private:

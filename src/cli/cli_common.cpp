@@ -8,6 +8,7 @@
 
 #include "animkit/core/error.h"
 #include "animkit/core/file_io.h"
+#include "animkit/core/json_output.h"
 #include "animkit/core/text.h"
 #include "animkit/core/markers.h"
 #include "cli_common.h"
@@ -46,8 +47,8 @@ std::function<void(const char*, int, int)> progress_bar(const char* unit) {
     if (st->stage == stage && fill == st->fill && done != total) return;  // redraw only when it changes
     st->stage = stage;
     st->fill = fill;
-    std::fprintf(stderr, "\ranimkit: %s [%.*s%*s] %d/%d %s", stage, fill, "########################################", width - fill, "",
-                 done, total, unit);
+    std::fprintf(stderr, "\ranimkit: %s [%.*s%*s] %d/%d %s", stage, fill, "########################################",
+                 width - fill, "", done, total, unit);
     if (done >= total) std::fprintf(stderr, "\n");
   };
 }
@@ -56,14 +57,19 @@ void save_text(const std::string& path, const std::string& text) {
   write_file_atomic(path, [&](std::ostream& out) { out << text; });
 }
 
-nlohmann::ordered_json parse_json(const std::string& text) { return nlohmann::ordered_json::parse(text); }
+void print_text(const std::string& text) {
+  std::fwrite(text.data(), 1, text.size(), stdout);
+  std::fputc('\n', stdout);
+}
 
 void add_skinning_option(CLI::App& app, SkinningMethod* method) {
   *method = SkinningMethod::Linear;
   app.add_option_function<std::string>(
          "--skinning",
          [method](const std::string& s) {
-           *method = s == "dqs" ? SkinningMethod::DualQuaternion : s == "rigid" ? SkinningMethod::Rigid : SkinningMethod::Linear;
+           *method = s == "dqs"     ? SkinningMethod::DualQuaternion
+                     : s == "rigid" ? SkinningMethod::Rigid
+                                    : SkinningMethod::Linear;
          },
          "lbs (linear blend, default), dqs (dual quaternion) or rigid (heaviest joint)")
       ->check(CLI::IsMember({"lbs", "dqs", "rigid"}));
@@ -84,25 +90,10 @@ void add_load_options(CLI::App& app, LoadOptions* options) {
 namespace {
 
 // The first number in `j` that is not finite, as a JSON path ("nodes[3].world[12]"), or "".
-std::string first_non_finite(const nlohmann::ordered_json& j, const std::string& path) {
-  if (j.is_number_float()) return std::isfinite(j.get<double>()) ? "" : (path.empty() ? "(value)" : path);
-  if (j.is_array()) {
-    for (size_t i = 0; i < j.size(); ++i)
-      if (std::string p = first_non_finite(j[i], path + "[" + std::to_string(i) + "]"); !p.empty()) return p;
-  } else if (j.is_object()) {
-    for (auto it = j.begin(); it != j.end(); ++it)
-      if (std::string p = first_non_finite(it.value(), path.empty() ? it.key() : path + "." + it.key()); !p.empty()) return p;
-  }
-  return "";
-}
-
 }  // namespace
 
 std::string json_text(const nlohmann::ordered_json& j, int indent, const std::string& source) {
-  if (const std::string where = first_non_finite(j, ""); !where.empty())
-    throw InputError(source, where, "the result is not finite (the input's numbers overflow); nothing was written");
-  // Names are UTF-8 by the readers' rule; anything else is replaced rather than aborting.
-  return j.dump(indent, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+  return detail::finite_json_text(j, indent, source);
 }
 
 void print_json(const nlohmann::ordered_json& j, int indent, const std::string& source) {
@@ -117,7 +108,8 @@ void require_finite_options(CLI::App& app) {
         double v = 0;
         const char* b = s.data() + (!s.empty() && s[0] == '+');
         auto [p, ec] = std::from_chars(b, s.data() + s.size(), v);
-        if (ec == std::errc() && p == s.data() + s.size() && !std::isfinite(v)) return "must be a finite number, not " + s;
+        if (ec == std::errc() && p == s.data() + s.size() && !std::isfinite(v))
+          return "must be a finite number, not " + s;
         if (ec == std::errc::result_out_of_range) return s + " is out of range";
         return {};
       },

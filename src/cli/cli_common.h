@@ -40,8 +40,8 @@ std::function<void(const char*, int, int)> progress_bar(const char* unit);
 /// Writes `text` to `path` atomically (within the command's output transaction).
 void save_text(const std::string& path, const std::string& text);
 
-/// JSON text the library made, for the output gate (json_text, print_json).
-nlohmann::ordered_json parse_json(const std::string& text);
+/// `text` and a newline on stdout (JSON the library made and checked).
+void print_text(const std::string& text);
 
 /// `--skinning lbs|dqs|rigid` on every verb that poses a mesh; the choice lands in `*method`
 /// (default linear blend).

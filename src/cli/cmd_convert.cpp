@@ -29,8 +29,10 @@ Runner add_convert(CLI::App& app) {
       ->check(CLI::Range(1e-12, 1e12));
   app.add_option("--up", o->up, "Up axis of the input: y (default) or z (rotated to Y-up, -90 deg about X)")
       ->check(CLI::IsMember({"y", "z"}));
-  app.add_option("--euler", o->euler, "Rotation channel order for BVH output (default: the input BVH's own orders, else ZXY)");
-  app.add_option("--fps", o->fps, "Resample to this frame rate (BVH output; default: the clip's own)")->check(CLI::PositiveNumber);
+  app.add_option("--euler", o->euler,
+                 "Rotation channel order for BVH output (default: the input BVH's own orders, else ZXY)");
+  app.add_option("--fps", o->fps, "Resample to this frame rate (BVH output; default: the clip's own)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--start", o->start, "Trim: first time (seconds) kept (BVH output)");
   app.add_option("--end", o->end, "Trim: last time (seconds) kept (BVH output)");
   app.add_flag("--json", o->json, "Print a JSON summary");
@@ -42,8 +44,10 @@ Runner add_convert(CLI::App& app) {
     if (o->up == "z") rotate_scene(s, z_up_to_y_up());
     if (o->scale != 1) scale_scene(s, static_cast<float>(o->scale));
     const Clip* clip = nullptr;
-    if (!o->clip.empty()) clip = &s.clips[s.find_clip(o->clip)];
-    else if (!s.clips.empty()) clip = &s.clips[0];
+    if (!o->clip.empty())
+      clip = &s.clips[s.find_clip(o->clip)];
+    else if (!s.clips.empty())
+      clip = &s.clips[0];
     size_t frames = 0;
     if (out_ext == ".bvh") {
       BvhExportOptions bo;
@@ -61,7 +65,8 @@ Runner add_convert(CLI::App& app) {
       if (o->scale != 1 && bo.layout) {
         // The layout's offsets are the unscaled originals: take them from the scaled skeleton.
         BvhData scaled = b;
-        for (size_t j = 0; j < scaled.joints.size(); ++j) scaled.joints[j].offset = s.skeleton.rest[j].translation.cast<double>();
+        for (size_t j = 0; j < scaled.joints.size(); ++j)
+          scaled.joints[j].offset = s.skeleton.rest[j].translation.cast<double>();
         save_bvh(scaled, o->out);
       } else {
         save_bvh(b, o->out);
@@ -74,8 +79,8 @@ Runner add_convert(CLI::App& app) {
       if (clip && !clip->tracks.empty()) frames = clip->tracks[0].times.size();
     }
     if (o->json) {
-      nlohmann::ordered_json j = {{"in", o->in}, {"out", o->out}, {"nodes", s.nodes.size()}, {"clips", s.clips.size()},
-                                  {"frames", frames}};
+      nlohmann::ordered_json j = {
+          {"in", o->in}, {"out", o->out}, {"nodes", s.nodes.size()}, {"clips", s.clips.size()}, {"frames", frames}};
       print_json(j, 2, o->in);
     } else {
       std::printf("wrote %s (%zu nodes, %zu frames)\n", o->out.c_str(), s.nodes.size(), frames);

@@ -55,14 +55,19 @@ Runner add_demo(CLI::App& app) {
     }
     const Primitive& prim = scene.meshes[0].primitives[0];
     if (o->json) {
-      nlohmann::ordered_json j = {{"glb", glb}, {"obj", objs}, {"joints", scene.skins[0].joints.size()},
-                                  {"vertices", prim.vertex_count()}, {"triangles", prim.triangle_count()},
-                                  {"clip", walk.name}, {"duration", walk.duration()}};
+      nlohmann::ordered_json j = {{"glb", glb},
+                                  {"obj", objs},
+                                  {"joints", scene.skins[0].joints.size()},
+                                  {"vertices", prim.vertex_count()},
+                                  {"triangles", prim.triangle_count()},
+                                  {"clip", walk.name},
+                                  {"duration", walk.duration()}};
       if (!gif.empty()) j["gif"] = gif;
       print_json(j, 2, glb);
     } else {
-      std::printf("wrote %s (%zu joints, %zu vertices, %zu triangles, 1 blend shape, clip \"%s\" %.2f s)\n", glb.c_str(),
-                  scene.skins[0].joints.size(), prim.vertex_count(), prim.triangle_count(), walk.name.c_str(), walk.duration());
+      std::printf("wrote %s (%zu joints, %zu vertices, %zu triangles, 1 blend shape, clip \"%s\" %.2f s)\n",
+                  glb.c_str(), scene.skins[0].joints.size(), prim.vertex_count(), prim.triangle_count(),
+                  walk.name.c_str(), walk.duration());
       for (const std::string& f : objs) std::printf("wrote %s\n", f.c_str());
       if (!gif.empty()) std::printf("wrote %s\n", gif.c_str());
     }

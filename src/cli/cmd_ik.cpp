@@ -25,7 +25,8 @@ namespace {
 ik::JointTarget parse_target(const std::string& text, const Skeleton& sk, const std::string& file) {
   const std::string where = "--target " + text;
   const size_t eq = text.rfind('=');
-  if (eq == std::string::npos || eq == 0) throw InputError("", where, "expected JOINT=x,y,z or JOINT=x,y,z,qw,qx,qy,qz");
+  if (eq == std::string::npos || eq == 0)
+    throw InputError("", where, "expected JOINT=x,y,z or JOINT=x,y,z,qw,qx,qy,qz");
   const std::string name = text.substr(0, eq);
   ik::JointTarget t;
   t.joint = sk.find(name);
@@ -38,14 +39,17 @@ ik::JointTarget parse_target(const std::string& text, const Skeleton& sk, const 
     const std::string item = nums.substr(pos, comma - pos);
     char* end = nullptr;
     const double d = std::strtod(item.c_str(), &end);
-    if (item.empty() || end != item.c_str() + item.size()) throw InputError("", where, "\"" + item + "\" is not a number");
+    if (item.empty() || end != item.c_str() + item.size())
+      throw InputError("", where, "\"" + item + "\" is not a number");
     if (!std::isfinite(d)) throw InputError("", where, "coordinates must be finite (got \"" + item + "\")");
     // Squared distances must stay finite in the solver: no scene is a million light-years wide.
-    if (std::abs(d) > 1e15) throw InputError("", where, "\"" + item + "\" is beyond animkit's limit of 1e15 for coordinates");
+    if (std::abs(d) > 1e15)
+      throw InputError("", where, "\"" + item + "\" is beyond animkit's limit of 1e15 for coordinates");
     v.push_back(d);
     pos = comma + 1;
   }
-  if (v.size() != 3 && v.size() != 7) throw InputError("", where, "expected 3 numbers (position) or 7 (position, then qw,qx,qy,qz)");
+  if (v.size() != 3 && v.size() != 7)
+    throw InputError("", where, "expected 3 numbers (position) or 7 (position, then qw,qx,qy,qz)");
   t.position = {v[0], v[1], v[2]};
   if (v.size() == 7) {
     const Eigen::Quaterniond r(v[3], v[4], v[5], v[6]);
@@ -71,12 +75,16 @@ Runner add_ik(CLI::App& app) {
   add_load_options(app, &o->load);
   app.add_option("FILE", o->file, "Scene file (.gltf, .glb, .bvh)")->required();
   add_skinning_option(app, &o->skinning);
-  app.add_option("--clip", o->clip, "Clip name or index to start from (default: the first clip when --time/--frame is given)");
-  auto* time = app.add_option("--time", o->time, "Start from the clip's pose at this time (seconds); default: the rest pose");
-  auto* frame = app.add_option("--frame", o->frame, "Start from this frame (frame-based files such as BVH)")->check(CLI::NonNegativeNumber);
+  app.add_option("--clip", o->clip,
+                 "Clip name or index to start from (default: the first clip when --time/--frame is given)");
+  auto* time =
+      app.add_option("--time", o->time, "Start from the clip's pose at this time (seconds); default: the rest pose");
+  auto* frame = app.add_option("--frame", o->frame, "Start from this frame (frame-based files such as BVH)")
+                    ->check(CLI::NonNegativeNumber);
   time->excludes(frame);
   frame->excludes(time);
-  app.add_option("--target", o->targets, "JOINT=x,y,z[,qw,qx,qy,qz]: world position (and rotation) the joint must reach; repeatable")
+  app.add_option("--target", o->targets,
+                 "JOINT=x,y,z[,qw,qx,qy,qz]: world position (and rotation) the joint must reach; repeatable")
       ->required();
   app.add_option("--solver", o->solver, "dls (default), ccd, fabrik, gd, jt or two-bone")
       ->check(CLI::IsMember({"dls", "ccd", "fabrik", "gd", "jt", "two-bone"}));
@@ -95,8 +103,10 @@ Runner add_ik(CLI::App& app) {
 
     // Starting pose: the rest pose, or a clip sampled at the time/frame asked for.
     const Clip* clip = nullptr;
-    if (!o->clip.empty()) clip = &scene.clips[scene.find_clip(o->clip)];
-    else if ((time->count() || frame->count()) && !scene.clips.empty()) clip = &scene.clips[0];
+    if (!o->clip.empty())
+      clip = &scene.clips[scene.find_clip(o->clip)];
+    else if ((time->count() || frame->count()) && !scene.clips.empty())
+      clip = &scene.clips[0];
     if (frame->count() && (!clip || !(clip->sample_period > 0)))
       throw InputError(o->file, "--frame", "the file is not frame-based; use --time");
     const double t = frame->count() ? o->frame * clip->sample_period : o->time;

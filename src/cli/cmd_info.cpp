@@ -39,7 +39,10 @@ static nlohmann::ordered_json describe(const Scene& s) {
   j["skins"] = skins;
   json clips = json::array();
   for (const Clip& c : s.clips)
-    clips.push_back({{"name", c.name}, {"start", c.start_time()}, {"end", c.end_time()}, {"duration", c.duration()},
+    clips.push_back({{"name", c.name},
+                     {"start", c.start_time()},
+                     {"end", c.end_time()},
+                     {"duration", c.duration()},
                      {"channels", c.tracks.size()}});
   j["clips"] = clips;
   json meshes = json::array();
@@ -54,15 +57,23 @@ static nlohmann::ordered_json describe(const Scene& s) {
     }
     bool skinned = false;
     for (const Node& n : s.nodes) skinned |= n.mesh == static_cast<int>(mi) && n.skin >= 0;
-    meshes.push_back({{"name", m.name}, {"primitives", m.primitives.size()}, {"vertices", nv}, {"triangles", nt},
-                      {"morph_targets", m.target_count()}, {"skinned", skinned}, {"influence_slots", max_influences}});
+    meshes.push_back({{"name", m.name},
+                      {"primitives", m.primitives.size()},
+                      {"vertices", nv},
+                      {"triangles", nt},
+                      {"morph_targets", m.target_count()},
+                      {"skinned", skinned},
+                      {"influence_slots", max_influences}});
   }
   j["meshes"] = meshes;
   json cages = json::array();
   for (const CageBinding& b : s.cages)
-    cages.push_back({{"node", b.node}, {"mesh", s.nodes[b.node].mesh}, {"cage_node", b.cage_node},
-                     {"cage_mesh", b.cage_node >= 0 && b.cage_node < int(s.nodes.size()) ? s.nodes[b.cage_node].mesh : -1},
-                     {"method", to_string(b.method)}});
+    cages.push_back(
+        {{"node", b.node},
+         {"mesh", s.nodes[b.node].mesh},
+         {"cage_node", b.cage_node},
+         {"cage_mesh", b.cage_node >= 0 && b.cage_node < int(s.nodes.size()) ? s.nodes[b.cage_node].mesh : -1},
+         {"method", to_string(b.method)}});
   j["cages"] = cages;
   return j;
 }
@@ -79,16 +90,28 @@ static int info_markers(const std::string& path, bool as_json) {
   }
   const double duration = m.frame_count() > 1 ? (m.frame_count() - 1) / m.rate : 0.0;
   if (as_json) {
-    nlohmann::ordered_json j = {{"file", path}, {"format", c3d ? "C3D" : "TRC"}, {"markers", m.marker_count()},
-                                {"frames", m.frame_count()}, {"first_frame", m.first_frame}, {"rate", m.rate},
-                                {"duration", duration}, {"units", m.source_units}, {"gaps", total_gaps},
+    nlohmann::ordered_json j = {{"file", path},
+                                {"format", c3d ? "C3D" : "TRC"},
+                                {"markers", m.marker_count()},
+                                {"frames", m.frame_count()},
+                                {"first_frame", m.first_frame},
+                                {"rate", m.rate},
+                                {"duration", duration},
+                                {"units", m.source_units},
+                                {"gaps", total_gaps},
                                 {"marker_list", markers}};
     if (c3d) j["processor"] = std::string(1, file.processor);
     print_json(j, 2, path);
   } else {
     std::printf("%s: %s%s\nmarkers: %d, frames: %d from %d at %.6g Hz (%.4g s), units %s\ngaps: %d of %lld samples\n",
                 path.c_str(), c3d ? "C3D" : "TRC",
-                c3d ? (std::string(" (") + (file.processor == 'I' ? "Intel" : file.processor == 'D' ? "DEC" : "MIPS") + ")").c_str() : "",
+                c3d ? (std::string(" (") +
+                       (file.processor == 'I'   ? "Intel"
+                        : file.processor == 'D' ? "DEC"
+                                                : "MIPS") +
+                       ")")
+                          .c_str()
+                    : "",
                 m.marker_count(), m.frame_count(), m.first_frame, m.rate, duration, m.source_units.c_str(), total_gaps,
                 static_cast<long long>(m.frame_count()) * m.marker_count());
   }
@@ -112,19 +135,31 @@ static int info_bvh(const std::string& path, bool as_json) {
   }
   const double duration = b.frame_count() > 0 ? (b.frame_count() - 1) * b.frame_time : 0.0;
   if (as_json) {
-    nlohmann::ordered_json j = {{"file", path}, {"format", "BVH"}, {"joint_count", joints}, {"end_sites", end_sites},
-                                {"channels", b.channel_count}, {"frames", b.frame_count()}, {"frame_time", b.frame_time},
-                                {"fps", 1.0 / b.frame_time}, {"duration", duration}, {"joints", jj}};
+    nlohmann::ordered_json j = {{"file", path},
+                                {"format", "BVH"},
+                                {"joint_count", joints},
+                                {"end_sites", end_sites},
+                                {"channels", b.channel_count},
+                                {"frames", b.frame_count()},
+                                {"frame_time", b.frame_time},
+                                {"fps", 1.0 / b.frame_time},
+                                {"duration", duration},
+                                {"joints", jj}};
     print_json(j, 2, path);
   } else {
     std::printf("%s: BVH\njoints: %d (+%d End Sites), channels: %d\nframes: %d at %.7g s (%.4g fps), duration %.4g s\n",
-                path.c_str(), joints, end_sites, b.channel_count, b.frame_count(), b.frame_time, 1.0 / b.frame_time, duration);
+                path.c_str(), joints, end_sites, b.channel_count, b.frame_count(), b.frame_time, 1.0 / b.frame_time,
+                duration);
   }
   return 0;
 }
 
 Runner add_info(CLI::App& app) {
-  struct Opts { std::string file; bool json = false; LoadOptions load; };
+  struct Opts {
+    std::string file;
+    bool json = false;
+    LoadOptions load;
+  };
   auto o = std::make_shared<Opts>();
   add_load_options(app, &o->load);
   app.add_option("FILE", o->file, "Scene, model or marker file (.gltf, .glb, .bvh, .osim, .c3d, .trc)")->required();
@@ -143,16 +178,17 @@ Runner add_info(CLI::App& app) {
     std::printf("%s: %s\n", s.source.c_str(), s.format.c_str());
     std::printf("nodes: %zu (%d joints in %zu skin(s))\n", s.nodes.size(), j["joint_count"].get<int>(), s.skins.size());
     for (size_t i = 0; i < s.clips.size(); ++i)
-      std::printf("clip %zu \"%s\": %.4g s (%.4g to %.4g), %zu channels\n", i, s.clips[i].name.c_str(), s.clips[i].duration(),
-                  s.clips[i].start_time(), s.clips[i].end_time(), s.clips[i].tracks.size());
+      std::printf("clip %zu \"%s\": %.4g s (%.4g to %.4g), %zu channels\n", i, s.clips[i].name.c_str(),
+                  s.clips[i].duration(), s.clips[i].start_time(), s.clips[i].end_time(), s.clips[i].tracks.size());
     for (const auto& m : j["meshes"])
       std::printf("mesh \"%s\": %zu primitive(s), %zu vertices, %zu triangles, %zu morph targets, %s\n",
                   m["name"].get<std::string>().c_str(), m["primitives"].get<size_t>(), m["vertices"].get<size_t>(),
                   m["triangles"].get<size_t>(), m["morph_targets"].get<size_t>(),
                   m["skinned"].get<bool>() ? "skinned" : "not skinned");
     for (const auto& c : j["cages"])
-      std::printf("cage rig: node %d (mesh %d) follows the cage node %d (mesh %d), %s coordinates\n", c["node"].get<int>(),
-                  c["mesh"].get<int>(), c["cage_node"].get<int>(), c["cage_mesh"].get<int>(), c["method"].get<std::string>().c_str());
+      std::printf("cage rig: node %d (mesh %d) follows the cage node %d (mesh %d), %s coordinates\n",
+                  c["node"].get<int>(), c["mesh"].get<int>(), c["cage_node"].get<int>(), c["cage_mesh"].get<int>(),
+                  c["method"].get<std::string>().c_str());
     return 0;
   };
 }

@@ -46,8 +46,10 @@ Runner add_plot(CLI::App& app) {
   app.add_option("FILE", o->file, "Scene file (.gltf, .glb, .bvh): plot a joint's tracks (with --joint)");
   app.add_option("--clip", o->clip, "Clip name or index (default: the first)");
   app.add_option("--joint", o->joint, "Node name whose tracks are plotted");
-  auto* knots = app.add_option("--knots", o->knots, "Knots TIME:VALUE,... for the interpolant comparison")->capture_default_str();
-  auto* tangents = app.add_option("--tangents", o->tangents, "Hermite tangents (value per second), one per knot")->capture_default_str();
+  auto* knots =
+      app.add_option("--knots", o->knots, "Knots TIME:VALUE,... for the interpolant comparison")->capture_default_str();
+  auto* tangents = app.add_option("--tangents", o->tangents, "Hermite tangents (value per second), one per knot")
+                       ->capture_default_str();
   app.add_option("--samples", o->samples, "Samples per curve")->check(CLI::Range(16, 20000))->capture_default_str();
   app.add_option("--out", o->out, "Output .svg or .png")->required();
   return [o, knots, tangents]() {
@@ -57,7 +59,8 @@ Runner add_plot(CLI::App& app) {
     render::Figure figure;
     if (!o->file.empty()) {
       if (o->joint.empty()) throw InputError(o->file, "--joint", "name the node whose tracks to plot (--joint NAME)");
-      if (knots->count() || tangents->count()) throw InputError(o->file, "--knots", "--knots/--tangents plot curves, not a file's tracks");
+      if (knots->count() || tangents->count())
+        throw InputError(o->file, "--knots", "--knots/--tangents plot curves, not a file's tracks");
       const Scene scene = load_scene(o->file, o->load);
       if (scene.clips.empty()) throw InputError(o->file, "--clip", "the file has no clips");
       const Clip& clip = scene.clips[o->clip.empty() ? 0 : scene.find_clip(o->clip)];
@@ -84,7 +87,8 @@ Runner add_plot(CLI::App& app) {
       std::vector<double> m = parse_numbers(o->tangents, "--tangents", ',');
       if (knots->count() && !tangents->count()) m.assign(t.size(), 0.0);  // new knots: flat tangents unless given
       if (m.size() != t.size())
-        throw InputError("", "--tangents", std::to_string(m.size()) + " tangents for " + std::to_string(t.size()) + " knots");
+        throw InputError("", "--tangents",
+                         std::to_string(m.size()) + " tangents for " + std::to_string(t.size()) + " knots");
       figure = render::interpolant_figure(Eigen::Map<Eigen::VectorXd>(t.data(), t.size()),
                                           Eigen::Map<Eigen::VectorXd>(v.data(), v.size()),
                                           Eigen::Map<Eigen::VectorXd>(m.data(), m.size()), o->samples);

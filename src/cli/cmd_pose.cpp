@@ -25,7 +25,9 @@ Runner add_pose(CLI::App& app) {
   app.add_option("FILE", o->file, "Scene file (.gltf, .glb, .bvh)")->required();
   app.add_option("--clip", o->clip, "Clip name or index (default: the first clip, if any)");
   auto* time = app.add_option("--time", o->time, "Time in seconds");
-  auto* frame = app.add_option("--frame", o->frame, "Frame number (frame-based files such as BVH: time = frame × frame time)")->check(CLI::NonNegativeNumber);
+  auto* frame =
+      app.add_option("--frame", o->frame, "Frame number (frame-based files such as BVH: time = frame × frame time)")
+          ->check(CLI::NonNegativeNumber);
   time->excludes(frame);
   frame->excludes(time);
   app.callback([time, frame]() {
@@ -43,8 +45,10 @@ Runner add_pose(CLI::App& app) {
       throw InputError(o->out, "--out", "pose writes .obj files");
     const Scene s = load_scene(o->file, o->load);
     const Clip* clip = nullptr;
-    if (!o->clip.empty()) clip = &s.clips[s.find_clip(o->clip)];
-    else if (!s.clips.empty()) clip = &s.clips[0];
+    if (!o->clip.empty())
+      clip = &s.clips[s.find_clip(o->clip)];
+    else if (!s.clips.empty())
+      clip = &s.clips[0];
     if (o->frame >= 0) {
       if (!clip || !(clip->sample_period > 0))
         throw InputError(o->file, "--frame", "the file is not frame-based; use --time");
@@ -66,7 +70,8 @@ Runner add_pose(CLI::App& app) {
       j["time"] = o->time;
       json nodes = json::array();
       for (size_t i = 0; i < s.nodes.size(); ++i)
-        nodes.push_back({{"name", s.nodes[i].name}, {"parent", s.nodes[i].parent}, {"world", matrix_json(posed.node_world[i])}});
+        nodes.push_back(
+            {{"name", s.nodes[i].name}, {"parent", s.nodes[i].parent}, {"world", matrix_json(posed.node_world[i])}});
       j["nodes"] = nodes;
       json meshes = json::array();
       for (const PosedMesh& pm : posed.meshes) {

@@ -43,13 +43,16 @@ Runner add_render(CLI::App& app) {
   app.add_flag("--no-ground", o->no_ground, "Leave out the ground grid");
   app.add_flag("--no-caption", o->no_caption, "Leave out the frame/time caption");
   app.add_option("--markers", o->markers, "Draw marker positions from a .c3d or .trc file (time 0 = its first frame)");
-  app.add_option("--solved-markers", o->solved_markers,
-                 "With --markers: draw a line from each marker to its solved position (a .trc from `solve --filled-markers`)");
-  app.add_option("--skeleton-units", o->units, "Scene length unit for the markers: m, cm, mm, in or metres per unit (default m)");
+  app.add_option(
+      "--solved-markers", o->solved_markers,
+      "With --markers: draw a line from each marker to its solved position (a .trc from `solve --filled-markers`)");
+  app.add_option("--skeleton-units", o->units,
+                 "Scene length unit for the markers: m, cm, mm, in or metres per unit (default m)");
   app.add_option("--marker-up", o->marker_up, "Up axis of the marker files: y or z (default: from the C3D, else y)")
       ->check(CLI::IsMember({"y", "z"}));
   app.add_option("--size", o->size, "Image size WIDTHxHEIGHT in pixels")->capture_default_str();
-  app.add_option("--camera", o->camera, "Camera EX,EY,EZ/TX,TY,TZ[/UX,UY,UZ] (eye/target/up; default: framed automatically)");
+  app.add_option("--camera", o->camera,
+                 "Camera EX,EY,EZ/TX,TY,TZ[/UX,UY,UZ] (eye/target/up; default: framed automatically)");
   app.add_option("--out", o->out, "Output: .png (one image), .gif or .mp4 (animation)")->required();
   return [o, time, fps, duration]() {
     render::check_output(o->out);
@@ -64,7 +67,8 @@ Runner add_render(CLI::App& app) {
     vo.fps = fps->count() ? o->fps : file_extension(o->out) == ".gif" ? 25 : 30;
     if (duration->count()) vo.duration = o->duration;
     if (time->count()) {
-      if (!(std::abs(o->time) <= std::numeric_limits<float>::max())) throw InputError("", "--time", "must be a finite number of seconds");
+      if (!(std::abs(o->time) <= std::numeric_limits<float>::max()))
+        throw InputError("", "--time", "must be a finite number of seconds");
       vo.still_time = static_cast<float>(o->time);
     }
     vo.pose.skinning = o->skinning;
@@ -76,7 +80,8 @@ Runner add_render(CLI::App& app) {
     vo.wireframe = o->wireframe;
 
     const Scene scene = load_scene(o->file, o->load);
-    const Clip* clip = o->clip.empty() ? (scene.clips.empty() ? nullptr : &scene.clips[0]) : &scene.clips[scene.find_clip(o->clip)];
+    const Clip* clip =
+        o->clip.empty() ? (scene.clips.empty() ? nullptr : &scene.clips[0]) : &scene.clips[scene.find_clip(o->clip)];
     // Markers in the scene's units and Y-up frame; the solved ones follow the measured ones' axes.
     const double mpu = parse_length_unit(o->units, "--skeleton-units");
     MarkerTrajectories markers, solved;

@@ -1,6 +1,8 @@
 // animkit solve MARKERS.(c3d|trc) --skeleton SKEL.(bvh|glb|gltf|osim) [--markerset MAP.json]
-//   [--skeleton-units m|cm|mm|in|METRES_PER_UNIT] [--marker-up y|z] [--calibrate FIRST:LAST] [--calibration-trial TRIAL.(c3d|trc)]
-//   [--placement-prior METRES] [--refine-prior METRES] [--bone-scales [--scale-prior SIGMA]] [--threads N] [--smooth] [--ik-tasks TASKS.xml] [--robust-scale METRES]
+//   [--skeleton-units m|cm|mm|in|METRES_PER_UNIT] [--marker-up y|z] [--calibrate FIRST:LAST] [--calibration-trial
+//   TRIAL.(c3d|trc)]
+//   [--placement-prior METRES] [--refine-prior METRES] [--bone-scales [--scale-prior SIGMA]] [--threads N] [--smooth]
+//   [--ik-tasks TASKS.xml] [--robust-scale METRES]
 //   [--out MOTION.(bvh|glb)] [--report REPORT.json] [--save-markerset SET.json] [--filled-markers OUT.trc] [--json]
 #include <cstdio>
 
@@ -20,7 +22,8 @@ namespace animkit::cli {
 
 Runner add_solve(CLI::App& app) {
   struct Opts {
-    std::string markers, skeleton, markerset, ik_tasks, units = "m", up, calibrate, calibration_trial, out, report, filled, save_set;
+    std::string markers, skeleton, markerset, ik_tasks, units = "m", up, calibrate, calibration_trial, out, report,
+                                                        filled, save_set;
     double placement_sigma = 0.01, refine_sigma = 0.004, robust_scale = 0.02, scale_sigma = 0.1;
     int threads = 0;
     bool json = false, smooth = false, bone_scales = false;
@@ -29,60 +32,77 @@ Runner add_solve(CLI::App& app) {
   auto o = std::make_shared<Opts>();
   add_load_options(app, &o->load);
   app.add_option("MARKERS", o->markers, "Marker trajectories (.c3d or .trc)")->required();
-  app.add_option("--skeleton", o->skeleton,
-                 "Skeleton to solve (.bvh, .glb, .gltf: its rest pose; .osim: an OpenSim 4 model, a ball joint per body)")
+  app.add_option(
+         "--skeleton", o->skeleton,
+         "Skeleton to solve (.bvh, .glb, .gltf: its rest pose; .osim: an OpenSim 4 model, a ball joint per body)")
       ->required();
-  app.add_option("--markerset", o->markerset,
-                 "Marker set JSON: marker → joint, offset, weight (default for an .osim skeleton: the model's own markers)");
+  app.add_option(
+      "--markerset", o->markerset,
+      "Marker set JSON: marker → joint, offset, weight (default for an .osim skeleton: the model's own markers)");
   app.add_option("--ik-tasks", o->ik_tasks,
-                 "OpenSim IK task set (Tasks_IK.xml or Setup_IK.xml): its marker weights replace the marker set's (not applied: 0)");
+                 "OpenSim IK task set (Tasks_IK.xml or Setup_IK.xml): its marker weights replace the marker set's (not "
+                 "applied: 0)");
   app.add_option("--skeleton-units", o->units, "Skeleton length unit: m, cm, mm, in, or metres per unit (default m)");
   app.add_option("--marker-up", o->up, "Up axis of the markers (y or z; default from C3D POINT:Y_SCREEN, else y)")
       ->check(CLI::IsMember({"y", "z"}));
   app.add_option("--calibrate", o->calibrate, "Calibrate marker offsets on frames FIRST:LAST (0-based, inclusive)");
-  app.add_option("--calibration-trial", o->calibration_trial,
-                 "Calibrate on this trial of the same subject (.c3d or .trc: a static pose or a range-of-motion take) instead of "
-                 "the take; --calibrate then names its frames (default: all of it)");
+  app.add_option(
+      "--calibration-trial", o->calibration_trial,
+      "Calibrate on this trial of the same subject (.c3d or .trc: a static pose or a range-of-motion take) instead of "
+      "the take; --calibrate then names its frames (default: all of it)");
   app.add_option("--placement-prior", o->placement_sigma,
                  "Calibration: how far (metres, 1 sigma) a marker with a \"guess\" may move from it (0: no pull)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--refine-prior", o->refine_sigma,
-                 "Calibration: how far (metres, 1 sigma) an offset the marker set gives may move when --calibrate refines it (0: no pull)")
+                 "Calibration: how far (metres, 1 sigma) an offset the marker set gives may move when --calibrate "
+                 "refines it (0: no pull)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  app.add_flag("--bone-scales", o->bone_scales,
-               "Calibration: also fit a length scale per bone, for a skeleton that is not the subject's own (calibrates on the "
-               "first second unless --calibrate or --calibration-trial says otherwise); the solved motion carries the scaled bones");
+  app.add_flag(
+      "--bone-scales", o->bone_scales,
+      "Calibration: also fit a length scale per bone, for a skeleton that is not the subject's own (calibrates on the "
+      "first second unless --calibrate or --calibration-trial says otherwise); the solved motion carries the scaled "
+      "bones");
   app.add_option("--scale-prior", o->scale_sigma,
-                 "With --bone-scales: how far (1 sigma, as a fraction) a segment's scale may move from 1 against a 5 mm marker residual")
+                 "With --bone-scales: how far (1 sigma, as a fraction) a segment's scale may move from 1 against a 5 "
+                 "mm marker residual")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("--robust-scale", o->robust_scale,
-                 "Metres: a marker residual this large weighs half (Cauchy loss); 0: plain weighted least squares, as OpenSim's IK")
+                 "Metres: a marker residual this large weighs half (Cauchy loss); 0: plain weighted least squares, as "
+                 "OpenSim's IK")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  app.add_option("--threads", o->threads, "Threads for the per-frame solve and the batch solve, over consecutive chunks of the take (default: all cores)")
+  app.add_option("--threads", o->threads,
+                 "Threads for the per-frame solve and the batch solve, over consecutive chunks of the take (default: "
+                 "all cores)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--out", o->out, "Write the solved motion (.bvh with the skeleton's layout, or .glb/.gltf)");
   app.add_option("--report", o->report, "Write a JSON report (errors per frame and per marker, speed)");
-  app.add_option("--filled-markers", o->filled, "Write the markers predicted by the solved skeleton, gaps filled (.trc)");
-  app.add_option("--save-markerset", o->save_set,
-                 "Write the marker set as solved (calibrated offsets; with --bone-scales for the skeleton --out writes), to solve "
-                 "further takes of the session without calibrating again (.json)");
-  app.add_flag("--smooth", o->smooth,
-               "Batch solve after the per-frame one: windows of 120 frames refined at once with Ceres, joint accelerations "
-               "penalised (smoother motion, about 270 frames/s per thread)");
+  app.add_option("--filled-markers", o->filled,
+                 "Write the markers predicted by the solved skeleton, gaps filled (.trc)");
+  app.add_option(
+      "--save-markerset", o->save_set,
+      "Write the marker set as solved (calibrated offsets; with --bone-scales for the skeleton --out writes), to solve "
+      "further takes of the session without calibrating again (.json)");
+  app.add_flag(
+      "--smooth", o->smooth,
+      "Batch solve after the per-frame one: windows of 120 frames refined at once with Ceres, joint accelerations "
+      "penalised (smoother motion, about 270 frames/s per thread)");
   app.add_flag("--json", o->json, "Print the report summary as JSON");
   app.parse_complete_callback([o] {
     if (o->markerset.empty() && file_extension(o->skeleton) != ".osim")
-      throw CLI::RequiredError("--markerset (needed unless --skeleton is an OpenSim .osim model, whose markers are used)");
+      throw CLI::RequiredError(
+          "--markerset (needed unless --skeleton is an OpenSim .osim model, whose markers are used)");
   });
   return [o]() {
     for (const std::string* f : {&o->out, &o->report, &o->filled, &o->save_set}) {
       if (f->empty()) continue;
       const std::string e = file_extension(*f);
-      const bool ok = f == &o->out ? (e == ".bvh" || e == ".glb" || e == ".gltf") : f == &o->filled ? e == ".trc" : e == ".json";
+      const bool ok = f == &o->out      ? (e == ".bvh" || e == ".glb" || e == ".gltf")
+                      : f == &o->filled ? e == ".trc"
+                                        : e == ".json";
       if (!ok) throw InputError(*f, "output", "unsupported extension \"" + e + "\"");
     }
     mocap::SolveTakeOptions so;
@@ -103,8 +123,10 @@ Runner add_solve(CLI::App& app) {
     in.set = o->markerset.empty() ? mocap::marker_set_from_osim(*skeleton.osim, skeleton.scene.skeleton, o->skeleton)
                                   : mocap::load_marker_set(o->markerset, skeleton.scene.skeleton);
     if (!o->ik_tasks.empty()) {
-      const std::vector<std::string> unknown = mocap::apply_marker_weights(in.set, load_osim_marker_weights(o->ik_tasks));
-      if (!unknown.empty()) warn(o->ik_tasks + ": task(s) for " + name_list(unknown) + ", which the marker set lacks, are ignored");
+      const std::vector<std::string> unknown =
+          mocap::apply_marker_weights(in.set, load_osim_marker_weights(o->ik_tasks));
+      if (!unknown.empty())
+        warn(o->ik_tasks + ": task(s) for " + name_list(unknown) + ", which the marker set lacks, are ignored");
     }
     in.scene = std::move(skeleton.scene);
     in.skeleton_file = o->skeleton;
@@ -129,13 +151,13 @@ Runner add_solve(CLI::App& app) {
     }
     if (result.filled) save_trc(*result.filled, o->filled);
     if (!o->save_set.empty()) save_text(o->save_set, mocap::format_marker_set(result.set));
-    if (!o->report.empty()) save_text(o->report, json_text(parse_json(mocap::solve_report_json(result.report, true, 1)), 1, o->markers) + "\n");
+    if (!o->report.empty()) save_text(o->report, mocap::solve_report_json(result.report, true, 1) + "\n");
     if (o->json) {
-      print_json(parse_json(mocap::solve_report_json(result.report, false)), 2, o->markers);
+      print_text(mocap::solve_report_json(result.report, false));
     } else {
       std::printf("solved %d frames at %.0f frames/s: marker RMS %.1f mm mean, max %.1f mm%s\n", result.report.frames,
-                  result.report.frames_per_second, 1000 * result.report.mean_rms_error_m, 1000 * result.report.max_error_m,
-                  o->out.empty() ? "" : (", wrote " + o->out).c_str());
+                  result.report.frames_per_second, 1000 * result.report.mean_rms_error_m,
+                  1000 * result.report.max_error_m, o->out.empty() ? "" : (", wrote " + o->out).c_str());
     }
     return 0;
   };

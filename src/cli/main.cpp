@@ -28,7 +28,8 @@ int main(int argc, char** argv) {
   add("solve", "Motion capture: solve a skeleton's motion from marker trajectories (C3D/TRC)", animkit::cli::add_solve);
   add("demo", "Generate the built-in rigged, animated character (.glb + posed .obj)", animkit::cli::add_demo);
   add("render", "Draw a scene (one image, GIF or MP4) without a display", animkit::cli::add_render);
-  add("plot", "Plot curves as SVG/PNG: interpolants through knots, or a clip's tracks of a joint", animkit::cli::add_plot);
+  add("plot", "Plot curves as SVG/PNG: interpolants through knots, or a clip's tracks of a joint",
+      animkit::cli::add_plot);
   animkit::cli::require_finite_options(app);
   try {
     app.parse(argc, argv);

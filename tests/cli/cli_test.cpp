@@ -44,10 +44,10 @@ TEST(CliUsage, HelpOnEveryVerbExitsZero) {
 }
 
 TEST(CliUsage, UsageErrorsExitTwo) {
-  EXPECT_EQ(run_cli("").exit_code, 2);                                        // no verb
-  EXPECT_EQ(run_cli("explode").exit_code, 2);                                 // unknown verb
-  EXPECT_EQ(run_cli("info --frobnicate " + asset("Fox.glb")).exit_code, 2);   // unknown option
-  EXPECT_EQ(run_cli("info").exit_code, 2);                                    // missing FILE
+  EXPECT_EQ(run_cli("").exit_code, 2);                                          // no verb
+  EXPECT_EQ(run_cli("explode").exit_code, 2);                                   // unknown verb
+  EXPECT_EQ(run_cli("info --frobnicate " + asset("Fox.glb")).exit_code, 2);     // unknown option
+  EXPECT_EQ(run_cli("info").exit_code, 2);                                      // missing FILE
   EXPECT_EQ(run_cli("pose " + asset("Fox.glb") + " --time abc").exit_code, 2);  // not a number
   const test::CommandResult r = run_cli("explode");
   EXPECT_FALSE(r.err.empty()) << "usage errors say something on stderr";
@@ -132,12 +132,14 @@ TEST(CliPose, JsonFollowsTheContract) {
 }
 
 TEST(CliPose, StaticFileHasNullClip) {
-  const test::CommandResult r = run_cli("pose " + asset("MorphPrimitivesTest/MorphPrimitivesTest.gltf") + " --time 0 --json");
+  const test::CommandResult r =
+      run_cli("pose " + asset("MorphPrimitivesTest/MorphPrimitivesTest.gltf") + " --time 0 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = json::parse(r.out);
   EXPECT_TRUE(j["clip"].is_null());
   ASSERT_EQ(j["meshes"][0]["primitives"].size(), 2u);
-  EXPECT_EQ(j["meshes"][0]["primitives"][0]["positions"].size() + j["meshes"][0]["primitives"][1]["positions"].size(), 90u);
+  EXPECT_EQ(j["meshes"][0]["primitives"][0]["positions"].size() + j["meshes"][0]["primitives"][1]["positions"].size(),
+            90u);
 }
 
 TEST(CliPose, DefaultClipIsTheFirstAndLoopWraps) {
@@ -148,13 +150,15 @@ TEST(CliPose, DefaultClipIsTheFirstAndLoopWraps) {
   double worst = 0;
   for (size_t i = 0; i < a["nodes"].size(); ++i)
     for (int e = 0; e < 16; ++e)
-      worst = std::max(worst, std::abs(a["nodes"][i]["world"][e].get<double>() - b["nodes"][i]["world"][e].get<double>()));
+      worst =
+          std::max(worst, std::abs(a["nodes"][i]["world"][e].get<double>() - b["nodes"][i]["world"][e].get<double>()));
   EXPECT_LT(worst, 1e-4);
   const json c = json::parse(run_cli("pose " + asset("CesiumMan.glb") + " --time 2.458333 --json").out);
   double diff = 0;
   for (size_t i = 0; i < a["nodes"].size(); ++i)
     for (int e = 0; e < 16; ++e)
-      diff = std::max(diff, std::abs(a["nodes"][i]["world"][e].get<double>() - c["nodes"][i]["world"][e].get<double>()));
+      diff =
+          std::max(diff, std::abs(a["nodes"][i]["world"][e].get<double>() - c["nodes"][i]["world"][e].get<double>()));
   EXPECT_GT(diff, 1e-3) << "without --loop the time clamps to the last key";
 }
 
@@ -172,7 +176,8 @@ TEST(CliPose, OutWritesAnObjWithTheRightVertexCount) {
   const json j = json::parse(run_cli("pose " + asset("CesiumMan.glb") + " --time 1 --json").out);
   std::istringstream in(obj);
   std::string line;
-  while (std::getline(in, line) && line.rfind("v ", 0) != 0) {}
+  while (std::getline(in, line) && line.rfind("v ", 0) != 0) {
+  }
   float x, y, z;
   ASSERT_EQ(std::sscanf(line.c_str(), "v %f %f %f", &x, &y, &z), 3);
   const json& p = j["meshes"][0]["primitives"][0]["positions"];
@@ -200,14 +205,16 @@ TEST(CliSkinning, EveryVerbThatPosesAMeshTakesIt) {
   }
   EXPECT_GT(dqs_vs_lbs, 1e-4);  // the methods differ where joints blend
   EXPECT_GT(rigid_vs_lbs, 1e-4);
-  const test::CommandResult ik = run_cli("ik " + cesium + " --target Skeleton_arm_joint_L__2_=0.3,0.2,1.0 --skinning dqs --out " +
-                                         shell_quote(dir.file("ik.obj")));
+  const test::CommandResult ik =
+      run_cli("ik " + cesium + " --target Skeleton_arm_joint_L__2_=0.3,0.2,1.0 --skinning dqs --out " +
+              shell_quote(dir.file("ik.obj")));
   EXPECT_EQ(ik.exit_code, 0) << ik.err;
   EXPECT_EQ(count_lines_starting(test::read_text(dir.file("ik.obj")), "v "), 3273u);
   const test::CommandResult demo = run_cli("demo --out " + shell_quote(dir.file("demo")) + " --skinning dqs --json");
   EXPECT_EQ(demo.exit_code, 0) << demo.err;
-  for (const std::string& verb : {"pose " + cesium + " --time 0", "render " + cesium + " --out " + shell_quote(dir.file("x.png")),
-                                  "ik " + cesium + " --target a=1,2,3", "demo --out " + shell_quote(dir.file("d2"))})
+  for (const std::string& verb :
+       {"pose " + cesium + " --time 0", "render " + cesium + " --out " + shell_quote(dir.file("x.png")),
+        "ik " + cesium + " --target a=1,2,3", "demo --out " + shell_quote(dir.file("d2"))})
     EXPECT_EQ(run_cli(verb + " --skinning blend").exit_code, 2) << verb;
 }
 
@@ -230,7 +237,8 @@ TEST(CliErrors, BadGlbWritesNoOutput) {
   const std::string bad = dir.file("bad.glb");
   test::write_bytes(bad, std::vector<unsigned char>(bytes.begin(), bytes.begin() + bytes.size() / 2));
   const std::string out = dir.file("out.obj");
-  expect_failure("pose " + shell_quote(bad) + " --time 0 --out " + shell_quote(out), dir, {bad + ": byte 8: ", "truncated"});
+  expect_failure("pose " + shell_quote(bad) + " --time 0 --out " + shell_quote(out), dir,
+                 {bad + ": byte 8: ", "truncated"});
   EXPECT_FALSE(test::fs::exists(out));
   expect_failure("info " + shell_quote(bad), dir, {bad + ": byte 8: "});
 }
@@ -281,8 +289,8 @@ TEST(CliDemo, WritesTheGlbFourObjsAndAGif) {
   std::vector<std::string> files;
   for (const auto& e : test::fs::directory_iterator(out)) files.push_back(e.path().filename().string());
   std::sort(files.begin(), files.end());
-  EXPECT_EQ(files, (std::vector<std::string>{"character.gif", "character.glb", "character_t0.00.obj", "character_t0.25.obj",
-                                             "character_t0.50.obj", "character_t0.75.obj"}));
+  EXPECT_EQ(files, (std::vector<std::string>{"character.gif", "character.glb", "character_t0.00.obj",
+                                             "character_t0.25.obj", "character_t0.50.obj", "character_t0.75.obj"}));
   const json j = json::parse(r.out);
   EXPECT_EQ(j["obj"].size(), 4u);
   EXPECT_GE(j["joints"].get<int>(), 15);

@@ -30,8 +30,9 @@ void write_cube(const std::string& path, double scale) {
 TEST(Outputs, SolveWritesNothingWhenItsReportFails) {
   TempDir d;
   const std::string dir = shared_path("data/markers/opensim/arm26/");
-  const std::string cmd = "solve " + shell_quote(dir + "arm26_elbow_flex.trc") + " --skeleton " + shell_quote(dir + "arm26.osim") +
-                          " --out " + shell_quote(d.file("motion.bvh")) + " --save-markerset " + shell_quote(d.file("set.json"));
+  const std::string cmd = "solve " + shell_quote(dir + "arm26_elbow_flex.trc") + " --skeleton " +
+                          shell_quote(dir + "arm26.osim") + " --out " + shell_quote(d.file("motion.bvh")) +
+                          " --save-markerset " + shell_quote(d.file("set.json"));
   const CommandResult bad = run_cli(cmd + " --report " + shell_quote(d.file("no/such/dir/report.json")));
   EXPECT_EQ(bad.exit_code, 1) << bad.err;
   EXPECT_TRUE(contains(bad.err, "report.json")) << bad.err;
@@ -46,8 +47,9 @@ TEST(Outputs, CageWritesNoWeightsWhenItsMeshOutputFails) {
   write_cube(d.file("mesh.obj"), 0.5);
   write_cube(d.file("cage.obj"), 1.0);
   write_cube(d.file("moved.obj"), 1.5);
-  const std::string base = "cage " + shell_quote(d.file("mesh.obj")) + " --cage " + shell_quote(d.file("cage.obj")) + " --deformed-cage " +
-                           shell_quote(d.file("moved.obj")) + " --weights-out " + shell_quote(d.file("w.bin"));
+  const std::string base = "cage " + shell_quote(d.file("mesh.obj")) + " --cage " + shell_quote(d.file("cage.obj")) +
+                           " --deformed-cage " + shell_quote(d.file("moved.obj")) + " --weights-out " +
+                           shell_quote(d.file("w.bin"));
   const CommandResult bad = run_cli(base + " --out " + shell_quote(d.file("missing/out.obj")));
   EXPECT_EQ(bad.exit_code, 1) << bad.err;
   EXPECT_EQ(tree(d), (std::vector<std::string>{"cage.obj", "mesh.obj", "moved.obj"}));
@@ -64,8 +66,8 @@ TEST(Outputs, DemoWritesNothingWhenItsGifFails) {
   const std::string fake = d.file("fake-ffmpeg");
   write_text(fake, "#!/bin/sh\ncat >/dev/null\nexit 3\n");
   fs::permissions(fake, fs::perms::owner_all);
-  const CommandResult r = run_command("ANIMKIT_FFMPEG=" + shell_quote(fake) + " " + shell_quote(cli_path()) + " demo --out " +
-                                      shell_quote(d.file("out")));
+  const CommandResult r = run_command("ANIMKIT_FFMPEG=" + shell_quote(fake) + " " + shell_quote(cli_path()) +
+                                      " demo --out " + shell_quote(d.file("out")));
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_TRUE(contains(r.err, "character.gif")) << r.err;
   std::vector<std::string> left = tree(d);
@@ -80,7 +82,8 @@ TEST(Outputs, PoseWritesNoObjWhenTheJsonCannotBeWritten) {
   j["nodes"][1]["scale"] = {3e38, 3e38, 3e38};
   j["nodes"][2]["scale"] = {3e38, 3e38, 3e38};
   write_json(d.file("big.gltf"), j);
-  const CommandResult r = run_cli("pose " + shell_quote(d.file("big.gltf")) + " --time 0 --json --out " + shell_quote(d.file("posed.obj")));
+  const CommandResult r =
+      run_cli("pose " + shell_quote(d.file("big.gltf")) + " --time 0 --json --out " + shell_quote(d.file("posed.obj")));
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_TRUE(contains(r.err, "big.gltf")) << r.err;
   EXPECT_TRUE(contains(r.err, "not finite")) << r.err;

@@ -146,10 +146,10 @@ TEST(CubicSplineSampler, MatchesTheSpecFormulaByHand) {
   for (float t : {1.0f, 1.5f, 2.0f, 2.6f, 3.0f}) {
     const float s = (t - 1) / td;
     const float s2 = s * s, s3 = s2 * s;
-    const Vec3 expected = (2 * s3 - 3 * s2 + 1) * v0 + td * (s3 - 2 * s2 + s) * b0 + (-2 * s3 + 3 * s2) * v1 +
-                          td * (s3 - s2) * a1;
-    EXPECT_TRUE(sample3(tr, t).isApprox(expected, 1e-5f)) << "t = " << t << ": " << sample3(tr, t).transpose()
-                                                          << " expected " << expected.transpose();
+    const Vec3 expected =
+        (2 * s3 - 3 * s2 + 1) * v0 + td * (s3 - 2 * s2 + s) * b0 + (-2 * s3 + 3 * s2) * v1 + td * (s3 - s2) * a1;
+    EXPECT_TRUE(sample3(tr, t).isApprox(expected, 1e-5f))
+        << "t = " << t << ": " << sample3(tr, t).transpose() << " expected " << expected.transpose();
   }
   // At the midpoint the hand value is 0.5 v0 + 0.25 b0 + 0.5 v1 − 0.25 a1.
   const Vec3 mid = 0.5f * v0 + 0.25f * b0 + 0.5f * v1 - 0.25f * a1;
@@ -173,7 +173,12 @@ TEST(CubicSplineSampler, RotationIsNormalised) {
   const float tan[4] = {0, 0, 0.5f, 0};
   auto push = [&](const float* p) { tr.values.insert(tr.values.end(), p, p + 4); };
   const float v0[4] = {q0.x(), q0.y(), q0.z(), q0.w()}, v1[4] = {q1.x(), q1.y(), q1.z(), q1.w()};
-  push(tan); push(v0); push(tan); push(tan); push(v1); push(tan);
+  push(tan);
+  push(v0);
+  push(tan);
+  push(tan);
+  push(v1);
+  push(tan);
   for (float t : {0.1f, 0.5f, 0.9f}) EXPECT_NEAR(sample_q(tr, t).norm(), 1, 1e-6f);
 }
 
@@ -214,10 +219,10 @@ TEST(Looping, ClipLocalTimeWraps) {
   EXPECT_FLOAT_EQ(clip_local_time(c, 1.5f, Extrapolation::Loop), 1.5f);
   EXPECT_FLOAT_EQ(clip_local_time(c, 3.5f, Extrapolation::Loop), 1.5f);
   EXPECT_FLOAT_EQ(clip_local_time(c, 6.25f, Extrapolation::Loop), 2.25f);
-  EXPECT_FLOAT_EQ(clip_local_time(c, 0.5f, Extrapolation::Loop), 2.5f);   // before the start wraps upwards
+  EXPECT_FLOAT_EQ(clip_local_time(c, 0.5f, Extrapolation::Loop), 2.5f);  // before the start wraps upwards
   EXPECT_FLOAT_EQ(clip_local_time(c, -2.0f, Extrapolation::Loop), 2.0f);
-  EXPECT_FLOAT_EQ(clip_local_time(c, 1.0f, Extrapolation::Loop), 1.0f);   // the start itself
-  EXPECT_FLOAT_EQ(clip_local_time(c, 3.0f, Extrapolation::Loop), 3.0f);   // the end shows the last key
+  EXPECT_FLOAT_EQ(clip_local_time(c, 1.0f, Extrapolation::Loop), 1.0f);  // the start itself
+  EXPECT_FLOAT_EQ(clip_local_time(c, 3.0f, Extrapolation::Loop), 3.0f);  // the end shows the last key
   EXPECT_FLOAT_EQ(clip_local_time(c, 5.0f, Extrapolation::Loop), 3.0f);
   for (float t = -5; t < 9; t += 0.37f) {
     const float u = clip_local_time(c, t, Extrapolation::Loop);

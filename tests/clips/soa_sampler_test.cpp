@@ -48,7 +48,9 @@ Clip mixed_clip(unsigned seed, int joints) {
       Track tr;
       tr.target = j;
       tr.path = TrackPath::Translation;
-      tr.interpolation = kind == 1 ? Interpolation::Step : kind == 2 ? Interpolation::CubicSpline : Interpolation::Linear;
+      tr.interpolation = kind == 1   ? Interpolation::Step
+                         : kind == 2 ? Interpolation::CubicSpline
+                                     : Interpolation::Linear;
       tr.width = 3;
       tr.times = key_times(rng, std::max(n, 2), start(rng), 0.005f, 0.2f);
       if (kind == 5) tr.times.resize(1);
@@ -60,7 +62,9 @@ Clip mixed_clip(unsigned seed, int joints) {
       Track tr;
       tr.target = j;
       tr.path = TrackPath::Rotation;
-      tr.interpolation = kind == 3 ? Interpolation::Step : kind == 4 ? Interpolation::CubicSpline : Interpolation::Linear;
+      tr.interpolation = kind == 3   ? Interpolation::Step
+                         : kind == 4 ? Interpolation::CubicSpline
+                                     : Interpolation::Linear;
       tr.width = 4;
       tr.times = key_times(rng, n, start(rng), 0.01f, 0.3f);
       Quat q = random_quat(rng);
@@ -69,9 +73,9 @@ Clip mixed_clip(unsigned seed, int joints) {
         const int reps = tr.interpolation == Interpolation::CubicSpline ? 3 : 1;
         for (int r = 0; r < reps; ++r) {
           Quat e = q;
-          if (k % 5 == 3) e.coeffs() = -e.coeffs();          // the other hemisphere
-          if (j % 7 == 2) e.coeffs() *= 0.5f + unit(rng);    // rough keys (not unit length)
-          if (reps == 3 && r != 1) e.coeffs() *= 0.1f;       // tangents
+          if (k % 5 == 3) e.coeffs() = -e.coeffs();        // the other hemisphere
+          if (j % 7 == 2) e.coeffs() *= 0.5f + unit(rng);  // rough keys (not unit length)
+          if (reps == 3 && r != 1) e.coeffs() *= 0.1f;     // tangents
           tr.values.insert(tr.values.end(), {e.x(), e.y(), e.z(), e.w()});
         }
         const Eigen::Vector3f axis = Eigen::Vector3f(val(rng), val(rng), val(rng)).normalized();
@@ -194,8 +198,7 @@ TEST_P(SoaSampler, ExactlyAtEveryKeyAndJustBesideIt) {
   const Clip c = mixed_clip(4, 20);
   std::vector<float> times;
   for (const Track& tr : c.tracks)
-    for (float k : tr.times)
-      times.insert(times.end(), {k, std::nextafter(k, -1e9f), std::nextafter(k, 1e9f)});
+    for (float k : tr.times) times.insert(times.end(), {k, std::nextafter(k, -1e9f), std::nextafter(k, 1e9f)});
   std::sort(times.begin(), times.end());
   expect_matches_reference(c, 20, times, Extrapolation::Clamp, GetParam());  // forward
   std::reverse(times.begin(), times.end());
@@ -253,7 +256,8 @@ INSTANTIATE_TEST_SUITE_P(Kernels, SoaSampler, ::testing::Values(true, false),
                          [](const auto& info) { return info.param ? "AVX512" : "Portable"; });
 
 // The branch-free slerp against exact double-precision slerp over every arc, 0° to 179.5° between
-// the keys (at 180° the shorter arc is undefined) (the wide ones split at their midpoint), both hemispheres, s over [0, 1].
+// the keys (at 180° the shorter arc is undefined; the wide ones split at their midpoint), both
+// hemispheres, s over [0, 1].
 TEST(SoaSamplerSlerp, WithinOneMicroradianOfExactSlerpOverEveryArc) {
   std::mt19937 rng(3);
   for (bool avx512 : {true, false}) {
@@ -316,7 +320,7 @@ TEST(SoaSamplerKeys, KeysAndStepsAreReproducedExactly) {
     EXPECT_EQ(at(1.5f, j), Vec3(7, -8, 9));
     EXPECT_EQ(at(99, j), Vec3(7, -8, 9));
   }
-  EXPECT_EQ(at(1.25f, 1), Vec3(-4, 5, 6));                  // STEP holds
+  EXPECT_EQ(at(1.25f, 1), Vec3(-4, 5, 6));                      // STEP holds
   EXPECT_TRUE(at(1.25f, 0).isApprox(Vec3(1.5f, -1.5f, 7.5f)));  // LINEAR halfway
 }
 

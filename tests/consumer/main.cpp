@@ -71,7 +71,8 @@ int main(int argc, char** argv) {
     expect(q.allFinite(), "IK configuration finite");
     expect(r.status == ik::Status::Converged && r.errors[0].position < 1e-4, "IK reaches the target");
     std::printf("consumer: animkit %s: %d joints, %lld vertices, IK %s (error %.2e)\n", version_string,
-                scene.skeleton.size(), static_cast<long long>(p1.rows()), ik::to_string(r.status), r.errors[0].position);
+                scene.skeleton.size(), static_cast<long long>(p1.rows()), ik::to_string(r.status),
+                r.errors[0].position);
 
 #ifdef CONSUMER_FULL
     // Render: a small still of the character mid-clip.

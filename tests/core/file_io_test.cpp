@@ -39,8 +39,8 @@ TEST(FileIo, LargeWritesArriveWhole) {
   std::string big(3 << 20, 'x');
   for (size_t i = 0; i < big.size(); i += 4096) big[i] = static_cast<char>('a' + (i / 4096) % 26);
   write_file_atomic(d.file("big.bin"), [&](std::ostream& out) {
-    out.write(big.data(), 100);             // buffered
-    out.write(big.data() + 100, 1 << 20);   // larger than the buffer: written through
+    out.write(big.data(), 100);            // buffered
+    out.write(big.data() + 100, 1 << 20);  // larger than the buffer: written through
     out << big.substr(100 + (1 << 20));
   });
   EXPECT_EQ(read_text(d.file("big.bin")), big);
@@ -99,7 +99,8 @@ TEST(FileIo, TemporariesAreNewFilesEvenWhenNamesAreTaken) {
 }
 
 TEST(FileIo, UnwritableDirectoryNamesTheOutput) {
-  expect_input_error([] { write_text_atomic("/nonexistent-dir/animkit/out.txt", "x"); }, {"/nonexistent-dir/animkit/out.txt", "cannot write"});
+  expect_input_error([] { write_text_atomic("/nonexistent-dir/animkit/out.txt", "x"); },
+                     {"/nonexistent-dir/animkit/out.txt", "cannot write"});
 }
 
 TEST(FileIo, ReadingRefusesDirectoriesAndSpecialFiles) {

@@ -14,14 +14,14 @@ namespace {
 
 TEST(Text, Utf8Validation) {
   EXPECT_TRUE(is_valid_utf8("Hips"));
-  EXPECT_TRUE(is_valid_utf8("Gel\xc3\xa9nk"));        // é
-  EXPECT_TRUE(is_valid_utf8("\xe2\x82\xac"));          // €
-  EXPECT_TRUE(is_valid_utf8("\xf0\x9f\x98\x80"));      // U+1F600
-  EXPECT_FALSE(is_valid_utf8("Gel\xe9nk"));            // Latin-1 é
-  EXPECT_FALSE(is_valid_utf8("\xc0\xaf"));             // overlong '/'
-  EXPECT_FALSE(is_valid_utf8("\xed\xa0\x80"));         // a surrogate
-  EXPECT_FALSE(is_valid_utf8("\xf4\x90\x80\x80"));     // beyond U+10FFFF
-  EXPECT_FALSE(is_valid_utf8("\xe2\x82"));             // cut short
+  EXPECT_TRUE(is_valid_utf8("Gel\xc3\xa9nk"));      // é
+  EXPECT_TRUE(is_valid_utf8("\xe2\x82\xac"));       // €
+  EXPECT_TRUE(is_valid_utf8("\xf0\x9f\x98\x80"));   // U+1F600
+  EXPECT_FALSE(is_valid_utf8("Gel\xe9nk"));         // Latin-1 é
+  EXPECT_FALSE(is_valid_utf8("\xc0\xaf"));          // overlong '/'
+  EXPECT_FALSE(is_valid_utf8("\xed\xa0\x80"));      // a surrogate
+  EXPECT_FALSE(is_valid_utf8("\xf4\x90\x80\x80"));  // beyond U+10FFFF
+  EXPECT_FALSE(is_valid_utf8("\xe2\x82"));          // cut short
 }
 
 TEST(Text, Latin1IsTranscodedOneToOne) {
@@ -43,7 +43,11 @@ TEST(Text, ReportWarnsOncePerFileNamingTheFirstPlace) {
   {
     LegacyTextReport r("take.bvh");
     EXPECT_EQ(r("Hips", "line 3"), "Hips");
-    EXPECT_EQ(r("H\xfc" "fte", "line 9"), "H\xc3\xbc" "fte");
+    EXPECT_EQ(r("H\xfc"
+                "fte",
+                "line 9"),
+              "H\xc3\xbc"
+              "fte");
     r("Schl\xfcsselbein", "line 20");
   }
   ASSERT_EQ(w.messages().size(), 1u);
@@ -82,9 +86,10 @@ TEST(Parallel, EveryItemOnceAndExceptionsArrive) {
     for (size_t i = b; i < e; ++i) hits[i]++;
   });
   for (auto& h : hits) EXPECT_EQ(h.load(), 1);
-  EXPECT_THROW(parallel_ranges(1000, 3, 1, [](size_t b, size_t) {
-                 if (b > 0) throw std::runtime_error("range failed");
-               }),
+  EXPECT_THROW(parallel_ranges(1000, 3, 1,
+                               [](size_t b, size_t) {
+                                 if (b > 0) throw std::runtime_error("range failed");
+                               }),
                std::runtime_error);
   EXPECT_EQ(resolve_thread_count(100000), limits::kMaxThreads);
   EXPECT_GE(resolve_thread_count(0), 1);

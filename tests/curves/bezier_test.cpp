@@ -26,9 +26,9 @@ TEST(Bezier, DerivativesMatchFiniteDifferences) {
   const double h = 1e-6;
   for (double u = 0.05; u < 1; u += 0.1) {
     EXPECT_LT((bezier_derivative(B, u) - (bezier_point(B, u + h) - bezier_point(B, u - h)) / (2 * h)).norm(), 1e-8);
-    EXPECT_LT((bezier_second_derivative(B, u) - (bezier_derivative(B, u + h) - bezier_derivative(B, u - h)) / (2 * h))
-                  .norm(),
-              1e-7);
+    EXPECT_LT(
+        (bezier_second_derivative(B, u) - (bezier_derivative(B, u + h) - bezier_derivative(B, u - h)) / (2 * h)).norm(),
+        1e-7);
   }
 }
 

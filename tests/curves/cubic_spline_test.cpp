@@ -49,7 +49,8 @@ TEST(NaturalSpline, InterpolatesZeroEndCurvatureAndC2) {
     const double xl = t[i] - eps, xr = t[i] + eps;
     EXPECT_NEAR(s.value(xl)[0], s.value(xr)[0], 1e-5);
     EXPECT_NEAR(s.derivative(xl)[0], s.derivative(xr)[0], 1e-4);
-    EXPECT_NEAR(s.second_derivative(xl)[0], s.second_derivative(xr)[0], 1e-3 * (1 + std::abs(s.second_derivative(xr)[0])));
+    EXPECT_NEAR(s.second_derivative(xl)[0], s.second_derivative(xr)[0],
+                1e-3 * (1 + std::abs(s.second_derivative(xr)[0])));
   }
 }
 
@@ -68,7 +69,8 @@ TEST(NaturalSpline, SlopesSolveTheDenseSystem) {
     if (i > 0) A(i, i - 1) = rl;
     if (i + 1 < n) A(i, i + 1) = rr;
     for (int k = 0; k < 2; ++k)
-      rhs(i, k) = 3 * ((i > 0 ? rl * rl * (y(i, k) - y(i - 1, k)) : 0.0) + (i + 1 < n ? rr * rr * (y(i + 1, k) - y(i, k)) : 0.0));
+      rhs(i, k) = 3 * ((i > 0 ? rl * rl * (y(i, k) - y(i - 1, k)) : 0.0) +
+                       (i + 1 < n ? rr * rr * (y(i + 1, k) - y(i, k)) : 0.0));
   }
   const Eigen::MatrixXd ref = A.partialPivLu().solve(rhs);
   const Eigen::MatrixXd m = natural_spline_slopes(t, y);
@@ -98,7 +100,8 @@ TEST(NaturalSpline, ScalarFastPathMatchesGenericSolverOnManyKnots) {
   for (int i = 0; i < n; ++i) {
     const double rl = i > 0 ? 1.0 / (t[i] - t[i - 1]) : 0.0, rr = i + 1 < n ? 1.0 / (t[i + 1] - t[i]) : 0.0;
     a[i] = rl, b[i] = 2 * (rl + rr), c[i] = rr;
-    rhs(i, 0) = 3 * ((i > 0 ? rl * rl * (y(i, 0) - y(i - 1, 0)) : 0.0) + (i + 1 < n ? rr * rr * (y(i + 1, 0) - y(i, 0)) : 0.0));
+    rhs(i, 0) =
+        3 * ((i > 0 ? rl * rl * (y(i, 0) - y(i - 1, 0)) : 0.0) + (i + 1 < n ? rr * rr * (y(i + 1, 0) - y(i, 0)) : 0.0));
   }
   const Eigen::MatrixXd ref = solve_tridiagonal<double>(a, b, c, rhs);
   Eigen::MatrixXd m;

@@ -30,13 +30,13 @@ TEST(Hermite, SeparateInAndOutTangents) {
   t << 0, 1, 3;
   Eigen::MatrixXd p(3, 1), in(3, 1), out(3, 1);
   p << 0, 1, 0;
-  in << 9, 2, -1;  // in[0] is never used inside the range
+  in << 9, 2, -1;   // in[0] is never used inside the range
   out << 1, -3, 7;  // out[2] is never used inside the range
   const HermiteSpline s(t, p, in, out);
   EXPECT_NEAR(s.derivative(0)[0], 1, 1e-13);
   EXPECT_NEAR(s.derivative(1 - 1e-9)[0], 2, 1e-6);  // end of segment 0: in_1
-  EXPECT_NEAR(s.derivative(1)[0], -3, 1e-13);        // start of segment 1: out_1
-  EXPECT_NEAR(s.derivative(3)[0], -1, 1e-13);        // last knot: in_2
+  EXPECT_NEAR(s.derivative(1)[0], -3, 1e-13);       // start of segment 1: out_1
+  EXPECT_NEAR(s.derivative(3)[0], -1, 1e-13);       // last knot: in_2
   EXPECT_EQ(s.in_tangents()(1, 0), 2);
   EXPECT_EQ(s.out_tangents()(1, 0), -3);
 }

@@ -105,8 +105,7 @@ TEST(QuaternionSpline, AngularVelocityMatchesFiniteDifferences) {
   const QuaternionSpline s(t, random_track(5, rng));
   const double eps = 1e-6;
   for (double x = t[0] + 0.01; x < t[4] - 0.01; x += 0.037) {
-    const Vector3d fd =
-        quat_log(Quaterniond(s.value(x - eps).conjugate() * s.value(x + eps))) / (2 * eps);
+    const Vector3d fd = quat_log(Quaterniond(s.value(x - eps).conjugate() * s.value(x + eps))) / (2 * eps);
     EXPECT_LT((fd - s.angular_velocity(x)).norm(), 1e-6 * (1 + fd.norm())) << x;
   }
 }

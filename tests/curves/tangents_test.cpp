@@ -115,10 +115,13 @@ TEST(Tangents, BadInputThrows) {
   test::expect_input_error([&] { catmull_rom_tangents(t, Eigen::MatrixXd::Zero(1, 1)); }, {"at least 2"});
   Eigen::VectorXd t3(3);
   t3 << 0, 1, 2;
-  test::expect_input_error([&] { kochanek_bartels_tangents(t3, Eigen::MatrixXd::Zero(3, 1), std::vector<KbParams>(2)); },
-                           {"params", "2 parameter sets for 3 knots"});
   test::expect_input_error(
-      [&] { kochanek_bartels_tangents(t3, Eigen::MatrixXd::Zero(3, 1), KbParams{0, std::nan(""), 0}); },
+      [&] { kochanek_bartels_tangents(t3, Eigen::MatrixXd::Zero(3, 1), std::vector<KbParams>(2)); },
+      {"params", "2 parameter sets for 3 knots"});
+  test::expect_input_error(
+      [&] {
+        kochanek_bartels_tangents(t3, Eigen::MatrixXd::Zero(3, 1), KbParams{0, std::nan(""), 0});
+      },
       {"continuity", "not finite"});
 }
 

@@ -14,12 +14,12 @@
 namespace animkit {
 namespace {
 
+using animkit::box_cage;
 using test::affine;
 using test::asset_points;
-using animkit::box_cage;
-using test::enclosing_box;
 using test::cesium_in_box;
 using test::diagonal;
+using test::enclosing_box;
 using test::Rig;
 
 // A generic affine map with a non-trivial linear part (shear, anisotropic scale, rotation).
@@ -94,7 +94,8 @@ TEST(MeanValueCoordinates, InterpolatesCageVerticesEdgesAndFaces) {
     double a = u(rng), b = u(rng) * (1 - a);
     const Eigen::Vector3d on_face(a, b, 1 - a - b), on_edge(0.3, 0.7, 0);
     for (const Eigen::Vector3d& c : {on_face, on_edge}) {
-      P.row(bary.size()) = c[0] * r.cage.row(r.faces(f, 0)) + c[1] * r.cage.row(r.faces(f, 1)) + c[2] * r.cage.row(r.faces(f, 2));
+      P.row(bary.size()) =
+          c[0] * r.cage.row(r.faces(f, 0)) + c[1] * r.cage.row(r.faces(f, 1)) + c[2] * r.cage.row(r.faces(f, 2));
       bary.push_back(c);
     }
   }
@@ -150,7 +151,8 @@ TEST(GreenCoordinates, ReproduceIdentityRotationsAndUniformScalings) {
   for (double s : {1.0, 0.25, 3.0}) {
     const Eigen::Matrix3d A = s * R;
     const CagePoints expected = affine(r.mesh, A, t);
-    EXPECT_LT(max_row_distance(deform(w, r, affine(r.cage, A, t)), expected), 1e-9 * diagonal(expected)) << "scale " << s;
+    EXPECT_LT(max_row_distance(deform(w, r, affine(r.cage, A, t)), expected), 1e-9 * diagonal(expected))
+        << "scale " << s;
   }
 }
 

@@ -83,8 +83,9 @@ TEST(DualQuaternionSkinning, SingleInfluenceEqualsTheJointMatrix) {
   std::uniform_real_distribution<float> u(-1, 1);
   std::vector<SkinMatrix> mats;
   for (int j = 0; j < 16; ++j)
-    mats.push_back(SkinMatrix::from(rigid(Vec3(u(rng), u(rng), u(rng)) * 3,
-                                          Quat(Eigen::AngleAxisf(u(rng) * kPi, Vec3(u(rng), u(rng), 1).normalized())))));
+    mats.push_back(
+        SkinMatrix::from(rigid(Vec3(u(rng), u(rng), u(rng)) * 3,
+                               Quat(Eigen::AngleAxisf(u(rng) * kPi, Vec3(u(rng), u(rng), 1).normalized())))));
   const std::vector<DualQuat> pal = dq_palette(mats);
   Verts v(500, 16, 4);
   for (size_t i = 0; i < 500; ++i) {
@@ -95,7 +96,9 @@ TEST(DualQuaternionSkinning, SingleInfluenceEqualsTheJointMatrix) {
   for (size_t i = 0; i < 500; ++i) {
     const Mat4 M = mats[v.J[4 * i]].to_mat4();
     const Eigen::Vector3f p(v.P[3 * i], v.P[3 * i + 1], v.P[3 * i + 2]);
-    EXPECT_LT((Eigen::Vector3f(v.PO[3 * i], v.PO[3 * i + 1], v.PO[3 * i + 2]) - (M.block<3, 3>(0, 0) * p + M.block<3, 1>(0, 3))).norm(),
+    EXPECT_LT((Eigen::Vector3f(v.PO[3 * i], v.PO[3 * i + 1], v.PO[3 * i + 2]) -
+               (M.block<3, 3>(0, 0) * p + M.block<3, 1>(0, 3)))
+                  .norm(),
               5e-6f);
   }
 }
@@ -147,7 +150,8 @@ struct Cylinder {
     P.insert(P.end(), {2, 0, 0});
     auto id = [&](int r, int s) { return static_cast<uint32_t>(r * segs + (s % segs)); };
     for (int r = 0; r < rings; ++r)
-      for (int s = 0; s < segs; ++s) tris.insert(tris.end(), {id(r, s), id(r + 1, s + 1), id(r + 1, s), id(r, s), id(r, s + 1), id(r + 1, s + 1)});
+      for (int s = 0; s < segs; ++s)
+        tris.insert(tris.end(), {id(r, s), id(r + 1, s + 1), id(r + 1, s), id(r, s), id(r, s + 1), id(r + 1, s + 1)});
     for (int s = 0; s < segs; ++s) {
       tris.insert(tris.end(), {c0, id(0, s + 1), id(0, s)});
       tris.insert(tris.end(), {c0 + 1, id(rings, s), id(rings, s + 1)});
@@ -215,8 +219,11 @@ TEST(DualQuaternionSkinning, ScaledJointsTwoPhaseAndMirrorsRejected) {
     ASSERT_TRUE(v.job(pal, st).run());
     const Eigen::Matrix3f NM = M.block<3, 3>(0, 0).inverse().transpose();
     for (size_t i = 0; i < 300; ++i) {
-      const Eigen::Vector3f p(v.P[3 * i], v.P[3 * i + 1], v.P[3 * i + 2]), n(v.N[3 * i], v.N[3 * i + 1], v.N[3 * i + 2]);
-      EXPECT_LT((Eigen::Vector3f(v.PO[3 * i], v.PO[3 * i + 1], v.PO[3 * i + 2]) - (M.block<3, 3>(0, 0) * p + M.block<3, 1>(0, 3))).norm(),
+      const Eigen::Vector3f p(v.P[3 * i], v.P[3 * i + 1], v.P[3 * i + 2]),
+          n(v.N[3 * i], v.N[3 * i + 1], v.N[3 * i + 2]);
+      EXPECT_LT((Eigen::Vector3f(v.PO[3 * i], v.PO[3 * i + 1], v.PO[3 * i + 2]) -
+                 (M.block<3, 3>(0, 0) * p + M.block<3, 1>(0, 3)))
+                    .norm(),
                 1e-5f);
       const Eigen::Vector3f got = Eigen::Vector3f(v.NO[3 * i], v.NO[3 * i + 1], v.NO[3 * i + 2]).normalized();
       EXPECT_LT((got - (NM * n).normalized()).norm(), 1e-5f);
@@ -237,7 +244,8 @@ TEST(DualQuaternionSkinning, ValidateAndThreads) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<float> u(-1, 1);
   for (int j = 0; j < 30; ++j)
-    mats.push_back(SkinMatrix::from(rigid(Vec3(u(rng), u(rng), u(rng)), Quat(Eigen::AngleAxisf(3 * u(rng), Vec3(u(rng), 1, u(rng)).normalized())))));
+    mats.push_back(SkinMatrix::from(rigid(Vec3(u(rng), u(rng), u(rng)),
+                                          Quat(Eigen::AngleAxisf(3 * u(rng), Vec3(u(rng), 1, u(rng)).normalized())))));
   const std::vector<DualQuat> pal = dq_palette(mats);
   Verts a(20000, 30, 12), b(20000, 30, 12);
   ASSERT_TRUE(a.job(pal).run());
@@ -302,7 +310,6 @@ TEST(DualQuaternionSkinning, SelectableOnThePoseCommandLine) {
   EXPECT_EQ(test::run_cli("pose " + file + " --time 1 --skinning rigid --json").exit_code, 0);
   EXPECT_EQ(test::run_cli("pose " + file + " --time 1 --skinning cor").exit_code, 2);
 }
-
 
 // --- The dispatched kernel against the portable one -----------------------------------------
 // On a CPU with AVX-512, Run sends rigid 4-influence jobs with palettes of up to 64 joints to

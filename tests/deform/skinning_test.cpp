@@ -382,7 +382,6 @@ TEST(RunPartial, RangeRunsTouchOnlyTheirVertices) {
   EXPECT_FALSE(std::isnan(d.PO[27]));
 }
 
-
 // --- The dispatched kernel against the portable one -----------------------------------------
 // On a CPU with AVX-512, Run dispatches 4-influence jobs to the hand-written kernel;
 // detail::run_skinning_scalar runs the portable kernels whatever the CPU. They must agree to

@@ -24,8 +24,8 @@ using Eigen::Quaterniond;
 using Eigen::Vector3d;
 using Eigen::VectorXd;
 
-const Solver kIterative[] = {Solver::DampedLeastSquares, Solver::JacobianTranspose, Solver::GradientDescent, Solver::CCD,
-                             Solver::FABRIK};
+const Solver kIterative[] = {Solver::DampedLeastSquares, Solver::JacobianTranspose, Solver::GradientDescent,
+                             Solver::CCD, Solver::FABRIK};
 
 /// A planar arm in the XY plane: hinges about Z with links along X of the given lengths, and
 /// a fixed "tip" at the end of the last link.
@@ -110,8 +110,10 @@ VectorXd some_configuration(const Model& m, std::uint64_t seed) {
   std::vector<unsigned char> none(m.nv, 0);
   random_configuration(m, rng, m.neutral, none, q);
   for (const Joint& j : m.joints)
-    if (j.type == JointType::Free) q.segment<3>(j.iq) = Vector3d(0.3, -0.2, 0.5);
-    else if (j.type == JointType::Slide) q[j.iq] = 0.15;
+    if (j.type == JointType::Free)
+      q.segment<3>(j.iq) = Vector3d(0.3, -0.2, 0.5);
+    else if (j.type == JointType::Slide)
+      q[j.iq] = 0.15;
   return q;
 }
 
@@ -160,8 +162,10 @@ TEST(IkKinematics, JacobianMatchesFiniteDifferencesForEveryJointType) {
       forward_kinematics(m, q1, ws);
       const Vector3d dx = (effector_position(ws, e) - x0) / h;
       const Vector3d dw = log_rotation(ws.R[e.joint] * R0.transpose()) / h;
-      EXPECT_LT((dx - J.col(v).head<3>()).norm(), 1e-5) << "linear column " << v << " (" << to_string(m.joints[m.dof_joint[v]].type) << ")";
-      EXPECT_LT((dw - J.col(v).tail<3>()).norm(), 1e-5) << "angular column " << v << " (" << to_string(m.joints[m.dof_joint[v]].type) << ")";
+      EXPECT_LT((dx - J.col(v).head<3>()).norm(), 1e-5)
+          << "linear column " << v << " (" << to_string(m.joints[m.dof_joint[v]].type) << ")";
+      EXPECT_LT((dw - J.col(v).tail<3>()).norm(), 1e-5)
+          << "angular column " << v << " (" << to_string(m.joints[m.dof_joint[v]].type) << ")";
     }
   }
 }
@@ -191,8 +195,13 @@ TEST(IkKinematics, AxisAlignedHingesAndBranchesMatchAPlainTransformProduct) {
   // ball, with placements rotated and a branch whose parent is not the previous joint: the FK
   // against a plain product of Isometry3d per joint.
   Model m;
-  const Vector3d axes[] = {Vector3d::UnitX(), -Vector3d::UnitY(), Vector3d::UnitZ(), -Vector3d::UnitX(), Vector3d::UnitY(),
-                           -Vector3d::UnitZ(), Vector3d(1, -2, 0.5).normalized()};
+  const Vector3d axes[] = {Vector3d::UnitX(),
+                           -Vector3d::UnitY(),
+                           Vector3d::UnitZ(),
+                           -Vector3d::UnitX(),
+                           Vector3d::UnitY(),
+                           -Vector3d::UnitZ(),
+                           Vector3d(1, -2, 0.5).normalized()};
   for (int k = 0; k < 7; ++k) {
     Joint j;
     j.name = "h" + std::to_string(k);
@@ -231,7 +240,8 @@ TEST(IkKinematics, AxisAlignedHingesAndBranchesMatchAPlainTransformProduct) {
       local.rotate(jt.origin_rotation);
       if (jt.type == JointType::Hinge) local.rotate(Eigen::AngleAxisd(q[jt.iq], jt.axis));
       if (jt.type == JointType::Slide) local.translate(jt.axis * q[jt.iq]);
-      if (jt.type == JointType::Ball) local.rotate(Quaterniond(q[jt.iq + 3], q[jt.iq], q[jt.iq + 1], q[jt.iq + 2]).normalized());
+      if (jt.type == JointType::Ball)
+        local.rotate(Quaterniond(q[jt.iq + 3], q[jt.iq], q[jt.iq + 1], q[jt.iq + 2]).normalized());
       T[j] = jt.parent < 0 ? local : T[jt.parent] * local;
       EXPECT_LT((ws.p[j] - T[j].translation()).norm(), 1e-14) << jt.name;
       EXPECT_LT((ws.R[j] - T[j].rotation()).norm(), 1e-14) << jt.name;
@@ -260,7 +270,8 @@ TEST(IkLimits, SwingTwistDecomposition) {
   const Vector3d axis = Vector3d(0.3, 1, -0.2).normalized();
   Random rng(42);
   for (int i = 0; i < 200; ++i) {
-    const Quaterniond q = Quaterniond(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized();
+    const Quaterniond q =
+        Quaterniond(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized();
     Quaterniond s, t;
     swing_twist(q, axis, s, t);
     EXPECT_LT((s * t).angularDistance(q), 1e-12);
@@ -287,7 +298,8 @@ TEST(IkLimits, ProjectionLandsInsideSwingTwistAndEulerLimits) {
   eu.euler_max = Vector3d(0.7, 0.3, 0.4);
   Random rng(3);
   for (int i = 0; i < 300; ++i) {
-    const Quaterniond q = Quaterniond(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized();
+    const Quaterniond q =
+        Quaterniond(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized();
     for (const BallLimits* l : {&st, &eu}) {
       const Quaterniond p = project_ball(q, *l);
       EXPECT_TRUE(ball_within_limits(p, *l, 1e-9));
@@ -362,7 +374,8 @@ TEST(IkAnalytic, BeyondReachStraightensTowardsTheTarget) {
     EXPECT_NEAR(r.errors[0].position, target.norm() - 2.1, 2e-3) << to_string(s);
     forward_kinematics(m, q, ws);
     const Vector3d tip = ws.p[m.find("tip")];
-    EXPECT_GT(tip.normalized().dot(target.normalized()), 1 - 1e-5) << to_string(s) << ": the chain points at the target";
+    EXPECT_GT(tip.normalized().dot(target.normalized()), 1 - 1e-5)
+        << to_string(s) << ": the chain points at the target";
   }
 }
 
@@ -478,7 +491,8 @@ TEST(IkChains, DampedLeastSquaresSolvesPoseTargetsInsideLimits) {
     int ok = 0;
     for (const auto& row : ct.rows) {
       p.effectors[0].target_position = Vector3d(row[1 + dof], row[2 + dof], row[3 + dof]);
-      p.effectors[0].target_orientation = Quaterniond(row[7 + dof], row[4 + dof], row[5 + dof], row[6 + dof]).normalized();
+      p.effectors[0].target_orientation =
+          Quaterniond(row[7 + dof], row[4 + dof], row[5 + dof], row[6 + dof]).normalized();
       VectorXd q = Eigen::Map<const VectorXd>(row.data() + 8 + dof, dof);  // the random seed
       solve(m, p, o, ws, q, r);
       EXPECT_TRUE(within_limits(m, q, 0)) << ct.chain.name;
@@ -505,7 +519,8 @@ TEST(IkDeterminism, SameInputSameBits) {
     o.max_restarts = 3;
     for (const auto& row : ct.rows) {
       p.effectors[0].target_position = Vector3d(row[1 + dof], row[2 + dof], row[3 + dof]);
-      p.effectors[0].target_orientation = Quaterniond(row[7 + dof], row[4 + dof], row[5 + dof], row[6 + dof]).normalized();
+      p.effectors[0].target_orientation =
+          Quaterniond(row[7 + dof], row[4 + dof], row[5 + dof], row[6 + dof]).normalized();
       Workspace ws1, ws2;
       VectorXd q1 = Eigen::Map<const VectorXd>(ct.chain.seed_mid.data(), dof), q2 = q1;
       const Result r1 = solve(m, p, o, ws1, q1);
@@ -539,7 +554,8 @@ TEST(IkDeterminism, DampedLeastSquaresWithRestartsIsBitIdenticalFiniteAndInsideL
       Workspace ws1, ws2;
       for (const auto& row : ct.rows) {
         p.effectors[0].target_position = Vector3d(row[1 + dof], row[2 + dof], row[3 + dof]);
-        p.effectors[0].target_orientation = Quaterniond(row[7 + dof], row[4 + dof], row[5 + dof], row[6 + dof]).normalized();
+        p.effectors[0].target_orientation =
+            Quaterniond(row[7 + dof], row[4 + dof], row[5 + dof], row[6 + dof]).normalized();
         o.seed = 0x5EED0000u + static_cast<std::uint64_t>(row[0]);
         VectorXd q1 = Eigen::Map<const VectorXd>(row.data() + 8 + dof, dof), q2 = q1;
         const Result r1 = solve(m, p, o, ws1, q1);
@@ -799,9 +815,10 @@ TEST(IkDegenerate, ZeroLengthBonesAndTargetAtTheJointStayFinite) {
   sk.add_joint("elbow", 1, {Vec3(0, 1, 0), Quat::Identity(), Vec3::Ones()});
   sk.add_joint("hand", 2, {Vec3(0, 1, 0), Quat::Identity(), Vec3::Ones()});
   const Model m = model_from_skeleton(sk);
-  for (const Vector3d target : {Vector3d(0, 0, 0) /* the root pivot itself */, Vector3d(0.5, 1.2, 0.1), Vector3d(0, 5, 0)}) {
-    for (Solver s : {Solver::DampedLeastSquares, Solver::JacobianTranspose, Solver::GradientDescent, Solver::CCD, Solver::FABRIK,
-                     Solver::TwoBone}) {
+  for (const Vector3d target :
+       {Vector3d(0, 0, 0) /* the root pivot itself */, Vector3d(0.5, 1.2, 0.1), Vector3d(0, 5, 0)}) {
+    for (Solver s : {Solver::DampedLeastSquares, Solver::JacobianTranspose, Solver::GradientDescent, Solver::CCD,
+                     Solver::FABRIK, Solver::TwoBone}) {
       SolveOptions o;
       o.solver = s;
       Workspace ws;
@@ -844,7 +861,8 @@ TEST(IkSkeleton, ModelFkMatchesAnimkitFkAndPoseRoundTrips) {
   std::vector<Mat4> lm(sk.size()), world(sk.size());
   local_matrices(locals, lm);
   local_to_model(sk.parents, lm, world);
-  for (int j = 0; j < sk.size(); ++j) EXPECT_LT((ws.p[j] - world[j].block<3, 1>(0, 3).cast<double>()).norm(), 1e-5) << sk.names[j];
+  for (int j = 0; j < sk.size(); ++j)
+    EXPECT_LT((ws.p[j] - world[j].block<3, 1>(0, 3).cast<double>()).norm(), 1e-5) << sk.names[j];
   std::vector<Transform> back = sk.rest;
   pose_from_configuration(m, sk, q, back);
   for (int j = 0; j < sk.size(); ++j) {
@@ -865,12 +883,15 @@ TEST(IkCli, SolvesABvhFrameAndWritesEveryFormat) {
   // A reachable target: the left hand's own position, nudged.
   std::vector<double> hand;
   for (const auto& n : nodes)
-    if (n["name"] == "LeftHand") hand = {n["world"][12].get<double>(), n["world"][13].get<double>(), n["world"][14].get<double>()};
+    if (n["name"] == "LeftHand")
+      hand = {n["world"][12].get<double>(), n["world"][13].get<double>(), n["world"][14].get<double>()};
   ASSERT_EQ(hand.size(), 3u);
-  const std::string target = "LeftHand=" + std::to_string(hand[0] + 2) + "," + std::to_string(hand[1] - 3) + "," + std::to_string(hand[2] + 1);
+  const std::string target =
+      "LeftHand=" + std::to_string(hand[0] + 2) + "," + std::to_string(hand[1] - 3) + "," + std::to_string(hand[2] + 1);
   for (const char* ext : {".bvh", ".glb", ".obj"}) {
     const std::string out = dir.file(std::string("posed") + ext);
-    const test::CommandResult r = test::run_cli("ik " + bvh_asset() + " --frame 10 --target " + target + " --json --out " + test::shell_quote(out));
+    const test::CommandResult r = test::run_cli("ik " + bvh_asset() + " --frame 10 --target " + target +
+                                                " --json --out " + test::shell_quote(out));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j["status"], "converged") << r.out.substr(0, 400);
@@ -880,9 +901,11 @@ TEST(IkCli, SolvesABvhFrameAndWritesEveryFormat) {
     EXPECT_TRUE(test::fs::exists(out)) << ext;
   }
   // The written BVH, posed again, puts the hand on the target.
-  const test::CommandResult again = test::run_cli("pose " + test::shell_quote(dir.file("posed.bvh")) + " --frame 0 --json");
+  const test::CommandResult again =
+      test::run_cli("pose " + test::shell_quote(dir.file("posed.bvh")) + " --frame 0 --json");
   ASSERT_EQ(again.exit_code, 0) << again.err;
-  const nlohmann::json again_json = nlohmann::json::parse(again.out);  // outlives the loop (a temporary's member would not)
+  const nlohmann::json again_json =
+      nlohmann::json::parse(again.out);  // outlives the loop (a temporary's member would not)
   for (const auto& n : again_json["nodes"])
     if (n["name"] == "LeftHand") {
       EXPECT_NEAR(n["world"][12].get<double>(), hand[0] + 2, 1e-2);

@@ -33,8 +33,10 @@ TEST(BvhConvert, ToGlbIsValidAndPosesIdenticallyAtEveryFrame) {
     const test::CommandResult r = test::run_cli("convert " + shell_quote(in) + " " + shell_quote(out));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     int code = -1;
-    const std::string report = test::command_stdout(
-        "node " + shell_quote(test::source_path("tools/reference/validate.mjs")) + " " + shell_quote(out) + " 2>/dev/null", &code);
+    const std::string report =
+        test::command_stdout("node " + shell_quote(test::source_path("tools/reference/validate.mjs")) + " " +
+                                 shell_quote(out) + " 2>/dev/null",
+                             &code);
     const nlohmann::json v = nlohmann::json::parse(report);
     EXPECT_EQ(v["numErrors"], 0) << rel << v.dump(1);
     const BvhData b = load_bvh(in);
@@ -58,7 +60,9 @@ TEST(BvhConvert, ToGlbIsValidAndPosesIdenticallyAtEveryFrame) {
 TEST(BvhConvert, ScaleAndUpAxis) {
   TempDir dir;
   const std::string in = test::shared_path("data/bvh/cmu/01_01.bvh");
-  ASSERT_EQ(test::run_cli("convert " + shell_quote(in) + " " + shell_quote(dir.file("a.bvh")) + " --scale 0.5 --up z").exit_code, 0);
+  ASSERT_EQ(test::run_cli("convert " + shell_quote(in) + " " + shell_quote(dir.file("a.bvh")) + " --scale 0.5 --up z")
+                .exit_code,
+            0);
   const Scene a = bvh_to_scene(load_bvh(in), "c"), b = bvh_to_scene(load_bvh(dir.file("a.bvh")), "c");
   // Every joint: p' = 0.5 · Rx(−90°) · p.
   const Eigen::Matrix3f R = Eigen::AngleAxisf(-static_cast<float>(EIGEN_PI) / 2, Vec3::UnitX()).toRotationMatrix();
@@ -73,8 +77,12 @@ TEST(BvhConvert, ScaleAndUpAxis) {
 
 TEST(BvhConvert, ResampleAndTrim) {
   TempDir dir;
-  const std::string in = test::shared_path("data/bvh/bandai-namco/dataset-1_walk_normal_001.bvh");  // 195 frames at 30 fps
-  ASSERT_EQ(test::run_cli("convert " + shell_quote(in) + " " + shell_quote(dir.file("b.bvh")) + " --fps 60 --start 1 --end 3").exit_code, 0);
+  const std::string in =
+      test::shared_path("data/bvh/bandai-namco/dataset-1_walk_normal_001.bvh");  // 195 frames at 30 fps
+  ASSERT_EQ(
+      test::run_cli("convert " + shell_quote(in) + " " + shell_quote(dir.file("b.bvh")) + " --fps 60 --start 1 --end 3")
+          .exit_code,
+      0);
   const BvhData b = load_bvh(dir.file("b.bvh"));
   EXPECT_EQ(b.frame_count(), 121);
   EXPECT_NEAR(b.frame_time, 1.0 / 60, 1e-6);
@@ -86,9 +94,11 @@ TEST(BvhConvert, ResampleAndTrim) {
 
 TEST(BvhConvert, ErrorsExitOneNamingTheLineAndWriteNothing) {
   TempDir dir;
-  test::write_text(dir.file("bad.bvh"), "HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n CHANNELS 3 Xrotation Yrotation Zrotation\n}\nMOTION\n"
-                                        "Frames: 1\nFrame Time: 0.1\n1 2\n");
-  const test::CommandResult r = test::run_cli("convert " + shell_quote(dir.file("bad.bvh")) + " " + shell_quote(dir.file("out.glb")));
+  test::write_text(dir.file("bad.bvh"),
+                   "HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n CHANNELS 3 Xrotation Yrotation Zrotation\n}\nMOTION\n"
+                   "Frames: 1\nFrame Time: 0.1\n1 2\n");
+  const test::CommandResult r =
+      test::run_cli("convert " + shell_quote(dir.file("bad.bvh")) + " " + shell_quote(dir.file("out.glb")));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("bad.bvh: line 10: frame 0 has 2 numbers"), std::string::npos) << r.err;
   EXPECT_EQ(dir.list().size(), 1u);  // only bad.bvh: no output, no temporary

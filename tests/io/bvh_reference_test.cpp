@@ -24,9 +24,10 @@ TEST(BvhReference, EveryFrameOfEverySharedFileAgrees) {
     const BvhData b = load_bvh(file);
     const Scene s = bvh_to_scene(b, "clip");
     int code = 0;
-    const std::string out = test::command_stdout(
-        "node " + test::shell_quote(test::source_path("tools/reference/bvh_pose.mjs")) + " " + test::shell_quote(file) + " --all-frames 2>/dev/null",
-        &code);
+    const std::string out =
+        test::command_stdout("node " + test::shell_quote(test::source_path("tools/reference/bvh_pose.mjs")) + " " +
+                                 test::shell_quote(file) + " --all-frames 2>/dev/null",
+                             &code);
     ASSERT_EQ(code, 0) << file;
     const nlohmann::json ref = nlohmann::json::parse(out);
     ASSERT_EQ(static_cast<int>(ref.size()), b.frame_count()) << file;
@@ -54,7 +55,7 @@ TEST(BvhReference, EveryFrameOfEverySharedFileAgrees) {
         }
       }
     }
-    EXPECT_LE(worst, 1e-6 * height) << file << ": worst at frame " << worst_frame << ", joint " << worst_joint << " (" << worst / height
-                                    << " of the height " << height << ")";
+    EXPECT_LE(worst, 1e-6 * height) << file << ": worst at frame " << worst_frame << ", joint " << worst_joint << " ("
+                                    << worst / height << " of the height " << height << ")";
   }
 }

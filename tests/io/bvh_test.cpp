@@ -75,8 +75,12 @@ TEST(Bvh, ChannelOrderIsAppliedAsListed) {
 
 TEST(Bvh, SingleAxisQuarterTurns) {
   // 90° about X takes the end site (0,1,0) to (0,0,1); about Z to (−1,0,0); about Y it stays.
-  struct Case { const char* ch; Eigen::Vector3d tip; } cases[] = {
-      {"Xrotation Yrotation Zrotation", {0, 0, 1}}, {"Zrotation Xrotation Yrotation", {0, 0, 1}},
+  struct Case {
+    const char* ch;
+    Eigen::Vector3d tip;
+  } cases[] = {
+      {"Xrotation Yrotation Zrotation", {0, 0, 1}},
+      {"Zrotation Xrotation Yrotation", {0, 0, 1}},
   };
   for (const auto& c : cases) {
     const Scene s = bvh_to_scene(parse(one_joint(c.ch, c.ch[0] == 'X' ? "90 0 0" : "0 90 0")), "t");
@@ -91,7 +95,8 @@ TEST(Bvh, SingleAxisQuarterTurns) {
 TEST(Bvh, PositionChannelsReplaceTheOffset) {
   const std::string text =
       "HIERARCHY\nROOT R\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Zposition\n JOINT C\n {\n  OFFSET 5 5 5\n"
-      "  CHANNELS 6 Zrotation Xposition Yposition Zposition Xrotation Yrotation\n  End Site\n  {\n   OFFSET 0 1 0\n  }\n }\n}\n"
+      "  CHANNELS 6 Zrotation Xposition Yposition Zposition Xrotation Yrotation\n  End Site\n  {\n   OFFSET 0 1 0\n  "
+      "}\n }\n}\n"
       "MOTION\nFrames: 1\nFrame Time: 0.5\n1 2 3 0 10 20 30 0 0\n";
   const Scene s = bvh_to_scene(parse(text), "t");
   const auto w = pose_nodes(s, 0);
@@ -99,8 +104,10 @@ TEST(Bvh, PositionChannelsReplaceTheOffset) {
 }
 
 TEST(Bvh, SamplesBetweenFramesBySlerp) {
-  const std::string text = "HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\n End Site\n {\n  OFFSET 0 1 0\n }\n}\n"
-                           "MOTION\nFrames: 2\nFrame Time: 0.1\n0 0 0\n0 80 0\n";
+  const std::string text =
+      "HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\n End Site\n {\n  OFFSET 0 1 0\n "
+      "}\n}\n"
+      "MOTION\nFrames: 2\nFrame Time: 0.1\n0 0 0\n0 80 0\n";
   const Scene s = bvh_to_scene(parse(text), "t");
   const Mat4 w = pose_nodes(s, 0.025f)[0];  // a quarter of the way: 20° about X (slerp), not an Euler lerp artefact
   const Eigen::Matrix3d want = axis_rotation('X', 20);
@@ -170,10 +177,14 @@ TEST(Bvh, BadInputNamesTheLine) {
   std::string no_brace = good;
   no_brace.erase(no_brace.rfind("}\nMOTION"), 2);
   EXPECT_NE(expect_error(no_brace).find("line 10"), std::string::npos);
-  EXPECT_NE(expect_error(one_joint("Xrotation Yrotation Zrotation", "1 2")).find("line 14: frame 0 has 2 numbers"), std::string::npos);
-  EXPECT_NE(expect_error(one_joint("Xrotation Yrotation Zrotation", "1 2 3 4")).find("has 4 numbers"), std::string::npos);
-  EXPECT_NE(expect_error(one_joint("Xrotation Yrotation Zrotation", "1 abc 3")).find("\"abc\" is not a finite number"), std::string::npos);
-  EXPECT_NE(expect_error(one_joint("Xrotation Yrotation Wrotation", "1 2 3")).find("line 5: unknown channel"), std::string::npos);
+  EXPECT_NE(expect_error(one_joint("Xrotation Yrotation Zrotation", "1 2")).find("line 14: frame 0 has 2 numbers"),
+            std::string::npos);
+  EXPECT_NE(expect_error(one_joint("Xrotation Yrotation Zrotation", "1 2 3 4")).find("has 4 numbers"),
+            std::string::npos);
+  EXPECT_NE(expect_error(one_joint("Xrotation Yrotation Zrotation", "1 abc 3")).find("\"abc\" is not a finite number"),
+            std::string::npos);
+  EXPECT_NE(expect_error(one_joint("Xrotation Yrotation Wrotation", "1 2 3")).find("line 5: unknown channel"),
+            std::string::npos);
   std::string neg = good;
   neg.replace(neg.find("Frames: 1"), 9, "Frames: -3");
   EXPECT_NE(expect_error(neg).find("Frames: -3"), std::string::npos);
@@ -183,8 +194,9 @@ TEST(Bvh, BadInputNamesTheLine) {
   std::string more = good;
   more.replace(more.find("Frames: 1"), 9, "Frames: 2");
   EXPECT_NE(expect_error(more).find("truncated"), std::string::npos);
-  const std::string dup = "HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n CHANNELS 3 Xrotation Yrotation Zrotation\n JOINT A\n {\n  OFFSET 0 1 0\n"
-                          "  CHANNELS 3 Xrotation Yrotation Zrotation\n }\n}\nMOTION\nFrames: 0\nFrame Time: 0.1\n";
+  const std::string dup =
+      "HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n CHANNELS 3 Xrotation Yrotation Zrotation\n JOINT A\n {\n  OFFSET 0 1 0\n"
+      "  CHANNELS 3 Xrotation Yrotation Zrotation\n }\n}\nMOTION\nFrames: 0\nFrame Time: 0.1\n";
   EXPECT_NE(expect_error(dup).find("line 6: duplicate joint name \"A\""), std::string::npos);
   // Cut mid-frame: the last line is short.
   std::string cut = good + "4 5";
@@ -214,7 +226,9 @@ TEST(Bvh, EulerDecompositionRoundTripsAndStaysContinuous) {
       const Eigen::Vector3d a(0.05 * f, 0.4 * std::sin(0.03 * f), 0.02 * f);
       const Eigen::Quaterniond q = quaternion_from_euler(a, parse_euler_order(ord));
       const Eigen::Vector3d e = euler_from_quaternion_near(q, parse_euler_order(ord), prev);
-      EXPECT_TRUE(quaternion_from_euler(e, parse_euler_order(ord)).toRotationMatrix().isApprox(q.toRotationMatrix(), 1e-9)) << ord;
+      EXPECT_TRUE(
+          quaternion_from_euler(e, parse_euler_order(ord)).toRotationMatrix().isApprox(q.toRotationMatrix(), 1e-9))
+          << ord;
       if (f > 0) EXPECT_LT((e - prev).cwiseAbs().maxCoeff(), 0.2) << ord << " frame " << f;
       prev = e;
     }
@@ -233,7 +247,8 @@ TEST(Bvh, SceneToBvhPosesIdentically) {
       const auto w0 = pose_nodes(s, t), w1 = pose_nodes(back, t);
       ASSERT_EQ(w0.size(), w1.size());
       for (size_t j = 0; j < w0.size(); ++j)
-        EXPECT_LT((w0[j].block<3, 1>(0, 3) - w1[j].block<3, 1>(0, 3)).norm(), 1e-3) << order << " frame " << f << " joint " << j;
+        EXPECT_LT((w0[j].block<3, 1>(0, 3) - w1[j].block<3, 1>(0, 3)).norm(), 1e-3)
+            << order << " frame " << f << " joint " << j;
     }
   }
 }
@@ -242,7 +257,10 @@ TEST(Bvh, SceneToBvhPosesIdentically) {
 
 // glTF → BVH: the written file poses like the glTF at every frame (joints matched by name).
 TEST(Bvh, GltfToBvhPosesIdentically) {
-  struct Case { const char* file; int clip; } cases[] = {{"CesiumMan.glb", 0}, {"Fox.glb", 1}, {"RiggedFigure.glb", 0}};
+  struct Case {
+    const char* file;
+    int clip;
+  } cases[] = {{"CesiumMan.glb", 0}, {"Fox.glb", 1}, {"RiggedFigure.glb", 0}};
   for (const auto& c : cases) {
     const Scene g = load_gltf(std::string(ANIMKIT_SHARED_DIR) + "/data/gltf/" + c.file);
     const Clip& clip = g.clips[c.clip];

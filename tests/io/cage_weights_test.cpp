@@ -36,7 +36,8 @@ TEST(CageWeights, FileRoundTripAndFloatDeformation) {
   test::write_bytes(dir.file("cut.bin"), bytes.data(), bytes.size() / 2);
   test::expect_input_error([&] { load_cage_weights(dir.file("cut.bin")); }, {"cut.bin", "byte"});
   test::write_text(dir.file("foreign.bin"), "not a weights file at all");
-  test::expect_input_error([&] { load_cage_weights(dir.file("foreign.bin")); }, {"byte 0", "not an animkit cage weights file"});
+  test::expect_input_error([&] { load_cage_weights(dir.file("foreign.bin")); },
+                           {"byte 0", "not an animkit cage weights file"});
 }
 
 }  // namespace

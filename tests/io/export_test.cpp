@@ -105,7 +105,8 @@ TEST(GltfExport, RejectsOtherExtensionsAndUnwritableDirectories) {
 
 nlohmann::json validate(const std::string& file) {
   TempDir tmp;
-  const std::string cmd = "node " + shell_quote(test::source_path("tools/reference/validate.mjs")) + " " + shell_quote(file);
+  const std::string cmd =
+      "node " + shell_quote(test::source_path("tools/reference/validate.mjs")) + " " + shell_quote(file);
   int code = -1;
   const std::string out = test::command_stdout(cmd + " 2>" + shell_quote(tmp.file("err")), &code);
   if (code == 2) throw std::runtime_error("validator could not run: " + test::read_text(tmp.file("err")));
@@ -141,7 +142,8 @@ TEST(KhronosValidator, CageRigHasNoErrorsAndNoWarnings) {
   box_cage(Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(1, 1, 1), 2, cage, cf);
   box_cage(Eigen::Vector3d(-0.5, -0.5, -0.5), Eigen::Vector3d(0.5, 0.5, 0.5), 3, mesh, mf);
   std::vector<uint32_t> tris(mf.data(), mf.data() + mf.size());
-  const CagePoints bent = (cage * Eigen::Vector3d(1.3, 1.0, 0.8).asDiagonal()).rowwise() + Eigen::RowVector3d(0.2, 0, 0);
+  const CagePoints bent =
+      (cage * Eigen::Vector3d(1.3, 1.0, 0.8).asDiagonal()).rowwise() + Eigen::RowVector3d(0.2, 0, 0);
   const Scene rig = make_cage_rig(mesh.cast<float>(), tris, cage, cf, CageMethod::MeanValue, {0.0f, 1.0f, 2.0f},
                                   {cage, bent, cage}, "cage", 1);
   TempDir dir;
@@ -174,9 +176,12 @@ ObjCounts count_obj(const std::string& text) {
   std::istringstream in(text);
   std::string line;
   while (std::getline(in, line)) {
-    if (line.rfind("v ", 0) == 0) ++c.v;
-    else if (line.rfind("vn ", 0) == 0) ++c.vn;
-    else if (line.rfind("o ", 0) == 0) ++c.o;
+    if (line.rfind("v ", 0) == 0)
+      ++c.v;
+    else if (line.rfind("vn ", 0) == 0)
+      ++c.vn;
+    else if (line.rfind("o ", 0) == 0)
+      ++c.o;
     else if (line.rfind("f ", 0) == 0) {
       ++c.f;
       std::istringstream f(line.substr(2));

@@ -65,7 +65,12 @@ TEST(HostileGltf, ReusingOneAccessorManyTimesHitsTheDecodeBudget) {
   write_bytes(d.file("b.bin"), zeros);
   j["buffers"] = {{{"uri", "b.bin"}, {"byteLength", zeros.size()}}};
   j["bufferViews"] = {{{"buffer", 0}, {"byteLength", zeros.size()}}};
-  j["accessors"] = {{{"bufferView", 0}, {"componentType", 5126}, {"count", n}, {"type", "VEC3"}, {"max", {0, 0, 0}}, {"min", {0, 0, 0}}}};
+  j["accessors"] = {{{"bufferView", 0},
+                     {"componentType", 5126},
+                     {"count", n},
+                     {"type", "VEC3"},
+                     {"max", {0, 0, 0}},
+                     {"min", {0, 0, 0}}}};
   json targets = json::array();
   for (int t = 0; t < 600; ++t) targets.push_back({{"POSITION", 0}});
   j["meshes"] = {{{"primitives", {{{"attributes", {{"POSITION", 0}}}, {"targets", targets}}}}}};
@@ -103,7 +108,8 @@ struct ExternalBuffer {
   }
   std::string with_uri(const std::string& uri, const std::string& kind = "buffers") {
     json k = j;
-    if (kind == "buffers") k["buffers"][0]["uri"] = uri;
+    if (kind == "buffers")
+      k["buffers"][0]["uri"] = uri;
     else {
       k["buffers"][0]["uri"] = "b.bin";
       k["images"] = {{{"uri", uri}}};
@@ -119,12 +125,16 @@ TEST(HostileGltf, UrisStayInsideTheAssetsFolder) {
   EXPECT_NO_THROW(load_gltf(e.with_uri("./sub/../b.bin")));
   const std::string outside = e.root.file("outside/b.bin");
   fs::create_symlink(outside, e.dir + "/link.bin");
-  for (const std::string& uri : {std::string("../outside/b.bin"), std::string("%2e%2e/outside/b.bin"), std::string("%2E%2E%2Foutside%2Fb.bin"),
-                                 outside, std::string("link.bin"), std::string("../../../../../../etc/passwd")})
-    expect_input_error([&] { load_gltf(e.with_uri(uri)); }, {"m.gltf", "buffers[0].uri", "outside the folder", "--allow-external-uris"});
-  for (const std::string& uri : {std::string("file://") + outside, std::string("http://127.0.0.1:1/b.bin"), std::string("ftp://x/b.bin")})
+  for (const std::string& uri :
+       {std::string("../outside/b.bin"), std::string("%2e%2e/outside/b.bin"), std::string("%2E%2E%2Foutside%2Fb.bin"),
+        outside, std::string("link.bin"), std::string("../../../../../../etc/passwd")})
+    expect_input_error([&] { load_gltf(e.with_uri(uri)); },
+                       {"m.gltf", "buffers[0].uri", "outside the folder", "--allow-external-uris"});
+  for (const std::string& uri :
+       {std::string("file://") + outside, std::string("http://127.0.0.1:1/b.bin"), std::string("ftp://x/b.bin")})
     expect_input_error([&] { load_gltf(e.with_uri(uri)); }, {"m.gltf", "buffers[0].uri", "no \""});
-  expect_input_error([&] { load_gltf(e.with_uri("../outside/b.bin", "images")); }, {"images[0].uri", "outside the folder"});
+  expect_input_error([&] { load_gltf(e.with_uri("../outside/b.bin", "images")); },
+                     {"images[0].uri", "outside the folder"});
   // The option admits files outside (after resolving), never other schemes.
   GltfReadOptions trusted;
   trusted.allow_external_uris = true;
@@ -176,7 +186,8 @@ TEST(HostileGltf, NodeChainsDeeperThanTheLimitAreErrors) {
 
 std::string bvh_chain(int depth) {
   std::string s = "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n";
-  for (int i = 1; i < depth; ++i) s += "JOINT j" + std::to_string(i) + "\n{\nOFFSET 0 1 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n";
+  for (int i = 1; i < depth; ++i)
+    s += "JOINT j" + std::to_string(i) + "\n{\nOFFSET 0 1 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n";
   for (int i = 0; i < depth; ++i) s += "}\n";
   s += "MOTION\nFrames: 1\nFrame Time: 0.0333333\n";
   for (int i = 0; i < depth; ++i) s += "0 0 0 ";
@@ -187,13 +198,15 @@ TEST(HostileBvh, DeepNestingIsAnErrorNamingTheLine) {
   const std::string ok = bvh_chain(limits::kMaxHierarchyDepth);
   EXPECT_EQ(parse_bvh(ok.data(), ok.size(), "ok.bvh").joints.size(), static_cast<size_t>(limits::kMaxHierarchyDepth));
   const std::string deep = bvh_chain(20000);
-  expect_input_error([&] { parse_bvh(deep.data(), deep.size(), "deep.bvh"); }, {"deep.bvh", "line ", "deeper than 1024"});
+  expect_input_error([&] { parse_bvh(deep.data(), deep.size(), "deep.bvh"); },
+                     {"deep.bvh", "line ", "deeper than 1024"});
 }
 
 TEST(HostileBvh, ValuesBeyondFloatAreErrors) {
   std::string s = bvh_chain(2);
   s.replace(s.rfind("0 0 0 0 0 0"), 11, "0 0 0 0 1e300 0");
-  expect_input_error([&] { parse_bvh(s.data(), s.size(), "big.bvh"); }, {"big.bvh", "line ", "1e300", "single precision"});
+  expect_input_error([&] { parse_bvh(s.data(), s.size(), "big.bvh"); },
+                     {"big.bvh", "line ", "1e300", "single precision"});
   std::string o = bvh_chain(2);
   o.replace(o.find("OFFSET 0 1 0"), 12, "OFFSET 0 4e38 0");
   expect_input_error([&] { parse_bvh(o.data(), o.size(), "big.bvh"); }, {"big.bvh", "line 8"});
@@ -202,18 +215,24 @@ TEST(HostileBvh, ValuesBeyondFloatAreErrors) {
 TEST(HostileBvh, Latin1NamesAreTranscodedWithOneWarning) {
   std::string s = bvh_chain(3);
   s.replace(s.find("j1"), 2, "Gel\xe9nk");
-  s.replace(s.find("j2"), 2, "H\xfc" "fte");
+  s.replace(s.find("j2"), 2,
+            "H\xfc"
+            "fte");
   WarningCapture w;
   const BvhData b = parse_bvh(s.data(), s.size(), "latin1.bvh");
   EXPECT_EQ(b.joints[1].name, "Gel\xc3\xa9nk");
-  EXPECT_EQ(b.joints[2].name, "H\xc3\xbc" "fte");
+  EXPECT_EQ(b.joints[2].name,
+            "H\xc3\xbc"
+            "fte");
   for (const BvhJoint& j : b.joints) EXPECT_TRUE(is_valid_utf8(j.name));
   ASSERT_EQ(w.messages().size(), 1u);
   EXPECT_TRUE(contains(w.messages()[0], "latin1.bvh")) << w.messages()[0];
 }
 
 TEST(HostileTrc, AMillionMarkerNamesWithShortFramesAreRefused) {
-  std::string s = "PathFileType\t4\t(X/Y/Z)\tm.trc\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n100\t100\t1000\t1000000\tmm\nFrame#\tTime";
+  std::string s =
+      "PathFileType\t4\t(X/Y/"
+      "Z)\tm.trc\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n100\t100\t1000\t1000000\tmm\nFrame#\tTime";
   for (int i = 0; i < 1000000; ++i) s += "\tM\t\t";
   s += "\n\t\tX1\tY1\tZ1\n";
   for (int f = 1; f <= 1000; ++f) s += std::to_string(f) + "\t" + std::to_string(f / 100.0) + "\n";
@@ -223,7 +242,8 @@ TEST(HostileTrc, AMillionMarkerNamesWithShortFramesAreRefused) {
 TEST(HostileTrc, Latin1MarkerNames) {
   const std::string s =
       "PathFileType\t4\t(X/Y/Z)\tm.trc\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n100\t100\t1\t1\tmm\n"
-      "Frame#\tTime\tSch\xfc" "ssel\t\t\n\t\tX1\tY1\tZ1\n1\t0\t1\t2\t3\n";
+      "Frame#\tTime\tSch\xfc"
+      "ssel\t\t\n\t\tX1\tY1\tZ1\n1\t0\t1\t2\t3\n";
   WarningCapture w;
   const MarkerTrajectories m = parse_trc(s.data(), s.size(), "m.trc");
   ASSERT_EQ(m.names.size(), 1u);
@@ -237,7 +257,7 @@ TEST(HostileC3d, ParameterDimensionsCannotOverflow) {
   std::vector<unsigned char> f(3 * 512, 0);
   f[0] = 2;
   f[1] = 0x50;
-  f[2] = 1;  // one point
+  f[2] = 1;   // one point
   f[16] = 3;  // data block
   const float rate = 100;
   std::memcpy(&f[20], &rate, 4);
@@ -265,20 +285,30 @@ TEST(HostileOsim, ChildFirstJointListsLoadInLinearTime) {
   std::string bodies, joints;
   for (int i = 0; i < n; ++i) bodies += "<Body name=\"b" + std::to_string(i) + "\"/>";
   for (int i = n - 1; i >= 0; --i)
-    joints += "<WeldJoint name=\"j" + std::to_string(i) + "\"><socket_parent_frame>" + (i == 0 ? std::string("/ground") : "/bodyset/b" + std::to_string(i - 1)) +
-              "</socket_parent_frame><socket_child_frame>/bodyset/b" + std::to_string(i) + "</socket_child_frame></WeldJoint>";
+    joints += "<WeldJoint name=\"j" + std::to_string(i) + "\"><socket_parent_frame>" +
+              (i == 0 ? std::string("/ground") : "/bodyset/b" + std::to_string(i - 1)) +
+              "</socket_parent_frame><socket_child_frame>/bodyset/b" + std::to_string(i) +
+              "</socket_child_frame></WeldJoint>";
   const std::string text = "<OpenSimDocument Version=\"40000\"><Model name=\"chain\"><BodySet><objects>" + bodies +
-                           "</objects></BodySet><JointSet><objects>" + joints + "</objects></JointSet></Model></OpenSimDocument>";
+                           "</objects></BodySet><JointSet><objects>" + joints +
+                           "</objects></JointSet></Model></OpenSimDocument>";
   const OsimModel m = parse_osim(text.data(), text.size(), "chain.osim");
   const Scene s = osim_to_scene(m, "chain.osim");
   ASSERT_EQ(s.nodes.size(), static_cast<size_t>(n));
   for (int i = 1; i < n; ++i) EXPECT_EQ(s.nodes[s.nodes[i].parent].name, "b" + std::to_string(i - 1));
   // A cycle that never reaches the ground names a joint.
-  const std::string cyc = "<OpenSimDocument Version=\"40000\"><Model><BodySet><objects><Body name=\"a\"/><Body name=\"b\"/></objects></BodySet>"
-                          "<JointSet><objects><WeldJoint name=\"ja\"><socket_parent_frame>/bodyset/b</socket_parent_frame><socket_child_frame>/bodyset/a</socket_child_frame></WeldJoint>"
-                          "<WeldJoint name=\"jb\"><socket_parent_frame>/bodyset/a</socket_parent_frame><socket_child_frame>/bodyset/b</socket_child_frame></WeldJoint>"
-                          "</objects></JointSet></Model></OpenSimDocument>";
-  expect_input_error([&] { osim_to_scene(parse_osim(cyc.data(), cyc.size(), "cyc.osim"), "cyc.osim"); }, {"cyc.osim", "does not connect"});
+  const std::string cyc =
+      "<OpenSimDocument Version=\"40000\"><Model><BodySet><objects><Body name=\"a\"/><Body "
+      "name=\"b\"/></objects></BodySet>"
+      "<JointSet><objects><WeldJoint "
+      "name=\"ja\"><socket_parent_frame>/bodyset/b</socket_parent_frame><socket_child_frame>/bodyset/a</"
+      "socket_child_frame></WeldJoint>"
+      "<WeldJoint "
+      "name=\"jb\"><socket_parent_frame>/bodyset/a</socket_parent_frame><socket_child_frame>/bodyset/b</"
+      "socket_child_frame></WeldJoint>"
+      "</objects></JointSet></Model></OpenSimDocument>";
+  expect_input_error([&] { osim_to_scene(parse_osim(cyc.data(), cyc.size(), "cyc.osim"), "cyc.osim"); },
+                     {"cyc.osim", "does not connect"});
 }
 
 }  // namespace

@@ -42,38 +42,51 @@ struct MiniGltf {
     put<float>(kPos, {0, 0, 0, 1, 0, 0, 0, 1, 0});
     put<uint16_t>(kJoints, {0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0});
     put<float>(kWeights, {1, 0, 0, 0, 1, 0, 0, 0, 0.5f, 0.5f, 0, 0});
-    put<float>(kIbm, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1});             // J0 at the origin
-    put<float>(kIbm + 64, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -1, 0, 1});       // J1 at (0, 1, 0)
+    put<float>(kIbm, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1});        // J0 at the origin
+    put<float>(kIbm + 64, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -1, 0, 1});  // J1 at (0, 1, 0)
     put<float>(kTimes, {0, 0.5f, 1});
     put<float>(kRot, {0, 0, 0, 1, 0, 0, 0.38268343f, 0.92387953f, 0, 0, 0.70710678f, 0.70710678f});
-    const std::vector<std::pair<size_t, size_t>> views = {{kPos, 36}, {kJoints, 24}, {kWeights, 48},
-                                                          {kIbm, 128}, {kTimes, 12}, {kRot, 48}};
+    const std::vector<std::pair<size_t, size_t>> views = {{kPos, 36},  {kJoints, 24}, {kWeights, 48},
+                                                          {kIbm, 128}, {kTimes, 12},  {kRot, 48}};
     j = {{"asset", {{"version", "2.0"}}},
          {"scene", 0},
          {"scenes", json::array({{{"nodes", {0, 2}}}})},
          {"nodes", json::array({{{"name", "J0"}, {"children", {1}}},
                                 {{"name", "J1"}, {"translation", {0, 1, 0}}},
                                 {{"name", "Mesh"}, {"mesh", 0}, {"skin", 0}}})},
-         {"meshes", json::array({{{"primitives", json::array({{{"attributes", {{"POSITION", 0}, {"JOINTS_0", 1}, {"WEIGHTS_0", 2}}}}})}}})},
+         {"meshes",
+          json::array({{{"primitives",
+                         json::array({{{"attributes", {{"POSITION", 0}, {"JOINTS_0", 1}, {"WEIGHTS_0", 2}}}}})}}})},
          {"skins", json::array({{{"joints", {0, 1}}, {"inverseBindMatrices", 3}}})},
-         {"animations", json::array({{{"samplers", json::array({{{"input", 4}, {"output", 5}, {"interpolation", "LINEAR"}}})},
-                                      {"channels", json::array({{{"sampler", 0}, {"target", {{"node", 1}, {"path", "rotation"}}}}})}}})},
-         {"accessors", json::array({{{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"},
-                                     {"min", {0, 0, 0}}, {"max", {1, 1, 0}}},
+         {"animations",
+          json::array(
+              {{{"samplers", json::array({{{"input", 4}, {"output", 5}, {"interpolation", "LINEAR"}}})},
+                {"channels", json::array({{{"sampler", 0}, {"target", {{"node", 1}, {"path", "rotation"}}}}})}}})},
+         {"accessors", json::array({{{"bufferView", 0},
+                                     {"componentType", 5126},
+                                     {"count", 3},
+                                     {"type", "VEC3"},
+                                     {"min", {0, 0, 0}},
+                                     {"max", {1, 1, 0}}},
                                     {{"bufferView", 1}, {"componentType", 5123}, {"count", 3}, {"type", "VEC4"}},
                                     {{"bufferView", 2}, {"componentType", 5126}, {"count", 3}, {"type", "VEC4"}},
                                     {{"bufferView", 3}, {"componentType", 5126}, {"count", 2}, {"type", "MAT4"}},
-                                    {{"bufferView", 4}, {"componentType", 5126}, {"count", 3}, {"type", "SCALAR"},
-                                     {"min", {0}}, {"max", {1}}},
+                                    {{"bufferView", 4},
+                                     {"componentType", 5126},
+                                     {"count", 3},
+                                     {"type", "SCALAR"},
+                                     {"min", {0}},
+                                     {"max", {1}}},
                                     {{"bufferView", 5}, {"componentType", 5126}, {"count", 3}, {"type", "VEC4"}}})},
          {"bufferViews", json::array()},
          {"buffers", json::array()}};
-    for (const auto& [off, len] : views) j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", off}, {"byteLength", len}});
+    for (const auto& [off, len] : views)
+      j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", off}, {"byteLength", len}});
   }
 
   std::string write(const TempDir& dir, const std::string& name = "mini.gltf") {
-    j["buffers"] = json::array({{{"byteLength", bin.size()},
-                                 {"uri", "data:application/octet-stream;base64," + test::base64_encode(bin)}}});
+    j["buffers"] = json::array(
+        {{{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + test::base64_encode(bin)}}});
     const std::string path = dir.file(name);
     test::write_json(path, j);
     return path;
@@ -132,8 +145,8 @@ TEST(BadInput, WrongOutputCount) {
   MiniGltf g;
   g.j["accessors"][5]["count"] = 2;
   const std::string path = g.write(dir);
-  expect_input_error([&] { load_gltf(path); },
-                     {path, "animations[0].samplers[0].output", "accessors[5]", "expected 12 output values for 3 keys, got 8"});
+  expect_input_error([&] { load_gltf(path); }, {path, "animations[0].samplers[0].output", "accessors[5]",
+                                                "expected 12 output values for 3 keys, got 8"});
 }
 
 TEST(BadInput, NaNOutputValue) {
@@ -149,8 +162,8 @@ TEST(BadInput, JointIndexOutOfRange) {
   MiniGltf g;
   g.put<uint16_t>(MiniGltf::kJoints + 8, {5});  // vertex 1, slot 0
   const std::string path = g.write(dir);
-  expect_input_error([&] { load_gltf(path); },
-                     {path, "meshes[0].primitives[0].attributes.JOINTS_0", "vertex 1 uses joint 5", "skin 0", "2 joints"});
+  expect_input_error([&] { load_gltf(path); }, {path, "meshes[0].primitives[0].attributes.JOINTS_0",
+                                                "vertex 1 uses joint 5", "skin 0", "2 joints"});
 }
 
 TEST(BadInput, JointIndexOutOfRangeInAZeroWeightSlot) {
@@ -174,8 +187,8 @@ TEST(BadInput, NegativeWeight) {
 TEST(BadInput, WeightsNotSummingToOneAreNormalisedWithOneWarning) {
   TempDir dir;
   MiniGltf g;
-  g.put<float>(MiniGltf::kWeights, {0.5f, 0, 0, 0});               // vertex 0: sum 0.5
-  g.put<float>(MiniGltf::kWeights + 32, {0.3f, 0.3f, 0, 0});       // vertex 2: sum 0.6
+  g.put<float>(MiniGltf::kWeights, {0.5f, 0, 0, 0});          // vertex 0: sum 0.5
+  g.put<float>(MiniGltf::kWeights + 32, {0.3f, 0.3f, 0, 0});  // vertex 2: sum 0.6
   const std::string path = g.write(dir);
   test::WarningCapture warnings;
   const Scene s = load_gltf(path);
@@ -325,7 +338,8 @@ TEST_F(SimpleMorphCopy, AccessorIndexOutOfRange) {
   j = json_;
   j["meshes"][0]["primitives"][0]["targets"][1]["POSITION"] = 6;
   path = write(j, "target.gltf");
-  expect_input_error([&] { load_gltf(path); }, {path, "meshes[0].primitives[0].targets[1].POSITION", "accessor index 6"});
+  expect_input_error([&] { load_gltf(path); },
+                     {path, "meshes[0].primitives[0].targets[1].POSITION", "accessor index 6"});
 }
 
 TEST_F(SimpleMorphCopy, BufferViewIndexOutOfRange) {
@@ -355,7 +369,8 @@ TEST_F(SimpleMorphCopy, MissingExternalBuffer) {
   test::fs::copy_file(test::gltf_asset("SimpleMorph/SimpleMorph.gltf"), path);
   expect_input_error([&] { load_gltf(path); }, {path, "buffers[0].uri", "simpleMorphGeometry.bin", "not found"});
   // Only the second buffer missing: the message names that one.
-  test::fs::copy_file(test::gltf_asset("SimpleMorph/simpleMorphGeometry.bin"), lonely.path() / "simpleMorphGeometry.bin");
+  test::fs::copy_file(test::gltf_asset("SimpleMorph/simpleMorphGeometry.bin"),
+                      lonely.path() / "simpleMorphGeometry.bin");
   expect_input_error([&] { load_gltf(path); }, {path, "buffers[1].uri", "simpleMorphAnimation.bin"});
 }
 

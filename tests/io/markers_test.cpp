@@ -43,7 +43,7 @@ TEST(C3d, CmuTakeMatchesTheManifest) {
   EXPECT_EQ(c.markers.frame_count(), 2751);
   EXPECT_EQ(c.markers.first_frame, 40);
   EXPECT_DOUBLE_EQ(c.markers.rate, 120.0);
-  EXPECT_LT(c.scale, 0);  // float data
+  EXPECT_LT(c.scale, 0);             // float data
   EXPECT_EQ(gaps(c.markers), 2773);  // samples with negative residual
   EXPECT_GE(c.markers.find("LFWT"), 0);
   EXPECT_GE(c.markers.find("RBAC-1"), 0);
@@ -73,7 +73,7 @@ TEST(C3d, VendorsAndProcessorFormats) {
   const C3dFile bts = load_c3d(kMarkers + "c3d/BTS.c3d");
   EXPECT_EQ(bts.markers.marker_count(), 22);
   EXPECT_EQ(gaps(bts.markers), 7661);
-  EXPECT_GE(bts.markers.find("r should"), 0);  // labels with spaces
+  EXPECT_GE(bts.markers.find("r should"), 0);                           // labels with spaces
   const C3dFile dec = load_c3d(kMarkers + "c3d/read_NOTworking2.c3d");  // DEC, int16, DATA_START = 0
   EXPECT_EQ(dec.processor, 'D');
   EXPECT_GT(dec.scale, 0);
@@ -106,7 +106,8 @@ TEST(C3d, TruncatedDataIsReadUpToTheEndWithAWarning) {
 TEST(C3d, BadInputNamesTheByte) {
   std::vector<unsigned char> good = read_file_bytes(kMarkers + "c3d/FP_Type3.c3d");
   EXPECT_NE(c3d_error({}).find("byte 0: truncated"), std::string::npos);
-  EXPECT_NE(c3d_error(std::vector<unsigned char>(good.begin(), good.begin() + 300)).find("truncated"), std::string::npos);
+  EXPECT_NE(c3d_error(std::vector<unsigned char>(good.begin(), good.begin() + 300)).find("truncated"),
+            std::string::npos);
   auto magic = good;
   magic[1] = 0x51;
   EXPECT_NE(c3d_error(magic).find("byte 1: not a C3D file"), std::string::npos);
@@ -138,7 +139,7 @@ TEST(Trc, OpenSimFiles) {
   EXPECT_EQ(w.frame_count(), 151);
   EXPECT_DOUBLE_EQ(w.rate, 60.0);
   EXPECT_EQ(w.names[0], "R.ASIS");
-  EXPECT_NEAR(w.at(0, 0).x(), 0.61724762, 1e-9);  // 617.247620 mm
+  EXPECT_NEAR(w.at(0, 0).x(), 0.61724762, 1e-9);                                                     // 617.247620 mm
   const MarkerTrajectories r = load_trc(kMarkers + "opensim/hamner_running/subject02_running.trc");  // trailing tabs
   EXPECT_EQ(r.marker_count(), 41);
   EXPECT_EQ(r.frame_count(), 600);
@@ -173,8 +174,9 @@ TEST(Trc, BadInputNamesTheLine) {
     }
     return std::string();
   };
-  const std::string head = "PathFileType\t4\t(X/Y/Z)\tx.trc\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n60\t60\t1\t1\tmm\n"
-                           "Frame#\tTime\tA\t\t\n\t\tX1\tY1\tZ1\n\n";
+  const std::string head =
+      "PathFileType\t4\t(X/Y/Z)\tx.trc\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n60\t60\t1\t1\tmm\n"
+      "Frame#\tTime\tA\t\t\n\t\tX1\tY1\tZ1\n\n";
   EXPECT_EQ(err(head + "1\t0\t1\t2\t3\n"), "");
   EXPECT_NE(err("hello\n").find("line 1: not a TRC file"), std::string::npos);
   EXPECT_NE(err(head + "1\t0\t1\tabc\t3\n").find("line 7: column 4 (A) \"abc\""), std::string::npos);

@@ -19,7 +19,8 @@ struct Files {
     const Primitive& p = s.meshes[0].primitives[0];
     mesh.positions = p.positions.cast<double>();
     mesh.triangles = p.indices;
-    Eigen::Vector3d lo = mesh.positions.colwise().minCoeff().transpose(), hi = mesh.positions.colwise().maxCoeff().transpose();
+    Eigen::Vector3d lo = mesh.positions.colwise().minCoeff().transpose(),
+                    hi = mesh.positions.colwise().maxCoeff().transpose();
     const double margin = 0.05 * (hi - lo).norm();
     lo.array() -= margin;
     hi.array() += margin;
@@ -47,8 +48,9 @@ TEST(CageCli, AffineCageMoveMovesTheMeshByTheSameMap) {
   A << 1.2, 0.1, 0, -0.2, 0.9, 0.3, 0, 0.1, 1.4;
   const Eigen::Vector3d b(0.5, 1, -2);
   save_obj(f.moved_cage(A, b), f.path("moved.obj"));
-  const auto r = test::run_cli("cage " + f.q("mesh.obj") + " --cage " + f.q("cage.obj") + " --deformed-cage " +
-                               f.q("moved.obj") + " --out " + f.q("out.obj") + " --weights-out " + f.q("w.bin") + " --json");
+  const auto r =
+      test::run_cli("cage " + f.q("mesh.obj") + " --cage " + f.q("cage.obj") + " --deformed-cage " + f.q("moved.obj") +
+                    " --out " + f.q("out.obj") + " --weights-out " + f.q("w.bin") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["method"], "mvc");
@@ -67,7 +69,8 @@ TEST(CageCli, GreenRotationAndSparsifiedMvc) {
   Files f;
   const Eigen::Matrix3d R = 1.5 * Eigen::AngleAxisd(0.8, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
   save_obj(f.moved_cage(R, Eigen::Vector3d(0, 2, 0)), f.path("moved.obj"));
-  const std::string args = "cage " + f.q("mesh.obj") + " --cage " + f.q("cage.obj") + " --deformed-cage " + f.q("moved.obj");
+  const std::string args =
+      "cage " + f.q("mesh.obj") + " --cage " + f.q("cage.obj") + " --deformed-cage " + f.q("moved.obj");
   auto r = test::run_cli(args + " --method green --out " + f.q("green.obj"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const CagePoints expected = (f.mesh.positions * R.transpose()).rowwise() + Eigen::RowVector3d(0, 2, 0);
@@ -84,8 +87,8 @@ TEST(CageCli, BadCagesAreErrorsNamingTheLineAndWriteNothing) {
   ObjMesh open = f.cage;
   open.triangles.resize(open.triangles.size() - 3);
   save_obj(open, f.path("open.obj"));
-  auto r = test::run_cli("cage " + f.q("mesh.obj") + " --cage " + f.q("open.obj") + " --deformed-cage " + f.q("open.obj") +
-                         " --out " + f.q("out.obj"));
+  auto r = test::run_cli("cage " + f.q("mesh.obj") + " --cage " + f.q("open.obj") + " --deformed-cage " +
+                         f.q("open.obj") + " --out " + f.q("out.obj"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_TRUE(test::contains(r.err, "open.obj: line ")) << r.err;
   EXPECT_TRUE(test::contains(r.err, "not closed")) << r.err;
@@ -93,8 +96,8 @@ TEST(CageCli, BadCagesAreErrorsNamingTheLineAndWriteNothing) {
   ObjMesh flipped = f.cage;
   std::swap(flipped.triangles[3 * 5 + 1], flipped.triangles[3 * 5 + 2]);
   save_obj(flipped, f.path("flipped.obj"));
-  r = test::run_cli("cage " + f.q("mesh.obj") + " --cage " + f.q("flipped.obj") + " --deformed-cage " + f.q("flipped.obj") +
-                    " --out " + f.q("out.obj"));
+  r = test::run_cli("cage " + f.q("mesh.obj") + " --cage " + f.q("flipped.obj") + " --deformed-cage " +
+                    f.q("flipped.obj") + " --out " + f.q("out.obj"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_TRUE(test::contains(r.err, "oriented inconsistently")) << r.err;
   // A deformed cage with another topology.
@@ -116,8 +119,10 @@ TEST(CageCli, BadCagesAreErrorsNamingTheLineAndWriteNothing) {
   EXPECT_TRUE(test::contains(r.err, "outside the cage")) << r.err;
   EXPECT_FALSE(test::fs::exists(f.path("out.obj")));
   // Usage errors.
-  EXPECT_EQ(test::run_cli("cage " + f.q("mesh.obj") + " --cage " + f.q("cage.obj") + " --deformed-cage " + f.q("cage.obj") +
-                          " --method harmonic --out " + f.q("out.obj")).exit_code, 2);
+  EXPECT_EQ(test::run_cli("cage " + f.q("mesh.obj") + " --cage " + f.q("cage.obj") + " --deformed-cage " +
+                          f.q("cage.obj") + " --method harmonic --out " + f.q("out.obj"))
+                .exit_code,
+            2);
 }
 
 // `cage --key T=CAGE.obj --out RIG.glb`: a cage rig that `info`, `pose` and glTF consumers read.
@@ -154,7 +159,8 @@ TEST(CageCli, KeyedCagesMakeARigThatPosesAnywhere) {
   ASSERT_EQ(pos.size(), static_cast<size_t>(3 * f.mesh.positions.rows()));
   double worst = 0;
   for (Eigen::Index v = 0; v < f.mesh.positions.rows(); ++v)
-    worst = std::max(worst, (Eigen::Vector3d(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]) - expected.row(v).transpose()).norm());
+    worst = std::max(
+        worst, (Eigen::Vector3d(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]) - expected.row(v).transpose()).norm());
   EXPECT_LT(worst, 1e-5 * diag);
   EXPECT_TRUE(test::fs::exists(f.path("posed.obj")));
 }
@@ -162,15 +168,16 @@ TEST(CageCli, KeyedCagesMakeARigThatPosesAnywhere) {
 TEST(CageCli, RigOptionMistakesAreUsageErrors) {
   Files f;
   const std::string base = "cage " + f.q("mesh.obj") + " --cage " + f.q("cage.obj");
-  for (const std::string& args : {
-           base + " --key 1=" + f.q("cage.obj") + " --key 0.5=" + f.q("cage.obj") + " --out " + f.q("rig.glb"),  // decreasing
-           base + " --key x=" + f.q("cage.obj") + " --out " + f.q("rig.glb"),                               // not a time
-           base + " --key " + f.q("cage.obj") + " --out " + f.q("rig.glb"),                                 // no '='
-           base + " --deformed-cage " + f.q("cage.obj") + " --out " + f.q("rig.glb"),                       // obj-only option
-           base + " --sparsify 1e-3 --out " + f.q("rig.glb"),
-           base + " --out " + f.q("out.obj"),                                                               // needs --deformed-cage
-           base + " --key 0=" + f.q("cage.obj") + " --deformed-cage " + f.q("cage.obj") + " --out " + f.q("out.obj"),
-           base + " --deformed-cage " + f.q("cage.obj") + " --out " + f.q("out.ply")}) {
+  for (const std::string& args :
+       {base + " --key 1=" + f.q("cage.obj") + " --key 0.5=" + f.q("cage.obj") + " --out " +
+            f.q("rig.glb"),                                                         // decreasing
+        base + " --key x=" + f.q("cage.obj") + " --out " + f.q("rig.glb"),          // not a time
+        base + " --key " + f.q("cage.obj") + " --out " + f.q("rig.glb"),            // no '='
+        base + " --deformed-cage " + f.q("cage.obj") + " --out " + f.q("rig.glb"),  // obj-only option
+        base + " --sparsify 1e-3 --out " + f.q("rig.glb"),
+        base + " --out " + f.q("out.obj"),  // needs --deformed-cage
+        base + " --key 0=" + f.q("cage.obj") + " --deformed-cage " + f.q("cage.obj") + " --out " + f.q("out.obj"),
+        base + " --deformed-cage " + f.q("cage.obj") + " --out " + f.q("out.ply")}) {
     const auto r = test::run_cli(args);
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
   }

@@ -31,11 +31,13 @@ TEST(ObjReader, ErrorsNameTheLine) {
   test::expect_input_error([] { parse("v 0 0 0\nv 1 x 0\n"); }, {"t.obj", "line 2", "\"x\" is not a finite number"});
   test::expect_input_error([] { parse("v 0 0\n"); }, {"line 1", "3 coordinates"});
   test::expect_input_error([] { parse("v 0 0 0\nv 1 0 0\nf 1 2\n"); }, {"line 3", "at least 3"});
-  test::expect_input_error([] { parse("v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 1 2 4\n"); }, {"line 5", "vertex 4 does not exist"});
+  test::expect_input_error([] { parse("v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 1 2 4\n"); },
+                           {"line 5", "vertex 4 does not exist"});
   test::expect_input_error([] { parse("v 0 0 0\nf 1 -2 1\n"); }, {"line 2", "vertex -2"});
   test::expect_input_error([] { parse("v 0 0 0\nf 0 1 1\n"); }, {"line 2", "\"0\" is not a vertex reference"});
   test::expect_input_error([] { parse("v 1e999 0 0\n"); }, {"line 1", "not a finite number"});
-  test::expect_input_error([] { parse("v 0 0 0\nf 1 1 99999999999999999999999\n"); }, {"line 2", "not a vertex reference"});
+  test::expect_input_error([] { parse("v 0 0 0\nf 1 1 99999999999999999999999\n"); },
+                           {"line 2", "not a vertex reference"});
   test::WarningCapture w;
   EXPECT_NO_THROW(parse("curv 0 1 2\nv 0 0 0\n"));
   ASSERT_EQ(w.messages().size(), 1u);

@@ -57,7 +57,9 @@ json run_reference(const std::string& file, int clip, const std::vector<float>& 
   cmd += " --times " + times_arg(times) + " 2>" + shell_quote(err);
   int code = -1;
   const std::string out = test::command_stdout(cmd, &code);
-  if (code != 0) throw std::runtime_error("reference failed (exit " + std::to_string(code) + "): " + cmd + "\n" + test::read_text(err));
+  if (code != 0)
+    throw std::runtime_error("reference failed (exit " + std::to_string(code) + "): " + cmd + "\n" +
+                             test::read_text(err));
   return json::parse(out);
 }
 
@@ -89,8 +91,10 @@ void compare_with_reference(const std::string& file) {
     for (size_t k = 0; k < times.size(); ++k) {
       const json& r = ref[k];
       const std::string at = "t=" + std::to_string(times[k]);
-      if (clip) EXPECT_EQ(r["clip"], clip->name);
-      else EXPECT_TRUE(r["clip"].is_null());
+      if (clip)
+        EXPECT_EQ(r["clip"], clip->name);
+      else
+        EXPECT_TRUE(r["clip"].is_null());
       pose_scene(s, clip, times[k], {}, ws, posed);
       const json& nodes = r["nodes"];
       ASSERT_EQ(nodes.size(), s.nodes.size());
@@ -149,19 +153,19 @@ TEST_P(ReferenceAgreement, EveryNodeAndVertexMatchesThreeJs) {
   compare_with_reference(test::gltf_asset(GetParam()));
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    SharedAssets, ReferenceAgreement,
-    ::testing::Values("AnimatedTriangle.gltf", "BoxAnimated.gltf", "BrainStem.glb", "CesiumMan.glb", "Fox.glb",
-                      "RiggedFigure.glb", "RiggedSimple.gltf", "SimpleSkin.gltf",
-                      "AnimatedMorphCube/AnimatedMorphCube.gltf", "SimpleMorph/SimpleMorph.gltf",
-                      "MorphPrimitivesTest/MorphPrimitivesTest.gltf", "blender/blender_arm_cubic.glb",
-                      "blender/blender_arm_sampled.glb"),
-    [](const auto& info) {
-      std::string n = info.param;
-      n = n.substr(n.rfind('/') + 1);
-      n = n.substr(0, n.find('.'));
-      return n;
-    });
+INSTANTIATE_TEST_SUITE_P(SharedAssets, ReferenceAgreement,
+                         ::testing::Values("AnimatedTriangle.gltf", "BoxAnimated.gltf", "BrainStem.glb",
+                                           "CesiumMan.glb", "Fox.glb", "RiggedFigure.glb", "RiggedSimple.gltf",
+                                           "SimpleSkin.gltf", "AnimatedMorphCube/AnimatedMorphCube.gltf",
+                                           "SimpleMorph/SimpleMorph.gltf",
+                                           "MorphPrimitivesTest/MorphPrimitivesTest.gltf",
+                                           "blender/blender_arm_cubic.glb", "blender/blender_arm_sampled.glb"),
+                         [](const auto& info) {
+                           std::string n = info.param;
+                           n = n.substr(n.rfind('/') + 1);
+                           n = n.substr(0, n.find('.'));
+                           return n;
+                         });
 
 TEST(ReferenceAgreement, DemoCharacterWrittenByTheCli) {
   ANIMKIT_REQUIRE_REFERENCE_TOOL();

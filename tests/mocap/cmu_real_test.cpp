@@ -26,7 +26,8 @@ constexpr int kCalibrationLast = 239;             // the first 2 s calibrate; th
 
 // The rotation about +Y and translation that best map a's joints onto b's (least squares over
 // every frame and joint).
-Eigen::Isometry3d heading_alignment(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const std::vector<int>& joints) {
+Eigen::Isometry3d heading_alignment(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b,
+                                    const std::vector<int>& joints) {
   Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
   size_t n = 0;
   for (int f = 0; f < a.rows(); ++f)
@@ -89,8 +90,9 @@ struct CmuSolve {
 // `skeleton` (default CMU's) is the one solved, with its segments scaled by the calibration
 // when `bone_scales` (their scales returned in `scales`).
 CmuSolve solve(const MarkerSet& set0, bool calibrate, int judge_from, const std::string& label,
-              Eigen::Isometry3d* alignment = nullptr, double guess_sigma_m = 0.01, double known_sigma_m = 0, bool smooth = false,
-              const Skeleton* skeleton = nullptr, bool bone_scales = false, std::vector<double>* scales = nullptr) {
+               Eigen::Isometry3d* alignment = nullptr, double guess_sigma_m = 0.01, double known_sigma_m = 0,
+               bool smooth = false, const Skeleton* skeleton = nullptr, bool bone_scales = false,
+               std::vector<double>* scales = nullptr) {
   const Cmu& c = cmu();
   Skeleton sk = skeleton ? *skeleton : c.scene.skeleton;
   const MarkerTrajectories& m = c.markers;
@@ -131,7 +133,8 @@ CmuSolve solve(const MarkerSet& set0, bool calibrate, int judge_from, const std:
   for (int f = judge_from; f < nf; ++f) {
     double e = 0;
     for (int j : c.joints)
-      e += (T * Eigen::Vector3d(ours.block<1, 3>(f, 3 * j).transpose()) - c.theirs.block<1, 3>(f, 3 * j).transpose()).norm();
+      e += (T * Eigen::Vector3d(ours.block<1, 3>(f, 3 * j).transpose()) - c.theirs.block<1, 3>(f, 3 * j).transpose())
+               .norm();
     e = e / c.joints.size() * kMetresPerUnit;
     out.mean_joint_m += e / judged;
     out.worst_frame_m = std::max(out.worst_frame_m, e);
@@ -140,10 +143,11 @@ CmuSolve solve(const MarkerSet& set0, bool calibrate, int judge_from, const std:
   }
   out.fps = nf / r.seconds;
   out.heading_deg = Eigen::AngleAxisd(T.linear()).angle() * 180 / M_PI;
-  std::printf("CMU 01_01, %s: joint distance to CMU's solution %.1f mm mean, %.1f mm worst frame (frames %d-%d); marker RMS "
-              "< 2 cm on %.1f%% of them, max < 4 cm on %.1f%%; %.0f frames/s; heading %.1f deg\n",
-              label.c_str(), 1e3 * out.mean_joint_m, 1e3 * out.worst_frame_m, judge_from, nf - 1, 100 * out.frames_rms_under_2cm,
-              100 * out.frames_max_under_4cm, out.fps, out.heading_deg);
+  std::printf(
+      "CMU 01_01, %s: joint distance to CMU's solution %.1f mm mean, %.1f mm worst frame (frames %d-%d); marker RMS "
+      "< 2 cm on %.1f%% of them, max < 4 cm on %.1f%%; %.0f frames/s; heading %.1f deg\n",
+      label.c_str(), 1e3 * out.mean_joint_m, 1e3 * out.worst_frame_m, judge_from, nf - 1,
+      100 * out.frames_rms_under_2cm, 100 * out.frames_max_under_4cm, out.fps, out.heading_deg);
   return out;
 }
 
@@ -187,9 +191,9 @@ TEST(CmuReal, SubjectCalibratedSetAgreesWithCmusSolution) {
   Eigen::Isometry3d markers_to_cmu;
   solve(templ, true, 0, "placement template (for the alignment)", &markers_to_cmu);
   const std::vector<int> columns = bind_markers(templ, c.markers, "01_01.c3d");
-  const MarkerSet fitted = fit_offsets_to_motion(c.scene.skeleton, templ, columns, c.markers, c.solution,
-                                                 1.0 / c.scene.clips[0].sample_period, 0, kCalibrationLast,
-                                                 markers_to_cmu.inverse());
+  const MarkerSet fitted =
+      fit_offsets_to_motion(c.scene.skeleton, templ, columns, c.markers, c.solution,
+                            1.0 / c.scene.clips[0].sample_period, 0, kCalibrationLast, markers_to_cmu.inverse());
   const std::string shipped = test::source_path("data/markersets/cmu41_subject01.json");
   if (const char* u = std::getenv("ANIMKIT_UPDATE_MARKERSETS"); u && std::string(u) == "1") {
     write_file_atomic(shipped, [&](std::ostream& out) { out << format_marker_set(fitted); });
@@ -203,7 +207,8 @@ TEST(CmuReal, SubjectCalibratedSetAgreesWithCmusSolution) {
   ASSERT_EQ(set.markers.size(), fitted.markers.size());
   for (size_t i = 0; i < set.markers.size(); ++i) {
     ASSERT_TRUE(set.markers[i].offset) << set.markers[i].name;
-    EXPECT_LT((*set.markers[i].offset - *fitted.markers[i].offset).norm() * kMetresPerUnit, 1e-3) << set.markers[i].name;
+    EXPECT_LT((*set.markers[i].offset - *fitted.markers[i].offset).norm() * kMetresPerUnit, 1e-3)
+        << set.markers[i].name;
   }
   const CmuSolve s = solve(set, false, kCalibrationLast + 1, "subject-calibrated offsets");
   EXPECT_LT(s.mean_joint_m, 0.030);  // issue 5
@@ -211,7 +216,6 @@ TEST(CmuReal, SubjectCalibratedSetAgreesWithCmusSolution) {
   EXPECT_GT(s.frames_rms_under_2cm, 0.90);
   RecordProperty("mean_joint_distance_mm", std::to_string(1e3 * s.mean_joint_m));
 }
-
 
 // The subject calibration refined on this session's first 2 s (animkit solve --calibrate 0:239
 // with a marker set that gives offsets: each offset pulled back to the subject's with
@@ -223,8 +227,8 @@ TEST(CmuReal, SubjectCalibratedSetAgreesWithCmusSolution) {
 // subject offsets, does not fit the markers to those tolerances: its skeleton's rigid segments
 // do not follow the skin markers that closely.
 TEST(CmuReal, SubjectSetRefinedOnTheTakeFitsTheMarkersAndStaysNearCmusSolution) {
-  const CmuSolve s = solve(load_set("cmu41_subject01.json"), true, kCalibrationLast + 1, "subject offsets refined on frames 0-239",
-                           nullptr, 0.01, 0.004);
+  const CmuSolve s = solve(load_set("cmu41_subject01.json"), true, kCalibrationLast + 1,
+                           "subject offsets refined on frames 0-239", nullptr, 0.01, 0.004);
   EXPECT_LT(s.mean_joint_m, 0.030);
   EXPECT_LT(s.worst_frame_m, 0.080);
   EXPECT_GT(s.frames_rms_under_2cm, 0.99);
@@ -238,8 +242,9 @@ TEST(CmuReal, SubjectSetRefinedOnTheTakeFitsTheMarkersAndStaysNearCmusSolution) 
 // RMS under 2 cm on 100%) while the skeleton stays within 3 cm of CMU's (29.0 mm).
 TEST(CmuReal, SubjectSetRefinedWithBoneScalesFitsEveryFrameCloser) {
   std::vector<double> scales;
-  const CmuSolve s = solve(load_set("cmu41_subject01.json"), true, kCalibrationLast + 1, "subject offsets refined, segment scales",
-                           nullptr, 0.01, 0.004, false, nullptr, true, &scales);
+  const CmuSolve s =
+      solve(load_set("cmu41_subject01.json"), true, kCalibrationLast + 1, "subject offsets refined, segment scales",
+            nullptr, 0.01, 0.004, false, nullptr, true, &scales);
   EXPECT_LT(s.mean_joint_m, 0.030);
   EXPECT_GT(s.frames_rms_under_2cm, 0.99);
   EXPECT_GT(s.frames_max_under_4cm, 0.93);
@@ -271,18 +276,19 @@ TEST(CmuReal, BoneScalesRestoreTheSubjectFromASmallerSkeleton) {
   for (MarkerSpec& m : set.markers) *m.offset *= 0.9;
   const CmuSolve unscaled = solve(set, false, kCalibrationLast + 1, "90% skeleton", nullptr, 0.01, 0, false, &small);
   std::vector<double> scales;
-  const CmuSolve scaled =
-      solve(set, true, kCalibrationLast + 1, "90% skeleton, bone scales", nullptr, 0.01, 0, false, &small, true, &scales);
+  const CmuSolve scaled = solve(set, true, kCalibrationLast + 1, "90% skeleton, bone scales", nullptr, 0.01, 0, false,
+                                &small, true, &scales);
   double leg_error = 0, arm_error = 0;
   std::string limbs;
-  for (const char* name : {"LeftUpLeg", "RightUpLeg", "LeftLeg", "RightLeg", "LeftArm", "RightArm", "LeftForeArm", "RightForeArm"}) {
+  for (const char* name :
+       {"LeftUpLeg", "RightUpLeg", "LeftLeg", "RightLeg", "LeftArm", "RightArm", "LeftForeArm", "RightForeArm"}) {
     const double k = scales[sk.find(name)];
     limbs += std::string(" ") + name + " " + std::to_string(k);
     double& e = std::string(name).find("Arm") != std::string::npos ? arm_error : leg_error;
     e = std::max(e, std::abs(k * 0.9 - 1));
   }
-  std::printf("segment scales (subject: 1.111):%s; worst size error legs %.1f%%, arms %.1f%%\n", limbs.c_str(), 100 * leg_error,
-              100 * arm_error);
+  std::printf("segment scales (subject: 1.111):%s; worst size error legs %.1f%%, arms %.1f%%\n", limbs.c_str(),
+              100 * leg_error, 100 * arm_error);
   EXPECT_LT(leg_error, 0.02);
   EXPECT_LT(arm_error, 0.06);
   EXPECT_LT(scaled.mean_joint_m, 0.030);
@@ -292,7 +298,8 @@ TEST(CmuReal, BoneScalesRestoreTheSubjectFromASmallerSkeleton) {
 }
 
 TEST(CmuReal, BatchSolveFitsTheMarkersBetterThanThePerFrameSolve) {
-  const CmuSolve s = solve(load_set("cmu41_template.json"), true, 0, "placement template, batch solve", nullptr, 0.01, 0, true);
+  const CmuSolve s =
+      solve(load_set("cmu41_template.json"), true, 0, "placement template, batch solve", nullptr, 0.01, 0, true);
   EXPECT_LT(s.mean_joint_m, 0.046);
   EXPECT_GT(s.frames_rms_under_2cm, 0.99);
   EXPECT_GT(s.frames_max_under_4cm, 0.90);

@@ -20,7 +20,8 @@ TEST(MarkerSet, ParsesOffsetsGuessesAndWeights) {
   const MarkerSet s = parse_marker_set(R"({"markers": [
       {"name": "A", "joint": "Hips", "offset": [0.1, 0.2, 0.3]},
       {"name": "B", "joint": "Spine", "guess": [1, 2, 3], "weight": 0.5},
-      {"name": "C", "joint": "Spine"}]})", sk, "set.json");
+      {"name": "C", "joint": "Spine"}]})",
+                                       sk, "set.json");
   ASSERT_EQ(s.markers.size(), 3u);
   EXPECT_EQ(s.markers[0].joint, 0);
   EXPECT_TRUE(s.markers[0].offset->isApprox(Eigen::Vector3d(0.1, 0.2, 0.3)));
@@ -43,7 +44,8 @@ TEST(MarkerSet, ParsesOffsetsGuessesAndWeights) {
 TEST(MarkerSet, MistakesAreNamedByJsonPath) {
   const Skeleton sk = two_joints();
   auto parse = [&](const std::string& markers) { parse_marker_set(R"({"markers": )" + markers + "}", sk, "set.json"); };
-  test::expect_input_error([&] { parse(R"([{"name": "A", "joint": "Knee"}])"); }, {"set.json", "markers[0].joint", "no joint \"Knee\""});
+  test::expect_input_error([&] { parse(R"([{"name": "A", "joint": "Knee"}])"); },
+                           {"set.json", "markers[0].joint", "no joint \"Knee\""});
   test::expect_input_error([&] { parse(R"([{"name": "A", "joint": "Hips"}, {"name": "A", "joint": "Hips"}])"); },
                            {"markers[1].name", "duplicate"});
   test::expect_input_error([&] { parse(R"([{"name": "A", "joint": "Hips", "guess": [1, 2]}])"); },

@@ -72,7 +72,8 @@ struct OsimSolve {
 
 // Flexion of `child` relative to `parent` about the joint frame's z axis (OpenSim's knee axis),
 // from the rest relative rotation: degrees.
-double flexion_deg(const std::vector<Eigen::Matrix3d>& R, const std::vector<Eigen::Matrix3d>& rest, int parent, int child) {
+double flexion_deg(const std::vector<Eigen::Matrix3d>& R, const std::vector<Eigen::Matrix3d>& rest, int parent,
+                   int child) {
   const Eigen::Matrix3d rel = (rest[parent].transpose() * rest[child]).transpose() * (R[parent].transpose() * R[child]);
   return std::atan2(rel(1, 0), rel(0, 0)) * 180 / M_PI;
 }
@@ -101,7 +102,8 @@ TEST(OpensimReal, HamnerRunningFitsTheMarkersAsOpensimDoesAndFollowsItsKnee) {
   EXPECT_EQ(sk.size(), 20);  // the manifest: 20 bodies
   MarkerSet set = marker_set_from_osim(model, sk, "subject02_registered.osim");
   EXPECT_EQ(set.markers.size(), 46u);
-  EXPECT_TRUE(apply_marker_weights(set, load_osim_marker_weights(dir + "Tasks_IK.xml")).empty());  // OpenSim's own weights
+  EXPECT_TRUE(
+      apply_marker_weights(set, load_osim_marker_weights(dir + "Tasks_IK.xml")).empty());  // OpenSim's own weights
   const MarkerTrajectories m = to_scene_frame(load_trc(dir + "subject02_running.trc"), 1.0, 'y');
   const std::vector<int> columns = bind_markers(set, m, "subject02_running.trc");
   // OpenSim's IK is plain weighted least squares: no robust loss (a scale far above any
@@ -137,12 +139,15 @@ TEST(OpensimReal, HamnerRunningFitsTheMarkersAsOpensimDoesAndFollowsItsKnee) {
     our_rms.push_back(std::sqrt(s_us / n)), our_max.push_back(mx_us);
   }
   const Fit os = fit_of(os_rms, os_max), us = fit_of(our_rms, our_max);
-  std::printf("Hamner running (%zu frames, the markers on both models): OpenSim's IK marker RMS %.1f mm mean, < 2 cm on %.1f%% of "
-              "frames, max < 4 cm on %.1f%%; animkit %.1f mm, %.1f%%, %.1f%%\n",
-              os_rms.size(), 1e3 * os.mean_rms_m, 100 * os.rms_under_2cm, 100 * os.max_under_4cm, 1e3 * us.mean_rms_m,
-              100 * us.rms_under_2cm, 100 * us.max_under_4cm);
-  std::printf("Hamner running: weighted marker RMS (OpenSim's weights, its objective): OpenSim %.1f mm, animkit %.1f mm\n",
-              1e3 * std::sqrt(ws_os / wsum), 1e3 * std::sqrt(ws_us / wsum));
+  std::printf(
+      "Hamner running (%zu frames, the markers on both models): OpenSim's IK marker RMS %.1f mm mean, < 2 cm on %.1f%% "
+      "of "
+      "frames, max < 4 cm on %.1f%%; animkit %.1f mm, %.1f%%, %.1f%%\n",
+      os_rms.size(), 1e3 * os.mean_rms_m, 100 * os.rms_under_2cm, 100 * os.max_under_4cm, 1e3 * us.mean_rms_m,
+      100 * us.rms_under_2cm, 100 * us.max_under_4cm);
+  std::printf(
+      "Hamner running: weighted marker RMS (OpenSim's weights, its objective): OpenSim %.1f mm, animkit %.1f mm\n",
+      1e3 * std::sqrt(ws_os / wsum), 1e3 * std::sqrt(ws_us / wsum));
   // A ball joint per body has more freedom than OpenSim's joints: a closer fit, on OpenSim's
   // own objective too (measured 2026-12-16: weighted 15.4 mm against 23.7; plain 17.1 against
   // 25.2; RMS under 2 cm on 100% of frames against 0%).
@@ -167,7 +172,8 @@ TEST(OpensimReal, HamnerRunningFitsTheMarkersAsOpensimDoesAndFollowsItsKnee) {
     worst = std::max(worst, std::abs(d));
   }
   const double rms_deg = std::sqrt(sum2 / ik.rows.size());
-  std::printf("Hamner running: knee flexion against OpenSim's knee_angle_r: %.1f deg RMS, %.1f deg worst\n", rms_deg, worst);
+  std::printf("Hamner running: knee flexion against OpenSim's knee_angle_r: %.1f deg RMS, %.1f deg worst\n", rms_deg,
+              worst);
   EXPECT_LT(rms_deg, 4.0);  // measured 2.8 deg RMS, 5.4 worst
   EXPECT_LT(worst, 10.0);
 }
@@ -205,9 +211,10 @@ TEST(OpensimReal, GaitWalkFitsTheMarkersAndFollowsOpensimsKnee) {
     worst = std::max(worst, std::abs(d));
   }
   const double rms_deg = std::sqrt(sum2 / ik.rows.size());
-  std::printf("gait2354 walk: animkit marker RMS %.1f mm mean, < 2 cm on %.1f%% of frames, max < 4 cm on %.1f%%; knee flexion "
-              "against OpenSim's: %.1f deg RMS, %.1f deg worst\n",
-              1e3 * us.mean_rms_m, 100 * us.rms_under_2cm, 100 * us.max_under_4cm, rms_deg, worst);
+  std::printf(
+      "gait2354 walk: animkit marker RMS %.1f mm mean, < 2 cm on %.1f%% of frames, max < 4 cm on %.1f%%; knee flexion "
+      "against OpenSim's: %.1f deg RMS, %.1f deg worst\n",
+      1e3 * us.mean_rms_m, 100 * us.rms_under_2cm, 100 * us.max_under_4cm, rms_deg, worst);
   // Measured 2026-12-16: 21.1 mm mean marker RMS (the acromion markers sit 7 cm from where
   // this torso-only model puts them, and OpenSim weighs them 0.5), knee 2.2 deg RMS, 4.0 worst.
   EXPECT_LT(us.mean_rms_m, 0.025);
@@ -224,8 +231,9 @@ TEST(OpensimReal, HamnerBoneScalesStayNearTheScaledModelAndTightenTheFit) {
   test::TempDir tmp;
   const std::string report = tmp.file("r.json");
   const std::string base = "solve " + test::shell_quote(dir + "subject02_running.trc") + " --skeleton " +
-                           test::shell_quote(dir + "subject02_registered.osim") + " --ik-tasks " + test::shell_quote(dir + "Tasks_IK.xml") +
-                           " --robust-scale 0 --threads 2 --report " + test::shell_quote(report);
+                           test::shell_quote(dir + "subject02_registered.osim") + " --ik-tasks " +
+                           test::shell_quote(dir + "Tasks_IK.xml") + " --robust-scale 0 --threads 2 --report " +
+                           test::shell_quote(report);
   const test::CommandResult plain = test::run_cli(base);
   ASSERT_EQ(plain.exit_code, 0) << plain.err;
   const double rms_plain = test::read_json(report)["mean_rms_error_m"].get<double>();
@@ -234,8 +242,8 @@ TEST(OpensimReal, HamnerBoneScalesStayNearTheScaledModelAndTightenTheFit) {
   const nlohmann::json j = test::read_json(report);
   const double rms_scaled = j["mean_rms_error_m"].get<double>();
   const auto& scales = j["calibration"]["bone_scales"];
-  std::printf("Hamner running, bone scales: marker RMS %.1f -> %.1f mm mean; scales %s\n", 1e3 * rms_plain, 1e3 * rms_scaled,
-              scales.dump().c_str());
+  std::printf("Hamner running, bone scales: marker RMS %.1f -> %.1f mm mean; scales %s\n", 1e3 * rms_plain,
+              1e3 * rms_scaled, scales.dump().c_str());
   EXPECT_LT(rms_scaled, rms_plain);
   for (const char* body : {"pelvis", "femur_r", "femur_l", "tibia_r", "tibia_l", "torso"}) {
     ASSERT_TRUE(scales.contains(body)) << body;
@@ -304,8 +312,9 @@ TEST(OpensimReal, GaitModelScaledOnTheStaticTrial) {
     EXPECT_LT(sum, rep.rms_after + 0.0005);
   }
   const double shrunk = mean_rms(small, set), rescaled = mean_rms(cal.skeleton, cal.set);
-  std::printf("gait2354 walk: marker RMS %.1f mm mean on the 90%% model, %.1f mm after scaling it on the static trial\n", 1e3 * shrunk,
-              1e3 * rescaled);
+  std::printf(
+      "gait2354 walk: marker RMS %.1f mm mean on the 90%% model, %.1f mm after scaling it on the static trial\n",
+      1e3 * shrunk, 1e3 * rescaled);
   EXPECT_LT(rescaled, 0.025);  // as on OpenSim's scaled model (21.1 mm)
   EXPECT_LT(rescaled, 0.7 * shrunk);
 }

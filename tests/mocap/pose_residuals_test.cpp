@@ -69,15 +69,19 @@ TEST(MarkerCost, MatchesAutomaticDifferentiation) {
     ceres::EigenQuaternionManifold manifold;
     for (size_t b = 0; b < nb; ++b) {
       const int size = static_cast<int>(c.blocks[b].size());
-      Eigen::MatrixXd A = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(ja[b].data(), 3, size);
-      Eigen::MatrixXd D = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(jd[b].data(), 3, size);
+      Eigen::MatrixXd A =
+          Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(ja[b].data(), 3, size);
+      Eigen::MatrixXd D =
+          Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(jd[b].data(), 3, size);
       if (b >= 1 && b <= static_cast<size_t>(n)) {  // a quaternion: compare in its tangent space
         Eigen::Matrix<double, 4, 3, Eigen::RowMajor> plus;
         manifold.PlusJacobian(c.blocks[b].data(), plus.data());
         A = A * plus;
         D = D * plus;
       }
-      EXPECT_LT((A - D).norm(), 1e-10 * (1 + D.norm())) << "trial " << trial << ", block " << b << "\nanalytic\n" << A << "\nautodiff\n" << D;
+      EXPECT_LT((A - D).norm(), 1e-10 * (1 + D.norm())) << "trial " << trial << ", block " << b << "\nanalytic\n"
+                                                        << A << "\nautodiff\n"
+                                                        << D;
     }
     // Blocks whose Jacobian is not asked for are skipped, not written.
     std::vector<double*> some(nb, nullptr);

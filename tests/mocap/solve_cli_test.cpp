@@ -30,7 +30,9 @@ struct Fixture {
     set_json = dir.file("set.json");
     test::write_text(set_json, mocap::format_marker_set(set));
   }
-  std::string base() const { return "solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " + shell_quote(set_json); }
+  std::string base() const {
+    return "solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " + shell_quote(set_json);
+  }
 };
 
 }  // namespace
@@ -38,8 +40,8 @@ struct Fixture {
 TEST(SolveCli, SolvesASyntheticTakeAndReports) {
   Fixture fx;
   const std::string out = fx.dir.file("out.bvh"), report = fx.dir.file("r.json"), filled = fx.dir.file("f.trc");
-  const test::CommandResult r =
-      test::run_cli(fx.base() + " --out " + shell_quote(out) + " --report " + shell_quote(report) + " --filled-markers " + shell_quote(filled));
+  const test::CommandResult r = test::run_cli(fx.base() + " --out " + shell_quote(out) + " --report " +
+                                              shell_quote(report) + " --filled-markers " + shell_quote(filled));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = test::read_json(report);
   ASSERT_EQ(j["rms_error_m"].size(), j["frames"].get<size_t>());
@@ -55,11 +57,13 @@ TEST(SolveCli, SolvesASyntheticTakeAndReports) {
 TEST(SolveCli, SmoothRunsTheBatchSolve) {
   Fixture fx;
   const std::string report = fx.dir.file("r.json"), out = fx.dir.file("out.bvh");
-  const test::CommandResult r = test::run_cli(fx.base() + " --smooth --out " + shell_quote(out) + " --report " + shell_quote(report));
+  const test::CommandResult r =
+      test::run_cli(fx.base() + " --smooth --out " + shell_quote(out) + " --report " + shell_quote(report));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = test::read_json(report);
   EXPECT_GE(j["smoothing"]["windows"].get<int>(), 1);
-  for (const auto& e : j["rms_error_m"]) EXPECT_LT(e.get<double>(), 2e-3);  // noise-free: the smoothing costs under 2 mm
+  for (const auto& e : j["rms_error_m"])
+    EXPECT_LT(e.get<double>(), 2e-3);  // noise-free: the smoothing costs under 2 mm
   EXPECT_EQ(load_bvh(out).frame_count(), j["frames"].get<int>());
   EXPECT_NE(test::run_cli("solve --help").out.find("--smooth"), std::string::npos);
 }
@@ -75,7 +79,8 @@ TEST(SolveCli, CalibrateRefinesGivenOffsets) {
     *set.markers[i].offset += 0.02 * Eigen::Vector3d(i % 3 == 0, i % 3 == 1, i % 3 == 2);
   const std::string moved = fx.dir.file("moved.json");
   test::write_text(moved, mocap::format_marker_set(set));
-  const std::string base = "solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " + shell_quote(moved);
+  const std::string base =
+      "solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " + shell_quote(moved);
   auto mean_rms = [](const nlohmann::json& j) {
     double sum = 0;
     for (const auto& e : j["rms_error_m"]) sum += e.get<double>();
@@ -88,7 +93,8 @@ TEST(SolveCli, CalibrateRefinesGivenOffsets) {
   const nlohmann::json given = test::read_json(r0), refined = test::read_json(r1);
   EXPECT_GT(mean_rms(given), 0.005);
   EXPECT_LT(mean_rms(refined), 0.1 * mean_rms(given));
-  EXPECT_LT(refined["calibration"]["rms_after_m"].get<double>(), 0.1 * refined["calibration"]["rms_before_m"].get<double>());
+  EXPECT_LT(refined["calibration"]["rms_after_m"].get<double>(),
+            0.1 * refined["calibration"]["rms_before_m"].get<double>());
 }
 
 // --calibration-trial: the offsets (2 cm off) are calibrated on a separate trial of the same
@@ -105,9 +111,10 @@ TEST(SolveCli, CalibrationTrialCalibratesOnAnotherFile) {
     *set.markers[i].offset += 0.02 * Eigen::Vector3d(i % 3 == 0, i % 3 == 1, i % 3 == 2);
   const std::string moved = fx.dir.file("moved.json"), report = fx.dir.file("r.json");
   test::write_text(moved, mocap::format_marker_set(set));
-  const std::string base = "solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " + shell_quote(moved);
-  const test::CommandResult r = test::run_cli(base + " --calibration-trial " + shell_quote(trial_trc) + " --refine-prior 0 --report " +
-                                              shell_quote(report));
+  const std::string base =
+      "solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " + shell_quote(moved);
+  const test::CommandResult r = test::run_cli(base + " --calibration-trial " + shell_quote(trial_trc) +
+                                              " --refine-prior 0 --report " + shell_quote(report));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = test::read_json(report);
   EXPECT_EQ(j["calibration"]["file"].get<std::string>(), trial_trc);
@@ -115,20 +122,25 @@ TEST(SolveCli, CalibrationTrialCalibratesOnAnotherFile) {
   for (const auto& e : j["rms_error_m"]) EXPECT_LT(e.get<double>(), 1e-3);  // the take fits with the trial's offsets
   // --save-markerset keeps that calibration: the next take of the session solves with it as it is.
   const std::string saved = fx.dir.file("saved.json"), report2 = fx.dir.file("r2.json");
-  ASSERT_EQ(test::run_cli(base + " --calibration-trial " + shell_quote(trial_trc) + " --refine-prior 0 --save-markerset " +
-                          shell_quote(saved)).exit_code, 0);
-  const test::CommandResult again = test::run_cli("solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " +
-                                                  shell_quote(saved) + " --report " + shell_quote(report2));
+  ASSERT_EQ(test::run_cli(base + " --calibration-trial " + shell_quote(trial_trc) +
+                          " --refine-prior 0 --save-markerset " + shell_quote(saved))
+                .exit_code,
+            0);
+  const test::CommandResult again =
+      test::run_cli("solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " +
+                    shell_quote(saved) + " --report " + shell_quote(report2));
   ASSERT_EQ(again.exit_code, 0) << again.err;
   const nlohmann::json j2 = test::read_json(report2);
   EXPECT_FALSE(j2.contains("calibration"));
   for (const auto& e : j2["rms_error_m"]) EXPECT_LT(e.get<double>(), 1e-3);
   // Its frames are the trial's: a range past its end is an error naming it.
-  const test::CommandResult past = test::run_cli(base + " --calibration-trial " + shell_quote(trial_trc) + " --calibrate " +
-                                                 std::to_string(trial.frame_count()) + ":" + std::to_string(trial.frame_count() + 5));
+  const test::CommandResult past =
+      test::run_cli(base + " --calibration-trial " + shell_quote(trial_trc) + " --calibrate " +
+                    std::to_string(trial.frame_count()) + ":" + std::to_string(trial.frame_count() + 5));
   EXPECT_EQ(past.exit_code, 1);
   EXPECT_NE(past.err.find(trial_trc + ": --calibrate: first frame past the file's"), std::string::npos) << past.err;
-  const test::CommandResult missing = test::run_cli(base + " --calibration-trial " + shell_quote(fx.dir.file("none.trc")));
+  const test::CommandResult missing =
+      test::run_cli(base + " --calibration-trial " + shell_quote(fx.dir.file("none.trc")));
   EXPECT_EQ(missing.exit_code, 1);
   EXPECT_NE(missing.err.find("none.trc"), std::string::npos) << missing.err;
 }
@@ -146,15 +158,19 @@ TEST(SolveCli, BadInputExitsOneNamingThePlaceAndWritesNothing) {
   expect_error(fx.base() + " --out " + shell_quote(fx.dir.file("out.fbx")), "unsupported extension");
   expect_error(fx.base() + " --save-markerset " + shell_quote(fx.dir.file("set.txt")), "unsupported extension");
   test::write_text(fx.dir.file("badset.json"), R"({"markers": [{"name": "x", "joint": "NoSuchJoint"}]})");
-  expect_error("solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " + shell_quote(fx.dir.file("badset.json")),
+  expect_error("solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " +
+                   shell_quote(fx.dir.file("badset.json")),
                "markers[0].joint: the skeleton has no joint \"NoSuchJoint\"");
-  test::write_text(fx.dir.file("noneset.json"), R"({"markers": [{"name": "NotInTheFile", "joint": "base", "offset": [0, 0, 0]}]})");
-  expect_error("solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " + shell_quote(fx.dir.file("noneset.json")),
+  test::write_text(fx.dir.file("noneset.json"),
+                   R"({"markers": [{"name": "NotInTheFile", "joint": "base", "offset": [0, 0, 0]}]})");
+  expect_error("solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " +
+                   shell_quote(fx.dir.file("noneset.json")),
                "names none of the file's markers");
   EXPECT_FALSE(test::fs::exists(out));
   EXPECT_EQ(test::run_cli("solve").exit_code, 2);
   // Negative prior widths and thread counts are usage errors naming the option.
-  for (const std::string& bad : {" --placement-prior -0.01", " --refine-prior -1", " --robust-scale -0.5", " --threads -2"}) {
+  for (const std::string& bad :
+       {" --placement-prior -0.01", " --refine-prior -1", " --robust-scale -0.5", " --threads -2"}) {
     const test::CommandResult r = test::run_cli(fx.base() + bad + " --out " + shell_quote(out));
     EXPECT_EQ(r.exit_code, 2) << bad << "\n" << r.err;
     EXPECT_NE(r.err.find(bad.substr(1, bad.find(' ', 1) - 1)), std::string::npos) << r.err;
@@ -167,12 +183,13 @@ TEST(SolveCli, RenderShowsMarkersAndSolvedMarkers) {
   Fixture fx;
   const std::string filled = fx.dir.file("f.trc"), png = fx.dir.file("m.png");
   ASSERT_EQ(test::run_cli(fx.base() + " --filled-markers " + shell_quote(filled)).exit_code, 0);
-  const test::CommandResult r = test::run_cli("render " + shell_quote(fx.bvh) + " --markers " + shell_quote(fx.trc) + " --solved-markers " +
-                                              shell_quote(filled) + " --skeleton-units m --time 0.5 --size 160x120 --out " + shell_quote(png));
+  const test::CommandResult r =
+      test::run_cli("render " + shell_quote(fx.bvh) + " --markers " + shell_quote(fx.trc) + " --solved-markers " +
+                    shell_quote(filled) + " --skeleton-units m --time 0.5 --size 160x120 --out " + shell_quote(png));
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(test::fs::exists(png));
-  const test::CommandResult bad = test::run_cli("render " + shell_quote(fx.bvh) + " --solved-markers " + shell_quote(filled) + " --out " +
-                                                shell_quote(fx.dir.file("n.png")));
+  const test::CommandResult bad = test::run_cli("render " + shell_quote(fx.bvh) + " --solved-markers " +
+                                                shell_quote(filled) + " --out " + shell_quote(fx.dir.file("n.png")));
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find("--solved-markers: needs --markers"), std::string::npos) << bad.err;
   EXPECT_FALSE(test::fs::exists(fx.dir.file("n.png")));
@@ -183,22 +200,25 @@ TEST(SolveCli, OpensimModelWithItsMarkersAndIkTasks) {
   const std::string dir = test::shared_path("data/markers/opensim/hamner_running/");
   TempDir tmp;
   const std::string report = tmp.file("r.json"), out = tmp.file("run.glb");
-  const std::string base = "solve " + shell_quote(dir + "subject02_running.trc") + " --skeleton " + shell_quote(dir + "subject02_registered.osim");
+  const std::string base = "solve " + shell_quote(dir + "subject02_running.trc") + " --skeleton " +
+                           shell_quote(dir + "subject02_registered.osim");
   const test::CommandResult r =
-      test::run_cli(base + " --ik-tasks " + shell_quote(dir + "Tasks_IK.xml") + " --robust-scale 0 --report " + shell_quote(report) +
-                    " --out " + shell_quote(out));
+      test::run_cli(base + " --ik-tasks " + shell_quote(dir + "Tasks_IK.xml") + " --robust-scale 0 --report " +
+                    shell_quote(report) + " --out " + shell_quote(out));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = test::read_json(report);
   EXPECT_EQ(j["frames"].get<int>(), 600);
   EXPECT_LT(j["mean_rms_error_m"].get<double>(), 0.02);  // measured 17.1 mm (OpenSim's own solution: 25.2)
   EXPECT_TRUE(test::fs::exists(out));
   // A task file that is not XML: exit 1 naming it and the line; a BVH skeleton needs --markerset.
-  test::write_text(tmp.file("bad.xml"), "<IKTaskSet>\n<IKMarkerTask name=\"Sternum\"><weight>-1</weight></IKMarkerTask></IKTaskSet>");
+  test::write_text(tmp.file("bad.xml"),
+                   "<IKTaskSet>\n<IKMarkerTask name=\"Sternum\"><weight>-1</weight></IKMarkerTask></IKTaskSet>");
   const test::CommandResult bad = test::run_cli(base + " --ik-tasks " + shell_quote(tmp.file("bad.xml")));
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find("bad.xml: line 2 <weight>: the weight must be"), std::string::npos) << bad.err;
   const test::CommandResult usage =
-      test::run_cli("solve " + shell_quote(dir + "subject02_running.trc") + " --skeleton " + shell_quote(test::shared_path("data/bvh/cmu/01_01.bvh")));
+      test::run_cli("solve " + shell_quote(dir + "subject02_running.trc") + " --skeleton " +
+                    shell_quote(test::shared_path("data/bvh/cmu/01_01.bvh")));
   EXPECT_EQ(usage.exit_code, 2);
   EXPECT_NE(usage.err.find("--markerset"), std::string::npos) << usage.err;
 }
@@ -225,7 +245,9 @@ struct ScaledTake {
     save_trc(m, trc);
     test::write_text(set_json, mocap::format_marker_set(set));
   }
-  std::string base() const { return "solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " + shell_quote(set_json); }
+  std::string base() const {
+    return "solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " + shell_quote(set_json);
+  }
 };
 
 }  // namespace
@@ -241,9 +263,9 @@ TEST(SolveCli, BoneScalesFitALargerSubject) {
   const Scene& s = take.scene;
   const std::string &trc = take.trc, &set_json = take.set_json;
   const std::string out = dir.file("out.bvh"), report = dir.file("r.json");
-  const test::CommandResult r = test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " +
-                                              shell_quote(set_json) + " --bone-scales --out " + shell_quote(out) + " --report " +
-                                              shell_quote(report));
+  const test::CommandResult r = test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) +
+                                              " --markerset " + shell_quote(set_json) + " --bone-scales --out " +
+                                              shell_quote(out) + " --report " + shell_quote(report));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = test::read_json(report);
   const auto& scales = j["calibration"]["bone_scales"];
@@ -253,34 +275,45 @@ TEST(SolveCli, BoneScalesFitALargerSubject) {
     EXPECT_NEAR(value.get<double>(), 1.1, 0.005) << name;
     for (size_t b = 0; b < original.joints.size(); ++b)  // the segment's children moved with it
       if (original.joints[b].parent >= 0 && original.joints[original.joints[b].parent].name == name)
-        EXPECT_NEAR((solved.joints[b].offset - value.get<double>() * original.joints[b].offset).norm(), 0, 1e-5) << name;
+        EXPECT_NEAR((solved.joints[b].offset - value.get<double>() * original.joints[b].offset).norm(), 0, 1e-5)
+            << name;
   }
   for (const auto& e : j["rms_error_m"]) EXPECT_LT(e.get<double>(), 1e-3);
   // The scaled skeleton (--out) and the set as solved (--save-markerset) solve the take again
   // without calibrating.
   const std::string saved = dir.file("saved.json"), report2 = dir.file("r2.json");
-  ASSERT_EQ(test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " + shell_quote(set_json) +
-                          " --bone-scales --save-markerset " + shell_quote(saved)).exit_code, 0);
-  ASSERT_EQ(test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(out) + " --markerset " + shell_quote(saved) +
-                          " --report " + shell_quote(report2)).exit_code, 0);
+  ASSERT_EQ(test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " +
+                          shell_quote(set_json) + " --bone-scales --save-markerset " + shell_quote(saved))
+                .exit_code,
+            0);
+  ASSERT_EQ(test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(out) + " --markerset " +
+                          shell_quote(saved) + " --report " + shell_quote(report2))
+                .exit_code,
+            0);
   const nlohmann::json report2_json = test::read_json(report2);  // outlives the loop
   for (const auto& e : report2_json["rms_error_m"]) EXPECT_LT(e.get<double>(), 1e-3);
   // A glTF output carries the scaled bones in its nodes.
   const std::string glb = dir.file("out.glb");
-  ASSERT_EQ(test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " + shell_quote(set_json) +
-                          " --bone-scales --out " + shell_quote(glb)).exit_code, 0);
+  ASSERT_EQ(test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " +
+                          shell_quote(set_json) + " --bone-scales --out " + shell_quote(glb))
+                .exit_code,
+            0);
   const Scene solved_glb = load_scene(glb);
   for (const auto& [name, value] : scales.items())
     for (int c = 0; c < s.skeleton.size(); ++c)
       if (s.skeleton.parents[c] >= 0 && s.skeleton.names[s.skeleton.parents[c]] == name) {
         const int g = solved_glb.skeleton.find(s.skeleton.names[c]);
         ASSERT_GE(g, 0) << s.skeleton.names[c];
-        EXPECT_NEAR((solved_glb.skeleton.rest[g].translation.cast<double>() - value.get<double>() * s.skeleton.rest[c].translation.cast<double>()).norm(), 0, 1e-5)
+        EXPECT_NEAR((solved_glb.skeleton.rest[g].translation.cast<double>() -
+                     value.get<double>() * s.skeleton.rest[c].translation.cast<double>())
+                        .norm(),
+                    0, 1e-5)
             << s.skeleton.names[c];
       }
   // Without the scales the same markers do not fit the skeleton.
-  const test::CommandResult plain = test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " +
-                                                  shell_quote(set_json) + " --report " + shell_quote(report));
+  const test::CommandResult plain =
+      test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " +
+                    shell_quote(set_json) + " --report " + shell_quote(report));
   ASSERT_EQ(plain.exit_code, 0) << plain.err;
   EXPECT_GT(test::read_json(report)["mean_rms_error_m"].get<double>(), 5e-3);
 }

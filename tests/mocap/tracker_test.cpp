@@ -58,7 +58,8 @@ std::vector<int> observable_joints(const Skeleton& sk, const MarkerSet& set) {
 }
 
 // Mean and max over frames of the mean joint position error over `joints`, skeleton units.
-std::pair<double, double> joint_errors(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const std::vector<int>& joints) {
+std::pair<double, double> joint_errors(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b,
+                                       const std::vector<int>& joints) {
   double mean = 0, worst = 0;
   for (int f = 0; f < a.rows(); ++f) {
     double e = 0;
@@ -151,7 +152,8 @@ TEST(Tracker, FrameReportNamesTheWorstMarker) {
   const TakeResult r = track_take(tracker, m);
   ASSERT_EQ(r.frames.size(), 60u);
   EXPECT_EQ(r.frames[frame].worst_marker, knocked);
-  EXPECT_GT(r.frames[frame].max_error * kMetresPerUnit, 0.05);  // the robust loss leaves it out rather than bend the pose
+  EXPECT_GT(r.frames[frame].max_error * kMetresPerUnit,
+            0.05);  // the robust loss leaves it out rather than bend the pose
   for (const FrameReport& fr : r.frames) EXPECT_GE(fr.worst_marker, 0);
 }
 
@@ -165,7 +167,8 @@ TEST(Tracker, NoisyTakeWithGapsStaysOnTrack) {
   const std::vector<int> columns = identity_columns(set);
   Tracker tracker(sk, set, columns);
   const TakeResult r = track_take(tracker, m);
-  const auto [mean, worst] = joint_errors(joint_positions_of(sk, r.clip, m.frame_count(), 120), truth, observable_joints(sk, set));
+  const auto [mean, worst] =
+      joint_errors(joint_positions_of(sk, r.clip, m.frame_count(), 120), truth, observable_joints(sk, set));
   EXPECT_LT(mean * kMetresPerUnit, 15e-3);
   EXPECT_LT(worst * kMetresPerUnit, 40e-3);
   EXPECT_GE(r.marker_missing[4], 240) << "the gap marker is missing for 2 s (plus random drop-outs)";
@@ -211,12 +214,14 @@ TEST(Calibration, UnknownOffsetsFromATemplateNoiseAndGaps) {
       joint_errors(joint_positions_of(sk, rt.clip, m.frame_count(), 120), truth, observable_joints(sk, templ)).first;
   Tracker tracker(sk, calibrated, columns, to);
   const TakeResult r = track_take(tracker, m);
-  const auto [mean, worst] = joint_errors(joint_positions_of(sk, r.clip, m.frame_count(), 120), truth, observable_joints(sk, calibrated));
+  const auto [mean, worst] =
+      joint_errors(joint_positions_of(sk, r.clip, m.frame_count(), 120), truth, observable_joints(sk, calibrated));
   RecordProperty("mean_joint_error_mm", std::to_string(mean * kMetresPerUnit * 1e3));
   RecordProperty("template_mean_joint_error_mm", std::to_string(template_mean * kMetresPerUnit * 1e3));
   EXPECT_LT(mean, template_mean);
-  EXPECT_LT(mean * kMetresPerUnit, 15e-3) << "calibration rms " << rep.rms_before << " → " << rep.rms_after << ", worst offset error "
-                                          << offset_err * kMetresPerUnit * 1e3 << " mm; " << rep.ceres_summary;
+  EXPECT_LT(mean * kMetresPerUnit, 15e-3)
+      << "calibration rms " << rep.rms_before << " → " << rep.rms_after << ", worst offset error "
+      << offset_err * kMetresPerUnit * 1e3 << " mm; " << rep.ceres_summary;
   EXPECT_LT(worst * kMetresPerUnit, 40e-3);
   for (const FrameReport& fr : r.frames) ASSERT_TRUE(std::isfinite(fr.rms_error));
 }
@@ -284,13 +289,15 @@ TEST(Calibration, BoneScalesFromKnownOffsets) {
   const TakeResult r = track_take(tracker, m);
   const auto [mean, worst] =
       joint_errors(joint_positions_of(cal.skeleton, r.clip, m.frame_count(), 120), truth, observable_joints(sk, set));
-  std::printf("bone scales, known offsets: worst scale error %.3f%%, joint error %.3f mm mean, %.3f worst frame\n", 100 * scale_err,
-              mean * kMetresPerUnit * 1e3, worst * kMetresPerUnit * 1e3);
+  std::printf("bone scales, known offsets: worst scale error %.3f%%, joint error %.3f mm mean, %.3f worst frame\n",
+              100 * scale_err, mean * kMetresPerUnit * 1e3, worst * kMetresPerUnit * 1e3);
   EXPECT_LT(worst * kMetresPerUnit, 1e-3);
   // Without the scales the same offsets cannot fit the subject.
   Tracker unscaled(sk, set, columns, to);
   const TakeResult ru = track_take(unscaled, m);
-  EXPECT_GT(joint_errors(joint_positions_of(sk, ru.clip, m.frame_count(), 120), truth, observable_joints(sk, set)).first, 5 * mean);
+  EXPECT_GT(
+      joint_errors(joint_positions_of(sk, ru.clip, m.frame_count(), 120), truth, observable_joints(sk, set)).first,
+      5 * mean);
   // The offsets-only entry point refuses to drop the scales.
   EXPECT_THROW(calibrate_markers(sk, set, columns, m, co), std::invalid_argument);
 }
@@ -301,7 +308,8 @@ TEST(Calibration, BoneScalesWithUnknownOffsetsAndNoise) {
   const MarkerSet generic = make_bone_marker_set(sk, 0.12);
   const ScaledSubject subject = scaled_subject(sk, generic);
   Eigen::MatrixXd truth;
-  const MarkerTrajectories m = synthesize_markers(subject.skeleton, t.clip, subject.set, 120, issue5_noise(7, 200), &truth);
+  const MarkerTrajectories m =
+      synthesize_markers(subject.skeleton, t.clip, subject.set, 120, issue5_noise(7, 200), &truth);
   // The template guesses the generic skeleton's placement, 2 cm (rms) off.
   const MarkerSet unknown = with_template_guesses(generic);
   const std::vector<int> columns = identity_columns(unknown);
@@ -315,7 +323,8 @@ TEST(Calibration, BoneScalesWithUnknownOffsetsAndNoise) {
   auto solved_error = [&](const Calibration& cal) {
     Tracker tracker(cal.skeleton, cal.set, columns, to);
     const TakeResult r = track_take(tracker, m);
-    return joint_errors(joint_positions_of(cal.skeleton, r.clip, m.frame_count(), 120), truth, observable_joints(sk, cal.set));
+    return joint_errors(joint_positions_of(cal.skeleton, r.clip, m.frame_count(), 120), truth,
+                        observable_joints(sk, cal.set));
   };
   const Calibration offsets_only = calibrate(sk, unknown, columns, m, co);
   co.bone_scales = true;
@@ -332,9 +341,12 @@ TEST(Calibration, BoneScalesWithUnknownOffsetsAndNoise) {
   const auto [mean1, worst1] = solved_error(scaled);
   RecordProperty("offsets_only_mean_joint_error_mm", std::to_string(mean0 * kMetresPerUnit * 1e3));
   RecordProperty("with_scales_mean_joint_error_mm", std::to_string(mean1 * kMetresPerUnit * 1e3));
-  std::printf("bone scales, unknown offsets, noise: worst limb scale error %.1f%%; mean joint error %.1f mm (worst frame %.1f), offsets "
-              "only %.1f (%.1f)\n",
-              100 * scale_err, mean1 * kMetresPerUnit * 1e3, worst1 * kMetresPerUnit * 1e3, mean0 * kMetresPerUnit * 1e3, worst0 * kMetresPerUnit * 1e3);
+  std::printf(
+      "bone scales, unknown offsets, noise: worst limb scale error %.1f%%; mean joint error %.1f mm (worst frame "
+      "%.1f), offsets "
+      "only %.1f (%.1f)\n",
+      100 * scale_err, mean1 * kMetresPerUnit * 1e3, worst1 * kMetresPerUnit * 1e3, mean0 * kMetresPerUnit * 1e3,
+      worst0 * kMetresPerUnit * 1e3);
   EXPECT_LT(mean1, mean0);
   EXPECT_LT(mean1 * kMetresPerUnit, 15e-3);
   EXPECT_LT(worst1 * kMetresPerUnit, 40e-3);
@@ -377,11 +389,13 @@ TEST(BatchSmoother, NoisyTakeGetsCloserAndSmoother) {
   const auto [mean0, worst0] = joint_errors(before, truth, joints);
   const auto [mean1, worst1] = joint_errors(after, truth, joints);
   const double j0 = jitter(before, joints), j1 = jitter(after, joints), jt = jitter(truth, joints);
-  std::printf("batch smoother: joint error %.2f → %.2f mm mean, %.2f → %.2f mm worst frame; jitter %.3f → %.3f mm (truth %.3f); "
-              "mean frame marker RMS %.2f → %.2f mm; %d windows in %.2f s\n",
-              1e3 * mean0 * kMetresPerUnit, 1e3 * mean1 * kMetresPerUnit, 1e3 * worst0 * kMetresPerUnit, 1e3 * worst1 * kMetresPerUnit,
-              1e3 * j0 * kMetresPerUnit, 1e3 * j1 * kMetresPerUnit, 1e3 * jt * kMetresPerUnit, 1e3 * rep.rms_before * kMetresPerUnit,
-              1e3 * rep.rms_after * kMetresPerUnit, rep.windows, rep.seconds);
+  std::printf(
+      "batch smoother: joint error %.2f → %.2f mm mean, %.2f → %.2f mm worst frame; jitter %.3f → %.3f mm (truth "
+      "%.3f); "
+      "mean frame marker RMS %.2f → %.2f mm; %d windows in %.2f s\n",
+      1e3 * mean0 * kMetresPerUnit, 1e3 * mean1 * kMetresPerUnit, 1e3 * worst0 * kMetresPerUnit,
+      1e3 * worst1 * kMetresPerUnit, 1e3 * j0 * kMetresPerUnit, 1e3 * j1 * kMetresPerUnit, 1e3 * jt * kMetresPerUnit,
+      1e3 * rep.rms_before * kMetresPerUnit, 1e3 * rep.rms_after * kMetresPerUnit, rep.windows, rep.seconds);
   EXPECT_LT(mean1, mean0);
   EXPECT_LT(j1, 0.5 * j0);
   for (const FrameReport& fr : r.frames) EXPECT_TRUE(std::isfinite(fr.rms_error));
@@ -393,7 +407,8 @@ TEST(BatchSmoother, NoisyTakeGetsCloserAndSmoother) {
   TakeResult c = track_take(exact, clean);
   smooth_take(exact, clean, c, opt);
   const auto [mean2, worst2] = joint_errors(joint_positions_of(sk, c.clip, clean.frame_count(), 120), truth, joints);
-  std::printf("batch smoother, noise-free: %.3f mm mean, %.3f mm worst frame\n", 1e3 * mean2 * kMetresPerUnit, 1e3 * worst2 * kMetresPerUnit);
+  std::printf("batch smoother, noise-free: %.3f mm mean, %.3f mm worst frame\n", 1e3 * mean2 * kMetresPerUnit,
+              1e3 * worst2 * kMetresPerUnit);
   EXPECT_LT(worst2 * kMetresPerUnit, 2e-3);  // measured 0.96 mm (the fastest frames of the hops)
   EXPECT_LT(mean2 * kMetresPerUnit, 0.5e-3);
 }
@@ -428,10 +443,12 @@ TEST(BatchSmoother, ParallelChainsJoinAtTheSeam) {
   const auto [mean2, worst2] = joint_errors(two, truth, joints);
   // Jitter at the seam (frame 240, the middle of the take) against the take's.
   Eigen::MatrixXd seam = two.middleRows(230, 20), seam1 = one.middleRows(230, 20);
-  std::printf("parallel batch solve: %.2f mm mean joint error (sequential %.2f), jitter %.3f mm (%.3f), at the seam %.3f (%.3f)\n",
-              1e3 * mean2 * kMetresPerUnit, 1e3 * mean1 * kMetresPerUnit, 1e3 * jitter(two, joints) * kMetresPerUnit,
-              1e3 * jitter(one, joints) * kMetresPerUnit, 1e3 * jitter(seam, joints) * kMetresPerUnit,
-              1e3 * jitter(seam1, joints) * kMetresPerUnit);
+  std::printf(
+      "parallel batch solve: %.2f mm mean joint error (sequential %.2f), jitter %.3f mm (%.3f), at the seam %.3f "
+      "(%.3f)\n",
+      1e3 * mean2 * kMetresPerUnit, 1e3 * mean1 * kMetresPerUnit, 1e3 * jitter(two, joints) * kMetresPerUnit,
+      1e3 * jitter(one, joints) * kMetresPerUnit, 1e3 * jitter(seam, joints) * kMetresPerUnit,
+      1e3 * jitter(seam1, joints) * kMetresPerUnit);
   EXPECT_LT(mean2, 1.05 * mean1);
   // The worst frame of a noisy take moves with the compiler's rounding inside Ceres (GCC
   // Release: equal to 0.1%; the clang ASan build: 0.1213 against 0.0941, 1.29x, while the means
@@ -465,7 +482,8 @@ TEST(Calibration, ShortUnmarkedSegmentScalesWithItsParent) {
     r.width = 4;
     for (int k = 0; k < 30; ++k) {
       r.times.push_back(k / 30.0f);
-      const Eigen::Quaternionf q(Eigen::AngleAxisf(0.6f * std::sin(0.3f * k + j), Eigen::Vector3f(1, 0, 0.3f * j).normalized()));
+      const Eigen::Quaternionf q(
+          Eigen::AngleAxisf(0.6f * std::sin(0.3f * k + j), Eigen::Vector3f(1, 0, 0.3f * j).normalized()));
       r.values.insert(r.values.end(), {q.x(), q.y(), q.z(), q.w()});
     }
     clip.tracks.push_back(r);
@@ -478,8 +496,10 @@ TEST(Calibration, ShortUnmarkedSegmentScalesWithItsParent) {
   };
   for (int k = 0; k < 3; ++k) {
     add("root" + std::to_string(k), root, Eigen::Vector3d(0.3 * std::cos(2.1 * k), 0.2 * k, 0.3 * std::sin(2.1 * k)));
-    add("arm" + std::to_string(k), arm, Eigen::Vector3d(0.1 * std::cos(2.1 * k), 0.3 + 0.3 * k, 0.1 * std::sin(2.1 * k)));
-    add("hand" + std::to_string(k), hand, Eigen::Vector3d(0.1 * std::cos(2.1 * k), 0.1 + 0.15 * k, 0.1 * std::sin(2.1 * k)));
+    add("arm" + std::to_string(k), arm,
+        Eigen::Vector3d(0.1 * std::cos(2.1 * k), 0.3 + 0.3 * k, 0.1 * std::sin(2.1 * k)));
+    add("hand" + std::to_string(k), hand,
+        Eigen::Vector3d(0.1 * std::cos(2.1 * k), 0.1 + 0.15 * k, 0.1 * std::sin(2.1 * k)));
   }
   std::vector<double> truth(sk.size(), 1.0);
   truth[arm] = truth[link] = 1.15;

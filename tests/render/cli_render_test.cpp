@@ -21,7 +21,8 @@ struct Demo {
 
 TEST(CliRender, PngGifAndMp4) {
   Demo d;
-  auto r = run_cli("render " + d.glb + " --time 0.5 --size 96x72 --skeleton --wireframe --out " + shell_quote(d.dir.file("a.png")));
+  auto r = run_cli("render " + d.glb + " --time 0.5 --size 96x72 --skeleton --wireframe --out " +
+                   shell_quote(d.dir.file("a.png")));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("wrote"), std::string::npos);
   const Image img = load_png(d.dir.file("a.png"));
@@ -33,7 +34,8 @@ TEST(CliRender, PngGifAndMp4) {
   r = run_cli("render " + d.glb + " --fps 10 --size 65x49 --skinning rigid --out " + shell_quote(d.dir.file("a.mp4")));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("10 frames"), std::string::npos) << r.out;
-  r = run_cli("render " + d.glb + " --camera 2,1.5,3/0,0.9,0 --skinning dqs --no-ground --no-caption --size 64x48 --out " +
+  r = run_cli("render " + d.glb +
+              " --camera 2,1.5,3/0,0.9,0 --skinning dqs --no-ground --no-caption --size 64x48 --out " +
               shell_quote(d.dir.file("b.png")));
   EXPECT_EQ(r.exit_code, 0) << r.err;
 }
@@ -67,8 +69,8 @@ TEST(CliRender, BadInputIsAClearError) {
 
 TEST(CliRender, MissingFfmpegIsAClearError) {
   Demo d;
-  const auto no = test::run_command("ANIMKIT_FFMPEG=/nonexistent/ffmpeg " + shell_quote(test::cli_path()) + " render " + d.glb +
-                                    " --out " + shell_quote(d.dir.file("y.gif")));
+  const auto no = test::run_command("ANIMKIT_FFMPEG=/nonexistent/ffmpeg " + shell_quote(test::cli_path()) + " render " +
+                                    d.glb + " --out " + shell_quote(d.dir.file("y.gif")));
   EXPECT_EQ(no.exit_code, 1);
   EXPECT_NE(no.err.find("ffmpeg"), std::string::npos) << no.err;
 }

@@ -80,9 +80,10 @@ void check_against_reference(const Image& img, const std::string& name) {
   const ImageDifference d = compare_images(img, ref, kTolerance);
   ASSERT_TRUE(d.same_size) << name;
   EXPECT_LE(d.fraction_over_tolerance, kMaxFraction)
-      << name << ": " << 100 * d.fraction_over_tolerance << "% of pixels differ by more than " << kTolerance
-      << " (max " << d.max_channel_difference << ", mean " << d.mean_channel_difference << ")";
-  if (d.fraction_over_tolerance > kMaxFraction) save_png(img, (std::filesystem::temp_directory_path() / ("actual-" + name)).string());
+      << name << ": " << 100 * d.fraction_over_tolerance << "% of pixels differ by more than " << kTolerance << " (max "
+      << d.max_channel_difference << ", mean " << d.mean_channel_difference << ")";
+  if (d.fraction_over_tolerance > kMaxFraction)
+    save_png(img, (std::filesystem::temp_directory_path() / ("actual-" + name)).string());
 }
 
 // ------------------------------------------------------------------------------------------
@@ -147,7 +148,8 @@ TEST(Framing, ObjectIsWhereTheCameraProjectsIt) {
   // The projected box of the pose bounds the pixels that changed (plus anti-aliasing).
   float x0 = 1e9f, y0 = 1e9f, x1 = -1e9f, y1 = -1e9f;
   for (int i = 0; i < 8; ++i) {
-    const Vec3 c((i & 1) ? now.hi.x() : now.lo.x(), (i & 2) ? now.hi.y() : now.lo.y(), (i & 4) ? now.hi.z() : now.lo.z());
+    const Vec3 c((i & 1) ? now.hi.x() : now.lo.x(), (i & 2) ? now.hi.y() : now.lo.y(),
+                 (i & 4) ? now.hi.z() : now.lo.z());
     const Eigen::Vector3f px = project_to_pixel(shot.settings.camera, 160, 120, c);
     x0 = std::min(x0, px.x()), y0 = std::min(y0, px.y()), x1 = std::max(x1, px.x()), y1 = std::max(y1, px.y());
   }
@@ -178,8 +180,8 @@ TEST(Determinism, TwoProcessesWriteIdenticalFiles) {
   const std::string glb = dir.file("c.glb");
   ASSERT_EQ(test::run_cli("demo --out " + test::shell_quote(dir.path().string())).exit_code, 0);
   for (const char* name : {"a.png", "b.png"}) {
-    const auto r = test::run_cli("render " + test::shell_quote(dir.file("character.glb")) + " --time 0.4 --size 120x90 --skeleton --out " +
-                                 test::shell_quote(dir.file(name)));
+    const auto r = test::run_cli("render " + test::shell_quote(dir.file("character.glb")) +
+                                 " --time 0.4 --size 120x90 --skeleton --out " + test::shell_quote(dir.file(name)));
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
   EXPECT_EQ(test::read_bytes(dir.file("a.png")), test::read_bytes(dir.file("b.png")));

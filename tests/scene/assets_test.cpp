@@ -87,13 +87,13 @@ TEST_P(ManifestCounts, MatchTheManifest) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Assets, ManifestCounts, ::testing::ValuesIn(manifest()),
-                         [](const auto& info) {
-                           std::string n = info.param.file;
-                           n = n.substr(n.rfind('/') + 1);
-                           for (char& c : n) if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-                           return n;
-                         });
+INSTANTIATE_TEST_SUITE_P(Assets, ManifestCounts, ::testing::ValuesIn(manifest()), [](const auto& info) {
+  std::string n = info.param.file;
+  n = n.substr(n.rfind('/') + 1);
+  for (char& c : n)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return n;
+});
 
 TEST(ManifestDetails, KeyCountsInfluencesAndNormals) {
   auto max_keys = [](const Clip& c) {
@@ -176,10 +176,18 @@ INSTANTIATE_TEST_SUITE_P(Collada2Gltf, BindPose,
 
 // --- Bone lengths and finiteness over every clip ----------------------------------------------
 
-const char* const kAnimated[] = {"RiggedSimple.gltf", "RiggedFigure.glb", "CesiumMan.glb", "SimpleSkin.gltf",
-                                 "Fox.glb", "BrainStem.glb", "BoxAnimated.gltf", "AnimatedTriangle.gltf",
-                                 "AnimatedMorphCube/AnimatedMorphCube.gltf", "SimpleMorph/SimpleMorph.gltf",
-                                 "blender/blender_arm_cubic.glb", "blender/blender_arm_sampled.glb"};
+const char* const kAnimated[] = {"RiggedSimple.gltf",
+                                 "RiggedFigure.glb",
+                                 "CesiumMan.glb",
+                                 "SimpleSkin.gltf",
+                                 "Fox.glb",
+                                 "BrainStem.glb",
+                                 "BoxAnimated.gltf",
+                                 "AnimatedTriangle.gltf",
+                                 "AnimatedMorphCube/AnimatedMorphCube.gltf",
+                                 "SimpleMorph/SimpleMorph.gltf",
+                                 "blender/blender_arm_cubic.glb",
+                                 "blender/blender_arm_sampled.glb"};
 
 // Largest |s − 1| over a clip's scale tracks (0 without any).
 float scale_deviation(const Clip& c) {
@@ -479,8 +487,10 @@ TEST(BlenderArm, CubicAgreesWithSampledAtFrameTimes) {
         worst_frame = frame;
       }
     }
-    std::printf("[ measured ] blender_arm %s, cubic vs sampled (of the model size %.3g): at key frames %.2g, "
-                "between keys %.2g (frame %d)\n", cubic.clips[ci].name.c_str(), size, worst_key, worst_between, worst_frame);
+    std::printf(
+        "[ measured ] blender_arm %s, cubic vs sampled (of the model size %.3g): at key frames %.2g, "
+        "between keys %.2g (frame %d)\n",
+        cubic.clips[ci].name.c_str(), size, worst_key, worst_between, worst_frame);
     EXPECT_LT(worst_key, 1e-5) << cubic.clips[ci].name;
     EXPECT_LT(worst_between, 1e-3) << cubic.clips[ci].name << " frame " << worst_frame;
   }

@@ -129,7 +129,8 @@ TEST_F(CageRigKeys, NormalsFollowTheDeformedSurface) {
   double worst = 0;
   for (Eigen::Index v = 0; v < pp.normals.rows(); ++v) {
     const Eigen::Vector3d expected = (N * (in.mesh_d.row(v).transpose() - c)).normalized();
-    worst = std::max(worst, std::acos(std::clamp(expected.dot(pp.normals.row(v).cast<double>().transpose()), -1.0, 1.0)));
+    worst =
+        std::max(worst, std::acos(std::clamp(expected.dot(pp.normals.row(v).cast<double>().transpose()), -1.0, 1.0)));
   }
   EXPECT_LT(worst, 0.15);  // a level-2 icosphere's facets: vertex normals are within ~8° of exact
   EXPECT_NEAR(pp.normals.rowwise().norm().minCoeff(), 1.0, 1e-5);
@@ -215,7 +216,8 @@ TEST(CageRigErrors, BadBindingsAreNamed) {
     Scene s = skinned_cage_rig(in);
     s.cages[0].node = 1;  // bind the (skinned) cage to itself... the mesh node is skinned
     s.cages[0].cage_node = 2;
-    test::expect_input_error([&] { bind_cages(s, 1); }, {"skinned cage", "nodes[1].extras.animkit_cage", "cannot also be skinned"});
+    test::expect_input_error([&] { bind_cages(s, 1); },
+                             {"skinned cage", "nodes[1].extras.animkit_cage", "cannot also be skinned"});
   }
   {
     Scene s = skinned_cage_rig(in);
@@ -260,12 +262,15 @@ TEST(CageRigErrors, MalformedGltfExtrasAreNamedByJsonPath) {
     test::write_json(dir.file("bad.gltf"), k);
     return dir.file("bad.gltf");
   };
-  test::expect_input_error([&] { load_scene(with([](auto& k) { k["nodes"][0]["extras"]["animkit_cage"]["cage"] = 7; })); },
-                           {"bad.gltf", "nodes[0].extras.animkit_cage.cage", "out of range"});
-  test::expect_input_error([&] { load_scene(with([](auto& k) { k["nodes"][0]["extras"]["animkit_cage"]["cage"] = "x"; })); },
-                           {"nodes[0].extras.animkit_cage.cage", "must be a node index"});
-  test::expect_input_error([&] { load_scene(with([](auto& k) { k["nodes"][0]["extras"]["animkit_cage"]["method"] = "harmonic"; })); },
-                           {"nodes[0].extras.animkit_cage.method", "\"mvc\" or \"green\""});
+  test::expect_input_error(
+      [&] { load_scene(with([](auto& k) { k["nodes"][0]["extras"]["animkit_cage"]["cage"] = 7; })); },
+      {"bad.gltf", "nodes[0].extras.animkit_cage.cage", "out of range"});
+  test::expect_input_error(
+      [&] { load_scene(with([](auto& k) { k["nodes"][0]["extras"]["animkit_cage"]["cage"] = "x"; })); },
+      {"nodes[0].extras.animkit_cage.cage", "must be a node index"});
+  test::expect_input_error(
+      [&] { load_scene(with([](auto& k) { k["nodes"][0]["extras"]["animkit_cage"]["method"] = "harmonic"; })); },
+      {"nodes[0].extras.animkit_cage.method", "\"mvc\" or \"green\""});
   test::expect_input_error([&] { load_scene(with([](auto& k) { k["nodes"][0]["extras"]["animkit_cage"] = 3; })); },
                            {"nodes[0].extras.animkit_cage", "must be an object"});
 }

@@ -41,7 +41,8 @@ TEST(BuildSkeleton, KeepsParentFirstOrder) {
 
 TEST(BuildSkeleton, ReordersChildrenListedBeforeTheirParents) {
   Scene s;
-  s.nodes = {node("leaf", 2, translate(0, 0, 1)), node("root", -1, translate(1, 0, 0)), node("mid", 1, translate(0, 1, 0))};
+  s.nodes = {node("leaf", 2, translate(0, 0, 1)), node("root", -1, translate(1, 0, 0)),
+             node("mid", 1, translate(0, 1, 0))};
   s.build_skeleton();
   EXPECT_NO_THROW(s.skeleton.validate());
   EXPECT_EQ(s.skeleton.names, (std::vector<std::string>{"root", "mid", "leaf"}));

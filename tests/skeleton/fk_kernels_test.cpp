@@ -78,10 +78,10 @@ std::vector<int> random_hierarchy(std::mt19937& rng, int n, int kind) {
   std::vector<int> parents(n);
   for (int j = 0; j < n; ++j) {
     switch (kind) {
-      case 0: parents[j] = j - 1; break;                                            // one chain
-      case 1: parents[j] = j == 0 ? -1 : static_cast<int>(rng() % j); break;        // bushy
+      case 0: parents[j] = j - 1; break;                                      // one chain
+      case 1: parents[j] = j == 0 ? -1 : static_cast<int>(rng() % j); break;  // bushy
       case 2: parents[j] = j % 10 == 0 ? -1 : j - 1 - static_cast<int>(rng() % std::min(j % 10, 3)); break;  // roots
-      default: parents[j] = j == 0 ? -1 : 0; break;                                 // star
+      default: parents[j] = j == 0 ? -1 : 0; break;                                                          // star
     }
   }
   return parents;
@@ -104,8 +104,10 @@ TEST_P(FkKernels, LocalToModelEqualsSequentialProductInDouble) {
       std::vector<Eigen::Matrix4d> ref(n);
       double worst = 0;
       for (int j = 0; j < n; ++j) {
-        ref[j] = parents[j] < 0 ? locals[j].cast<double>() : Eigen::Matrix4d(ref[parents[j]] * locals[j].cast<double>());
-        const double e = (models[j].cast<double>() - ref[j]).cwiseAbs().maxCoeff() / std::max(1.0, ref[j].cwiseAbs().maxCoeff());
+        ref[j] =
+            parents[j] < 0 ? locals[j].cast<double>() : Eigen::Matrix4d(ref[parents[j]] * locals[j].cast<double>());
+        const double e =
+            (models[j].cast<double>() - ref[j]).cwiseAbs().maxCoeff() / std::max(1.0, ref[j].cwiseAbs().maxCoeff());
         worst = std::max(worst, e);
         ASSERT_LT(e, 2e-5) << "hierarchy " << kind << " joint " << j;
         if (!projective) ASSERT_TRUE(bottom_row_is_exact(models[j])) << "joint " << j << "\n" << models[j];

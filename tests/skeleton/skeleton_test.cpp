@@ -30,9 +30,7 @@ Transform make_trs(const Vec3& t, const Quat& q, const Vec3& s) {
 
 // --- Transform ---------------------------------------------------------------------------
 
-TEST(Transform, IdentityIsIdentityMatrix) {
-  EXPECT_TRUE(Transform::identity().matrix().isApprox(Mat4::Identity(), 0));
-}
+TEST(Transform, IdentityIsIdentityMatrix) { EXPECT_TRUE(Transform::identity().matrix().isApprox(Mat4::Identity(), 0)); }
 
 TEST(Transform, MatrixIsTranslationTimesRotationTimesScale) {
   std::mt19937 rng(7);
@@ -65,9 +63,9 @@ TEST(Transform, FromMatrixRoundTrip) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<float> u(-3, 3), s(0.1f, 4);
   for (int i = 0; i < 100; ++i) {
-    const Transform x = make_trs(Vec3(u(rng), u(rng), u(rng)),
-                                 axis_angle(u(rng), Vec3(u(rng), u(rng), u(rng)) + Vec3(0, 0, 0.01f)),
-                                 Vec3(s(rng), s(rng), s(rng)));
+    const Transform x =
+        make_trs(Vec3(u(rng), u(rng), u(rng)), axis_angle(u(rng), Vec3(u(rng), u(rng), u(rng)) + Vec3(0, 0, 0.01f)),
+                 Vec3(s(rng), s(rng), s(rng)));
     const Transform y = Transform::from_matrix(x.matrix());
     EXPECT_TRUE(y.translation.isApprox(x.translation, 1e-6f)) << i;
     EXPECT_TRUE(y.scale.isApprox(x.scale, 1e-5f)) << i << ": " << y.scale.transpose() << " vs " << x.scale.transpose();
@@ -168,7 +166,7 @@ TEST(Skeleton, ForwardKinematicsWithScaleAndSeveralRoots) {
   const std::vector<Mat4> world = rest_model_matrices(sk);
   EXPECT_TRUE(origin(world[2]).isApprox(Vec3(2, 0, 5), 1e-6f));  // parent scale applies to the offset
   EXPECT_TRUE(origin(world[3]).isApprox(Vec3(3, 1, 0), 1e-6f));
-  EXPECT_NEAR(x_axis(world[2]).norm(), 2, 1e-6f);                  // and is inherited
+  EXPECT_NEAR(x_axis(world[2]).norm(), 2, 1e-6f);  // and is inherited
 }
 
 TEST(Skeleton, RestModelMatricesMatchChainedProducts) {

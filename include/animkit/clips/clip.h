@@ -38,7 +38,8 @@ struct Track {
 struct Clip {
   std::string name;
   std::vector<Track> tracks;
-  double sample_period = 0;  ///< seconds per frame for frame-based sources (BVH), else 0; key f is at float(f · sample_period)
+  double sample_period =
+      0;  ///< seconds per frame for frame-based sources (BVH), else 0; key f is at float(f · sample_period)
 
   /// First and last key time over all tracks (0, 0 for an empty clip).
   float start_time() const;
@@ -98,7 +99,8 @@ float wrap_time(float start, float duration, float t);
 void normalize4(float* q);
 /// One track sampled at clip-local time u (sample_track, `hint` its key hint) into the
 /// component of `locals` or the entry of `weights` it drives: the track-by-track path.
-void apply_track(const Track& tr, float u, int& hint, std::span<Transform> locals, std::span<std::vector<float>> weights);
+void apply_track(const Track& tr, float u, int& hint, std::span<Transform> locals,
+                 std::span<std::vector<float>> weights);
 }  // namespace detail
 
 /// Wraps a time into the clip's range for Loop, passes it through for Clamp.
@@ -109,8 +111,8 @@ float clip_local_time(const Clip& clip, float t, Extrapolation mode);
 /// each entry resized to the track's width when a weights track drives it; may be empty if the
 /// clip has no weights tracks). `cursor` is prepared for `clip` on first use (see
 /// SamplingCursor); a warm cursor makes sampling allocate nothing.
-void sample_clip(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor,
-                 std::span<Transform> locals, std::span<std::vector<float>> weights);
+void sample_clip(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor, std::span<Transform> locals,
+                 std::span<std::vector<float>> weights);
 
 /// The reference sampler: samples `clip` track by track with sample_track (same contract and
 /// results, to float rounding, as sample_clip, which is tested against it). It does not prepare
@@ -122,8 +124,8 @@ void sample_clip_reference(const Clip& clip, float t, Extrapolation mode, Sampli
 namespace detail {
 /// Test hooks: sample_clip with the kernels chosen explicitly (avx512 = false: the portable
 /// ones, which non-AVX-512 CPUs run), and whether sample_clip runs the AVX-512 ones here.
-void sample_prepared(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor,
-                     std::span<Transform> locals, std::span<std::vector<float>> weights, bool avx512);
+void sample_prepared(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor, std::span<Transform> locals,
+                     std::span<std::vector<float>> weights, bool avx512);
 bool sampler_uses_avx512();
 }  // namespace detail
 

@@ -26,6 +26,7 @@ Eigen::Vector3d other_euler_solution(const Eigen::Vector3d& angles, const EulerA
 
 /// The solution closest to `previous`, each angle unwrapped to within π of it: continuity
 /// across frames (pass zeros for the first frame).
-Eigen::Vector3d euler_from_quaternion_near(const Eigen::Quaterniond& q, const EulerAxes& axes, const Eigen::Vector3d& previous);
+Eigen::Vector3d euler_from_quaternion_near(const Eigen::Quaterniond& q, const EulerAxes& axes,
+                                           const Eigen::Vector3d& previous);
 
 }  // namespace animkit

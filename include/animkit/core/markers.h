@@ -12,12 +12,12 @@ namespace animkit {
 /// TRC cells) is a gap, valid(f, m) = false and its position is NaN.
 struct MarkerTrajectories {
   std::vector<std::string> names;
-  double rate = 0;                 ///< frames per second
-  int first_frame = 1;             ///< the file's number of the first frame (C3D header, TRC Frame#)
-  Eigen::MatrixXd positions;       ///< frames × (3 · markers), metres
+  double rate = 0;            ///< frames per second
+  int first_frame = 1;        ///< the file's number of the first frame (C3D header, TRC Frame#)
+  Eigen::MatrixXd positions;  ///< frames × (3 · markers), metres
   Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic> valid;  ///< frames × markers
-  std::string source_units;        ///< units as declared by the file ("mm", "m", ...)
-  char up_axis = 0;                ///< 'y' or 'z' when the file says (C3D POINT:X_SCREEN/Y_SCREEN), else 0
+  std::string source_units;                                   ///< units as declared by the file ("mm", "m", ...)
+  char up_axis = 0;  ///< 'y' or 'z' when the file says (C3D POINT:X_SCREEN/Y_SCREEN), else 0
 
   int frame_count() const { return static_cast<int>(positions.rows()); }
   int marker_count() const { return static_cast<int>(names.size()); }

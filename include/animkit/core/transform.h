@@ -29,10 +29,22 @@ inline Mat4 trs_matrix(const Vec3& t, const Quat& q, const Vec3& s) {
   const float xx = x * x, yy = y * y, zz = z * z;
   const float xy = x * y, xz = x * z, yz = y * z, wx = w * x, wy = w * y, wz = w * z;
   Mat4 m;
-  m(0, 0) = (1 - 2 * (yy + zz)) * s.x(); m(0, 1) = 2 * (xy - wz) * s.y();       m(0, 2) = 2 * (xz + wy) * s.z();       m(0, 3) = t.x();
-  m(1, 0) = 2 * (xy + wz) * s.x();       m(1, 1) = (1 - 2 * (xx + zz)) * s.y(); m(1, 2) = 2 * (yz - wx) * s.z();       m(1, 3) = t.y();
-  m(2, 0) = 2 * (xz - wy) * s.x();       m(2, 1) = 2 * (yz + wx) * s.y();       m(2, 2) = (1 - 2 * (xx + yy)) * s.z(); m(2, 3) = t.z();
-  m(3, 0) = 0; m(3, 1) = 0; m(3, 2) = 0; m(3, 3) = 1;
+  m(0, 0) = (1 - 2 * (yy + zz)) * s.x();
+  m(0, 1) = 2 * (xy - wz) * s.y();
+  m(0, 2) = 2 * (xz + wy) * s.z();
+  m(0, 3) = t.x();
+  m(1, 0) = 2 * (xy + wz) * s.x();
+  m(1, 1) = (1 - 2 * (xx + zz)) * s.y();
+  m(1, 2) = 2 * (yz - wx) * s.z();
+  m(1, 3) = t.y();
+  m(2, 0) = 2 * (xz - wy) * s.x();
+  m(2, 1) = 2 * (yz + wx) * s.y();
+  m(2, 2) = (1 - 2 * (xx + yy)) * s.z();
+  m(2, 3) = t.z();
+  m(3, 0) = 0;
+  m(3, 1) = 0;
+  m(3, 2) = 0;
+  m(3, 3) = 1;
   return m;
 }
 

@@ -27,8 +27,8 @@ template <class Derived>
 BezierRow<Derived> bezier_derivative(const Eigen::MatrixBase<Derived>& B, typename Derived::Scalar u) {
   using S = typename Derived::Scalar;
   const S v = S(1) - u;
-  return S(3) * ((v * v) * (B.row(1) - B.row(0)) + (S(2) * v * u) * (B.row(2) - B.row(1)) +
-                 (u * u) * (B.row(3) - B.row(2)));
+  return S(3) *
+         ((v * v) * (B.row(1) - B.row(0)) + (S(2) * v * u) * (B.row(2) - B.row(1)) + (u * u) * (B.row(3) - B.row(2)));
 }
 
 /// d²B/du²: a line on the second differences, times 6.

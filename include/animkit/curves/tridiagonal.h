@@ -19,8 +19,8 @@ Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> solve_tridiagonal(
   const Eigen::Index n = b.size();
   if (n == 0) detail::fail("tridiagonal", "empty system");
   if (a.size() != n || c.size() != n || d.rows() != n)
-    detail::fail("tridiagonal", "sizes differ: a " + std::to_string(a.size()) + ", b " + std::to_string(n) +
-                                    ", c " + std::to_string(c.size()) + ", rhs rows " + std::to_string(d.rows()));
+    detail::fail("tridiagonal", "sizes differ: a " + std::to_string(a.size()) + ", b " + std::to_string(n) + ", c " +
+                                    std::to_string(c.size()) + ", rhs rows " + std::to_string(d.rows()));
   // Forward sweep: inv_beta[i] = 1 / (pivot of row i); the multipliers are a[i] * inv_beta[i-1].
   Eigen::Matrix<S, Eigen::Dynamic, 1> inv_beta(n);
   S beta = b[0];

@@ -24,8 +24,8 @@ struct CageWeightsT {
   using Sparse = Eigen::SparseMatrix<Scalar, Eigen::RowMajor, int>;
   CageMethod method = CageMethod::MeanValue;
   Eigen::Index cage_vertices = 0, cage_faces = 0;
-  Dense dense;           ///< points × controls; empty when `sparse` is used
-  Sparse sparse;         ///< points × controls, when sparsified
+  Dense dense;    ///< points × controls; empty when `sparse` is used
+  Sparse sparse;  ///< points × controls, when sparsified
   bool is_sparse = false;
   double tolerance = 0;  ///< the τ it was sparsified with (0: exact)
   double cage_size = 0;  ///< bounding-box diagonal of the rest cage (the length scale of ψ)

@@ -44,12 +44,12 @@ struct DualQuatSkinningJob {
   std::span<const DualQuat> palette;
   std::span<const StretchMatrix> stretch;  ///< empty: every joint is rigid (the fast path)
   int influences = 4;
-  std::span<const uint16_t> joints;       ///< vertex_count × influences
-  std::span<const float> weights;         ///< vertex_count × influences
-  std::span<const float> in_positions;    ///< vertex_count × 3
-  std::span<const float> in_normals;      ///< vertex_count × 3, or empty
-  std::span<float> out_positions;         ///< vertex_count × 3
-  std::span<float> out_normals;           ///< vertex_count × 3, or empty (normals skipped)
+  std::span<const uint16_t> joints;     ///< vertex_count × influences
+  std::span<const float> weights;       ///< vertex_count × influences
+  std::span<const float> in_positions;  ///< vertex_count × 3
+  std::span<const float> in_normals;    ///< vertex_count × 3, or empty
+  std::span<float> out_positions;       ///< vertex_count × 3
+  std::span<float> out_normals;         ///< vertex_count × 3, or empty (normals skipped)
 
   size_t vertex_count() const { return in_positions.size() / 3; }
   /// Sizes agree, buffers do not overlap, `stretch` is empty or one per palette entry and (with

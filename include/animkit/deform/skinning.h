@@ -19,8 +19,7 @@ struct SkinMatrix {
 };
 
 /// palette[i] = world[joint_nodes[i]] · inverse_bind[i].
-void skinning_palette(std::span<const Mat4> joint_world, std::span<const Mat4> inverse_bind,
-                      std::span<SkinMatrix> out);
+void skinning_palette(std::span<const Mat4> joint_world, std::span<const Mat4> inverse_bind, std::span<SkinMatrix> out);
 
 /// DualQuaternion is dual_quaternion_skinning.h's DualQuatSkinningJob (pose_scene dispatches to
 /// it); SkinningJob itself runs only Linear and Rigid.
@@ -35,12 +34,12 @@ struct SkinningJob {
   SkinningMethod method = SkinningMethod::Linear;
   std::span<const SkinMatrix> palette;
   int influences = 4;
-  std::span<const uint16_t> joints;   ///< vertex_count × influences
-  std::span<const float> weights;     ///< vertex_count × influences
-  std::span<const float> in_positions;   ///< vertex_count × 3
-  std::span<const float> in_normals;     ///< vertex_count × 3, or empty
-  std::span<float> out_positions;        ///< vertex_count × 3
-  std::span<float> out_normals;          ///< vertex_count × 3, or empty (then normals are skipped)
+  std::span<const uint16_t> joints;     ///< vertex_count × influences
+  std::span<const float> weights;       ///< vertex_count × influences
+  std::span<const float> in_positions;  ///< vertex_count × 3
+  std::span<const float> in_normals;    ///< vertex_count × 3, or empty
+  std::span<float> out_positions;       ///< vertex_count × 3
+  std::span<float> out_normals;         ///< vertex_count × 3, or empty (then normals are skipped)
 
   size_t vertex_count() const { return in_positions.size() / 3; }
   /// Sizes agree, spans do not alias and (with `check_joint_indices`, an O(n) scan) every joint

@@ -54,7 +54,7 @@ struct Joint {
   /// Fixed placement in the parent's frame (applied before the motion).
   Eigen::Vector3d origin_translation = Eigen::Vector3d::Zero();
   Eigen::Quaterniond origin_rotation = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< hinge/slide axis, unit, in the joint frame
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();          ///< hinge/slide axis, unit, in the joint frame
   double lower = -std::numeric_limits<double>::infinity();  ///< hinge/slide range
   double upper = std::numeric_limits<double>::infinity();
   BallLimits ball;  ///< ball and free joints
@@ -64,19 +64,21 @@ struct Joint {
 
   // Set by Model::finalize().
   Eigen::Matrix3d origin_matrix = Eigen::Matrix3d::Identity();  ///< origin_rotation as a matrix (FK hot path)
-  int iq = 0, iv = 0;  ///< offsets into q and dq
+  int iq = 0, iv = 0;                                           ///< offsets into q and dq
   int nq = 0, nv = 0;
-  int axis_index = -1;       ///< hinge/slide: k when `axis` is ±e_k (the FK then turns two columns), else -1
-  double axis_sign = 1;      ///< the sign of that axis
+  int axis_index = -1;   ///< hinge/slide: k when `axis` is ±e_k (the FK then turns two columns), else -1
+  double axis_sign = 1;  ///< the sign of that axis
 };
 
 struct Model {
   std::vector<Joint> joints;  ///< parent before child
   int nq = 0, nv = 0;
-  Eigen::VectorXd neutral;              ///< the rest configuration (angles 0, identity rotations)
-  std::vector<int> dof_joint;           ///< joint owning each tangent coordinate (size nv)
-  std::vector<int> dof_qindex;          ///< q index of each box-limited tangent coordinate (hinge, slide, free translation), else -1
-  Eigen::Matrix<double, Eigen::Dynamic, 1> dof_lower, dof_upper;  ///< box limits per tangent coordinate of hinge/slide/free-translation DOFs (±inf elsewhere)
+  Eigen::VectorXd neutral;     ///< the rest configuration (angles 0, identity rotations)
+  std::vector<int> dof_joint;  ///< joint owning each tangent coordinate (size nv)
+  std::vector<int>
+      dof_qindex;  ///< q index of each box-limited tangent coordinate (hinge, slide, free translation), else -1
+  Eigen::Matrix<double, Eigen::Dynamic, 1> dof_lower,
+      dof_upper;  ///< box limits per tangent coordinate of hinge/slide/free-translation DOFs (±inf elsewhere)
 
   int size() const { return static_cast<int>(joints.size()); }
   /// Index of the joint with this name, or -1.

@@ -38,11 +38,11 @@ bool parse_solver(const std::string& name, Solver& out);
 
 struct SolveOptions {
   Solver solver = Solver::DampedLeastSquares;
-  double position_tolerance = 1e-5;     ///< converged when every effector is within these
-  double orientation_tolerance = 1e-4;  ///< rad
-  int max_iterations = 100;             ///< per attempt (DLS/JT/GD/CCD/FABRIK)
-  int max_restarts = 0;                 ///< extra attempts from random configurations when stalled
-  double time_budget_us = 0;            ///< wall-clock budget for the whole solve, 0 = none
+  double position_tolerance = 1e-5;            ///< converged when every effector is within these
+  double orientation_tolerance = 1e-4;         ///< rad
+  int max_iterations = 100;                    ///< per attempt (DLS/JT/GD/CCD/FABRIK)
+  int max_restarts = 0;                        ///< extra attempts from random configurations when stalled
+  double time_budget_us = 0;                   ///< wall-clock budget for the whole solve, 0 = none
   std::uint64_t seed = 0x9E3779B97F4A7C15ull;  ///< restarts' random configurations (deterministic)
   // Damped least squares.
   double initial_damping = 1e-1;  ///< λ, relative to the mean diagonal of JᵀJ
@@ -50,7 +50,8 @@ struct SolveOptions {
   // Gradient descent / Jacobian transpose.
   double step_size = 0;  ///< 0 = adaptive (line search)
   // Two-bone.
-  Eigen::Vector3d pole = Eigen::Vector3d::Zero();  ///< world point the middle joint bends towards; 0 = keep the current bend plane
+  Eigen::Vector3d pole =
+      Eigen::Vector3d::Zero();  ///< world point the middle joint bends towards; 0 = keep the current bend plane
 };
 
 enum class Status : unsigned char {

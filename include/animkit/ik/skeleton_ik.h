@@ -20,7 +20,8 @@ struct SkeletonModelOptions {
 /// and limits are relative to it; the swing–twist axis is the bone (towards the first child).
 /// Parents' scales are folded into the bone lengths (exact for uniform scale). Change any
 /// joint afterwards (type, axis, limits) and call model.finalize().
-Model model_from_skeleton(const Skeleton& skeleton, std::span<const Transform> pose = {}, const SkeletonModelOptions& options = {});
+Model model_from_skeleton(const Skeleton& skeleton, std::span<const Transform> pose = {},
+                          const SkeletonModelOptions& options = {});
 
 /// q for the local transforms `pose` (rotations relative to the rest, hinges by their twist
 /// about the axis, free translations relative to the placement). `q` must have model.nq values.
@@ -47,17 +48,17 @@ struct PoseSkeletonOptions {
 };
 
 struct PoseSkeletonResult {
-  std::vector<Transform> pose;             ///< the solved local transforms
-  Result result;                           ///< status, iterations, per-target errors
-  std::vector<Eigen::Vector3d> reached;    ///< per target: where its joint ended up
-  std::vector<unsigned char> translates;   ///< per joint: a free joint (its translation was solved)
+  std::vector<Transform> pose;            ///< the solved local transforms
+  Result result;                          ///< status, iterations, per-target errors
+  std::vector<Eigen::Vector3d> reached;   ///< per target: where its joint ended up
+  std::vector<unsigned char> translates;  ///< per joint: a free joint (its translation was solved)
 };
 
 /// Poses `skeleton` from `start` (its local transforms) so that the targets' joints reach them:
 /// the IK that `animkit ik` runs. Redundant chains stay near the start (a pull towards it), no
 /// random restarts (deterministic), tolerances relative to the skeleton's size (so centimetre
 /// BVH and metre glTF agree). InputError for a target or lock outside the skeleton.
-PoseSkeletonResult pose_skeleton(const Skeleton& skeleton, std::span<const Transform> start, std::span<const JointTarget> targets,
-                                 const PoseSkeletonOptions& options = {});
+PoseSkeletonResult pose_skeleton(const Skeleton& skeleton, std::span<const Transform> start,
+                                 std::span<const JointTarget> targets, const PoseSkeletonOptions& options = {});
 
 }  // namespace animkit::ik

@@ -19,8 +19,8 @@
 namespace animkit::ik {
 
 /// Runs options.solver.
-void solve(const Model& model, const Problem& problem, const SolveOptions& options, Workspace& ws, Eigen::Ref<Eigen::VectorXd> q,
-           Result& result);
+void solve(const Model& model, const Problem& problem, const SolveOptions& options, Workspace& ws,
+           Eigen::Ref<Eigen::VectorXd> q, Result& result);
 inline Result solve(const Model& model, const Problem& problem, const SolveOptions& options, Workspace& ws,
                     Eigen::Ref<Eigen::VectorXd> q) {
   Result r;
@@ -36,8 +36,8 @@ inline Result solve(const Model& model, const Problem& problem, const SolveOptio
 /// hundredfold after 5 iterations is abandoned for a fresh start). problem.regularization
 /// pulls towards the reference in the null space of the targets (a gain per iteration in
 /// [0, 1]), so it never costs accuracy.
-void solve_dls(const Model& model, const Problem& problem, const SolveOptions& options, Workspace& ws, Eigen::Ref<Eigen::VectorXd> q,
-               Result& result);
+void solve_dls(const Model& model, const Problem& problem, const SolveOptions& options, Workspace& ws,
+               Eigen::Ref<Eigen::VectorXd> q, Result& result);
 
 /// Jacobian transpose: Δq = α Jᵀe with Buss's α = ⟨e, JJᵀe⟩ / |JJᵀe|², halved until the
 /// error drops.
@@ -52,8 +52,8 @@ void solve_gradient_descent(const Model& model, const Problem& problem, const So
 /// Cyclic coordinate descent: sweeps from the effectors towards the root; each joint takes the
 /// closed-form best rotation for the effectors below it (hinge: one angle; ball: the Kabsch
 /// rotation, biased towards no motion), then is projected onto its limits.
-void solve_ccd(const Model& model, const Problem& problem, const SolveOptions& options, Workspace& ws, Eigen::Ref<Eigen::VectorXd> q,
-               Result& result);
+void solve_ccd(const Model& model, const Problem& problem, const SolveOptions& options, Workspace& ws,
+               Eigen::Ref<Eigen::VectorXd> q, Result& result);
 
 /// FABRIK (Aristidou & Lasenby): forward and backward reaching on the joint positions of each
 /// effector's chain, then the joints are rotated (with their axes and limits) to follow the

@@ -18,18 +18,18 @@ enum class BvhChannel : unsigned char { Xposition, Yposition, Zposition, Xrotati
 
 struct BvhJoint {
   std::string name;
-  int parent = -1;              ///< index into BvhData::joints, parent before child
+  int parent = -1;  ///< index into BvhData::joints, parent before child
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
   std::vector<BvhChannel> channels;
-  bool end_site = false;        ///< an "End Site" (no channels, no children)
-  int first_channel = 0;        ///< column of its first channel in a frame
+  bool end_site = false;  ///< an "End Site" (no channels, no children)
+  int first_channel = 0;  ///< column of its first channel in a frame
 };
 
 struct BvhData {
   std::vector<BvhJoint> joints;  ///< in file order
   double frame_time = 1.0 / 30;
   int channel_count = 0;
-  std::vector<double> frames;    ///< frame_count × channel_count, row-major
+  std::vector<double> frames;  ///< frame_count × channel_count, row-major
   int frame_count() const { return channel_count ? static_cast<int>(frames.size() / channel_count) : 0; }
 };
 
@@ -48,16 +48,15 @@ void save_bvh(const BvhData& bvh, const std::string& path);
 Scene bvh_to_scene(const BvhData& bvh, const std::string& clip_name);
 
 struct BvhExportOptions {
-  std::string euler_order = "ZXY";  ///< rotation channel order written for every joint
-  double fps = 0;                   ///< 0: the clip's own frame rate (sample_period or key spacing)
-  std::optional<double> start, end; ///< trim (seconds, clip time); default: the whole clip
-  const BvhData* layout = nullptr;  ///< keep this file's joints, offsets and channel orders
+  std::string euler_order = "ZXY";   ///< rotation channel order written for every joint
+  double fps = 0;                    ///< 0: the clip's own frame rate (sample_period or key spacing)
+  std::optional<double> start, end;  ///< trim (seconds, clip time); default: the whole clip
+  const BvhData* layout = nullptr;   ///< keep this file's joints, offsets and channel orders
 };
 
 /// Samples `clip` of `scene` at a fixed rate into BVH: the node hierarchy (nodes without
 /// children that are not joints of a skin and carry no animation become End Sites), root(s)
 /// with 6 channels, joints whose translation is animated with 6, others with 3.
 BvhData scene_to_bvh(const Scene& scene, const Clip* clip, const BvhExportOptions& options);
-
 
 }  // namespace animkit

@@ -13,22 +13,22 @@ namespace animkit {
 /// One parameter, decoded: strings for char arrays (one per column of a 2-D char array),
 /// numbers otherwise.
 struct C3dParameter {
-  int type = 0;                     ///< -1 char, 1 byte, 2 int16, 4 float
+  int type = 0;  ///< -1 char, 1 byte, 2 int16, 4 float
   std::vector<int> dimensions;
-  std::vector<std::string> strings; ///< char parameters
-  std::vector<double> numbers;      ///< numeric parameters
+  std::vector<std::string> strings;  ///< char parameters
+  std::vector<double> numbers;       ///< numeric parameters
 };
 
 struct C3dFile {
-  char processor = 'I';             ///< 'I' Intel, 'D' DEC, 'M' MIPS
+  char processor = 'I';  ///< 'I' Intel, 'D' DEC, 'M' MIPS
   int point_count = 0;
   int first_frame = 1, last_frame = 0;
-  double scale = 1;                 ///< POINT:SCALE (negative: float data)
+  double scale = 1;  ///< POINT:SCALE (negative: float data)
   double rate = 0;
-  int data_start_block = 0;         ///< 1-based 512-byte block of the point data
-  int analog_per_frame = 0;         ///< analog values after each frame's points
+  int data_start_block = 0;                        ///< 1-based 512-byte block of the point data
+  int analog_per_frame = 0;                        ///< analog values after each frame's points
   std::map<std::string, C3dParameter> parameters;  ///< "GROUP:NAME", upper case
-  MarkerTrajectories markers;       ///< in metres
+  MarkerTrajectories markers;                      ///< in metres
 
   const C3dParameter* parameter(const std::string& group_colon_name) const;
 };

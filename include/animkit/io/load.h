@@ -13,8 +13,8 @@ namespace animkit {
 
 /// How load_scene reads a file.
 struct LoadOptions {
-  bool bind_cages = true;             ///< compute cage rigs' coordinates (false: structure only)
-  GltfReadOptions gltf;               ///< what a glTF may reference outside its own bytes
+  bool bind_cages = true;  ///< compute cage rigs' coordinates (false: structure only)
+  GltfReadOptions gltf;    ///< what a glTF may reference outside its own bytes
 };
 
 /// Loads a scene by extension: .gltf/.glb (glTF 2.0), .bvh (one clip named after the file).

@@ -12,11 +12,11 @@
 namespace animkit {
 
 struct OsimJoint {
-  std::string name, type;               ///< e.g. "hip_r", "CustomJoint"
-  std::string parent_body, child_body;  ///< "ground" for the ground
-  Eigen::Isometry3d parent_offset = Eigen::Isometry3d::Identity();  ///< joint frame F in the parent body
-  Eigen::Isometry3d child_offset = Eigen::Isometry3d::Identity();   ///< joint frame M in the child body
-  Eigen::Isometry3d default_motion = Eigen::Isometry3d::Identity(); ///< M in F at the default coordinates
+  std::string name, type;                                            ///< e.g. "hip_r", "CustomJoint"
+  std::string parent_body, child_body;                               ///< "ground" for the ground
+  Eigen::Isometry3d parent_offset = Eigen::Isometry3d::Identity();   ///< joint frame F in the parent body
+  Eigen::Isometry3d child_offset = Eigen::Isometry3d::Identity();    ///< joint frame M in the child body
+  Eigen::Isometry3d default_motion = Eigen::Isometry3d::Identity();  ///< M in F at the default coordinates
   int line = 0;
 };
 
@@ -37,7 +37,8 @@ OsimModel load_osim(const std::string& path);
 
 /// The marker weights of an OpenSim IK task set (an IKTaskSet anywhere in the file: a tasks
 /// file or a Setup_IK.xml): marker name → weight, 0 where the task is not applied.
-std::vector<std::pair<std::string, double>> parse_osim_marker_weights(const char* text, size_t size, const std::string& file);
+std::vector<std::pair<std::string, double>> parse_osim_marker_weights(const char* text, size_t size,
+                                                                      const std::string& file);
 std::vector<std::pair<std::string, double>> load_osim_marker_weights(const std::string& path);
 
 /// A skeleton with one joint per body (named after the body), its frame at the body's joint
@@ -51,6 +52,7 @@ struct OsimMarkerPlacement {
   int joint = -1;
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
 };
-std::vector<OsimMarkerPlacement> osim_marker_placements(const OsimModel& model, const Skeleton& skeleton, const std::string& file);
+std::vector<OsimMarkerPlacement> osim_marker_placements(const OsimModel& model, const Skeleton& skeleton,
+                                                        const std::string& file);
 
 }  // namespace animkit

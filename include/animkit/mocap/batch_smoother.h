@@ -21,15 +21,15 @@ struct SmootherOptions {
     return o;
   }
 
-  int window = 120;                    ///< frames per problem (the first two held from the previous window)
-  double marker_sigma = 0.005;         ///< expected marker noise, skeleton units
-  double robust_scale = 0.02;          ///< Cauchy scale of the marker residuals, skeleton units
+  int window = 120;             ///< frames per problem (the first two held from the previous window)
+  double marker_sigma = 0.005;  ///< expected marker noise, skeleton units
+  double robust_scale = 0.02;   ///< Cauchy scale of the marker residuals, skeleton units
   /// Expected accelerations (1 standard deviation): joint rotations in rad/s², the root's
   /// translation in skeleton units/s². Larger: closer to the per-frame answer; smaller: smoother.
   double angular_accel_sigma = 400;
   double root_accel_sigma = 20;
-  double stay_sigma = 0.2;             ///< rad: the pull towards the per-frame rotation
-  int max_iterations = 30;             ///< Ceres iterations per window
+  double stay_sigma = 0.2;  ///< rad: the pull towards the per-frame rotation
+  int max_iterations = 30;  ///< Ceres iterations per window
   /// Threads (0: every hardware thread): the take is cut into that many consecutive parts, each
   /// a chain of windows on its own thread (Ceres itself single-threaded: a window is too small
   /// for its threads to pay), then one window across every seam joins the parts. Takes shorter
@@ -46,7 +46,8 @@ struct SmootherReport {
 /// Refines `take` (from track_take with `tracker`) in place: configurations, frame reports,
 /// statistics and clip. `markers` in skeleton units and Y-up, as for track_take.
 /// `progress` (if set) is called with the frames done after each window.
-void smooth_take(Tracker& tracker, const MarkerTrajectories& markers, TakeResult& take, const SmootherOptions& options = {},
-                 SmootherReport* report = nullptr, const std::function<void(int)>& progress = {});
+void smooth_take(Tracker& tracker, const MarkerTrajectories& markers, TakeResult& take,
+                 const SmootherOptions& options = {}, SmootherReport* report = nullptr,
+                 const std::function<void(int)>& progress = {});
 
 }  // namespace animkit::mocap

@@ -34,7 +34,7 @@ struct CalibrationOptions {
   /// this standard deviation (skeleton units; 0: no pull), so a session's frames adjust a
   /// subject calibration rather than replace it.
   double known_sigma = 0;
-  double marker_sigma = 0;               ///< expected marker noise, skeleton units (0: robust_scale / 2)
+  double marker_sigma = 0;  ///< expected marker noise, skeleton units (0: robust_scale / 2)
   /// Also estimate one length scale per bone (segment) that carries markers: it multiplies
   /// everything in the segment's joint frame — its children's translations and its markers'
   /// offsets — as OpenSim's scaling of a body does. Bounded to [min_scale, max_scale] and pulled towards 1
@@ -62,8 +62,9 @@ struct Calibration {
 /// Calibrates `set` (every missing offset; the given ones too if asked) and, with
 /// options.bone_scales, the skeleton's bone lengths. `markers` are in skeleton units and Y-up;
 /// `columns` as from bind_markers().
-Calibration calibrate(const Skeleton& skeleton, const MarkerSet& set, const std::vector<int>& columns, const MarkerTrajectories& markers,
-                      const CalibrationOptions& options = {}, CalibrationReport* report = nullptr);
+Calibration calibrate(const Skeleton& skeleton, const MarkerSet& set, const std::vector<int>& columns,
+                      const MarkerTrajectories& markers, const CalibrationOptions& options = {},
+                      CalibrationReport* report = nullptr);
 
 /// calibrate() for the offsets alone (options.bone_scales must be off: the offsets would
 /// belong to a skeleton the caller does not get).
@@ -82,7 +83,7 @@ Skeleton scale_bones(const Skeleton& skeleton, const std::vector<double>& scales
 /// `motion_to_markers` maps the motion's world into the markers' (e.g. a heading difference).
 /// Markers never seen keep what `set` gives.
 MarkerSet fit_offsets_to_motion(const Skeleton& skeleton, const MarkerSet& set, const std::vector<int>& columns,
-                                const MarkerTrajectories& markers, const Clip& motion, double motion_rate, int first, int last,
-                                const Eigen::Isometry3d& motion_to_markers = Eigen::Isometry3d::Identity());
+                                const MarkerTrajectories& markers, const Clip& motion, double motion_rate, int first,
+                                int last, const Eigen::Isometry3d& motion_to_markers = Eigen::Isometry3d::Identity());
 
 }  // namespace animkit::mocap

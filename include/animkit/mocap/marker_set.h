@@ -20,9 +20,9 @@ namespace animkit::mocap {
 struct MarkerSpec {
   std::string name;
   std::string joint_name;
-  int joint = -1;                           ///< skeleton joint index (resolved on load)
-  std::optional<Eigen::Vector3d> offset;    ///< joint frame, skeleton units; none: calibrate
-  std::optional<Eigen::Vector3d> guess;     ///< the template's placement, for calibration
+  int joint = -1;                         ///< skeleton joint index (resolved on load)
+  std::optional<Eigen::Vector3d> offset;  ///< joint frame, skeleton units; none: calibrate
+  std::optional<Eigen::Vector3d> guess;   ///< the template's placement, for calibration
   double weight = 1;
 };
 
@@ -41,7 +41,8 @@ std::string format_marker_set(const MarkerSet& set);
 /// Sets the weights of the named markers (e.g. an OpenSim IK task set's), scaled so that the
 /// positive ones average 1: the solver's damping is tuned for weights near 1, and only their
 /// ratios carry meaning (OpenSim's run from 1 to 50). Returns the names the set lacks.
-std::vector<std::string> apply_marker_weights(MarkerSet& set, const std::vector<std::pair<std::string, double>>& weights);
+std::vector<std::string> apply_marker_weights(MarkerSet& set,
+                                              const std::vector<std::pair<std::string, double>>& weights);
 
 /// The markers of an OpenSim model on its skeleton (io/osim: osim_to_scene), offsets known,
 /// weights 1.

@@ -92,9 +92,9 @@ struct SolveReport {
 };
 
 struct SolveTakeResult {
-  Scene scene;     ///< the input scene with fitted bone scales and clips = {the solved clip, "solve"}
-  MarkerSet set;   ///< as solved: calibrated offsets (save with format_marker_set to reuse)
-  TakeResult take; ///< the per-frame configurations and errors (skeleton units)
+  Scene scene;      ///< the input scene with fitted bone scales and clips = {the solved clip, "solve"}
+  MarkerSet set;    ///< as solved: calibrated offsets (save with format_marker_set to reuse)
+  TakeResult take;  ///< the per-frame configurations and errors (skeleton units)
   SolveReport report;
   std::optional<MarkerTrajectories> filled;  ///< with fill_markers: metres, the input's axes, no gaps
 };
@@ -107,6 +107,7 @@ using SolveProgress = std::function<void(const char* stage, int frames_done, int
 SolveTakeResult solve_take(SolveTakeInput input, const SolveTakeOptions& options, const SolveProgress& progress = {});
 
 /// The report as JSON text: the summary, and with `per_frame` the per-frame error arrays.
+/// InputError (naming the markers file and the JSON path) if a number is not finite.
 std::string solve_report_json(const SolveReport& report, bool per_frame, int indent = 2);
 
 }  // namespace animkit::mocap

@@ -16,9 +16,9 @@ namespace animkit::mocap {
 MarkerSet make_bone_marker_set(const Skeleton& skeleton, double min_fraction = 0.25, double radius_fraction = 0.12);
 
 struct SyntheticOptions {
-  double noise_sigma = 0;     ///< Gaussian noise per coordinate, skeleton units
-  double dropout = 0;         ///< fraction of samples removed at random
-  int gap_marker = -1;        ///< a marker missing for `gap_frames` frames from `gap_start`
+  double noise_sigma = 0;  ///< Gaussian noise per coordinate, skeleton units
+  double dropout = 0;      ///< fraction of samples removed at random
+  int gap_marker = -1;     ///< a marker missing for `gap_frames` frames from `gap_start`
   int gap_start = 0, gap_frames = 0;
   std::uint64_t seed = 1;
 };

@@ -21,13 +21,12 @@
 
 namespace animkit::mocap {
 
-
 struct TrackerOptions {
-  int iterations = 3;           ///< LM iterations per frame (warm-started at capture rates: few are needed)
+  int iterations = 3;  ///< LM iterations per frame (warm-started at capture rates: few are needed)
   int first_frame_iterations = 60;
-  int robust_passes = 2;        ///< IRLS reweightings of the first frame (later frames reuse the last residuals)
-  double robust_scale = 0.03;   ///< Cauchy scale in skeleton units: a residual this large weighs ½
-  double smoothness = 0;        ///< null-space pull towards the previous frame (0 = none, ≤ 1)
+  int robust_passes = 2;       ///< IRLS reweightings of the first frame (later frames reuse the last residuals)
+  double robust_scale = 0.03;  ///< Cauchy scale in skeleton units: a residual this large weighs ½
+  double smoothness = 0;       ///< null-space pull towards the previous frame (0 = none, ≤ 1)
 };
 
 struct FrameReport {
@@ -42,7 +41,8 @@ struct FrameReport {
 /// only) by every thread that solves frames of a take.
 struct TrackerModel {
   /// Every marker must have an offset (calibrate first otherwise): InputError naming it.
-  TrackerModel(const Skeleton& skeleton, const MarkerSet& set, std::vector<int> columns, const TrackerOptions& options = {});
+  TrackerModel(const Skeleton& skeleton, const MarkerSet& set, std::vector<int> columns,
+               const TrackerOptions& options = {});
   Skeleton skeleton;
   MarkerSet set;
   std::vector<int> columns;
@@ -68,7 +68,8 @@ struct TrackerData {
 FrameReport solve_frame(const TrackerModel& model, TrackerData& data, const MarkerTrajectories& markers, int frame,
                         Eigen::VectorXd& q, bool first);
 /// Marker positions predicted by configuration q (skeleton units), one per marker of the set.
-void predict_markers(const TrackerModel& model, TrackerData& data, const Eigen::VectorXd& q, std::vector<Eigen::Vector3d>& out);
+void predict_markers(const TrackerModel& model, TrackerData& data, const Eigen::VectorXd& q,
+                     std::vector<Eigen::Vector3d>& out);
 
 /// A TrackerModel (shared) with one TrackerData: construct once, then solve frames in order.
 /// Copies share the model and own their buffers.
@@ -80,7 +81,9 @@ class Tracker {
   FrameReport solve_frame(const MarkerTrajectories& markers, int frame, Eigen::VectorXd& q, bool first) {
     return mocap::solve_frame(*shared_, data_, markers, frame, q, first);
   }
-  void predict(const Eigen::VectorXd& q, std::vector<Eigen::Vector3d>& out) { predict_markers(*shared_, data_, q, out); }
+  void predict(const Eigen::VectorXd& q, std::vector<Eigen::Vector3d>& out) {
+    predict_markers(*shared_, data_, q, out);
+  }
 
   /// Residual of each marker of the set at the last solved frame, and whether it was visible.
   double last_error(size_t marker) const {
@@ -103,12 +106,12 @@ class Tracker {
 };
 
 struct TakeResult {
-  Clip clip;                               ///< one key per marker frame, LINEAR
+  Clip clip;  ///< one key per marker frame, LINEAR
   std::vector<FrameReport> frames;
-  std::vector<double> marker_mean_error;   ///< per marker of the set (visible frames only)
-  std::vector<int> marker_missing;         ///< frames where the marker was not visible
+  std::vector<double> marker_mean_error;  ///< per marker of the set (visible frames only)
+  std::vector<int> marker_missing;        ///< frames where the marker was not visible
   std::vector<Eigen::VectorXd> configurations;
-  double seconds = 0;                      ///< wall time of the solve
+  double seconds = 0;  ///< wall time of the solve
 };
 
 struct TakeOptions {
@@ -123,8 +126,8 @@ struct TakeOptions {
 
 /// Solves every frame in order (warm starts), `progress` (if set) called with frames done
 /// (from the calling thread only).
-TakeResult track_take(Tracker& tracker, const MarkerTrajectories& markers, const std::function<void(int)>& progress = {},
-                      const TakeOptions& options = {});
+TakeResult track_take(Tracker& tracker, const MarkerTrajectories& markers,
+                      const std::function<void(int)>& progress = {}, const TakeOptions& options = {});
 
 /// Recomputes a take's frame reports, per-marker statistics and clip from its configurations
 /// (after something refined them, e.g. smooth_take).

@@ -49,7 +49,7 @@ struct FramingOptions {
   float azimuth_degrees = 30;    ///< around +Y, from the +Z side (where glTF characters face) towards +X
   float elevation_degrees = 12;  ///< above the horizontal
   float fov_y_degrees = 30;
-  float margin = 1.08f;          ///< > 1 leaves a border around the box
+  float margin = 1.08f;  ///< > 1 leaves a border around the box
 };
 
 /// A camera looking at `box` from the given direction, as close as it can be while every

@@ -44,7 +44,7 @@ Image load_png(const std::string& path);
 
 /// How far two images of the same size are apart.
 struct ImageDifference {
-  int max_channel_difference = 0;   ///< largest |a − b| of any channel (0..255)
+  int max_channel_difference = 0;  ///< largest |a − b| of any channel (0..255)
   double mean_channel_difference = 0;
   double fraction_over_tolerance = 0;  ///< pixels with any channel differing by more than the tolerance
   bool same_size = false;

@@ -17,10 +17,10 @@ namespace animkit::render {
 
 /// A triangle mesh in world space, viewed in place (nothing is copied until drawing).
 struct MeshView {
-  std::span<const float> positions;  ///< vertex_count × 3
-  std::span<const float> normals;    ///< vertex_count × 3, or empty: smooth normals are computed
-  std::span<const uint32_t> indices; ///< 3 per triangle
-  bool edges_only = false;           ///< drawn as its edges alone (a cage around a mesh)
+  std::span<const float> positions;   ///< vertex_count × 3
+  std::span<const float> normals;     ///< vertex_count × 3, or empty: smooth normals are computed
+  std::span<const uint32_t> indices;  ///< 3 per triangle
+  bool edges_only = false;            ///< drawn as its edges alone (a cage around a mesh)
 };
 
 /// Marker positions of one frame. `valid[i]` false: a gap (nothing drawn). `solved`, when not
@@ -51,10 +51,10 @@ struct RenderSettings {
   Camera camera;
   Ground ground;
   bool draw_ground = true;
-  bool wireframe = false;    ///< mesh edges over the shaded surface
-  bool skeleton_in_front = true;  ///< bones and markers drawn over the meshes (x-ray)
+  bool wireframe = false;          ///< mesh edges over the shaded surface
+  bool skeleton_in_front = true;   ///< bones and markers drawn over the meshes (x-ray)
   Rgb material = {196, 184, 172};  ///< base colour of meshes (a soft clay)
-  int samples = 4;           ///< multisampling (1 = off)
+  int samples = 4;                 ///< multisampling (1 = off)
 };
 
 /// Largest accepted image side; larger sizes are an InputError.

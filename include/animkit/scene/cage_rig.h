@@ -13,9 +13,9 @@ namespace animkit {
 
 /// What bind_cages() computes once per binding: the rest cage and the mesh's coordinates in it.
 struct BoundCage {
-  CagePoints rest_cage;                   ///< world space, the cage posed at the rest pose
-  CageFaces faces;                        ///< the cage primitive's triangles
-  std::vector<CageWeightsF> primitives;   ///< one per primitive of the bound mesh
+  CagePoints rest_cage;                  ///< world space, the cage posed at the rest pose
+  CageFaces faces;                       ///< the cage primitive's triangles
+  std::vector<CageWeightsF> primitives;  ///< one per primitive of the bound mesh
 };
 
 /// Checks every binding of `scene` (InputError naming scene.source and "nodes[i].extras.animkit_cage"

@@ -35,8 +35,8 @@ struct PoseWorkspace {
   std::vector<std::vector<float>> weights;  ///< animated morph weights per joint
   std::vector<Mat4> local_matrices, joint_world;
   std::vector<SkinMatrix> palette;
-  std::vector<DualQuat> dq_palette;        ///< SkinningMethod::DualQuaternion
-  std::vector<StretchMatrix> dq_stretch;   ///< its non-rigid parts (used when dq_non_rigid)
+  std::vector<DualQuat> dq_palette;       ///< SkinningMethod::DualQuaternion
+  std::vector<StretchMatrix> dq_stretch;  ///< its non-rigid parts (used when dq_non_rigid)
   bool dq_non_rigid = false;
   Points morphed_positions, morphed_normals;
   CagePoints posed_cage, cage_controls;  ///< cage rigs (Scene::cages)

@@ -6,10 +6,10 @@
 namespace animkit {
 
 struct CharacterOptions {
-  int ring_segments = 16;        ///< vertices around each limb tube
-  float ring_spacing = 0.025f;   ///< metres between rings along a limb
-  float cycle_seconds = 1.0f;    ///< walk-cycle period
-  int keys_per_cycle = 8;        ///< keyframes per cycle (plus the closing key)
+  int ring_segments = 16;       ///< vertices around each limb tube
+  float ring_spacing = 0.025f;  ///< metres between rings along a limb
+  float cycle_seconds = 1.0f;   ///< walk-cycle period
+  int keys_per_cycle = 8;       ///< keyframes per cycle (plus the closing key)
 };
 
 /// A 21-joint humanoid (Y up, metres, facing +Z): one skinned mesh of limb tubes with smooth

@@ -34,19 +34,19 @@ struct Mesh {
 
 struct Skin {
   std::string name;
-  std::vector<int> joints;          ///< node indices
-  std::vector<Mat4> inverse_bind;   ///< one per joint
-  int skeleton = -1;                ///< node index of the skeleton root, if given
+  std::vector<int> joints;         ///< node indices
+  std::vector<Mat4> inverse_bind;  ///< one per joint
+  int skeleton = -1;               ///< node index of the skeleton root, if given
 };
 
 struct Node {
   std::string name;
-  int parent = -1;                  ///< node index, -1 for a root
-  Transform local;                  ///< rest TRS (decomposed from `matrix` when that is given)
-  std::optional<Mat4> matrix;       ///< glTF `matrix`: used as is (such nodes are never animated)
+  int parent = -1;             ///< node index, -1 for a root
+  Transform local;             ///< rest TRS (decomposed from `matrix` when that is given)
+  std::optional<Mat4> matrix;  ///< glTF `matrix`: used as is (such nodes are never animated)
   int mesh = -1;
   int skin = -1;
-  std::vector<float> weights;       ///< node's morph weights override, or empty
+  std::vector<float> weights;  ///< node's morph weights override, or empty
 };
 
 enum class CageMethod;
@@ -64,12 +64,12 @@ struct CageBinding {
 };
 
 struct Scene {
-  std::string source;   ///< the file it came from
-  std::string format;   ///< e.g. "glTF 2.0 binary (.glb)"
+  std::string source;       ///< the file it came from
+  std::string format;       ///< e.g. "glTF 2.0 binary (.glb)"
   std::vector<Node> nodes;  ///< in the file's order
   std::vector<Mesh> meshes;
   std::vector<Skin> skins;
-  std::vector<Clip> clips;  ///< track targets are skeleton joint indices (see below)
+  std::vector<Clip> clips;         ///< track targets are skeleton joint indices (see below)
   std::vector<CageBinding> cages;  ///< cage-deformed mesh instances
 
   /// The node hierarchy ordered parent-before-child, for FK. Built by build_skeleton().

@@ -11,9 +11,9 @@
 namespace animkit {
 
 struct Skeleton {
-  std::vector<int> parents;         ///< parents[j] < j, or -1 for a root
-  std::vector<std::string> names;   ///< one per joint (may be empty strings)
-  std::vector<Transform> rest;      ///< local rest transform of each joint
+  std::vector<int> parents;        ///< parents[j] < j, or -1 for a root
+  std::vector<std::string> names;  ///< one per joint (may be empty strings)
+  std::vector<Transform> rest;     ///< local rest transform of each joint
 
   int size() const { return static_cast<int>(parents.size()); }
   /// Index of the first joint with this name, or -1.

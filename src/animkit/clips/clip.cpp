@@ -36,8 +36,7 @@ void Track::validate(const std::string& file, const std::string& where) const {
   if (interpolation == Interpolation::CubicSpline && times.size() < 2)
     throw InputError(file, where, "CUBICSPLINE needs at least 2 keys, got 1");
   for (size_t k = 0; k < times.size(); ++k) {
-    if (!std::isfinite(times[k]))
-      throw InputError(file, where, "key time " + std::to_string(k) + " is not finite");
+    if (!std::isfinite(times[k])) throw InputError(file, where, "key time " + std::to_string(k) + " is not finite");
     if (k > 0 && !(times[k] > times[k - 1]))
       throw InputError(file, where,
                        "key times are not strictly increasing at key " + std::to_string(k) + " (" +
@@ -150,8 +149,7 @@ void sample_track(const Track& track, float t, int& key_hint, float* out) {
   const float* b = a + stride;
 
   switch (track.interpolation) {
-    case Interpolation::Step:
-      return copy_key(k);
+    case Interpolation::Step: return copy_key(k);
     case Interpolation::Linear:
       if (rotation) {
         // Keys are normalised first (as copy_key does), so that rough keys (0.707 literals)
@@ -163,7 +161,10 @@ void sample_track(const Track& track, float t, int& key_hint, float* out) {
         normalize4(nb);
         const Quat q0(na[3], na[0], na[1], na[2]), q1(nb[3], nb[0], nb[1], nb[2]);
         const Quat q = curves::slerp_fast(q0, q1, s);
-        out[0] = q.x(); out[1] = q.y(); out[2] = q.z(); out[3] = q.w();
+        out[0] = q.x();
+        out[1] = q.y();
+        out[2] = q.z();
+        out[3] = q.w();
       } else {
         for (int i = 0; i < w; ++i) out[i] = a[i] + s * (b[i] - a[i]);
       }
@@ -172,10 +173,10 @@ void sample_track(const Track& track, float t, int& key_hint, float* out) {
       // glTF 2.0 Appendix C: p(s) = h00 v_k + td h10 b_k + h01 v_{k+1} + td h11 a_{k+1}.
       const std::array<float, 4> h = curves::hermite_basis<0>(s);  // the curves module's basis
       const float h00 = h[0], h10 = td * h[1], h01 = h[2], h11 = td * h[3];
-      const float* vk = a + w;       // value of key k
-      const float* bk = a + 2 * w;   // out-tangent of key k
-      const float* ak1 = b;          // in-tangent of key k+1
-      const float* vk1 = b + w;      // value of key k+1
+      const float* vk = a + w;      // value of key k
+      const float* bk = a + 2 * w;  // out-tangent of key k
+      const float* ak1 = b;         // in-tangent of key k+1
+      const float* vk1 = b + w;     // value of key k+1
       for (int i = 0; i < w; ++i) out[i] = h00 * vk[i] + h10 * bk[i] + h01 * vk1[i] + h11 * ak1[i];
       if (rotation) normalize4(out);
       return;
@@ -190,12 +191,14 @@ void sample_clip_reference(const Clip& clip, float t, Extrapolation mode, Sampli
                            std::span<Transform> locals, std::span<std::vector<float>> weights) {
   if (cursor.keys_.size() != clip.tracks.size()) cursor.keys_.assign(clip.tracks.size(), 0);
   const float u = clip_local_time(clip, t, mode);
-  for (size_t i = 0; i < clip.tracks.size(); ++i) detail::apply_track(clip.tracks[i], u, cursor.keys_[i], locals, weights);
+  for (size_t i = 0; i < clip.tracks.size(); ++i)
+    detail::apply_track(clip.tracks[i], u, cursor.keys_[i], locals, weights);
 }
 
 namespace detail {
 
-void apply_track(const Track& tr, float u, int& hint, std::span<Transform> locals, std::span<std::vector<float>> weights) {
+void apply_track(const Track& tr, float u, int& hint, std::span<Transform> locals,
+                 std::span<std::vector<float>> weights) {
   if (tr.path == TrackPath::Weights) {
     assert(tr.target >= 0 && static_cast<size_t>(tr.target) < weights.size());
     std::vector<float>& wv = weights[tr.target];

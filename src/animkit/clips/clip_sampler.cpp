@@ -60,9 +60,9 @@ struct StreamEntry {
 static_assert(sizeof(StreamEntry) == 32);
 
 struct Group {
-  int width = 0;   // 3: translations and scales, 4: rotations
+  int width = 0;  // 3: translations and scales, 4: rotations
   int lanes = 0;
-  int padded = 0;  // lanes rounded up to a multiple of kBlock
+  int padded = 0;                  // lanes rounded up to a multiple of kBlock
   std::vector<size_t> out;         // per lane: byte offset of the field it writes from locals.data()
   std::vector<float> interpolate;  // per padded lane: 1 for LINEAR, 0 for STEP (multiplies s)
   std::vector<uint32_t> first;     // per lane: its first key in times (× width in values)
@@ -81,8 +81,8 @@ struct PreparedClip {
   size_t track_count = 0;
   bool usable = true;  // false: sample_clip uses the reference sampler for this clip
   float start = 0, end = 0;
-  long max_target = -1;       // largest joint index the groups write
-  Group groups[2];            // 0: rotations, 1: translations and scales
+  long max_target = -1;         // largest joint index the groups write
+  Group groups[2];              // 0: rotations, 1: translations and scales
   std::vector<size_t> general;  // tracks sampled with sample_track, in track order
   size_t state_floats = 0;
 };
@@ -537,8 +537,8 @@ void interpolate_groups(const PreparedClip& P, const float* state, float u, char
 
 bool sampler_uses_avx512() { return use_avx512(); }
 
-void sample_prepared(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor,
-                     std::span<Transform> locals, std::span<std::vector<float>> weights, bool avx512) {
+void sample_prepared(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor, std::span<Transform> locals,
+                     std::span<std::vector<float>> weights, bool avx512) {
   const PreparedClip* P = cursor.prepared_.get();
   if (!P || P->clip != &clip || P->tracks != clip.tracks.data() || P->track_count != clip.tracks.size()) {
     cursor.reset(clip);
@@ -583,8 +583,8 @@ void SamplingCursor::reset(const Clip& clip) {
   positioned_ = false;
 }
 
-void sample_clip(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor,
-                 std::span<Transform> locals, std::span<std::vector<float>> weights) {
+void sample_clip(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor, std::span<Transform> locals,
+                 std::span<std::vector<float>> weights) {
   detail::sample_prepared(clip, t, mode, cursor, locals, weights, true);
 }
 

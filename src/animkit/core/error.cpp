@@ -15,7 +15,9 @@ static std::string compose(const std::string& file, const std::string& where, co
 
 InputError::InputError(std::string file, std::string where, std::string problem)
     : std::runtime_error(compose(file, where, problem)),
-      file_(std::move(file)), where_(std::move(where)), problem_(std::move(problem)) {}
+      file_(std::move(file)),
+      where_(std::move(where)),
+      problem_(std::move(problem)) {}
 
 EnvironmentError::EnvironmentError(std::string file, std::string problem)
     : std::runtime_error(compose(file, "", problem)), file_(std::move(file)), problem_(std::move(problem)) {}
@@ -42,8 +44,10 @@ void warn(const std::string& message) {
     const std::lock_guard<std::mutex> lock(g_mutex);
     h = g_handler;
   }
-  if (h && *h) (*h)(message);
-  else std::fprintf(stderr, "warning: %s\n", message.c_str());
+  if (h && *h)
+    (*h)(message);
+  else
+    std::fprintf(stderr, "warning: %s\n", message.c_str());
 }
 
 }  // namespace animkit

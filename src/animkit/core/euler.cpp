@@ -20,7 +20,8 @@ EulerAxes parse_euler_order(const std::string& order) {
   int seen = 0;
   for (int k = 0; k < 3; ++k) {
     const char u = static_cast<char>(std::toupper(static_cast<unsigned char>(order[k])));
-    if (u != 'X' && u != 'Y' && u != 'Z') throw InputError("", "Euler order", "\"" + order + "\" must use only X, Y and Z");
+    if (u != 'X' && u != 'Y' && u != 'Z')
+      throw InputError("", "Euler order", "\"" + order + "\" must use only X, Y and Z");
     axes[k] = u - 'X';
     seen |= 1 << axes[k];
   }
@@ -47,7 +48,8 @@ Eigen::Vector3d other_euler_solution(const Eigen::Vector3d& a, const EulerAxes& 
   return b;
 }
 
-Eigen::Vector3d euler_from_quaternion_near(const Eigen::Quaterniond& q, const EulerAxes& axes, const Eigen::Vector3d& previous) {
+Eigen::Vector3d euler_from_quaternion_near(const Eigen::Quaterniond& q, const EulerAxes& axes,
+                                           const Eigen::Vector3d& previous) {
   const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
   const Eigen::Vector3d e = euler_from_quaternion(q, axes);
   const Eigen::Vector3d candidates[2] = {e, other_euler_solution(e, axes)};

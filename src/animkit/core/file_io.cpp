@@ -37,7 +37,8 @@ std::vector<unsigned char> read_file_bytes(const std::string& path) {
   while (got < bytes.size()) {
     const ssize_t n = ::read(fd, bytes.data() + got, bytes.size() - got);
     if (n < 0 && errno == EINTR) continue;
-    if (n < 0) throw InputError(path, "byte " + std::to_string(got), std::string("read error: ") + std::strerror(errno));
+    if (n < 0)
+      throw InputError(path, "byte " + std::to_string(got), std::string("read error: ") + std::strerror(errno));
     if (n == 0) break;  // the file shrank while read: keep what is there
     got += static_cast<size_t>(n);
   }

@@ -20,7 +20,8 @@ int MarkerTrajectories::missing(int marker) const {
 double metres_per_unit(const std::string& units) {
   std::string u;
   for (char c : units)
-    if (!std::isspace(static_cast<unsigned char>(c))) u += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (!std::isspace(static_cast<unsigned char>(c)))
+      u += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (u == "mm" || u == "millimeters" || u == "millimetres") return 0.001;
   if (u == "cm" || u == "centimeters" || u == "centimetres") return 0.01;
   if (u == "m" || u == "meters" || u == "metres") return 1.0;

@@ -27,7 +27,8 @@ inline int resolve_thread_count(int threads) {
 template <class Fn>
 void parallel_ranges(size_t n, int threads, size_t min_per_thread, Fn&& fn) {
   threads = resolve_thread_count(threads);
-  threads = static_cast<int>(std::min<size_t>(static_cast<size_t>(threads), std::max<size_t>(1, n / std::max<size_t>(1, min_per_thread))));
+  threads = static_cast<int>(
+      std::min<size_t>(static_cast<size_t>(threads), std::max<size_t>(1, n / std::max<size_t>(1, min_per_thread))));
   if (threads <= 1) {
     if (n) fn(size_t(0), n);
     return;
@@ -68,7 +69,8 @@ void parallel_ranges(size_t n, int threads, size_t min_per_thread, Fn&& fn) {
 template <class Check, class Run>
 bool parallel_check_then_run(size_t n, int threads, size_t min_per_thread, Check&& check, Run&& run) {
   threads = resolve_thread_count(threads);
-  threads = static_cast<int>(std::min<size_t>(static_cast<size_t>(threads), std::max<size_t>(1, n / std::max<size_t>(1, min_per_thread))));
+  threads = static_cast<int>(
+      std::min<size_t>(static_cast<size_t>(threads), std::max<size_t>(1, n / std::max<size_t>(1, min_per_thread))));
   if (threads <= 1) {
     if (!n) return true;
     if (!check(size_t(0), n)) return false;

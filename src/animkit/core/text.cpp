@@ -15,10 +15,14 @@ bool is_valid_utf8(std::string_view s) {
     }
     int n;
     unsigned cp;
-    if ((c & 0xE0) == 0xC0) n = 1, cp = c & 0x1F;
-    else if ((c & 0xF0) == 0xE0) n = 2, cp = c & 0x0F;
-    else if ((c & 0xF8) == 0xF0) n = 3, cp = c & 0x07;
-    else return false;
+    if ((c & 0xE0) == 0xC0)
+      n = 1, cp = c & 0x1F;
+    else if ((c & 0xF0) == 0xE0)
+      n = 2, cp = c & 0x0F;
+    else if ((c & 0xF8) == 0xF0)
+      n = 3, cp = c & 0x07;
+    else
+      return false;
     if (end - p <= n) return false;
     for (int k = 1; k <= n; ++k) {
       if ((p[k] & 0xC0) != 0x80) return false;
@@ -79,7 +83,8 @@ std::string name_list(const std::vector<std::string>& names, size_t max) {
 LegacyTextReport::~LegacyTextReport() {
   if (count_ == 0) return;
   try {
-    warn(file_ + ": " + std::to_string(count_) + " name(s) are not UTF-8 and were read as Latin-1 (first: " + first_where_ + ")");
+    warn(file_ + ": " + std::to_string(count_) +
+         " name(s) are not UTF-8 and were read as Latin-1 (first: " + first_where_ + ")");
   } catch (...) {
   }
 }

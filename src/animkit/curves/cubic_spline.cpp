@@ -45,8 +45,8 @@ void solve_slopes_impl(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const
   double dp_small[kMaxInline], e_small[kMaxInline];
   std::vector<double> dp_big, e_big;
   if (dim > kMaxInline) dp_big.resize(dim), e_big.resize(dim);
-  double* dp = dim > kMaxInline ? dp_big.data() : dp_small;      // d'_{i-1} per column
-  double* e_prev = dim > kMaxInline ? e_big.data() : e_small;   // 3 r_{i-1} d_{i-1} per column
+  double* dp = dim > kMaxInline ? dp_big.data() : dp_small;    // d'_{i-1} per column
+  double* e_prev = dim > kMaxInline ? e_big.data() : e_small;  // 3 r_{i-1} d_{i-1} per column
 
   // Row 0: natural [2r0, r0 | 3 r0 d0], clamped [1, 0 | m0]; the last row mirrored.
   double r_prev = 1.0 / (tt[1] - tt[0]);

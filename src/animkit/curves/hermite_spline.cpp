@@ -18,8 +18,8 @@ HermiteSpline::HermiteSpline(Eigen::VectorXd times, Eigen::MatrixXd values, Eige
   validate_values(values_, times_.size(), "values");
   validate_values(out_, times_.size(), "tangents");
   if (out_.cols() != values_.cols())
-    detail::fail("tangents", std::to_string(out_.cols()) + " columns for values of dimension " +
-                                 std::to_string(values_.cols()));
+    detail::fail("tangents",
+                 std::to_string(out_.cols()) + " columns for values of dimension " + std::to_string(values_.cols()));
 }
 
 HermiteSpline::HermiteSpline(Eigen::VectorXd times, Eigen::MatrixXd values, Eigen::MatrixXd in_tangents,

@@ -23,8 +23,8 @@ std::string num(double x) {
 
 void validate_knots(std::span<const double> knots, std::size_t min_count, const std::string& what) {
   if (knots.size() < min_count)
-    detail::fail("knots", what + " needs at least " + std::to_string(min_count) + " keys, got " +
-                              std::to_string(knots.size()));
+    detail::fail("knots",
+                 what + " needs at least " + std::to_string(min_count) + " keys, got " + std::to_string(knots.size()));
   // Fast scan first; the messages are only built for the offending knot.
   for (std::size_t i = 0; i < knots.size(); ++i) {
     if (std::isfinite(knots[i]) && (i == 0 || knots[i] > knots[i - 1])) continue;
@@ -37,8 +37,8 @@ void validate_knots(std::span<const double> knots, std::size_t min_count, const 
 
 void validate_values(const Eigen::MatrixXd& values, Eigen::Index rows, const std::string& name) {
   if (values.rows() != rows)
-    detail::fail(name, std::to_string(values.rows()) + " rows for " + std::to_string(rows) +
-                           " knots (need one row per knot)");
+    detail::fail(
+        name, std::to_string(values.rows()) + " rows for " + std::to_string(rows) + " knots (need one row per knot)");
   if (values.cols() < 1) detail::fail(name, "no columns (dimension must be at least 1)");
   if (!values.allFinite()) {
     for (Eigen::Index i = 0; i < values.rows(); ++i)

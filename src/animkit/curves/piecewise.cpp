@@ -64,8 +64,7 @@ void LinearCurve::eval_into(double t, int order, Eigen::Index& hint, double* out
   detail::check_time(t);
   const Eigen::Index n = times_.size(), dim = values_.cols();
   const double* p = values_.data();
-  if (n == 1 || order == 2 ||
-      (extrapolation_ == Extrapolation::Clamp && (t < times_[0] || t > times_[n - 1]))) {
+  if (n == 1 || order == 2 || (extrapolation_ == Extrapolation::Clamp && (t < times_[0] || t > times_[n - 1]))) {
     // Constant pieces: a single key, the clamped outside, or any second derivative.
     const Eigen::Index k = t < times_[0] ? 0 : n - 1;
     for (Eigen::Index d = 0; d < dim; ++d) out[d * stride] = order == 0 ? p[k + d * n] : 0.0;

@@ -34,7 +34,8 @@ std::vector<Eigen::Vector3d> catmull_rom_angular_velocities(const Eigen::VectorX
   if (n < 2) return w;
   // Geodesic velocities; body frame, and the same at both ends of the geodesic.
   std::vector<Eigen::Vector3d> v(n - 1);
-  for (std::size_t i = 0; i + 1 < n; ++i) v[i] = quat_log(Eigen::Quaterniond(q[i].conjugate() * q[i + 1])) / (times[i + 1] - times[i]);
+  for (std::size_t i = 0; i + 1 < n; ++i)
+    v[i] = quat_log(Eigen::Quaterniond(q[i].conjugate() * q[i + 1])) / (times[i + 1] - times[i]);
   w[0] = v[0];
   w[n - 1] = v[n - 2];
   for (std::size_t i = 1; i + 1 < n; ++i) {
@@ -56,8 +57,8 @@ QuaternionSpline::QuaternionSpline(Eigen::VectorXd times, std::vector<Eigen::Qua
     : times_(std::move(times)), keys_(std::move(keys)), w_(std::move(angular_velocities)) {
   check_keys(times_, keys_);
   if (w_.size() != keys_.size())
-    detail::fail("angular_velocities", std::to_string(w_.size()) + " velocities for " +
-                                           std::to_string(keys_.size()) + " keys (need one per key)");
+    detail::fail("angular_velocities", std::to_string(w_.size()) + " velocities for " + std::to_string(keys_.size()) +
+                                           " keys (need one per key)");
   for (std::size_t i = 0; i < w_.size(); ++i)
     if (!w_[i].allFinite()) detail::fail("angular_velocities", "velocity " + std::to_string(i) + " is not finite");
   build();

@@ -64,8 +64,7 @@ void sparsify_cage_weights(CageWeights& w, double tolerance) {
       for (Eigen::Index c = first; c < last; ++c) sum_all += row[c];
       for (size_t i = k; i < order.size(); ++i) sum_kept += row[order[i]];
       const double scale = renormalise && sum_kept != 0 ? sum_all / sum_kept : 1.0;
-      for (size_t i = k; i < order.size(); ++i)
-        kept.emplace_back(static_cast<int>(r), order[i], row[order[i]] * scale);
+      for (size_t i = k; i < order.size(); ++i) kept.emplace_back(static_cast<int>(r), order[i], row[order[i]] * scale);
     };
     drop_range(0, m, tolerance, true);
     if (cols > m) drop_range(m, cols, tolerance * w.cage_size, false);
@@ -133,9 +132,11 @@ void deform_with_cage(const CageWeightsT<Scalar>& w,
   });
 }
 
-template void deform_with_cage<double>(const CageWeights&, const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>&,
+template void deform_with_cage<double>(const CageWeights&,
+                                       const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>&,
                                        Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>&, int);
-template void deform_with_cage<float>(const CageWeightsF&, const Eigen::Matrix<float, Eigen::Dynamic, 3, Eigen::RowMajor>&,
+template void deform_with_cage<float>(const CageWeightsF&,
+                                      const Eigen::Matrix<float, Eigen::Dynamic, 3, Eigen::RowMajor>&,
                                       Eigen::Matrix<float, Eigen::Dynamic, 3, Eigen::RowMajor>&, int);
 
 }  // namespace animkit

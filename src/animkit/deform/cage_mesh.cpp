@@ -64,8 +64,9 @@ static std::string edge_name(int a, int b) { return "edge " + std::to_string(a) 
 
 void validate_cage(const CagePoints& V, const CageFaces& F, const std::string& file) {
   if (V.rows() < 4 || F.rows() < 4)
-    throw InputError(file, "", "a cage needs at least 4 vertices and 4 faces (it has " + std::to_string(V.rows()) +
-                                   " and " + std::to_string(F.rows()) + ")");
+    throw InputError(file, "",
+                     "a cage needs at least 4 vertices and 4 faces (it has " + std::to_string(V.rows()) + " and " +
+                         std::to_string(F.rows()) + ")");
   for (Eigen::Index i = 0; i < V.rows(); ++i)
     if (!V.row(i).allFinite()) throw InputError(file, "vertex " + std::to_string(i), "is not finite");
   const double size = cage_size(V);
@@ -110,7 +111,8 @@ void validate_cage(const CagePoints& V, const CageFaces& F, const std::string& f
       } else {
         throw InputError(file, face_name(f),
                          "makes " + edge_name(std::min(a, b), std::max(a, b)) + " non-manifold (shared by faces " +
-                             std::to_string(u.face) + ", " + std::to_string(u.second) + " and " + std::to_string(f) + ")");
+                             std::to_string(u.face) + ", " + std::to_string(u.second) + " and " + std::to_string(f) +
+                             ")");
       }
     }
   for (const auto& [key, u] : edges)
@@ -121,8 +123,7 @@ void validate_cage(const CagePoints& V, const CageFaces& F, const std::string& f
 
   // Enclosed volume (divergence theorem): negative means the faces point inward.
   double volume = 0;
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    volume += V.row(F(f, 0)).dot(V.row(F(f, 1)).cross(V.row(F(f, 2))));
+  for (Eigen::Index f = 0; f < F.rows(); ++f) volume += V.row(F(f, 0)).dot(V.row(F(f, 1)).cross(V.row(F(f, 2))));
   volume /= 6;
   if (!(volume > 0))
     throw InputError(file, "", "the faces are oriented inward (the enclosed volume is negative); reverse every face");
@@ -131,18 +132,21 @@ void validate_cage(const CagePoints& V, const CageFaces& F, const std::string& f
 void check_same_cage_topology(const CagePoints& rest, const CageFaces& F_rest, const CagePoints& deformed,
                               const CageFaces& F_deformed, const std::string& file) {
   if (deformed.rows() != rest.rows())
-    throw InputError(file, "", "the deformed cage has " + std::to_string(deformed.rows()) + " vertices, the cage " +
-                                   std::to_string(rest.rows()));
+    throw InputError(file, "",
+                     "the deformed cage has " + std::to_string(deformed.rows()) + " vertices, the cage " +
+                         std::to_string(rest.rows()));
   for (Eigen::Index i = 0; i < deformed.rows(); ++i)
     if (!deformed.row(i).allFinite()) throw InputError(file, "vertex " + std::to_string(i), "is not finite");
   if (F_deformed.rows() == 0) return;
   if (F_deformed.rows() != F_rest.rows())
-    throw InputError(file, "", "the deformed cage has " + std::to_string(F_deformed.rows()) + " faces, the cage " +
-                                   std::to_string(F_rest.rows()));
+    throw InputError(file, "",
+                     "the deformed cage has " + std::to_string(F_deformed.rows()) + " faces, the cage " +
+                         std::to_string(F_rest.rows()));
   for (Eigen::Index f = 0; f < F_rest.rows(); ++f)
     if (F_deformed.row(f) != F_rest.row(f))
-      throw InputError(file, face_name(f), "differs from the cage's face " + std::to_string(f) +
-                                               " (the deformed cage must have the same topology)");
+      throw InputError(
+          file, face_name(f),
+          "differs from the cage's face " + std::to_string(f) + " (the deformed cage must have the same topology)");
 }
 
 }  // namespace animkit

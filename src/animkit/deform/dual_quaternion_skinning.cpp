@@ -93,9 +93,9 @@ bool DualQuatSkinningJob::validate(std::string* why, bool check_joint_indices) c
 // the common case unrolls completely.
 template <bool Stretch, int KFixed>
 ANIMKIT_CLONES static void dqs(const DualQuat* __restrict pal, const StretchMatrix* __restrict st, int k_runtime,
-                                   const uint16_t* __restrict J, const float* __restrict W, const float* __restrict P,
-                                   const float* __restrict N, float* __restrict PO, float* __restrict NO, size_t begin,
-                                   size_t end) {
+                               const uint16_t* __restrict J, const float* __restrict W, const float* __restrict P,
+                               const float* __restrict N, float* __restrict PO, float* __restrict NO, size_t begin,
+                               size_t end) {
   const int K = KFixed ? KFixed : k_runtime;
   for (size_t v = begin; v < end; ++v) {
     const uint16_t* j = J + K * v;
@@ -130,13 +130,12 @@ ANIMKIT_CLONES static void dqs(const DualQuat* __restrict pal, const StretchMatr
       x = sx, y = sy, z = sz;
     }
     // Rotation p + 2 r_v × (r_v × p + r_w p).
-#define ANIMKIT_DQS_ROTATE(px, py, pz)                                                                   \
-  {                                                                                                      \
-    const float cx = ry * pz - rz * py + rw * px, cy = rz * px - rx * pz + rw * py,                      \
-                cz = rx * py - ry * px + rw * pz;                                                        \
-    const float ox = px + 2 * (ry * cz - rz * cy), oy = py + 2 * (rz * cx - rx * cz),                    \
-                oz = pz + 2 * (rx * cy - ry * cx);                                                       \
-    px = ox, py = oy, pz = oz;                                                                           \
+#define ANIMKIT_DQS_ROTATE(px, py, pz)                                                                                \
+  {                                                                                                                   \
+    const float cx = ry * pz - rz * py + rw * px, cy = rz * px - rx * pz + rw * py, cz = rx * py - ry * px + rw * pz; \
+    const float ox = px + 2 * (ry * cz - rz * cy), oy = py + 2 * (rz * cx - rx * cz),                                 \
+                oz = pz + 2 * (rx * cy - ry * cx);                                                                    \
+    px = ox, py = oy, pz = oz;                                                                                        \
   }
     ANIMKIT_DQS_ROTATE(x, y, z)
     PO[3 * v] = x + tx, PO[3 * v + 1] = y + ty, PO[3 * v + 2] = z + tz;
@@ -149,7 +148,8 @@ ANIMKIT_CLONES static void dqs(const DualQuat* __restrict pal, const StretchMatr
         const float c00 = s[4] * s[8] - s[5] * s[7], c01 = s[5] * s[6] - s[3] * s[8], c02 = s[3] * s[7] - s[4] * s[6];
         const float c10 = s[2] * s[7] - s[1] * s[8], c11 = s[0] * s[8] - s[2] * s[6], c12 = s[1] * s[6] - s[0] * s[7];
         const float c20 = s[1] * s[5] - s[2] * s[4], c21 = s[2] * s[3] - s[0] * s[5], c22 = s[0] * s[4] - s[1] * s[3];
-        const float na = c00 * a + c01 * c + c02 * e, nc = c10 * a + c11 * c + c12 * e, ne = c20 * a + c21 * c + c22 * e;
+        const float na = c00 * a + c01 * c + c02 * e, nc = c10 * a + c11 * c + c12 * e,
+                    ne = c20 * a + c21 * c + c22 * e;
         a = na, c = nc, e = ne;
       }
       ANIMKIT_DQS_ROTATE(a, c, e)
@@ -163,9 +163,9 @@ ANIMKIT_CLONES static void dqs(const DualQuat* __restrict pal, const StretchMatr
 // keeps it scalar (its cost model rejects the palette gathers), so on AVX-512 CPUs run() uses the
 // hand-written kernel below instead (palettes of up to 64 joints); this is the fallback and the
 // reference.
-ANIMKIT_CLONES static void dqs4(const float* __restrict pal, const uint16_t* __restrict J,
-                                    const float* __restrict W, const float* __restrict P, const float* __restrict N,
-                                    float* __restrict PO, float* __restrict NO, size_t begin, size_t end) {
+ANIMKIT_CLONES static void dqs4(const float* __restrict pal, const uint16_t* __restrict J, const float* __restrict W,
+                                const float* __restrict P, const float* __restrict N, float* __restrict PO,
+                                float* __restrict NO, size_t begin, size_t end) {
   for (size_t v = begin; v < end; ++v) {
     const float w0 = W[4 * v], w1 = W[4 * v + 1], w2 = W[4 * v + 2], w3 = W[4 * v + 3];
     const float* q0 = pal + 8 * J[4 * v];
@@ -235,8 +235,8 @@ using namespace detail::avx512;
 constexpr size_t kDqsTableJoints = 64;  // the flip rows are 64-bit masks
 
 struct alignas(64) DqsTables {
-  float dq[kDqsTableJoints][8];     // real xyzw, dual xyzw; 32-byte aligned rows
-  uint64_t flip[kDqsTableJoints];   // bit k of flip[b]: dot(real_k, real_b) < 0
+  float dq[kDqsTableJoints][8];    // real xyzw, dual xyzw; 32-byte aligned rows
+  uint64_t flip[kDqsTableJoints];  // bit k of flip[b]: dot(real_k, real_b) < 0
 };
 
 // The palette's dual quaternions and the hemisphere table. The dot products are the scalar
@@ -421,7 +421,7 @@ bool DualQuatSkinningJob::run(size_t begin, size_t end) const {
     const float* N = out_normals.empty() ? nullptr : in_normals.data();
     float* NO = out_normals.empty() ? nullptr : out_normals.data();
     (N ? &dqs4_avx512<true> : &dqs4_avx512<false>)(palette.data(), palette.size(), joints.data(), weights.data(),
-                                                    in_positions.data(), N, out_positions.data(), NO, begin, end);
+                                                   in_positions.data(), N, out_positions.data(), NO, begin, end);
     return true;
   }
 #endif

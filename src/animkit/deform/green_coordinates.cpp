@@ -91,7 +91,8 @@ void green_coordinates(const CagePoints& V, const CageFaces& F, const CagePoints
     normals[j] = (V.row(F(j, 1)) - V.row(F(j, 0))).cross(V.row(F(j, 2)) - V.row(F(j, 0))).normalized().transpose();
   const double tiny = 1e-12 * cage_size(V);
   parallel_ranges(static_cast<size_t>(P.rows()), threads, 16, [&](size_t b, size_t e) {
-    for (size_t p = b; p < e; ++p) green_point(V, F, normals, P.row(p).transpose(), tiny, phi.row(p).data(), psi.row(p).data());
+    for (size_t p = b; p < e; ++p)
+      green_point(V, F, normals, P.row(p).transpose(), tiny, phi.row(p).data(), psi.row(p).data());
   });
 }
 

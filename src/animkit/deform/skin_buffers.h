@@ -155,9 +155,12 @@ ANIMKIT_AVX512 inline void load_xyz(const float* p, long count, __m512& x, __m51
 /// streaming stores when Stream, which needs p 64-byte aligned).
 template <bool Partial, bool Stream>
 ANIMKIT_AVX512 inline void store_xyz(float* p, long count, __m512 x, __m512 y, __m512 z) {
-  const __m512 a = _mm512_permutex2var_ps(_mm512_permutex2var_ps(x, ld_idx(kIdx.pos_out1[0]), y), ld_idx(kIdx.pos_out2[0]), z);
-  const __m512 b = _mm512_permutex2var_ps(_mm512_permutex2var_ps(x, ld_idx(kIdx.pos_out1[1]), y), ld_idx(kIdx.pos_out2[1]), z);
-  const __m512 c = _mm512_permutex2var_ps(_mm512_permutex2var_ps(x, ld_idx(kIdx.pos_out1[2]), y), ld_idx(kIdx.pos_out2[2]), z);
+  const __m512 a =
+      _mm512_permutex2var_ps(_mm512_permutex2var_ps(x, ld_idx(kIdx.pos_out1[0]), y), ld_idx(kIdx.pos_out2[0]), z);
+  const __m512 b =
+      _mm512_permutex2var_ps(_mm512_permutex2var_ps(x, ld_idx(kIdx.pos_out1[1]), y), ld_idx(kIdx.pos_out2[1]), z);
+  const __m512 c =
+      _mm512_permutex2var_ps(_mm512_permutex2var_ps(x, ld_idx(kIdx.pos_out1[2]), y), ld_idx(kIdx.pos_out2[2]), z);
   if (Partial) {
     _mm512_mask_storeu_ps(p, mask16(3 * count), a);
     _mm512_mask_storeu_ps(p + 16, mask16(3 * count - 16), b);
@@ -213,8 +216,7 @@ ANIMKIT_AVX512 inline __m512i heaviest_joint(const __m512i* idx, const __m512* w
 
 /// A partial step's joints and weights copied into zero-padded 16-vertex buffers (joint 0,
 /// weight 0 past `count`), so the step can read whole vectors.
-ANIMKIT_AVX512 inline void pad_influences(const uint16_t* J, const float* W, long count, uint16_t* jbuf,
-                                          float* wbuf) {
+ANIMKIT_AVX512 inline void pad_influences(const uint16_t* J, const float* W, long count, uint16_t* jbuf, float* wbuf) {
   _mm512_store_si512(jbuf, _mm512_maskz_loadu_epi16(mask32(4 * count), J));
   _mm512_store_si512(jbuf + 32, _mm512_maskz_loadu_epi16(mask32(4 * count - 32), J + 32));
   for (int i = 0; i < 4; ++i)
@@ -229,7 +231,7 @@ ANIMKIT_AVX512 inline void pad_influences(const uint16_t* J, const float* W, lon
 constexpr size_t kPrefetchVertices = 16 * 16;  // 256 vertices (~12 KiB of input) ahead
 
 ANIMKIT_AVX512 __attribute__((always_inline)) inline void prefetch_inputs(const uint16_t* J, const float* W,
-                                                                         const float* P, const float* N, size_t v) {
+                                                                          const float* P, const float* N, size_t v) {
   const char* p = reinterpret_cast<const char*>(P + 3 * v);
   const char* j = reinterpret_cast<const char*>(J + 4 * v);
   const char* w = reinterpret_cast<const char*>(W + 4 * v);

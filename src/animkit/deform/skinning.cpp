@@ -33,7 +33,6 @@ void skinning_palette(std::span<const Mat4> joint_world, std::span<const Mat4> i
   for (size_t i = 0; i < joint_world.size(); ++i) out[i] = SkinMatrix::from(joint_world[i] * inverse_bind[i]);
 }
 
-
 // The kernels. target_clones builds each for AVX-512, AVX2+FMA and baseline x86-64 and picks
 // one at load time from the CPU's features, so one binary runs everywhere and uses 512-bit
 // vectors where they exist (never -march=native).
@@ -65,8 +64,8 @@ static void lbs4(const SkinMatrix* __restrict pal, const uint16_t* __restrict J,
 
 ANIMKIT_CLONES
 static void lbs_any(const SkinMatrix* __restrict pal, int K, const uint16_t* __restrict J, const float* __restrict W,
-                    const float* __restrict P, const float* __restrict N, float* __restrict PO,
-                    float* __restrict NO, size_t begin, size_t end) {
+                    const float* __restrict P, const float* __restrict N, float* __restrict PO, float* __restrict NO,
+                    size_t begin, size_t end) {
   for (size_t v = begin; v < end; ++v) {
     float m[12] = {0};
     for (int k = 0; k < K; ++k) {
@@ -268,8 +267,8 @@ struct Skin4 {
 };
 
 template <bool Rigid, bool Normals>
-ANIMKIT_AVX512 void skin4_avx512(const SkinMatrix* pal, size_t np, const uint16_t* J, const float* W,
-                                 const float* P, const float* N, float* PO, float* NO, size_t begin, size_t end) {
+ANIMKIT_AVX512 void skin4_avx512(const SkinMatrix* pal, size_t np, const uint16_t* J, const float* W, const float* P,
+                                 const float* N, float* PO, float* NO, size_t begin, size_t end) {
   if (np > kTableJoints) {
     const Skin4<Rigid, Normals, false> k{pal, J, W, P, N, PO, NO};
     return run_steps(k, J, W, P, N, PO, NO, begin, end);
@@ -325,8 +324,8 @@ bool SkinningJob::run(size_t begin, size_t end) const {
     const bool rigid_method = method == SkinningMethod::Rigid;
     auto* kernel = rigid_method ? (N ? &skin4_avx512<true, true> : &skin4_avx512<true, false>)
                                 : (N ? &skin4_avx512<false, true> : &skin4_avx512<false, false>);
-    kernel(palette.data(), palette.size(), joints.data(), weights.data(), in_positions.data(), N,
-           out_positions.data(), NO, begin, end);
+    kernel(palette.data(), palette.size(), joints.data(), weights.data(), in_positions.data(), N, out_positions.data(),
+           NO, begin, end);
     return true;
   }
 #endif

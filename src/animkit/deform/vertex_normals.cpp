@@ -19,8 +19,10 @@ void vertex_normals(const float* p, size_t n, std::span<const uint32_t> idx, flo
   for (size_t v = 0; v < n; ++v) {
     Eigen::Map<V3> m(out + 3 * v);
     const float len = m.norm();
-    if (len > 0 && std::isfinite(len)) m /= len;
-    else m = V3::UnitY();
+    if (len > 0 && std::isfinite(len))
+      m /= len;
+    else
+      m = V3::UnitY();
   }
 }
 

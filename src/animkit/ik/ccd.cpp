@@ -36,7 +36,8 @@ Eigen::Matrix3d best_rotation(const Pair* pairs, int count) {
   return svd.matrixV() * D * svd.matrixU().transpose();
 }
 
-void rotate_ball_joint(const Model& model, const Workspace& ws, int j, const Eigen::Matrix3d& Q, Eigen::Ref<Eigen::VectorXd> q) {
+void rotate_ball_joint(const Model& model, const Workspace& ws, int j, const Eigen::Matrix3d& Q,
+                       Eigen::Ref<Eigen::VectorXd> q) {
   const Joint& jt = model.joints[j];
   const int o = jt.iq + (jt.type == JointType::Free ? 3 : 0);
   Eigen::Map<Eigen::Quaterniond> r(q.data() + o);
@@ -67,8 +68,8 @@ int gather_pairs(const Model& model, const Problem& problem, const Workspace& ws
 
 }  // namespace
 
-void solve_ccd(const Model& model, const Problem& problem, const SolveOptions& o, Workspace& ws, Eigen::Ref<Eigen::VectorXd> q,
-               Result& result) {
+void solve_ccd(const Model& model, const Problem& problem, const SolveOptions& o, Workspace& ws,
+               Eigen::Ref<Eigen::VectorXd> q, Result& result) {
   detail::begin(model, problem, ws, q, result);
   std::vector<EffectorError>& errors = result.errors;
   // Joints that move some effector, visited from the tips towards the root.
@@ -98,7 +99,8 @@ void solve_ccd(const Model& model, const Problem& problem, const SolveOptions& o
         const Eigen::Vector3d pivot = ws.p[j];
         if (jt.type == JointType::Hinge) {
           const int n = gather_pairs(model, problem, ws, j, pivot, pairs);
-          q[jt.iq] = std::clamp(q[jt.iq] + detail::best_hinge_angle(ws.R[j] * jt.axis, pairs.data(), n), jt.lower, jt.upper);
+          q[jt.iq] =
+              std::clamp(q[jt.iq] + detail::best_hinge_angle(ws.R[j] * jt.axis, pairs.data(), n), jt.lower, jt.upper);
         } else if (jt.type == JointType::Slide) {
           const Eigen::Vector3d h = ws.R[j] * jt.axis;
           double num = 0, den = 0;
@@ -118,7 +120,8 @@ void solve_ccd(const Model& model, const Problem& problem, const SolveOptions& o
                 den += e.position_weight;
               }
             if (den > 0) {
-              const Eigen::Matrix3d Rpl = jt.parent < 0 ? jt.origin_matrix : Eigen::Matrix3d(ws.R[jt.parent] * jt.origin_matrix);
+              const Eigen::Matrix3d Rpl =
+                  jt.parent < 0 ? jt.origin_matrix : Eigen::Matrix3d(ws.R[jt.parent] * jt.origin_matrix);
               q.segment<3>(jt.iq) += Rpl.transpose() * (d / den);
               for (int k = 0; k < 3; ++k)
                 q[jt.iq + k] = std::clamp(q[jt.iq + k], jt.translation_lower[k], jt.translation_upper[k]);

@@ -53,8 +53,8 @@ struct Best {
 /// `attempt(q, budget, best)` runs one attempt in place on q, offers its iterates to `best` and
 /// returns true when it converged (q is then the answer, and ws holds its FK and residuals).
 template <class Attempt>
-void run_attempts(const Model& model, const Problem& problem, const SolveOptions& o, Workspace& ws, Eigen::Ref<Eigen::VectorXd> q,
-                  Result& result, Attempt&& attempt) {
+void run_attempts(const Model& model, const Problem& problem, const SolveOptions& o, Workspace& ws,
+                  Eigen::Ref<Eigen::VectorXd> q, Result& result, Attempt&& attempt) {
   Budget budget;
   budget.budget_us = o.time_budget_us;
   Random rng(o.seed);
@@ -88,8 +88,8 @@ void weighted_jacobian(const Model& model, const Problem& problem, Workspace& ws
 
 /// ½ gain² |q_ref ⊖ q|² over the free coordinates, and the pull direction gain·(q_ref ⊖ q)
 /// into `out` (zero where locked).
-double reference_pull(const Model& model, const Problem& problem, const Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
-                      Eigen::Ref<Eigen::VectorXd> out);
+double reference_pull(const Model& model, const Problem& problem, const Workspace& ws,
+                      const Eigen::Ref<const Eigen::VectorXd>& q, Eigen::Ref<Eigen::VectorXd> out);
 
 /// Vector pairs (a → b, weight) about a pivot, for the closed-form joint updates of CCD/FABRIK.
 struct Pair {
@@ -106,7 +106,8 @@ Eigen::Matrix3d best_rotation(const Pair* pairs, int count);
 
 /// Turns joint j (ball or free, after forward_kinematics) by the world rotation Q about its
 /// pivot, projected onto its limits: q_rot ← project(q_rot · R_jᵀ Q R_j).
-void rotate_ball_joint(const Model& model, const Workspace& ws, int j, const Eigen::Matrix3d& Q, Eigen::Ref<Eigen::VectorXd> q);
+void rotate_ball_joint(const Model& model, const Workspace& ws, int j, const Eigen::Matrix3d& Q,
+                       Eigen::Ref<Eigen::VectorXd> q);
 
 /// True if the tangent coordinate v is at a box bound and `step` pushes it further out.
 inline bool pushes_out(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& q, int v, double step) {

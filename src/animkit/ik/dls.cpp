@@ -44,8 +44,8 @@ void weighted_jacobian(const Model& model, const Problem& problem, Workspace& ws
   }
 }
 
-double reference_pull(const Model& model, const Problem& problem, const Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& q,
-                      Eigen::Ref<Eigen::VectorXd> out) {
+double reference_pull(const Model& model, const Problem& problem, const Workspace& ws,
+                      const Eigen::Ref<const Eigen::VectorXd>& q, Eigen::Ref<Eigen::VectorXd> out) {
   if (problem.regularization <= 0) {
     out.setZero();
     return 0;
@@ -146,8 +146,15 @@ class Lm {
   using RowVec = Eigen::Matrix<double, M, 1>;
 
   Lm(const Model& model, const Problem& problem, const SolveOptions& o, Workspace& ws, Result& result)
-      : model_(model), problem_(problem), o_(o), ws_(ws), result_(result), m_(ws.rows), na_(static_cast<int>(ws.active.size())),
-        J_(ws.Jc.data(), ws.rows, na_), rows_form_(m_ <= na_) {}
+      : model_(model),
+        problem_(problem),
+        o_(o),
+        ws_(ws),
+        result_(result),
+        m_(ws.rows),
+        na_(static_cast<int>(ws.active.size())),
+        J_(ws.Jc.data(), ws.rows, na_),
+        rows_form_(m_ <= na_) {}
 
   bool attempt(Eigen::Ref<Eigen::VectorXd> q, const detail::Budget& budget, detail::Best& best) {
     Workspace& ws = ws_;
@@ -216,7 +223,7 @@ class Lm {
         if (detail::converged(problem_, o_, errors)) return true;
         if (o_.max_restarts > result_.restarts) {
           slow = gain < kSlowGain ? slow + 1 : 0;
-          if (slow >= kSlowSteps) break;                                      // crawling into a local minimum
+          if (slow >= kSlowSteps) break;                                          // crawling into a local minimum
           if (it + 1 == kCheckIteration && cost > kCheckFraction * cost0) break;  // too slow a start
         }
       } else {
@@ -232,8 +239,10 @@ class Lm {
 
  private:
   auto residual() {
-    if constexpr (M == Eigen::Dynamic) return ws_.e.head(m_);
-    else return ws_.e.template head<M>();
+    if constexpr (M == Eigen::Dynamic)
+      return ws_.e.head(m_);
+    else
+      return ws_.e.template head<M>();
   }
 
   /// The weighted Jacobian of every effector's residual rows over the active columns, in one
@@ -359,8 +368,8 @@ class Lm {
 };
 
 template <int M>
-void run_lm(const Model& model, const Problem& problem, const SolveOptions& o, Workspace& ws, Eigen::Ref<Eigen::VectorXd> q,
-            Result& result) {
+void run_lm(const Model& model, const Problem& problem, const SolveOptions& o, Workspace& ws,
+            Eigen::Ref<Eigen::VectorXd> q, Result& result) {
   Lm<M> lm(model, problem, o, ws, result);
   detail::run_attempts(model, problem, o, ws, q, result,
                        [&](Eigen::Ref<Eigen::VectorXd> qa, const detail::Budget& budget, detail::Best& best) {
@@ -370,8 +379,8 @@ void run_lm(const Model& model, const Problem& problem, const SolveOptions& o, W
 
 }  // namespace
 
-void solve_dls(const Model& model, const Problem& problem, const SolveOptions& o, Workspace& ws, Eigen::Ref<Eigen::VectorXd> q,
-               Result& result) {
+void solve_dls(const Model& model, const Problem& problem, const SolveOptions& o, Workspace& ws,
+               Eigen::Ref<Eigen::VectorXd> q, Result& result) {
   detail::begin(model, problem, ws, q, result);
   collect_active(model, problem, ws);
   switch (ws.rows) {

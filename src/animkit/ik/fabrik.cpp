@@ -27,15 +27,15 @@ void follow(const Model& model, Workspace& ws, int j, const Eigen::Vector3d& cur
 
 }  // namespace
 
-void solve_fabrik(const Model& model, const Problem& problem, const SolveOptions& o, Workspace& ws, Eigen::Ref<Eigen::VectorXd> q,
-                  Result& result) {
+void solve_fabrik(const Model& model, const Problem& problem, const SolveOptions& o, Workspace& ws,
+                  Eigen::Ref<Eigen::VectorXd> q, Result& result) {
   detail::begin(model, problem, ws, q, result);
   std::vector<EffectorError>& errors = result.errors;
   std::vector<int>& chain = ws.chain;              // joints of one effector's path, root first
   std::vector<Eigen::Vector3d>& pts = ws.points;   // distinct pivots along it, then the effector point
   std::vector<Eigen::Vector3d>& cur = ws.points2;  // the same points at the current FK
   std::vector<double>& len = ws.lengths;
-  std::vector<int>& group = ws.groups;             // chain joint → index of its point
+  std::vector<int>& group = ws.groups;  // chain joint → index of its point
   auto attempt = [&](Eigen::Ref<Eigen::VectorXd> q, const detail::Budget& budget, detail::Best& best) {
     forward_kinematics(model, q, ws);
     double cost = effector_residuals(problem, ws, errors), best_before = cost;
@@ -80,7 +80,8 @@ void solve_fabrik(const Model& model, const Problem& problem, const SolveOptions
             for (int k = np - 2; k >= 0; --k) {
               const Eigen::Vector3d d = pts[k] - pts[k + 1];
               const double n = d.norm();
-              pts[k] = pts[k + 1] + (n > 1e-15 ? Eigen::Vector3d(d * (len[k] / n)) : Eigen::Vector3d(cur[k] - cur[k + 1]));
+              pts[k] =
+                  pts[k + 1] + (n > 1e-15 ? Eigen::Vector3d(d * (len[k] / n)) : Eigen::Vector3d(cur[k] - cur[k + 1]));
             }
             pts[0] = root;  // backward reaching
             for (int k = 0; k + 1 < np; ++k) {
@@ -114,7 +115,8 @@ void solve_fabrik(const Model& model, const Problem& problem, const SolveOptions
             detail::Pair pairs[3];
             for (int k = 0; k < 3; ++k) pairs[k] = {ws.R[e.joint].col(k), Rt.col(k), 1};
             if (jt.type == JointType::Hinge)
-              q[jt.iq] = std::clamp(q[jt.iq] + detail::best_hinge_angle(ws.R[j] * jt.axis, pairs, 3), jt.lower, jt.upper);
+              q[jt.iq] =
+                  std::clamp(q[jt.iq] + detail::best_hinge_angle(ws.R[j] * jt.axis, pairs, 3), jt.lower, jt.upper);
             else if (jt.type == JointType::Ball || jt.type == JointType::Free)
               detail::rotate_ball_joint(model, ws, j, detail::best_rotation(pairs, 3), q);
           }

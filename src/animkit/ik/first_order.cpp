@@ -19,8 +19,8 @@ double objective(const Model& model, const Problem& problem, Workspace& ws, cons
   return E;
 }
 
-void first_order(const Model& model, const Problem& problem, const SolveOptions& o, Workspace& ws, Eigen::Ref<Eigen::VectorXd> q,
-                 Result& result, bool transpose) {
+void first_order(const Model& model, const Problem& problem, const SolveOptions& o, Workspace& ws,
+                 Eigen::Ref<Eigen::VectorXd> q, Result& result, bool transpose) {
   detail::begin(model, problem, ws, q, result);
   const int m = ws.rows, n = model.nv;
   std::vector<EffectorError>& errors = result.errors;

@@ -92,7 +92,8 @@ void forward_kinematics(const Model& model, const Eigen::Ref<const Eigen::Vector
       double s, c;
       sincos_fast(q[jt.iq], s, c);
       s *= jt.axis_sign;
-      const Eigen::Vector3d ok = O.col(jt.axis_index), oa = O.col((jt.axis_index + 1) % 3), ob = O.col((jt.axis_index + 2) % 3);
+      const Eigen::Vector3d ok = O.col(jt.axis_index), oa = O.col((jt.axis_index + 1) % 3),
+                            ob = O.col((jt.axis_index + 2) % 3);
       const Eigen::Vector3d la = c * oa + s * ob, lb = c * ob - s * oa;
       switch (jt.axis_index) {
         case 0: l0 = ok, l1 = la, l2 = lb; break;
@@ -139,7 +140,8 @@ void forward_kinematics(const Model& model, const Eigen::Ref<const Eigen::Vector
   }
 }
 
-void dof_axis(const Model& model, const Workspace& ws, int v, Eigen::Vector3d& axis, Eigen::Vector3d& origin, bool& rotational) {
+void dof_axis(const Model& model, const Workspace& ws, int v, Eigen::Vector3d& axis, Eigen::Vector3d& origin,
+              bool& rotational) {
   const int j = model.dof_joint[v];
   const Joint& jt = model.joints[j];
   const int k = v - jt.iv;
@@ -160,7 +162,8 @@ void dof_axis(const Model& model, const Workspace& ws, int v, Eigen::Vector3d& a
     case JointType::Free:
       if (k < 3) {
         // Translation is expressed in the placement frame (before the joint's own rotation).
-        const Eigen::Matrix3d Rpl = jt.parent < 0 ? jt.origin_matrix : Eigen::Matrix3d(ws.R[jt.parent] * jt.origin_matrix);
+        const Eigen::Matrix3d Rpl =
+            jt.parent < 0 ? jt.origin_matrix : Eigen::Matrix3d(ws.R[jt.parent] * jt.origin_matrix);
         axis = Rpl.col(k);
         rotational = false;
       } else {
@@ -174,7 +177,8 @@ void dof_axis(const Model& model, const Workspace& ws, int v, Eigen::Vector3d& a
   rotational = true;
 }
 
-void point_jacobian(const Model& model, const Workspace& ws, int joint, const Eigen::Vector3d& x, Eigen::Ref<Eigen::MatrixXd> J) {
+void point_jacobian(const Model& model, const Workspace& ws, int joint, const Eigen::Vector3d& x,
+                    Eigen::Ref<Eigen::MatrixXd> J) {
   J.setZero();
   for (int j = joint; j >= 0; j = model.joints[j].parent) {
     const Joint& jt = model.joints[j];
@@ -192,16 +196,14 @@ void point_jacobian(const Model& model, const Workspace& ws, int joint, const Ei
   }
 }
 
-void integrate(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& dq,
-               Eigen::Ref<Eigen::VectorXd> out) {
+void integrate(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& q,
+               const Eigen::Ref<const Eigen::VectorXd>& dq, Eigen::Ref<Eigen::VectorXd> out) {
   for (const Joint& jt : model.joints) {
     switch (jt.type) {
       case JointType::Fixed: break;
       case JointType::Hinge:
       case JointType::Slide: out[jt.iq] = q[jt.iq] + dq[jt.iv]; break;
-      case JointType::Free:
-        out.segment<3>(jt.iq) = q.segment<3>(jt.iq) + dq.segment<3>(jt.iv);
-        [[fallthrough]];
+      case JointType::Free: out.segment<3>(jt.iq) = q.segment<3>(jt.iq) + dq.segment<3>(jt.iv); [[fallthrough]];
       case JointType::Ball: {
         const int oq = jt.iq + (jt.type == JointType::Free ? 3 : 0), ov = jt.iv + (jt.type == JointType::Free ? 3 : 0);
         const Eigen::Quaterniond r = (quat_at(q, oq) * exp_quat(dq.segment<3>(ov))).normalized();
@@ -212,16 +214,14 @@ void integrate(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& q, c
   }
 }
 
-void difference(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& q0, const Eigen::Ref<const Eigen::VectorXd>& q1,
-                Eigen::Ref<Eigen::VectorXd> out) {
+void difference(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& q0,
+                const Eigen::Ref<const Eigen::VectorXd>& q1, Eigen::Ref<Eigen::VectorXd> out) {
   for (const Joint& jt : model.joints) {
     switch (jt.type) {
       case JointType::Fixed: break;
       case JointType::Hinge:
       case JointType::Slide: out[jt.iv] = q1[jt.iq] - q0[jt.iq]; break;
-      case JointType::Free:
-        out.segment<3>(jt.iv) = q1.segment<3>(jt.iq) - q0.segment<3>(jt.iq);
-        [[fallthrough]];
+      case JointType::Free: out.segment<3>(jt.iv) = q1.segment<3>(jt.iq) - q0.segment<3>(jt.iq); [[fallthrough]];
       case JointType::Ball: {
         const int oq = jt.iq + (jt.type == JointType::Free ? 3 : 0), ov = jt.iv + (jt.type == JointType::Free ? 3 : 0);
         out.segment<3>(ov) = log_quat(quat_at(q0, oq).normalized().conjugate() * quat_at(q1, oq).normalized());

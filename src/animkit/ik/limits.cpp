@@ -20,7 +20,8 @@ double angular_distance(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b
 
 }  // namespace
 
-void swing_twist(const Eigen::Quaterniond& q, const Eigen::Vector3d& axis, Eigen::Quaterniond& swing, Eigen::Quaterniond& twist) {
+void swing_twist(const Eigen::Quaterniond& q, const Eigen::Vector3d& axis, Eigen::Quaterniond& swing,
+                 Eigen::Quaterniond& twist) {
   const double p = q.vec().dot(axis);
   const double n = std::sqrt(p * p + q.w() * q.w());
   if (n < 1e-12) {
@@ -31,7 +32,8 @@ void swing_twist(const Eigen::Quaterniond& q, const Eigen::Vector3d& axis, Eigen
   swing = q * twist.conjugate();
 }
 
-void swing_twist_angles(const Eigen::Quaterniond& q, const Eigen::Vector3d& axis, double& swing_angle, double& twist_angle) {
+void swing_twist_angles(const Eigen::Quaterniond& q, const Eigen::Vector3d& axis, double& swing_angle,
+                        double& twist_angle) {
   Eigen::Quaterniond s, t;
   swing_twist(q, axis, s, t);
   // twist = (cos φ/2, sin φ/2 · axis); sign of (w, p) is the double cover, fold to (−π, π].
@@ -65,7 +67,8 @@ Eigen::Quaterniond project_ball(const Eigen::Quaterniond& q_in, const BallLimits
       const Eigen::Vector3d b = other_euler_solution(a, lim.euler_axes);
       const Eigen::Vector3d ca = a.cwiseMax(lim.euler_min).cwiseMin(lim.euler_max);
       const Eigen::Vector3d cb = b.cwiseMax(lim.euler_min).cwiseMin(lim.euler_max);
-      const Eigen::Quaterniond qa = quaternion_from_euler(ca, lim.euler_axes), qb = quaternion_from_euler(cb, lim.euler_axes);
+      const Eigen::Quaterniond qa = quaternion_from_euler(ca, lim.euler_axes),
+                               qb = quaternion_from_euler(cb, lim.euler_axes);
       return angular_distance(qa, q) <= angular_distance(qb, q) ? qa : qb;
     }
   }
@@ -99,7 +102,8 @@ void project_to_limits(const Model& model, Eigen::Ref<Eigen::VectorXd> q) {
       case JointType::Hinge:
       case JointType::Slide: q[j.iq] = std::clamp(q[j.iq], j.lower, j.upper); break;
       case JointType::Free:
-        for (int k = 0; k < 3; ++k) q[j.iq + k] = std::clamp(q[j.iq + k], j.translation_lower[k], j.translation_upper[k]);
+        for (int k = 0; k < 3; ++k)
+          q[j.iq + k] = std::clamp(q[j.iq + k], j.translation_lower[k], j.translation_upper[k]);
         [[fallthrough]];
       case JointType::Ball: {
         const int o = j.iq + (j.type == JointType::Free ? 3 : 0);

@@ -72,7 +72,8 @@ void Model::finalize() {
     jt.origin_rotation.normalize();
     jt.origin_matrix = jt.origin_rotation.toRotationMatrix();
     if (jt.type == JointType::Hinge || jt.type == JointType::Slide) {
-      if (!jt.axis.allFinite() || !(jt.axis.norm() > 1e-12)) throw InputError("", where, "axis must be a non-zero vector");
+      if (!jt.axis.allFinite() || !(jt.axis.norm() > 1e-12))
+        throw InputError("", where, "axis must be a non-zero vector");
       jt.axis.normalize();
       jt.axis_index = -1;
       jt.axis_sign = 1;
@@ -82,19 +83,22 @@ void Model::finalize() {
           jt.axis_sign = jt.axis[k];
         }
       if (std::isnan(jt.lower) || std::isnan(jt.upper) || jt.lower > jt.upper)
-        throw InputError("", where, "lower limit " + std::to_string(jt.lower) + " exceeds upper limit " + std::to_string(jt.upper));
+        throw InputError(
+            "", where, "lower limit " + std::to_string(jt.lower) + " exceeds upper limit " + std::to_string(jt.upper));
     }
     if (jt.type == JointType::Ball || jt.type == JointType::Free) {
       const BallLimits& b = jt.ball;
       if (b.kind == BallLimits::Kind::SwingTwist) {
-        if (!b.twist_axis.allFinite() || !(b.twist_axis.norm() > 1e-12)) throw InputError("", where, "twist axis must be a non-zero vector");
+        if (!b.twist_axis.allFinite() || !(b.twist_axis.norm() > 1e-12))
+          throw InputError("", where, "twist axis must be a non-zero vector");
         jt.ball.twist_axis.normalize();
         if (!(b.swing_max >= 0) || !(b.twist_min <= b.twist_max))
           throw InputError("", where, "swing limit must be ≥ 0 and twist_min ≤ twist_max");
       }
       if (b.kind == BallLimits::Kind::Euler) {
         for (int k = 0; k < 3; ++k) {
-          if (b.euler_axes[k] < 0 || b.euler_axes[k] > 2) throw InputError("", where, "Euler axes must be 0 (X), 1 (Y) or 2 (Z)");
+          if (b.euler_axes[k] < 0 || b.euler_axes[k] > 2)
+            throw InputError("", where, "Euler axes must be 0 (X), 1 (Y) or 2 (Z)");
           if (!(b.euler_min[k] <= b.euler_max[k])) throw InputError("", where, "Euler lower limit exceeds upper limit");
         }
         if (b.euler_axes[0] == b.euler_axes[1] || b.euler_axes[1] == b.euler_axes[2])
@@ -103,7 +107,8 @@ void Model::finalize() {
     }
     if (jt.type == JointType::Free)
       for (int k = 0; k < 3; ++k)
-        if (!(jt.translation_lower[k] <= jt.translation_upper[k])) throw InputError("", where, "translation lower limit exceeds upper limit");
+        if (!(jt.translation_lower[k] <= jt.translation_upper[k]))
+          throw InputError("", where, "translation lower limit exceeds upper limit");
     jt.nq = joint_nq(jt.type);
     jt.nv = joint_nv(jt.type);
     jt.iq = nq;
@@ -112,7 +117,8 @@ void Model::finalize() {
     nv += jt.nv;
     for (int k = 0; k < jt.nv; ++k) {
       dof_joint.push_back(j);
-      const bool box = jt.type == JointType::Hinge || jt.type == JointType::Slide || (jt.type == JointType::Free && k < 3);
+      const bool box =
+          jt.type == JointType::Hinge || jt.type == JointType::Slide || (jt.type == JointType::Free && k < 3);
       dof_qindex.push_back(box ? jt.iq + k : -1);
     }
   }
@@ -131,13 +137,15 @@ void Model::finalize() {
     if (jt.type == JointType::Free) {
       dof_lower.segment<3>(jt.iv) = jt.translation_lower;
       dof_upper.segment<3>(jt.iv) = jt.translation_upper;
-      for (int k = 0; k < 3; ++k) neutral[jt.iq + k] = std::clamp(0.0, jt.translation_lower[k], jt.translation_upper[k]);
+      for (int k = 0; k < 3; ++k)
+        neutral[jt.iq + k] = std::clamp(0.0, jt.translation_lower[k], jt.translation_upper[k]);
     }
   }
 }
 
 Eigen::Quaterniond quaternion_from_rpy(double roll, double pitch, double yaw) {
-  return Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+  return Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                            Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
                             Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()));
 }
 

@@ -31,7 +31,9 @@ Model model_from_skeleton(const Skeleton& sk, std::span<const Transform> pose, c
   sk.validate();
   if (pose.empty()) pose = sk.rest;
   if (static_cast<int>(pose.size()) != sk.size())
-    throw InputError("", "pose", "has " + std::to_string(pose.size()) + " transforms, the skeleton " + std::to_string(sk.size()) + " joints");
+    throw InputError(
+        "", "pose",
+        "has " + std::to_string(pose.size()) + " transforms, the skeleton " + std::to_string(sk.size()) + " joints");
   const std::vector<double> scale = parent_scales(sk, pose);
   std::vector<int> first_child(sk.size(), -1);
   for (int j = sk.size() - 1; j >= 0; --j)
@@ -55,7 +57,8 @@ Model model_from_skeleton(const Skeleton& sk, std::span<const Transform> pose, c
   return m;
 }
 
-void configuration_from_pose(const Model& m, const Skeleton& sk, std::span<const Transform> pose, Eigen::Ref<Eigen::VectorXd> q) {
+void configuration_from_pose(const Model& m, const Skeleton& sk, std::span<const Transform> pose,
+                             Eigen::Ref<Eigen::VectorXd> q) {
   if (m.size() != sk.size() || static_cast<int>(pose.size()) != sk.size() || q.size() != m.nq)
     throw InputError("", "pose", "model, skeleton, pose and configuration sizes differ");
   const std::vector<double> scale = parent_scales(sk, pose);
@@ -70,9 +73,12 @@ void configuration_from_pose(const Model& m, const Skeleton& sk, std::span<const
         q[jt.iq] = twist;
         break;
       }
-      case JointType::Slide: q[jt.iq] = jt.axis.dot(scale[j] * pose[j].translation.cast<double>() - jt.origin_translation); break;
+      case JointType::Slide:
+        q[jt.iq] = jt.axis.dot(scale[j] * pose[j].translation.cast<double>() - jt.origin_translation);
+        break;
       case JointType::Free:
-        q.segment<3>(jt.iq) = jt.origin_rotation.conjugate() * (scale[j] * pose[j].translation.cast<double>() - jt.origin_translation);
+        q.segment<3>(jt.iq) =
+            jt.origin_rotation.conjugate() * (scale[j] * pose[j].translation.cast<double>() - jt.origin_translation);
         q.segment<4>(jt.iq + 3) = local.coeffs();
         break;
       case JointType::Ball: q.segment<4>(jt.iq) = local.coeffs(); break;
@@ -80,7 +86,8 @@ void configuration_from_pose(const Model& m, const Skeleton& sk, std::span<const
   }
 }
 
-void pose_from_configuration(const Model& m, const Skeleton& sk, const Eigen::Ref<const Eigen::VectorXd>& q, std::span<Transform> pose) {
+void pose_from_configuration(const Model& m, const Skeleton& sk, const Eigen::Ref<const Eigen::VectorXd>& q,
+                             std::span<Transform> pose) {
   if (m.size() != sk.size() || static_cast<int>(pose.size()) != sk.size() || q.size() != m.nq)
     throw InputError("", "pose", "model, skeleton, pose and configuration sizes differ");
   const std::vector<double> scale = parent_scales(sk, pose);
@@ -94,7 +101,9 @@ void pose_from_configuration(const Model& m, const Skeleton& sk, const Eigen::Re
         pose[j].translation = ((jt.origin_translation + jt.axis * q[jt.iq]) / scale[j]).cast<float>();
         continue;
       case JointType::Free:
-        pose[j].translation = ((jt.origin_translation + jt.origin_rotation * Eigen::Vector3d(q.segment<3>(jt.iq))) / scale[j]).cast<float>();
+        pose[j].translation =
+            ((jt.origin_translation + jt.origin_rotation * Eigen::Vector3d(q.segment<3>(jt.iq))) / scale[j])
+                .cast<float>();
         local = Eigen::Quaterniond(q[jt.iq + 6], q[jt.iq + 3], q[jt.iq + 4], q[jt.iq + 5]);
         break;
       case JointType::Ball: local = Eigen::Quaterniond(q[jt.iq + 3], q[jt.iq], q[jt.iq + 1], q[jt.iq + 2]); break;
@@ -103,14 +112,15 @@ void pose_from_configuration(const Model& m, const Skeleton& sk, const Eigen::Re
   }
 }
 
-PoseSkeletonResult pose_skeleton(const Skeleton& sk, std::span<const Transform> start, std::span<const JointTarget> targets,
-                                 const PoseSkeletonOptions& o) {
+PoseSkeletonResult pose_skeleton(const Skeleton& sk, std::span<const Transform> start,
+                                 std::span<const JointTarget> targets, const PoseSkeletonOptions& o) {
   SkeletonModelOptions mo;
   mo.root_translates = o.root_translates;
   const Model model = model_from_skeleton(sk, start, mo);
   Problem problem;
   for (const JointTarget& t : targets) {
-    if (t.joint < 0 || t.joint >= sk.size()) throw InputError("", "target", "joint index " + std::to_string(t.joint) + " is not in the skeleton");
+    if (t.joint < 0 || t.joint >= sk.size())
+      throw InputError("", "target", "joint index " + std::to_string(t.joint) + " is not in the skeleton");
     Effector e;
     e.joint = t.joint;
     e.target_position = t.position;
@@ -119,7 +129,8 @@ PoseSkeletonResult pose_skeleton(const Skeleton& sk, std::span<const Transform> 
     problem.effectors.push_back(e);
   }
   for (int j : o.locked) {
-    if (j < 0 || j >= sk.size()) throw InputError("", "lock", "joint index " + std::to_string(j) + " is not in the skeleton");
+    if (j < 0 || j >= sk.size())
+      throw InputError("", "lock", "joint index " + std::to_string(j) + " is not in the skeleton");
     problem.locked.push_back(j);
   }
   Eigen::VectorXd q(model.nq);

@@ -23,8 +23,8 @@ const char* to_string(Solver s) {
 }
 
 bool parse_solver(const std::string& name, Solver& out) {
-  for (Solver s : {Solver::DampedLeastSquares, Solver::JacobianTranspose, Solver::GradientDescent, Solver::CCD, Solver::FABRIK,
-                   Solver::TwoBone})
+  for (Solver s : {Solver::DampedLeastSquares, Solver::JacobianTranspose, Solver::GradientDescent, Solver::CCD,
+                   Solver::FABRIK, Solver::TwoBone})
     if (name == to_string(s)) {
       out = s;
       return true;
@@ -43,7 +43,8 @@ const char* to_string(Status s) {
 
 void validate_problem(const Model& model, const Problem& problem, const Eigen::Ref<const Eigen::VectorXd>& q) {
   if (q.size() != model.nq)
-    throw InputError("", "configuration", "has " + std::to_string(q.size()) + " values, the model needs " + std::to_string(model.nq));
+    throw InputError("", "configuration",
+                     "has " + std::to_string(q.size()) + " values, the model needs " + std::to_string(model.nq));
   if (!q.allFinite()) throw InputError("", "configuration", "contains NaN or infinite values");
   for (size_t i = 0; i < problem.effectors.size(); ++i) {
     const Effector& e = problem.effectors[i];
@@ -51,15 +52,22 @@ void validate_problem(const Model& model, const Problem& problem, const Eigen::R
     auto where = [&] { return "effectors[" + std::to_string(i) + "]"; };
     auto named = [&] { return where() + " (" + model.joints[e.joint].name + ")"; };
     if (e.joint < 0 || e.joint >= model.size())
-      throw InputError("", where(), "joint index " + std::to_string(e.joint) + " is not in the model (" + std::to_string(model.size()) + " joints)");
-    if (!e.use_position && !e.use_orientation) throw InputError("", named(), "has neither a position nor an orientation target");
+      throw InputError("", where(),
+                       "joint index " + std::to_string(e.joint) + " is not in the model (" +
+                           std::to_string(model.size()) + " joints)");
+    if (!e.use_position && !e.use_orientation)
+      throw InputError("", named(), "has neither a position nor an orientation target");
     if (!e.point.allFinite()) throw InputError("", named(), "point is not finite");
-    if (e.use_position && !e.target_position.allFinite()) throw InputError("", named(), "target position is NaN or infinite");
+    if (e.use_position && !e.target_position.allFinite())
+      throw InputError("", named(), "target position is NaN or infinite");
     if (e.use_orientation) {
-      if (!e.target_orientation.coeffs().allFinite()) throw InputError("", named(), "target orientation is NaN or infinite");
-      if (std::abs(e.target_orientation.norm() - 1) > 1e-6) throw InputError("", named(), "target orientation is not a unit quaternion");
+      if (!e.target_orientation.coeffs().allFinite())
+        throw InputError("", named(), "target orientation is NaN or infinite");
+      if (std::abs(e.target_orientation.norm() - 1) > 1e-6)
+        throw InputError("", named(), "target orientation is not a unit quaternion");
     }
-    if (!(std::isfinite(e.position_weight) && e.position_weight >= 0 && std::isfinite(e.orientation_weight) && e.orientation_weight >= 0))
+    if (!(std::isfinite(e.position_weight) && e.position_weight >= 0 && std::isfinite(e.orientation_weight) &&
+          e.orientation_weight >= 0))
       throw InputError("", named(), "weights must be finite and ≥ 0");
   }
   if (!(std::isfinite(problem.regularization) && problem.regularization >= 0))
@@ -69,12 +77,14 @@ void validate_problem(const Model& model, const Problem& problem, const Eigen::R
   for (size_t i = 0; i < problem.locked.size(); ++i) {
     const int j = problem.locked[i];
     auto where = [&] { return "locked[" + std::to_string(i) + "]"; };
-    if (j < 0 || j >= model.size()) throw InputError("", where(), "joint index " + std::to_string(j) + " is not in the model");
+    if (j < 0 || j >= model.size())
+      throw InputError("", where(), "joint index " + std::to_string(j) + " is not in the model");
     // A joint held at a value its limits forbid: the two requests contradict each other.
     const Joint& jt = model.joints[j];
     bool ok = true;
     if (jt.type == JointType::Hinge || jt.type == JointType::Slide) ok = q[jt.iq] >= jt.lower && q[jt.iq] <= jt.upper;
-    if (jt.type == JointType::Ball) ok = ball_within_limits(Eigen::Quaterniond(q[jt.iq + 3], q[jt.iq], q[jt.iq + 1], q[jt.iq + 2]), jt.ball, 1e-9);
+    if (jt.type == JointType::Ball)
+      ok = ball_within_limits(Eigen::Quaterniond(q[jt.iq + 3], q[jt.iq], q[jt.iq + 1], q[jt.iq + 2]), jt.ball, 1e-9);
     if (!ok) throw InputError("", where() + " (" + jt.name + ")", "is locked at a value outside its limits");
   }
 }
@@ -135,8 +145,8 @@ void finish(const Model& model, const Problem& problem, const SolveOptions& opti
 
 }  // namespace detail
 
-void solve(const Model& model, const Problem& problem, const SolveOptions& options, Workspace& ws, Eigen::Ref<Eigen::VectorXd> q,
-           Result& result) {
+void solve(const Model& model, const Problem& problem, const SolveOptions& options, Workspace& ws,
+           Eigen::Ref<Eigen::VectorXd> q, Result& result) {
   switch (options.solver) {
     case Solver::DampedLeastSquares: return solve_dls(model, problem, options, ws, q, result);
     case Solver::JacobianTranspose: return solve_jacobian_transpose(model, problem, options, ws, q, result);

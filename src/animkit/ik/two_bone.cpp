@@ -30,8 +30,8 @@ Eigen::Matrix3d align(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 
 }  // namespace
 
-void solve_two_bone(const Model& model, const Problem& problem, const SolveOptions& o, Workspace& ws, Eigen::Ref<Eigen::VectorXd> q,
-                    Result& result) {
+void solve_two_bone(const Model& model, const Problem& problem, const SolveOptions& o, Workspace& ws,
+                    Eigen::Ref<Eigen::VectorXd> q, Result& result) {
   detail::begin(model, problem, ws, q, result);
   for (size_t i = 0; i < problem.effectors.size(); ++i) {
     const Effector& e = problem.effectors[i];
@@ -44,10 +44,10 @@ void solve_two_bone(const Model& model, const Problem& problem, const SolveOptio
       const bool own = e.point.norm() > 1e-12 && ej.nv > 0 && !ws.locked[ej.iv];
       const int mid = own ? e.joint : movable_ancestor(model, ws, e.joint);
       const int root = mid >= 0 ? movable_ancestor(model, ws, mid) : -1;
-      if (mid < 0 || root < 0)
-        throw InputError("", where, "two-bone IK needs two movable joints above the effector");
+      if (mid < 0 || root < 0) throw InputError("", where, "two-bone IK needs two movable joints above the effector");
       const JointType rt = model.joints[root].type, mt = model.joints[mid].type;
-      if (rt != JointType::Ball && rt != JointType::Free) throw InputError("", where, "two-bone IK needs a ball joint at the root (" + model.joints[root].name + ")");
+      if (rt != JointType::Ball && rt != JointType::Free)
+        throw InputError("", where, "two-bone IK needs a ball joint at the root (" + model.joints[root].name + ")");
       if (mt != JointType::Ball && mt != JointType::Free && mt != JointType::Hinge)
         throw InputError("", where, "two-bone IK needs a ball or hinge middle joint (" + model.joints[mid].name + ")");
       const Eigen::Vector3d A = ws.p[root], B = ws.p[mid], C = effector_position(ws, e), T = e.target_position;
@@ -67,7 +67,8 @@ void solve_two_bone(const Model& model, const Problem& problem, const SolveOptio
         // The middle joint must bend towards the pole: n = (A − B) × (C − B) with B moved
         // towards the pole gives the pole-side sign below.
         // Only the part ⟂ to the lower bone bends it.
-        const Eigen::Vector3d v = (C - B).norm() > 1e-12 ? Eigen::Vector3d((C - B).normalized()) : Eigen::Vector3d::UnitY();
+        const Eigen::Vector3d v =
+            (C - B).norm() > 1e-12 ? Eigen::Vector3d((C - B).normalized()) : Eigen::Vector3d::UnitY();
         n -= n.dot(v) * v;
         n = n.norm() > 1e-12 ? Eigen::Vector3d(-n) : perpendicular(v);
       }
@@ -100,7 +101,8 @@ void solve_two_bone(const Model& model, const Problem& problem, const SolveOptio
       forward_kinematics(model, q, ws);
       const Joint& jt = model.joints[e.joint];
       if ((jt.type == JointType::Ball || jt.type == JointType::Free) && !ws.locked[jt.iv])
-        detail::rotate_ball_joint(model, ws, e.joint, e.target_orientation.toRotationMatrix() * ws.R[e.joint].transpose(), q);
+        detail::rotate_ball_joint(model, ws, e.joint,
+                                  e.target_orientation.toRotationMatrix() * ws.R[e.joint].transpose(), q);
     }
   }
   result.iterations = 1;

@@ -27,8 +27,12 @@ class Lexer {
  public:
   Lexer(const char* p, size_t n, const std::string& name) : p_(p), end_(p + n), name_(name) {}
 
-  [[noreturn]] void fail(const std::string& what) const { throw InputError(name_, "line " + std::to_string(line_), what); }
-  [[noreturn]] void fail_at(int line, const std::string& what) const { throw InputError(name_, "line " + std::to_string(line), what); }
+  [[noreturn]] void fail(const std::string& what) const {
+    throw InputError(name_, "line " + std::to_string(line_), what);
+  }
+  [[noreturn]] void fail_at(int line, const std::string& what) const {
+    throw InputError(name_, "line " + std::to_string(line), what);
+  }
   int line() const { return line_; }
 
   void skip_space() {
@@ -37,7 +41,10 @@ class Lexer {
       ++p_;
     }
   }
-  bool at_end() { skip_space(); return p_ >= end_; }
+  bool at_end() {
+    skip_space();
+    return p_ >= end_;
+  }
 
   std::string_view token() {
     skip_space();
@@ -78,12 +85,16 @@ class Lexer {
     auto [ptr, ec] = std::from_chars(b, t.data() + t.size(), v);
     if (ec != std::errc() || ptr != t.data() + t.size() || !std::isfinite(v))
       fail("\"" + std::string(t) + "\" is not a finite number");
-    if (std::abs(v) > kMaxValue) fail("\"" + std::string(t) + "\" is beyond single precision (animkit keeps motion in float)");
+    if (std::abs(v) > kMaxValue)
+      fail("\"" + std::string(t) + "\" is beyond single precision (animkit keeps motion in float)");
     return v;
   }
   const char* pos() const { return p_; }
   const char* end() const { return end_; }
-  void set_pos(const char* p, int line) { p_ = p; line_ = line; }
+  void set_pos(const char* p, int line) {
+    p_ = p;
+    line_ = line;
+  }
 
  private:
   const char* p_;
@@ -100,7 +111,10 @@ bool channel_from(std::string_view s, BvhChannel* c) {
   char low[10] = {0};
   for (size_t i = 0; i < 9; ++i) low[i] = static_cast<char>(std::tolower(static_cast<unsigned char>(s[i])));
   for (auto& [n, ch] : table)
-    if (std::strcmp(low, n) == 0) { *c = ch; return true; }
+    if (std::strcmp(low, n) == 0) {
+      *c = ch;
+      return true;
+    }
   return false;
 }
 
@@ -171,7 +185,9 @@ void parse_joint(Lexer& lx, BvhData& bvh, int parent, JointContext& ctx, bool en
       for (int k = 0; k < static_cast<int>(n); ++k) {
         const std::string_view c = lx.token();
         BvhChannel bc;
-        if (!channel_from(c, &bc)) lx.fail("unknown channel \"" + std::string(c) + "\" (CHANNELS says " + std::to_string(static_cast<int>(n)) + ")");
+        if (!channel_from(c, &bc))
+          lx.fail("unknown channel \"" + std::string(c) + "\" (CHANNELS says " + std::to_string(static_cast<int>(n)) +
+                  ")");
         for (BvhChannel prev : ch)
           if (prev == bc) lx.fail("channel " + std::string(channel_name(bc)) + " listed twice");
         ch.push_back(bc);
@@ -187,7 +203,8 @@ void parse_joint(Lexer& lx, BvhData& bvh, int parent, JointContext& ctx, bool en
       lx.token();
       parse_joint(lx, bvh, self, ctx, true, depth + 1);
     } else if (t == "MOTION" || t == "ROOT") {
-      lx.fail_at(tline, "missing \"}\" before " + std::string(t) + " (joint \"" + bvh.joints[self].name + "\" is still open)");
+      lx.fail_at(tline,
+                 "missing \"}\" before " + std::string(t) + " (joint \"" + bvh.joints[self].name + "\" is still open)");
     } else {
       lx.fail_at(tline, "unexpected \"" + std::string(t) + "\" in joint \"" + bvh.joints[self].name + "\"");
     }
@@ -215,8 +232,10 @@ BvhData parse_bvh(const char* text, size_t size, const std::string& name) {
   lx.skip_space();
   const int frames_line = lx.line();
   const double declared = lx.number();
-  if (declared < 0 || declared != std::floor(declared)) lx.fail_at(frames_line, "Frames: " + std::to_string(declared) + " is not a frame count");
-  // Beyond 1e9 frames (4.6 h at 60 fps... times 16000) no real take goes; the bound keeps the size_t conversion defined.
+  if (declared < 0 || declared != std::floor(declared))
+    lx.fail_at(frames_line, "Frames: " + std::to_string(declared) + " is not a frame count");
+  // Beyond 1e9 frames (4.6 h at 60 fps... times 16000) no real take goes; the bound keeps the size_t conversion
+  // defined.
   if (declared > 1e9) lx.fail_at(frames_line, "Frames: " + std::to_string(declared) + " is implausibly large");
   lx.expect("Frame");
   lx.expect("Time:");
@@ -252,24 +271,27 @@ BvhData parse_bvh(const char* text, size_t size, const std::string& name) {
       if (ec != std::errc() || ptr != q || !std::isfinite(v))
         lx.fail_at(line, "\"" + std::string(tb, q) + "\" is not a finite number (frame " + std::to_string(got) + ")");
       if (std::abs(v) > kMaxValue)
-        lx.fail_at(line, "\"" + std::string(tb, q) + "\" is beyond single precision (frame " + std::to_string(got) + ")");
+        lx.fail_at(line,
+                   "\"" + std::string(tb, q) + "\" is beyond single precision (frame " + std::to_string(got) + ")");
       if (count < nc) bvh.frames.push_back(v);
       ++count;
       while (q < e && (*q == ' ' || *q == '\t' || *q == '\r')) ++q;
     }
     if (count != nc) {
       const bool last_line = p >= end;
-      lx.fail_at(line, "frame " + std::to_string(got) + " has " + std::to_string(count) + " numbers, the hierarchy declares " +
-                           std::to_string(nc) + " channels" + (last_line && count < nc ? " (file cut mid-frame?)" : ""));
+      lx.fail_at(line, "frame " + std::to_string(got) + " has " + std::to_string(count) +
+                           " numbers, the hierarchy declares " + std::to_string(nc) + " channels" +
+                           (last_line && count < nc ? " (file cut mid-frame?)" : ""));
     }
     ++got;
   }
   if (got < want)
-    throw InputError(name, "line " + std::to_string(frames_line),
-                     "Frames: " + std::to_string(want) + " but the file holds " + std::to_string(got) + " frames (truncated?)");
+    throw InputError(
+        name, "line " + std::to_string(frames_line),
+        "Frames: " + std::to_string(want) + " but the file holds " + std::to_string(got) + " frames (truncated?)");
   if (got > want)
-    warn(name + ": line " + std::to_string(frames_line) + ": Frames: " + std::to_string(want) + " but " + std::to_string(got) +
-         " frame lines follow; reading all " + std::to_string(got));
+    warn(name + ": line " + std::to_string(frames_line) + ": Frames: " + std::to_string(want) + " but " +
+         std::to_string(got) + " frame lines follow; reading all " + std::to_string(got));
   return bvh;
 }
 
@@ -282,7 +304,8 @@ namespace {
 // Fixed six decimals, as BVH files are usually written; |v| up to DBL_MAX needs 309 digits
 // before the point (found by the fuzzer), so the buffer is sized for the worst case.
 void append_number(std::string& out, double v) {
-  if (!std::isfinite(v)) throw InputError("", "BVH output", "a value is not finite (the input's numbers overflow); nothing was written");
+  if (!std::isfinite(v))
+    throw InputError("", "BVH output", "a value is not finite (the input's numbers overflow); nothing was written");
   char buf[400];
   const int n = std::snprintf(buf, sizeof buf, "%.6f", v);
   out.append(buf, static_cast<size_t>(std::clamp(n, 0, static_cast<int>(sizeof buf) - 1)));
@@ -305,8 +328,10 @@ std::string format_bvh(const BvhData& bvh) {
     }
     const int d = static_cast<int>(open.size());
     indent(d);
-    if (j.end_site) out += "End Site\n";
-    else out += (j.parent < 0 ? "ROOT " : "JOINT ") + j.name + "\n";
+    if (j.end_site)
+      out += "End Site\n";
+    else
+      out += (j.parent < 0 ? "ROOT " : "JOINT ") + j.name + "\n";
     indent(d);
     out += "{\n";
     indent(d + 1);
@@ -349,7 +374,8 @@ void save_bvh(const BvhData& bvh, const std::string& path) {
   } catch (const InputError& e) {
     throw InputError(path, e.where(), e.problem());
   }
-  write_file_atomic(path, [&](std::ostream& out) { out.write(text.data(), static_cast<std::streamsize>(text.size())); });
+  write_file_atomic(path,
+                    [&](std::ostream& out) { out.write(text.data(), static_cast<std::streamsize>(text.size())); });
 }
 
 // ---- BVH ↔ Scene --------------------------------------------------------------------------
@@ -393,8 +419,11 @@ Scene bvh_to_scene(const BvhData& bvh, const std::string& clip_name) {
       for (size_t k = 0; k < j.channels.size(); ++k) {
         const BvhChannel c = j.channels[k];
         const double deg = v[k];
-        if (c <= BvhChannel::Zposition) t[static_cast<int>(c)] = deg;
-        else q = q * Eigen::Quaterniond(Eigen::AngleAxisd(deg * std::numbers::pi / 180, Eigen::Vector3d::Unit(static_cast<int>(c) - 3)));
+        if (c <= BvhChannel::Zposition)
+          t[static_cast<int>(c)] = deg;
+        else
+          q = q * Eigen::Quaterniond(
+                      Eigen::AngleAxisd(deg * std::numbers::pi / 180, Eigen::Vector3d::Unit(static_cast<int>(c) - 3)));
       }
       q.normalize();
       if (f > 0 && q.coeffs().dot(prev.coeffs()) < 0) q.coeffs() = -q.coeffs();  // one hemisphere: clean tangents
@@ -418,7 +447,9 @@ BvhData scene_to_bvh(const Scene& scene, const Clip* clip, const BvhExportOption
   if (o.layout) {
     // Keep the given file's joints, offsets and channel layout (same joints, same order).
     if (static_cast<int>(o.layout->joints.size()) != nj)
-      throw InputError(scene.source, "BVH layout", "has " + std::to_string(o.layout->joints.size()) + " joints, the skeleton " + std::to_string(nj));
+      throw InputError(
+          scene.source, "BVH layout",
+          "has " + std::to_string(o.layout->joints.size()) + " joints, the skeleton " + std::to_string(nj));
     bvh.joints = o.layout->joints;
     bvh.channel_count = o.layout->channel_count;
     for (int j = 0; j < nj; ++j) joint_of_bvh.push_back(j);
@@ -446,19 +477,22 @@ BvhData scene_to_bvh(const Scene& scene, const Clip* clip, const BvhExportOption
       const int j = stack.back();
       stack.pop_back();
       const bool leaf = children[j].empty() && !in_skin[j] && !moves[j] && !rotates[j];
-      if (leaf && sk.parents[j] >= 0 && scene.nodes[scene.node_of_joint[j]].mesh >= 0) continue;  // a mesh holder, not a bone
+      if (leaf && sk.parents[j] >= 0 && scene.nodes[scene.node_of_joint[j]].mesh >= 0)
+        continue;  // a mesh holder, not a bone
       BvhJoint b;
       b.parent = sk.parents[j] < 0 ? -1 : bvh_of_joint[sk.parents[j]];
       b.end_site = leaf && b.parent >= 0;
       b.name = sk.names[j].empty() ? "joint" + std::to_string(j) : sk.names[j];
-      for (char& c : b.name) if (c == ' ' || c == '\t' || c == '{' || c == '}') c = '_';
+      for (char& c : b.name)
+        if (c == ' ' || c == '\t' || c == '{' || c == '}') c = '_';
       if (b.end_site) b.name = bvh.joints[b.parent].name + "_end";
       // append(), not += "_" + …: GCC 12 reports a false -Wstringop-overflow for the latter.
       while (!b.end_site && !used.insert(b.name).second) b.name.append(1, '_').append(std::to_string(j));
       b.offset = sk.rest[j].translation.cast<double>();
       if (!b.end_site) {
         b.first_channel = bvh.channel_count;
-        if (sk.parents[j] < 0 || moves[j]) b.channels = {BvhChannel::Xposition, BvhChannel::Yposition, BvhChannel::Zposition};
+        if (sk.parents[j] < 0 || moves[j])
+          b.channels = {BvhChannel::Xposition, BvhChannel::Yposition, BvhChannel::Zposition};
         for (int axis : order) b.channels.push_back(static_cast<BvhChannel>(3 + axis));
         bvh.channel_count += static_cast<int>(b.channels.size());
       }
@@ -471,7 +505,8 @@ BvhData scene_to_bvh(const Scene& scene, const Clip* clip, const BvhExportOption
   if (clip)
     for (const Track& t : clip->tracks)
       if (t.path == TrackPath::Scale) {
-        warn(scene.source + ": BVH has no scale channels; the scale track of joint \"" + sk.names[t.target] + "\" is dropped");
+        warn(scene.source + ": BVH has no scale channels; the scale track of joint \"" + sk.names[t.target] +
+             "\" is dropped");
         break;
       }
   // Each joint's rotation order, as its channels list it.
@@ -483,10 +518,14 @@ BvhData scene_to_bvh(const Scene& scene, const Clip* clip, const BvhExportOption
   // Frame rate: the first track's key spacing, unless given.
   double fps = o.fps;
   if (!(fps > 0) && clip) {
-    if (clip->sample_period > 0) fps = 1.0 / clip->sample_period;
+    if (clip->sample_period > 0)
+      fps = 1.0 / clip->sample_period;
     else
       for (const Track& t : clip->tracks)
-        if (t.times.size() >= 2) { fps = (t.times.size() - 1) / double(t.times.back() - t.times.front()); break; }
+        if (t.times.size() >= 2) {
+          fps = (t.times.size() - 1) / double(t.times.back() - t.times.front());
+          break;
+        }
   }
   if (!(fps > 0)) fps = 30;
   bvh.frame_time = 1.0 / fps;
@@ -500,10 +539,10 @@ BvhData scene_to_bvh(const Scene& scene, const Clip* clip, const BvhExportOption
   // 1e30 s) is an error, not hours of work and gigabytes.
   if (!(frames_wanted * std::max(1, bvh.channel_count) <= limits::kMaxOutputSamples))
     throw InputError(scene.source, o.fps > 0 ? "--fps" : "clip",
-                     "resampling " + std::to_string(end - start) + " s at " + std::to_string(fps) + " frames/s would make " +
-                         std::to_string(frames_wanted) + " frames of " + std::to_string(bvh.channel_count) +
-                         " channels, more than animkit's limit of " + std::to_string(static_cast<long long>(limits::kMaxOutputSamples)) +
-                         " numbers");
+                     "resampling " + std::to_string(end - start) + " s at " + std::to_string(fps) +
+                         " frames/s would make " + std::to_string(frames_wanted) + " frames of " +
+                         std::to_string(bvh.channel_count) + " channels, more than animkit's limit of " +
+                         std::to_string(static_cast<long long>(limits::kMaxOutputSamples)) + " numbers");
   const int nf = static_cast<int>(frames_wanted);
   SamplingCursor cursor;
   if (clip) cursor.reset(*clip);
@@ -528,8 +567,10 @@ BvhData scene_to_bvh(const Scene& scene, const Clip* clip, const BvhExportOption
       }
       int r = 0;
       for (BvhChannel c : b.channels) {
-        if (c <= BvhChannel::Zposition) bvh.frames.push_back(x.translation[static_cast<int>(c)]);
-        else bvh.frames.push_back(e[r++] * 180 / std::numbers::pi);
+        if (c <= BvhChannel::Zposition)
+          bvh.frames.push_back(x.translation[static_cast<int>(c)]);
+        else
+          bvh.frames.push_back(e[r++] * 180 / std::numbers::pi);
       }
     }
   }

@@ -24,13 +24,18 @@ class Bytes {
   }
   void need(size_t at, size_t len, const char* what) const {
     if (at > n_ || len > n_ - at)
-      fail(at, std::string("truncated: ") + what + " needs " + std::to_string(len) + " bytes, the file ends at byte " + std::to_string(n_));
+      fail(at, std::string("truncated: ") + what + " needs " + std::to_string(len) + " bytes, the file ends at byte " +
+                   std::to_string(n_));
   }
-  uint8_t u8(size_t at) const { need(at, 1, "a byte"); return p_[at]; }
+  uint8_t u8(size_t at) const {
+    need(at, 1, "a byte");
+    return p_[at];
+  }
   int8_t i8(size_t at) const { return static_cast<int8_t>(u8(at)); }
   uint16_t u16(size_t at) const {
     need(at, 2, "a 16-bit word");
-    return proc_ == 'M' ? static_cast<uint16_t>(p_[at] << 8 | p_[at + 1]) : static_cast<uint16_t>(p_[at] | p_[at + 1] << 8);
+    return proc_ == 'M' ? static_cast<uint16_t>(p_[at] << 8 | p_[at + 1])
+                        : static_cast<uint16_t>(p_[at] | p_[at + 1] << 8);
   }
   int16_t i16(size_t at) const { return static_cast<int16_t>(u16(at)); }
   float f32(size_t at) const {
@@ -85,7 +90,11 @@ void read_parameters(const Bytes& b, size_t start, C3dFile& c, LegacyTextReport&
   const uint8_t blocks = b.u8(start + 2);
   const size_t end = std::min(b.size(), start + static_cast<size_t>(std::max<int>(blocks, 1)) * 512);
   std::map<int, std::string> group_names;
-  struct Pending { int group; std::string name; C3dParameter p; };
+  struct Pending {
+    int group;
+    std::string name;
+    C3dParameter p;
+  };
   std::vector<Pending> params;
   size_t at = start + 4, kept = 0;
   for (int guard = 0; guard < 100000; ++guard) {
@@ -105,7 +114,8 @@ void read_parameters(const Bytes& b, size_t start, C3dFile& c, LegacyTextReport&
       const int ndim = b.u8(q + 1);
       size_t count = 1;
       const int esize = std::abs(p.type);
-      if (esize != 1 && esize != 2 && esize != 4) b.fail(offset_at + 2, "parameter " + name + " has unknown data type " + std::to_string(p.type));
+      if (esize != 1 && esize != 2 && esize != 4)
+        b.fail(offset_at + 2, "parameter " + name + " has unknown data type " + std::to_string(p.type));
       for (int d = 0; d < ndim; ++d) {
         p.dimensions.push_back(b.u8(q + 2 + d));
         // The data lies inside the file: the product of the dimensions cannot pass its size
@@ -117,18 +127,21 @@ void read_parameters(const Bytes& b, size_t start, C3dFile& c, LegacyTextReport&
       // Some writers understate the section's block count, so the data may run past it, never
       // past the file.
       if (q > b.size() || count * esize > b.size() - q)
-        b.fail(q, "parameter " + name + "'s " + std::to_string(count * esize) + " bytes of data run past the end of the file (byte " +
-                      std::to_string(b.size()) + ")");
+        b.fail(q, "parameter " + name + "'s " + std::to_string(count * esize) +
+                      " bytes of data run past the end of the file (byte " + std::to_string(b.size()) + ")");
       // Records overlap only through a corrupt `next`; what is kept stays a small multiple of
       // the file's size whatever the records claim.
       kept += count * esize;
-      if (kept > 2 * (b.size() - start) + 65536) b.fail(q, "parameter records overlap (their data adds up to more than the file holds)");
+      if (kept > 2 * (b.size() - start) + 65536)
+        b.fail(q, "parameter records overlap (their data adds up to more than the file holds)");
       if (p.type == -1) {
         const std::string where = "byte " + std::to_string(q);
-        if (ndim <= 1) p.strings.push_back(legacy(trim(b.chars(q, count)), where));
+        if (ndim <= 1)
+          p.strings.push_back(legacy(trim(b.chars(q, count)), where));
         else {
           const size_t len = p.dimensions[0], n = count / std::max<size_t>(1, len);
-          for (size_t i = 0; i < n; ++i) p.strings.push_back(legacy(trim(b.chars(q + i * len, len)), "byte " + std::to_string(q + i * len)));
+          for (size_t i = 0; i < n; ++i)
+            p.strings.push_back(legacy(trim(b.chars(q + i * len, len)), "byte " + std::to_string(q + i * len)));
         }
       } else {
         p.numbers.reserve(count);
@@ -144,7 +157,8 @@ void read_parameters(const Bytes& b, size_t start, C3dFile& c, LegacyTextReport&
   }
   for (auto& pp : params) {
     auto g = group_names.find(pp.group);
-    c.parameters[(g == group_names.end() ? "GROUP" + std::to_string(pp.group) : g->second) + ":" + pp.name] = std::move(pp.p);
+    c.parameters[(g == group_names.end() ? "GROUP" + std::to_string(pp.group) : g->second) + ":" + pp.name] =
+        std::move(pp.p);
   }
 }
 
@@ -165,10 +179,14 @@ C3dFile parse_c3d(const unsigned char* bytes, size_t size, const std::string& na
   const size_t pstart = (static_cast<size_t>(param_block) - 1) * 512;
   b.need(pstart, 4, "the parameter section header");
   const uint8_t proc = b.u8(pstart + 3);
-  if (proc == 84) c.processor = 'I';
-  else if (proc == 85) c.processor = 'D';
-  else if (proc == 86) c.processor = 'M';
-  else b.fail(pstart + 3, "unknown processor type " + std::to_string(proc) + " (84 Intel, 85 DEC, 86 MIPS)");
+  if (proc == 84)
+    c.processor = 'I';
+  else if (proc == 85)
+    c.processor = 'D';
+  else if (proc == 86)
+    c.processor = 'M';
+  else
+    b.fail(pstart + 3, "unknown processor type " + std::to_string(proc) + " (84 Intel, 85 DEC, 86 MIPS)");
   b.set_processor(c.processor);
 
   // Header words (1-based word n at byte 2(n-1)).
@@ -186,13 +204,16 @@ C3dFile parse_c3d(const unsigned char* bytes, size_t size, const std::string& na
   // POINT:USED is an int16 that writers use as unsigned (up to 65535 points).
   if (const C3dParameter* p = c.parameter("POINT:USED"); p && !p->numbers.empty() && p->type == 2)
     c.point_count = static_cast<int>(static_cast<uint16_t>(static_cast<int16_t>(p->numbers[0])));
-  if (const C3dParameter* p = c.parameter("POINT:SCALE"); p && !p->numbers.empty() && std::isfinite(p->numbers[0]) && p->numbers[0] != 0)
+  if (const C3dParameter* p = c.parameter("POINT:SCALE");
+      p && !p->numbers.empty() && std::isfinite(p->numbers[0]) && p->numbers[0] != 0)
     c.scale = p->numbers[0];
-  if (const C3dParameter* p = c.parameter("POINT:RATE"); p && !p->numbers.empty() && p->numbers[0] > 0) c.rate = p->numbers[0];
+  if (const C3dParameter* p = c.parameter("POINT:RATE"); p && !p->numbers.empty() && p->numbers[0] > 0)
+    c.rate = p->numbers[0];
   // POINT:DATA_START is not used: the header word says the same in sane files, and some
   // writers leave the parameter 0 (ezc3d's read_NOTworking2.c3d).
   if (!(c.rate > 0) || !std::isfinite(c.rate)) b.fail(20, "frame rate " + std::to_string(c.rate) + " is not positive");
-  if (c.data_start_block < 1) b.fail(16, "point data block " + std::to_string(c.data_start_block) + " is not a block number");
+  if (c.data_start_block < 1)
+    b.fail(16, "point data block " + std::to_string(c.data_start_block) + " is not a block number");
   int frames = c.last_frame - c.first_frame + 1;
   if (const C3dParameter* p = c.parameter("POINT:FRAMES"); p && !p->numbers.empty() && p->numbers[0] > 0) {
     // POINT:FRAMES as int16 wraps above 32767; as float it holds the true count.
@@ -201,7 +222,8 @@ C3dFile parse_c3d(const unsigned char* bytes, size_t size, const std::string& na
     if (pf > 1e8) b.fail(8, "POINT:FRAMES " + std::to_string(pf) + " is implausibly large");
     if (frames <= 0 || (p->type == 4 && pf > frames)) frames = static_cast<int>(pf);
   }
-  if (frames < 0) b.fail(6, "last frame " + std::to_string(c.last_frame) + " precedes first frame " + std::to_string(c.first_frame));
+  if (frames < 0)
+    b.fail(6, "last frame " + std::to_string(c.last_frame) + " precedes first frame " + std::to_string(c.first_frame));
 
   MarkerTrajectories& m = c.markers;
   m.rate = c.rate;
@@ -214,7 +236,8 @@ C3dFile parse_c3d(const unsigned char* bytes, size_t size, const std::string& na
     labels.insert(labels.end(), p->strings.begin(), p->strings.end());
   }
   for (int i = 0; i < c.point_count; ++i)
-    m.names.push_back(i < static_cast<int>(labels.size()) && !labels[i].empty() ? labels[i] : "M" + std::to_string(i + 1));
+    m.names.push_back(i < static_cast<int>(labels.size()) && !labels[i].empty() ? labels[i]
+                                                                                : "M" + std::to_string(i + 1));
   double unit = 0.001;  // C3D's customary millimetres
   m.source_units = "mm";
   if (const C3dParameter* p = c.parameter("POINT:UNITS"); p && !p->strings.empty() && !p->strings[0].empty()) {
@@ -230,15 +253,19 @@ C3dFile parse_c3d(const unsigned char* bytes, size_t size, const std::string& na
     return p && !p->strings.empty() ? upper_trim(p->strings[0]) : "";
   };
   const std::string ys = screen("POINT:Y_SCREEN");
-  if (ys == "+Z" || ys == "-Z") m.up_axis = 'z';
-  else if (ys == "+Y" || ys == "-Y") m.up_axis = 'y';
+  if (ys == "+Z" || ys == "-Z")
+    m.up_axis = 'z';
+  else if (ys == "+Y" || ys == "-Y")
+    m.up_axis = 'y';
 
   // Point data: frames × (points × 4 values + analog values), float or int16.
   const bool is_float = c.scale < 0;
   const size_t vsize = is_float ? 4 : 2;
   const size_t frame_bytes = (static_cast<size_t>(c.point_count) * 4 + c.analog_per_frame) * vsize;
   const size_t data_at = (static_cast<size_t>(c.data_start_block) - 1) * 512;
-  if (data_at > size) b.fail(16, "point data starts at byte " + std::to_string(data_at) + ", past the end of the file (" + std::to_string(size) + " bytes)");
+  if (data_at > size)
+    b.fail(16, "point data starts at byte " + std::to_string(data_at) + ", past the end of the file (" +
+                   std::to_string(size) + " bytes)");
   if (c.point_count > 0 && frame_bytes > 0) {
     const size_t present = (size - data_at) / frame_bytes;
     if (static_cast<size_t>(frames) > present) {
@@ -249,7 +276,8 @@ C3dFile parse_c3d(const unsigned char* bytes, size_t size, const std::string& na
   } else if (c.point_count == 0) {
     // No points: the frames hold no marker data; a declared count alone makes no frames (it
     // would otherwise cost memory per frame for nothing the file holds).
-    frames = frame_bytes > 0 ? static_cast<int>(std::min<size_t>(std::max(frames, 0), (size - data_at) / frame_bytes)) : 0;
+    frames =
+        frame_bytes > 0 ? static_cast<int>(std::min<size_t>(std::max(frames, 0), (size - data_at) / frame_bytes)) : 0;
   }
   const double s = std::abs(c.scale);
   m.positions.setConstant(frames, 3 * c.point_count, std::numeric_limits<double>::quiet_NaN());
@@ -261,12 +289,19 @@ C3dFile parse_c3d(const unsigned char* bytes, size_t size, const std::string& na
       const size_t pa = fa + static_cast<size_t>(i) * 4 * vsize;
       double x, y, z, r;
       if (is_float) {
-        x = b.f32(pa); y = b.f32(pa + 4); z = b.f32(pa + 8); r = b.f32(pa + 12);
+        x = b.f32(pa);
+        y = b.f32(pa + 4);
+        z = b.f32(pa + 8);
+        r = b.f32(pa + 12);
       } else {
-        x = b.i16(pa) * s; y = b.i16(pa + 2) * s; z = b.i16(pa + 4) * s; r = b.i16(pa + 6);
+        x = b.i16(pa) * s;
+        y = b.i16(pa + 2) * s;
+        z = b.i16(pa + 4) * s;
+        r = b.i16(pa + 6);
       }
       // Invalid: negative residual word, all-zero coordinates, or non-finite values.
-      const bool ok = r >= 0 && !(x == 0 && y == 0 && z == 0) && std::isfinite(x) && std::isfinite(y) && std::isfinite(z);
+      const bool ok =
+          r >= 0 && !(x == 0 && y == 0 && z == 0) && std::isfinite(x) && std::isfinite(y) && std::isfinite(z);
       if (!ok) continue;
       m.valid(f, i) = true;
       m.positions(f, 3 * i) = x * unit;

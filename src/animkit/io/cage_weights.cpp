@@ -87,7 +87,8 @@ CageWeights load_cage_weights(const std::string& path) {
   std::memcpy(starts.data(), bytes.data() + at, starts.size() * 8);
   const size_t starts_at = at;
   at += starts.size() * 8;
-  if (starts[0] != 0 || starts[points] != nnz) throw InputError(path, "byte " + std::to_string(starts_at), "row starts do not span the weights");
+  if (starts[0] != 0 || starts[points] != nnz)
+    throw InputError(path, "byte " + std::to_string(starts_at), "row starts do not span the weights");
   for (uint64_t r = 0; r < points; ++r)
     if (starts[r + 1] < starts[r])
       throw InputError(path, "byte " + std::to_string(starts_at + 8 * (r + 1)), "row starts decrease");

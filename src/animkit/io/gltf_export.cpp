@@ -48,7 +48,8 @@ class Packer {
     for (size_t i = 0; i < count * components; ++i)
       if (!std::isfinite(data[i]))
         throw InputError(path_, "accessors[" + std::to_string(m_.accessors.size()) + "]",
-                         "element " + std::to_string(i / components) + " is not finite (the input's numbers overflow); nothing was written");
+                         "element " + std::to_string(i / components) +
+                             " is not finite (the input's numbers overflow); nothing was written");
     const int ai = add(data, count * components * sizeof(float), count, TINYGLTF_COMPONENT_TYPE_FLOAT, type, target);
     if (bounds && count) {
       auto& a = m_.accessors[ai];
@@ -100,7 +101,8 @@ void save_gltf(const Scene& scene, const std::string& path) {
     for (const std::vector<double>* v : {&gn.matrix, &gn.translation, &gn.rotation, &gn.scale, &gn.weights})
       for (double x : *v)
         if (!std::isfinite(x))
-          throw InputError(path, "nodes[" + std::to_string(m.nodes.size()) + "]", "a transform is not finite (the input's numbers overflow); nothing was written");
+          throw InputError(path, "nodes[" + std::to_string(m.nodes.size()) + "]",
+                           "a transform is not finite (the input's numbers overflow); nothing was written");
     m.nodes.push_back(gn);
   }
   for (const CageBinding& b : scene.cages) {
@@ -114,8 +116,10 @@ void save_gltf(const Scene& scene, const std::string& path) {
   tinygltf::Scene gs;
   for (size_t i = 0; i < scene.nodes.size(); ++i) {
     const int p = scene.nodes[i].parent;
-    if (p < 0) gs.nodes.push_back(static_cast<int>(i));
-    else m.nodes[p].children.push_back(static_cast<int>(i));
+    if (p < 0)
+      gs.nodes.push_back(static_cast<int>(i));
+    else
+      m.nodes[p].children.push_back(static_cast<int>(i));
   }
   m.scenes.push_back(gs);
   m.defaultScene = 0;
@@ -128,7 +132,8 @@ void save_gltf(const Scene& scene, const std::string& path) {
       gp.mode = TINYGLTF_MODE_TRIANGLES;
       const size_t nv = p.vertex_count();
       gp.attributes["POSITION"] = pack.add_floats(p.positions.data(), nv, 3, TINYGLTF_TYPE_VEC3, kArrayBuffer, true);
-      if (p.normals.rows()) gp.attributes["NORMAL"] = pack.add_floats(p.normals.data(), nv, 3, TINYGLTF_TYPE_VEC3, kArrayBuffer, false);
+      if (p.normals.rows())
+        gp.attributes["NORMAL"] = pack.add_floats(p.normals.data(), nv, 3, TINYGLTF_TYPE_VEC3, kArrayBuffer, false);
       const int K = p.influences.per_vertex;
       for (int s = 0; K && s < K / 4; ++s) {
         std::vector<uint16_t> j(nv * 4);
@@ -139,13 +144,14 @@ void save_gltf(const Scene& scene, const std::string& path) {
             // Unused slots point at joint 0 with weight 0, as the validator expects.
             j[v * 4 + c] = w[v * 4 + c] > 0 ? p.influences.joints[v * K + s * 4 + c] : 0;
           }
-        gp.attributes["JOINTS_" + std::to_string(s)] =
-            pack.add(j.data(), j.size() * 2, nv, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4, kArrayBuffer);
-        gp.attributes["WEIGHTS_" + std::to_string(s)] = pack.add_floats(w.data(), nv, 4, TINYGLTF_TYPE_VEC4, kArrayBuffer, false);
+        gp.attributes["JOINTS_" + std::to_string(s)] = pack.add(
+            j.data(), j.size() * 2, nv, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4, kArrayBuffer);
+        gp.attributes["WEIGHTS_" + std::to_string(s)] =
+            pack.add_floats(w.data(), nv, 4, TINYGLTF_TYPE_VEC4, kArrayBuffer, false);
       }
       if (!p.indices.empty())
-        gp.indices = pack.add(p.indices.data(), p.indices.size() * 4, p.indices.size(), TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
-                              TINYGLTF_TYPE_SCALAR, kElementArrayBuffer);
+        gp.indices = pack.add(p.indices.data(), p.indices.size() * 4, p.indices.size(),
+                              TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, kElementArrayBuffer);
       for (const MorphTarget& t : p.targets) {
         // Dense deltas: glTF morph targets address every vertex (sparse accessors would too, but
         // not every consumer reads them).
@@ -157,7 +163,8 @@ void save_gltf(const Scene& scene, const std::string& path) {
         }
         std::map<std::string, int> tgt;
         tgt["POSITION"] = pack.add_floats(dp.data(), nv, 3, TINYGLTF_TYPE_VEC3, kArrayBuffer, true);
-        if (dn.rows() && p.normals.rows()) tgt["NORMAL"] = pack.add_floats(dn.data(), nv, 3, TINYGLTF_TYPE_VEC3, kArrayBuffer, false);
+        if (dn.rows() && p.normals.rows())
+          tgt["NORMAL"] = pack.add_floats(dn.data(), nv, 3, TINYGLTF_TYPE_VEC3, kArrayBuffer, false);
         gp.targets.push_back(tgt);
       }
       gm.primitives.push_back(gp);
@@ -195,8 +202,8 @@ void save_gltf(const Scene& scene, const std::string& path) {
       tinygltf::AnimationSampler smp;
       smp.input = pack.add_floats(tr.times.data(), tr.times.size(), 1, TINYGLTF_TYPE_SCALAR, 0, true);
       const int type = tr.path == TrackPath::Weights ? TINYGLTF_TYPE_SCALAR
-                       : tr.width == 4                ? TINYGLTF_TYPE_VEC4
-                                                      : TINYGLTF_TYPE_VEC3;
+                       : tr.width == 4               ? TINYGLTF_TYPE_VEC4
+                                                     : TINYGLTF_TYPE_VEC3;
       const int comps = tr.path == TrackPath::Weights ? 1 : tr.width;
       smp.output = pack.add_floats(tr.values.data(), tr.values.size() / comps, comps, type, 0, false);
       smp.interpolation = to_string(tr.interpolation);

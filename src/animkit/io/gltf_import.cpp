@@ -54,19 +54,36 @@ int component_size(int ct) {
 // Decodes one component to float; normalised integers as glTF 2.0 §3.11 says.
 double decode(const unsigned char* p, int ct, bool normalized) {
   switch (ct) {
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: { float f; std::memcpy(&f, p, 4); return f; }
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+      float f;
+      std::memcpy(&f, p, 4);
+      return f;
+    }
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? p[0] / 255.0 : p[0];
     case TINYGLTF_COMPONENT_TYPE_BYTE: {
       const auto v = static_cast<int8_t>(p[0]);
       return normalized ? std::max(v / 127.0, -1.0) : v;
     }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { uint16_t v; std::memcpy(&v, p, 2); return normalized ? v / 65535.0 : v; }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+      uint16_t v;
+      std::memcpy(&v, p, 2);
+      return normalized ? v / 65535.0 : v;
+    }
     case TINYGLTF_COMPONENT_TYPE_SHORT: {
-      int16_t v; std::memcpy(&v, p, 2);
+      int16_t v;
+      std::memcpy(&v, p, 2);
       return normalized ? std::max(v / 32767.0, -1.0) : v;
     }
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: { uint32_t v; std::memcpy(&v, p, 4); return v; }
-    case TINYGLTF_COMPONENT_TYPE_INT: { int32_t v; std::memcpy(&v, p, 4); return v; }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+      uint32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_INT: {
+      int32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
   }
   return 0;
 }
@@ -88,11 +105,14 @@ class Reader {
   void charge(size_t bytes, const std::string& where) const {
     if (bytes > budget_ - used_)
       fail(where, "decoding it would bring the accessors' data to more than " + std::to_string(budget_ >> 20) +
-                      " MiB, " + std::to_string(limits::kDecodeMultiple) + " times the bytes read (accessors reused too often?)");
+                      " MiB, " + std::to_string(limits::kDecodeMultiple) +
+                      " times the bytes read (accessors reused too often?)");
     used_ += bytes;
   }
 
-  [[noreturn]] void fail(const std::string& where, const std::string& what) const { throw InputError(file_, where, what); }
+  [[noreturn]] void fail(const std::string& where, const std::string& what) const {
+    throw InputError(file_, where, what);
+  }
 
   const tinygltf::Accessor& accessor(int i, const std::string& user) const {
     if (i < 0 || static_cast<size_t>(i) >= m_.accessors.size())
@@ -114,21 +134,24 @@ class Reader {
     const auto& data = m_.buffers[bv.buffer].data;
     if (bv.byteOffset > data.size() || bv.byteLength > data.size() - bv.byteOffset)
       fail(vwhere, "byte range " + std::to_string(bv.byteOffset) + "+" + std::to_string(bv.byteLength) +
-                       " exceeds buffer " + std::to_string(bv.buffer) + " of " + std::to_string(data.size()) + " bytes");
+                       " exceeds buffer " + std::to_string(bv.buffer) + " of " + std::to_string(data.size()) +
+                       " bytes");
     size_t s = bv.byteStride ? bv.byteStride : elem_size;
-    if (s < elem_size) fail(vwhere, "byteStride " + std::to_string(s) + " is smaller than an element (" + std::to_string(elem_size) + " bytes)");
+    if (s < elem_size)
+      fail(vwhere,
+           "byteStride " + std::to_string(s) + " is smaller than an element (" + std::to_string(elem_size) + " bytes)");
     *stride = s;
     // offset + (count - 1) · stride + element ≤ byteLength, in arithmetic that cannot wrap.
     if (offset > bv.byteLength)
-      fail(where, "byteOffset " + std::to_string(offset) + " lies beyond bufferView " + std::to_string(view_index) + " (" +
-                      std::to_string(bv.byteLength) + " bytes)");
+      fail(where, "byteOffset " + std::to_string(offset) + " lies beyond bufferView " + std::to_string(view_index) +
+                      " (" + std::to_string(bv.byteLength) + " bytes)");
     if (count > 0) {
       size_t span = 0, last = 0;
       if (__builtin_mul_overflow(count - 1, s, &span) || __builtin_add_overflow(span, elem_size, &last) ||
           __builtin_add_overflow(last, offset, &last) || last > bv.byteLength)
-        fail(where, std::to_string(count) + " elements of " + std::to_string(elem_size) + " bytes (stride " + std::to_string(s) +
-                        ") from byte " + std::to_string(offset) + " do not fit in bufferView " + std::to_string(view_index) + " (" +
-                        std::to_string(bv.byteLength) + " bytes)");
+        fail(where, std::to_string(count) + " elements of " + std::to_string(elem_size) + " bytes (stride " +
+                        std::to_string(s) + ") from byte " + std::to_string(offset) + " do not fit in bufferView " +
+                        std::to_string(view_index) + " (" + std::to_string(bv.byteLength) + " bytes)");
     }
     return data.data() + bv.byteOffset + offset;
   }
@@ -142,12 +165,14 @@ class Reader {
     if (nc == 0) fail(where, "unknown accessor type " + std::to_string(a.type));
     if (cs == 0) fail(where, "unknown componentType " + std::to_string(a.componentType));
     if (want_components && nc != want_components)
-      fail(where, "has " + std::to_string(nc) + " components per element, " + user + " needs " + std::to_string(want_components));
+      fail(where, "has " + std::to_string(nc) + " components per element, " + user + " needs " +
+                      std::to_string(want_components));
     if (a.count > kMaxElements) fail(where, "count " + std::to_string(a.count) + " is implausibly large");
     const size_t elem = static_cast<size_t>(nc) * cs;
     // Every bound is checked before anything is allocated.
     size_t stride = 0;
-    const unsigned char* p = a.bufferView >= 0 ? view_data(a.bufferView, a.byteOffset, a.count, elem, &stride, where) : nullptr;
+    const unsigned char* p =
+        a.bufferView >= 0 ? view_data(a.bufferView, a.byteOffset, a.count, elem, &stride, where) : nullptr;
     if (a.bufferView < 0 && a.byteOffset != 0) fail(where + ".byteOffset", "is given without a bufferView");
     charge(a.count * nc * sizeof(double), where);
     std::vector<double> out(a.count * nc, 0.0);
@@ -158,20 +183,26 @@ class Reader {
     if (a.sparse.isSparse) {
       const auto& sp = a.sparse;
       const std::string swhere = where + ".sparse";
-      if (sp.count < 0 || static_cast<size_t>(sp.count) > a.count) fail(swhere, "count " + std::to_string(sp.count) + " exceeds the accessor's count");
+      if (sp.count < 0 || static_cast<size_t>(sp.count) > a.count)
+        fail(swhere, "count " + std::to_string(sp.count) + " exceeds the accessor's count");
       const int ics = component_size(sp.indices.componentType);
-      if (ics == 0 || sp.indices.componentType == TINYGLTF_COMPONENT_TYPE_BYTE || sp.indices.componentType == TINYGLTF_COMPONENT_TYPE_SHORT)
+      if (ics == 0 || sp.indices.componentType == TINYGLTF_COMPONENT_TYPE_BYTE ||
+          sp.indices.componentType == TINYGLTF_COMPONENT_TYPE_SHORT)
         fail(swhere + ".indices", "componentType must be an unsigned integer type");
       size_t istride = 0, vstride = 0;
       if (sp.indices.byteOffset < 0 || sp.values.byteOffset < 0) fail(swhere, "byteOffset must not be negative");
-      const unsigned char* ip = view_data(sp.indices.bufferView, std::max(0, sp.indices.byteOffset), sp.count, ics, &istride, swhere + ".indices");
-      const unsigned char* vp = view_data(sp.values.bufferView, std::max(0, sp.values.byteOffset), sp.count, elem, &vstride, swhere + ".values");
+      const unsigned char* ip = view_data(sp.indices.bufferView, std::max(0, sp.indices.byteOffset), sp.count, ics,
+                                          &istride, swhere + ".indices");
+      const unsigned char* vp = view_data(sp.values.bufferView, std::max(0, sp.values.byteOffset), sp.count, elem,
+                                          &vstride, swhere + ".values");
       istride = ics;  // sparse indices and values are tightly packed
       vstride = elem;
       for (int k = 0; k < sp.count; ++k) {
         const double di = decode(ip + k * istride, sp.indices.componentType, false);
         const size_t i = static_cast<size_t>(di);
-        if (i >= a.count) fail(swhere + ".indices", "index " + std::to_string(i) + " at position " + std::to_string(k) + " is outside the accessor (count " + std::to_string(a.count) + ")");
+        if (i >= a.count)
+          fail(swhere + ".indices", "index " + std::to_string(i) + " at position " + std::to_string(k) +
+                                        " is outside the accessor (count " + std::to_string(a.count) + ")");
         for (int c = 0; c < nc; ++c) out[i * nc + c] = decode(vp + k * vstride + c * cs, a.componentType, a.normalized);
       }
     }
@@ -185,7 +216,8 @@ class Reader {
     std::vector<float> f(d.size());
     for (size_t i = 0; i < d.size(); ++i) {
       if (finite && !std::isfinite(d[i]))
-        fail(idx("accessors", ai), "element " + std::to_string(i / std::max(1, want_components)) + " is not finite (used by " + user + ")");
+        fail(idx("accessors", ai),
+             "element " + std::to_string(i / std::max(1, want_components)) + " is not finite (used by " + user + ")");
       f[i] = static_cast<float>(d[i]);
     }
     return f;
@@ -208,7 +240,8 @@ class Reader {
 Transform node_trs(const tinygltf::Node& n) {
   Transform t;
   if (n.translation.size() == 3) t.translation = Vec3(n.translation[0], n.translation[1], n.translation[2]);
-  if (n.rotation.size() == 4) t.rotation = Quat(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]).normalized();
+  if (n.rotation.size() == 4)
+    t.rotation = Quat(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]).normalized();
   if (n.scale.size() == 3) t.scale = Vec3(n.scale[0], n.scale[1], n.scale[2]);
   return t;
 }
@@ -224,22 +257,29 @@ void read_nodes(const Model& m, const Reader& r, Scene& s) {
     if (gn.matrix.size() == 16) {
       Mat4 mat;
       for (int k = 0; k < 16; ++k) {
-        if (!fits_float(gn.matrix[k])) r.fail(where + ".matrix", "element " + std::to_string(k) + " is not a finite single-precision number");
+        if (!fits_float(gn.matrix[k]))
+          r.fail(where + ".matrix", "element " + std::to_string(k) + " is not a finite single-precision number");
         mat.data()[k] = static_cast<float>(gn.matrix[k]);
       }
       node.matrix = mat;
       node.local = Transform::from_matrix(mat);
     } else {
-      for (double v : gn.translation) if (!fits_float(v)) r.fail(where + ".translation", "is not a finite single-precision number");
-      for (double v : gn.rotation) if (!fits_float(v)) r.fail(where + ".rotation", "is not a finite single-precision number");
-      for (double v : gn.scale) if (!fits_float(v)) r.fail(where + ".scale", "is not a finite single-precision number");
+      for (double v : gn.translation)
+        if (!fits_float(v)) r.fail(where + ".translation", "is not a finite single-precision number");
+      for (double v : gn.rotation)
+        if (!fits_float(v)) r.fail(where + ".rotation", "is not a finite single-precision number");
+      for (double v : gn.scale)
+        if (!fits_float(v)) r.fail(where + ".scale", "is not a finite single-precision number");
       node.local = node_trs(gn);
     }
-    if (gn.mesh >= 0 && static_cast<size_t>(gn.mesh) >= m.meshes.size()) r.fail(where + ".mesh", "mesh index " + std::to_string(gn.mesh) + " out of range");
-    if (gn.skin >= 0 && static_cast<size_t>(gn.skin) >= m.skins.size()) r.fail(where + ".skin", "skin index " + std::to_string(gn.skin) + " out of range");
+    if (gn.mesh >= 0 && static_cast<size_t>(gn.mesh) >= m.meshes.size())
+      r.fail(where + ".mesh", "mesh index " + std::to_string(gn.mesh) + " out of range");
+    if (gn.skin >= 0 && static_cast<size_t>(gn.skin) >= m.skins.size())
+      r.fail(where + ".skin", "skin index " + std::to_string(gn.skin) + " out of range");
     node.mesh = gn.mesh;
     node.skin = gn.skin;
-    for (double v : gn.weights) if (!fits_float(v)) r.fail(where + ".weights", "is not a finite single-precision number");
+    for (double v : gn.weights)
+      if (!fits_float(v)) r.fail(where + ".weights", "is not a finite single-precision number");
     node.weights.assign(gn.weights.begin(), gn.weights.end());
   }
   std::vector<int> parent(n, -1);
@@ -249,7 +289,8 @@ void read_nodes(const Model& m, const Reader& r, Scene& s) {
       const std::string where = idx("nodes", i) + ".children[" + std::to_string(c) + "]";
       if (ch < 0 || static_cast<size_t>(ch) >= n) r.fail(where, "node index " + std::to_string(ch) + " out of range");
       if (static_cast<size_t>(ch) == i) r.fail(where, "a node cannot be its own child");
-      if (parent[ch] >= 0) r.fail(where, "node " + std::to_string(ch) + " already has parent " + std::to_string(parent[ch]));
+      if (parent[ch] >= 0)
+        r.fail(where, "node " + std::to_string(ch) + " already has parent " + std::to_string(parent[ch]));
       parent[ch] = static_cast<int>(i);
     }
   for (size_t i = 0; i < n; ++i) s.nodes[i].parent = parent[i];
@@ -263,8 +304,9 @@ std::vector<uint32_t> triangle_indices(const tinygltf::Primitive& p, const Reade
     idxs.reserve(d.size());
     for (size_t k = 0; k < d.size(); ++k) {
       if (d[k] < 0 || d[k] >= static_cast<double>(vertex_count))
-        r.fail(where + ".indices", "index " + std::to_string(static_cast<long long>(d[k])) + " at position " + std::to_string(k) +
-                                       " is outside the " + std::to_string(vertex_count) + " vertices");
+        r.fail(where + ".indices", "index " + std::to_string(static_cast<long long>(d[k])) + " at position " +
+                                       std::to_string(k) + " is outside the " + std::to_string(vertex_count) +
+                                       " vertices");
       idxs.push_back(static_cast<uint32_t>(d[k]));
     }
   } else {
@@ -277,8 +319,10 @@ std::vector<uint32_t> triangle_indices(const tinygltf::Primitive& p, const Reade
     tris.assign(idxs.begin(), idxs.end() - idxs.size() % 3);
   } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
     for (size_t k = 2; k < idxs.size(); ++k) {
-      if (k % 2 == 0) tris.insert(tris.end(), {idxs[k - 2], idxs[k - 1], idxs[k]});
-      else tris.insert(tris.end(), {idxs[k - 1], idxs[k - 2], idxs[k]});
+      if (k % 2 == 0)
+        tris.insert(tris.end(), {idxs[k - 2], idxs[k - 1], idxs[k]});
+      else
+        tris.insert(tris.end(), {idxs[k - 1], idxs[k - 2], idxs[k]});
     }
   } else if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {
     for (size_t k = 2; k < idxs.size(); ++k) tris.insert(tris.end(), {idxs[0], idxs[k - 1], idxs[k]});
@@ -294,7 +338,9 @@ struct WeightReport {
 void read_influences(const tinygltf::Primitive& gp, const Reader& r, size_t nv, const std::string& where,
                      Primitive& prim, WeightReport& report) {
   int sets = 0;
-  while (gp.attributes.count("JOINTS_" + std::to_string(sets)) && gp.attributes.count("WEIGHTS_" + std::to_string(sets))) ++sets;
+  while (gp.attributes.count("JOINTS_" + std::to_string(sets)) &&
+         gp.attributes.count("WEIGHTS_" + std::to_string(sets)))
+    ++sets;
   if (sets == 0) return;
   prim.influences.per_vertex = 4 * sets;
   const int K = 4 * sets;
@@ -305,14 +351,20 @@ void read_influences(const tinygltf::Primitive& gp, const Reader& r, size_t nv, 
     const int ja = gp.attributes.at(jn), wa = gp.attributes.at(wn);
     const std::vector<double> J = r.read(ja, where + ".attributes." + jn, 4);
     const std::vector<double> W = r.read(wa, where + ".attributes." + wn, 4);
-    if (J.size() != nv * 4) r.fail(where + ".attributes." + jn, "has " + std::to_string(J.size() / 4) + " elements, POSITION has " + std::to_string(nv));
-    if (W.size() != nv * 4) r.fail(where + ".attributes." + wn, "has " + std::to_string(W.size() / 4) + " elements, POSITION has " + std::to_string(nv));
+    if (J.size() != nv * 4)
+      r.fail(where + ".attributes." + jn,
+             "has " + std::to_string(J.size() / 4) + " elements, POSITION has " + std::to_string(nv));
+    if (W.size() != nv * 4)
+      r.fail(where + ".attributes." + wn,
+             "has " + std::to_string(W.size() / 4) + " elements, POSITION has " + std::to_string(nv));
     for (size_t v = 0; v < nv; ++v)
       for (int c = 0; c < 4; ++c) {
         const double j = J[v * 4 + c], w = W[v * 4 + c];
-        if (!(j >= 0 && j <= 65535)) r.fail(where + ".attributes." + jn, "vertex " + std::to_string(v) + " has joint index " + std::to_string(j));
+        if (!(j >= 0 && j <= 65535))
+          r.fail(where + ".attributes." + jn, "vertex " + std::to_string(v) + " has joint index " + std::to_string(j));
         if (!std::isfinite(w) || w < 0)
-          r.fail(where + ".attributes." + wn, "vertex " + std::to_string(v) + " has weight " + std::to_string(w) + " (weights must be finite and non-negative)");
+          r.fail(where + ".attributes." + wn, "vertex " + std::to_string(v) + " has weight " + std::to_string(w) +
+                                                  " (weights must be finite and non-negative)");
         prim.influences.joints[v * K + s * 4 + c] = static_cast<uint16_t>(j);
         prim.influences.weights[v * K + s * 4 + c] = static_cast<float>(w);
       }
@@ -323,9 +375,13 @@ void read_influences(const tinygltf::Primitive& gp, const Reader& r, size_t nv, 
     float* w = &prim.influences.weights[v * K];
     double sum = 0;
     int nonzero = 0;
-    for (int k = 0; k < K; ++k) { sum += w[k]; nonzero += w[k] != 0; }
+    for (int k = 0; k < K; ++k) {
+      sum += w[k];
+      nonzero += w[k] != 0;
+    }
     if (std::abs(sum - 1.0) <= 2e-6 * std::max(1, nonzero)) continue;
-    if (report.renormalised++ == 0) report.first_where = where + " vertex " + std::to_string(v) + " (sum " + std::to_string(sum) + ")";
+    if (report.renormalised++ == 0)
+      report.first_where = where + " vertex " + std::to_string(v) + " (sum " + std::to_string(sum) + ")";
     if (sum > 0) {
       for (int k = 0; k < K; ++k) w[k] = static_cast<float>(w[k] / sum);
     } else {
@@ -345,7 +401,8 @@ void read_meshes(const Model& m, const Reader& r, Scene& s, WeightReport& report
     if (gm.extras.Has("targetNames") && gm.extras.Get("targetNames").IsArray()) {
       const auto& tn = gm.extras.Get("targetNames");
       for (size_t k = 0; k < tn.ArrayLen(); ++k)
-        target_names.push_back(tn.Get(static_cast<int>(k)).IsString() ? tn.Get(static_cast<int>(k)).Get<std::string>() : "");
+        target_names.push_back(tn.Get(static_cast<int>(k)).IsString() ? tn.Get(static_cast<int>(k)).Get<std::string>()
+                                                                      : "");
     }
     for (size_t pi = 0; pi < gm.primitives.size(); ++pi) {
       const tinygltf::Primitive& gp = gm.primitives[pi];
@@ -357,12 +414,14 @@ void read_meshes(const Model& m, const Reader& r, Scene& s, WeightReport& report
       const size_t nv = prim.vertex_count();
       if (auto nrm = gp.attributes.find("NORMAL"); nrm != gp.attributes.end()) {
         prim.normals = r.read_points(nrm->second, where + ".attributes.NORMAL");
-        if (static_cast<size_t>(prim.normals.rows()) != nv) r.fail(where + ".attributes.NORMAL", "count differs from POSITION");
+        if (static_cast<size_t>(prim.normals.rows()) != nv)
+          r.fail(where + ".attributes.NORMAL", "count differs from POSITION");
       }
       prim.indices = triangle_indices(gp, r, nv, where);
       read_influences(gp, r, nv, where, prim, report);
       if (gp.targets.size() != ntargets)
-        r.fail(where + ".targets", "has " + std::to_string(gp.targets.size()) + " morph targets, primitive 0 has " + std::to_string(ntargets));
+        r.fail(where + ".targets", "has " + std::to_string(gp.targets.size()) + " morph targets, primitive 0 has " +
+                                       std::to_string(ntargets));
       for (size_t ti = 0; ti < gp.targets.size(); ++ti) {
         const auto& tgt = gp.targets[ti];
         const std::string twhere = where + ".targets[" + std::to_string(ti) + "]";
@@ -370,19 +429,23 @@ void read_meshes(const Model& m, const Reader& r, Scene& s, WeightReport& report
         Points dp = Points::Zero(nv, 3), dn;
         if (auto it = tgt.find("POSITION"); it != tgt.end()) {
           dp = r.read_points(it->second, twhere + ".POSITION");
-          if (static_cast<size_t>(dp.rows()) != nv) r.fail(twhere + ".POSITION", "count differs from the primitive's POSITION");
+          if (static_cast<size_t>(dp.rows()) != nv)
+            r.fail(twhere + ".POSITION", "count differs from the primitive's POSITION");
         }
         if (auto it = tgt.find("NORMAL"); it != tgt.end() && prim.normals.rows()) {
           dn = r.read_points(it->second, twhere + ".NORMAL");
-          if (static_cast<size_t>(dn.rows()) != nv) r.fail(twhere + ".NORMAL", "count differs from the primitive's POSITION");
+          if (static_cast<size_t>(dn.rows()) != nv)
+            r.fail(twhere + ".NORMAL", "count differs from the primitive's POSITION");
         }
         prim.targets.push_back(make_sparse_target(dp, dn, ti < target_names.size() ? target_names[ti] : ""));
       }
     }
-    for (double v : gm.weights) if (!fits_float(v)) r.fail(idx("meshes", mi) + ".weights", "is not a finite single-precision number");
+    for (double v : gm.weights)
+      if (!fits_float(v)) r.fail(idx("meshes", mi) + ".weights", "is not a finite single-precision number");
     mesh.default_weights.assign(gm.weights.begin(), gm.weights.end());
     if (!mesh.default_weights.empty() && mesh.default_weights.size() != ntargets)
-      r.fail(idx("meshes", mi) + ".weights", "has " + std::to_string(mesh.default_weights.size()) + " weights for " + std::to_string(ntargets) + " morph targets");
+      r.fail(idx("meshes", mi) + ".weights", "has " + std::to_string(mesh.default_weights.size()) + " weights for " +
+                                                 std::to_string(ntargets) + " morph targets");
     mesh.default_weights.resize(ntargets, 0.0f);
   }
 }
@@ -398,14 +461,16 @@ void read_skins(const Model& m, const Reader& r, Scene& s) {
     if (gs.joints.empty()) r.fail(where + ".joints", "is empty");
     for (size_t k = 0; k < gs.joints.size(); ++k) {
       const int j = gs.joints[k];
-      if (j < 0 || static_cast<size_t>(j) >= s.nodes.size()) r.fail(where + ".joints[" + std::to_string(k) + "]", "node index " + std::to_string(j) + " out of range");
+      if (j < 0 || static_cast<size_t>(j) >= s.nodes.size())
+        r.fail(where + ".joints[" + std::to_string(k) + "]", "node index " + std::to_string(j) + " out of range");
       skin.joints.push_back(j);
     }
     skin.inverse_bind.assign(gs.joints.size(), Mat4::Identity());
     if (gs.inverseBindMatrices >= 0) {
       const std::vector<float> f = r.read_floats(gs.inverseBindMatrices, where + ".inverseBindMatrices", 16);
       if (f.size() / 16 < gs.joints.size())
-        r.fail(where + ".inverseBindMatrices", "has " + std::to_string(f.size() / 16) + " matrices for " + std::to_string(gs.joints.size()) + " joints");
+        r.fail(where + ".inverseBindMatrices", "has " + std::to_string(f.size() / 16) + " matrices for " +
+                                                   std::to_string(gs.joints.size()) + " joints");
       for (size_t k = 0; k < gs.joints.size(); ++k) std::copy_n(f.data() + 16 * k, 16, skin.inverse_bind[k].data());
     }
   }
@@ -419,9 +484,11 @@ void read_skins(const Model& m, const Reader& r, Scene& s) {
       const Influences& inf = mesh.primitives[pi].influences;
       for (size_t k = 0; k < inf.joints.size(); ++k)
         if (inf.joints[k] >= nj)
-          r.fail(idx("meshes", n.mesh) + ".primitives[" + std::to_string(pi) + "].attributes.JOINTS_" + std::to_string((k % inf.per_vertex) / 4),
-                 "vertex " + std::to_string(k / inf.per_vertex) + " uses joint " + std::to_string(inf.joints[k]) + " but skin " +
-                     std::to_string(n.skin) + " (used by node " + std::to_string(ni) + ") has " + std::to_string(nj) + " joints");
+          r.fail(idx("meshes", n.mesh) + ".primitives[" + std::to_string(pi) + "].attributes.JOINTS_" +
+                     std::to_string((k % inf.per_vertex) / 4),
+                 "vertex " + std::to_string(k / inf.per_vertex) + " uses joint " + std::to_string(inf.joints[k]) +
+                     " but skin " + std::to_string(n.skin) + " (used by node " + std::to_string(ni) + ") has " +
+                     std::to_string(nj) + " joints");
     }
   }
 }
@@ -455,30 +522,47 @@ void read_animations(const Model& m, const Reader& r, Scene& s) {
         ++ignored;
         continue;
       }
-      if (static_cast<size_t>(ch.target_node) >= s.nodes.size()) r.fail(cwhere + ".target.node", "node index " + std::to_string(ch.target_node) + " out of range");
-      if (ch.sampler < 0 || static_cast<size_t>(ch.sampler) >= ga.samplers.size()) r.fail(cwhere + ".sampler", "sampler index " + std::to_string(ch.sampler) + " out of range");
+      if (static_cast<size_t>(ch.target_node) >= s.nodes.size())
+        r.fail(cwhere + ".target.node", "node index " + std::to_string(ch.target_node) + " out of range");
+      if (ch.sampler < 0 || static_cast<size_t>(ch.sampler) >= ga.samplers.size())
+        r.fail(cwhere + ".sampler", "sampler index " + std::to_string(ch.sampler) + " out of range");
       const tinygltf::AnimationSampler& gsmp = ga.samplers[ch.sampler];
       const std::string swhere = idx("animations", ai) + ".samplers[" + std::to_string(ch.sampler) + "]";
       Track tr;
       tr.target = s.joint_of_node[ch.target_node];
       const Node& node = s.nodes[ch.target_node];
-      if (ch.target_path == "translation") { tr.path = TrackPath::Translation; tr.width = 3; }
-      else if (ch.target_path == "rotation") { tr.path = TrackPath::Rotation; tr.width = 4; }
-      else if (ch.target_path == "scale") { tr.path = TrackPath::Scale; tr.width = 3; }
-      else if (ch.target_path == "weights") {
+      if (ch.target_path == "translation") {
+        tr.path = TrackPath::Translation;
+        tr.width = 3;
+      } else if (ch.target_path == "rotation") {
+        tr.path = TrackPath::Rotation;
+        tr.width = 4;
+      } else if (ch.target_path == "scale") {
+        tr.path = TrackPath::Scale;
+        tr.width = 3;
+      } else if (ch.target_path == "weights") {
         tr.path = TrackPath::Weights;
-        if (node.mesh < 0) r.fail(cwhere + ".target", "animates weights of node " + std::to_string(ch.target_node) + ", which has no mesh");
+        if (node.mesh < 0)
+          r.fail(cwhere + ".target",
+                 "animates weights of node " + std::to_string(ch.target_node) + ", which has no mesh");
         tr.width = static_cast<int>(s.meshes[node.mesh].target_count());
-        if (tr.width == 0) r.fail(cwhere + ".target", "animates weights of mesh " + std::to_string(node.mesh) + ", which has no morph targets");
+        if (tr.width == 0)
+          r.fail(cwhere + ".target",
+                 "animates weights of mesh " + std::to_string(node.mesh) + ", which has no morph targets");
       } else {
         r.fail(cwhere + ".target.path", "unknown path \"" + ch.target_path + "\"");
       }
       if (node.matrix && tr.path != TrackPath::Weights)
-        r.fail(cwhere + ".target", "animates node " + std::to_string(ch.target_node) + ", which is given by a matrix (glTF forbids this)");
-      if (gsmp.interpolation.empty() || gsmp.interpolation == "LINEAR") tr.interpolation = Interpolation::Linear;
-      else if (gsmp.interpolation == "STEP") tr.interpolation = Interpolation::Step;
-      else if (gsmp.interpolation == "CUBICSPLINE") tr.interpolation = Interpolation::CubicSpline;
-      else r.fail(swhere + ".interpolation", "unknown interpolation \"" + gsmp.interpolation + "\"");
+        r.fail(cwhere + ".target",
+               "animates node " + std::to_string(ch.target_node) + ", which is given by a matrix (glTF forbids this)");
+      if (gsmp.interpolation.empty() || gsmp.interpolation == "LINEAR")
+        tr.interpolation = Interpolation::Linear;
+      else if (gsmp.interpolation == "STEP")
+        tr.interpolation = Interpolation::Step;
+      else if (gsmp.interpolation == "CUBICSPLINE")
+        tr.interpolation = Interpolation::CubicSpline;
+      else
+        r.fail(swhere + ".interpolation", "unknown interpolation \"" + gsmp.interpolation + "\"");
       tr.times = r.read_floats(gsmp.input, swhere + ".input", 1, false);
       const int out_components = tr.path == TrackPath::Weights ? 1 : tr.width;
       tr.values = r.read_floats(gsmp.output, swhere + ".output", out_components, false);
@@ -486,7 +570,8 @@ void read_animations(const Model& m, const Reader& r, Scene& s) {
       try {
         tr.validate(r.file(), swhere);
       } catch (const InputError& e) {
-        const bool about_times = e.problem().find("key") != std::string::npos && e.problem().find("output") == std::string::npos;
+        const bool about_times =
+            e.problem().find("key") != std::string::npos && e.problem().find("output") == std::string::npos;
         r.fail(swhere + (about_times ? ".input (accessors[" + std::to_string(gsmp.input) + "])"
                                      : ".output (accessors[" + std::to_string(gsmp.output) + "])"),
                e.problem());
@@ -519,8 +604,10 @@ void read_cage_bindings(const Model& m, const Reader& r, Scene& s) {
     if (c.Has("method")) {
       const tinygltf::Value& mv = c.Get("method");
       const std::string method = mv.IsString() ? mv.Get<std::string>() : "";
-      if (method == "green") b.method = CageMethod::Green;
-      else if (method != "mvc") r.fail(where + ".method", "must be \"mvc\" or \"green\"");
+      if (method == "green")
+        b.method = CageMethod::Green;
+      else if (method != "mvc")
+        r.fail(where + ".method", "must be \"mvc\" or \"green\"");
     }
     s.cages.push_back(b);
   }
@@ -539,12 +626,13 @@ Scene convert(const Model& m, const std::string& file, const std::string& format
   read_animations(m, r, s);
   read_cage_bindings(m, r, s);
   if (report.renormalised)
-    warn(file + ": " + std::to_string(report.renormalised) + " vertex weight set(s) did not sum to 1 and were normalised (first: " +
-         report.first_where + ")");
+    warn(file + ": " + std::to_string(report.renormalised) +
+         " vertex weight set(s) did not sum to 1 and were normalised (first: " + report.first_where + ")");
   return s;
 }
 
-bool no_image_loader(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
+bool no_image_loader(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
+                     void*) {
   return true;  // images are not decoded: animkit never needs their pixels
 }
 
@@ -552,7 +640,10 @@ bool no_image_loader(tinygltf::Image*, const int, std::string*, std::string*, in
 std::string percent_decode(const std::string& uri) {
   std::string out;
   for (size_t k = 0; k < uri.size(); ++k) {
-    auto hex = [](char c) { return std::isdigit(static_cast<unsigned char>(c)) ? c - '0' : (std::tolower(static_cast<unsigned char>(c)) - 'a' + 10); };
+    auto hex = [](char c) {
+      return std::isdigit(static_cast<unsigned char>(c)) ? c - '0'
+                                                         : (std::tolower(static_cast<unsigned char>(c)) - 'a' + 10);
+    };
     if (uri[k] == '%' && k + 2 < uri.size() && std::isxdigit(static_cast<unsigned char>(uri[k + 1])) &&
         std::isxdigit(static_cast<unsigned char>(uri[k + 2]))) {
       out += static_cast<char>(hex(uri[k + 1]) * 16 + hex(uri[k + 2]));
@@ -577,7 +668,8 @@ std::string tinygltf_decode(const std::string& uri) {
     if (uri[i] == '+') {
       out += ' ';
     } else if (uri[i] == '%' && uri.size() > i + 2) {
-      out += static_cast<char>((hex(static_cast<unsigned char>(uri[i + 1])) << 4) | hex(static_cast<unsigned char>(uri[i + 2])));
+      out += static_cast<char>((hex(static_cast<unsigned char>(uri[i + 1])) << 4) |
+                               hex(static_cast<unsigned char>(uri[i + 2])));
       i += 2;
     } else {
       out += uri[i];
@@ -588,8 +680,11 @@ std::string tinygltf_decode(const std::string& uri) {
 
 bool has_scheme(const std::string& uri, std::string* scheme) {
   size_t k = 0;
-  while (k < uri.size() && (std::isalnum(static_cast<unsigned char>(uri[k])) || uri[k] == '+' || uri[k] == '-' || uri[k] == '.')) ++k;
-  if (k < 2 || k >= uri.size() || uri[k] != ':' || !std::isalpha(static_cast<unsigned char>(uri[0]))) return false;  // "C:" is a drive
+  while (k < uri.size() &&
+         (std::isalnum(static_cast<unsigned char>(uri[k])) || uri[k] == '+' || uri[k] == '-' || uri[k] == '.'))
+    ++k;
+  if (k < 2 || k >= uri.size() || uri[k] != ':' || !std::isalpha(static_cast<unsigned char>(uri[0])))
+    return false;  // "C:" is a drive
   *scheme = uri.substr(0, k);
   return true;
 }
@@ -644,13 +739,15 @@ void check_offsets(const nlohmann::json& j, const std::string& name) {
     }
   if (auto v = j.find("bufferViews"); v != j.end() && v->is_array())
     for (size_t i = 0; i < v->size(); ++i)
-      for (const char* key : {"byteOffset", "byteLength", "byteStride"}) check((*v)[i], key, idx("bufferViews", i), kSize);
+      for (const char* key : {"byteOffset", "byteLength", "byteStride"})
+        check((*v)[i], key, idx("bufferViews", i), kSize);
   if (auto b = j.find("buffers"); b != j.end() && b->is_array())
     for (size_t i = 0; i < b->size(); ++i) check((*b)[i], "byteLength", idx("buffers", i), kSize);
 }
 
-ExternalFiles resolve_external_files(const unsigned char* json, size_t size, size_t json_offset, const std::string& name,
-                                     const std::string& base_dir, const GltfReadOptions& options) {
+ExternalFiles resolve_external_files(const unsigned char* json, size_t size, size_t json_offset,
+                                     const std::string& name, const std::string& base_dir,
+                                     const GltfReadOptions& options) {
   ExternalFiles files;
   files.base_dir = base_dir;
   limits::check_json_structure(json, size, name);
@@ -658,7 +755,8 @@ ExternalFiles resolve_external_files(const unsigned char* json, size_t size, siz
   try {
     j = nlohmann::json::parse(json, json + size);
   } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(name, "byte " + std::to_string(e.byte - 1 + (json_offset)), "not valid JSON: " + user_message(e.what()));
+    throw InputError(name, "byte " + std::to_string(e.byte - 1 + (json_offset)),
+                     "not valid JSON: " + user_message(e.what()));
   } catch (const nlohmann::json::exception& e) {  // a number beyond double's range
     throw InputError(name, "JSON", user_message(e.what()));
   }
@@ -680,25 +778,32 @@ ExternalFiles resolve_external_files(const unsigned char* json, size_t size, siz
       std::string scheme;
       if (has_scheme(uri, &scheme)) {
         if (scheme == "data") continue;
-        throw InputError(name, where, "\"" + uri.substr(0, 200) + "\": animkit reads no \"" + scheme +
-                                          ":\" URIs (only data: URIs and files beside the glTF; nothing is fetched from a network)");
+        throw InputError(name, where,
+                         "\"" + uri.substr(0, 200) + "\": animkit reads no \"" + scheme +
+                             ":\" URIs (only data: URIs and files beside the glTF; nothing is fetched from a network)");
       }
       const std::string decoded = percent_decode(uri);
       if (decoded.find('\0') != std::string::npos) throw InputError(name, where, "contains a NUL character");
-      const fs::path wanted = fs::path(decoded).is_absolute() ? fs::path(decoded) : fs::path(base_dir.empty() ? "." : base_dir) / decoded;
+      const fs::path wanted =
+          fs::path(decoded).is_absolute() ? fs::path(decoded) : fs::path(base_dir.empty() ? "." : base_dir) / decoded;
       const fs::path real = fs::weakly_canonical(wanted, ec);
       if (!options.allow_external_uris && (ec || dir.empty() || !inside(real, dir)))
-        throw InputError(name, where, "\"" + uri.substr(0, 200) + "\" points outside the folder that holds the glTF (" +
-                                          (dir.empty() ? base_dir : dir.string()) +
-                                          "); animkit reads only files inside it (--allow-external-uris lifts this for trusted files)");
+        throw InputError(
+            name, where,
+            "\"" + uri.substr(0, 200) + "\" points outside the folder that holds the glTF (" +
+                (dir.empty() ? base_dir : dir.string()) +
+                "); animkit reads only files inside it (--allow-external-uris lifts this for trusted files)");
       if (std::string(kind) == "images") continue;  // pixels are never read
       if (!fs::is_regular_file(real, ec))
-        throw InputError(name, where, "external buffer \"" + uri.substr(0, 200) + "\" not found (looked for " + wanted.string() + ")");
+        throw InputError(
+            name, where,
+            "external buffer \"" + uri.substr(0, 200) + "\" not found (looked for " + wanted.string() + ")");
       const uintmax_t file_size = fs::file_size(real, ec);
       auto bl = item.find("byteLength");
       if (bl != item.end() && bl->is_number_unsigned() && !ec && bl->get<uint64_t>() != file_size)
         throw InputError(name, idx(kind, i) + ".byteLength",
-                         std::to_string(bl->get<uint64_t>()) + " but the file \"" + uri.substr(0, 200) + "\" has " + std::to_string(file_size) + " bytes");
+                         std::to_string(bl->get<uint64_t>()) + " but the file \"" + uri.substr(0, 200) + "\" has " +
+                             std::to_string(file_size) + " bytes");
       files.by_request[join_like_tinygltf(base_dir, tinygltf_decode(uri))] = real.string();
       files.bytes += ec ? 0 : static_cast<size_t>(file_size);
     }
@@ -729,17 +834,27 @@ bool fs_write(std::string* err, const std::string&, const std::vector<unsigned c
 // GLB header and chunk headers (glTF 2.0 §4.4), checked here so that a corrupt container is
 // reported at its byte offset; tinygltf only says "Invalid glTF binary" (or accepts version 1).
 void check_glb_chunks(const unsigned char* bytes, uint32_t declared, const std::string& name) {
-  auto u32 = [&](size_t at) { uint32_t v; std::memcpy(&v, bytes + at, 4); return v; };
+  auto u32 = [&](size_t at) {
+    uint32_t v;
+    std::memcpy(&v, bytes + at, 4);
+    return v;
+  };
   if (u32(4) != 2) throw InputError(name, "byte 4", "GLB version " + std::to_string(u32(4)) + ", expected 2");
   if (declared < 20)
-    throw InputError(name, "byte 8", "header declares " + std::to_string(declared) + " bytes, less than the 20 of the header and first chunk header");
+    throw InputError(name, "byte 8",
+                     "header declares " + std::to_string(declared) +
+                         " bytes, less than the 20 of the header and first chunk header");
   const uint32_t json_length = u32(12);
   if (json_length > declared - 20)
-    throw InputError(name, "byte 12", "JSON chunk length " + std::to_string(json_length) + " exceeds the " + std::to_string(declared - 20) + " bytes after its header");
+    throw InputError(name, "byte 12",
+                     "JSON chunk length " + std::to_string(json_length) + " exceeds the " +
+                         std::to_string(declared - 20) + " bytes after its header");
   if (u32(16) != 0x4E4F534Au) throw InputError(name, "byte 16", "the first chunk is not the JSON chunk");
   const size_t bin = 20 + static_cast<size_t>(json_length);
   if (bin + 8 <= declared && u32(bin) > declared - bin - 8)
-    throw InputError(name, "byte " + std::to_string(bin), "BIN chunk length " + std::to_string(u32(bin)) + " exceeds the " + std::to_string(declared - bin - 8) + " bytes after its header");
+    throw InputError(name, "byte " + std::to_string(bin),
+                     "BIN chunk length " + std::to_string(u32(bin)) + " exceeds the " +
+                         std::to_string(declared - bin - 8) + " bytes after its header");
 }
 
 // tinygltf's messages: the first 300 bytes (one quotes a whole data URI), without the JSON
@@ -748,8 +863,8 @@ std::string first_line_of(const std::string& s) { return user_message(s, 300); }
 
 }  // namespace
 
-Scene load_gltf_from_memory(const unsigned char* bytes, size_t size, const std::string& name, const std::string& base_dir,
-                            const GltfReadOptions& options) {
+Scene load_gltf_from_memory(const unsigned char* bytes, size_t size, const std::string& name,
+                            const std::string& base_dir, const GltfReadOptions& options) {
   if (size > 0xFFFFFFFFu) throw InputError(name, "", "file larger than 4 GiB");
   if (size == 0) throw InputError(name, "byte 0", "empty file");
   tinygltf::TinyGLTF loader;
@@ -761,11 +876,15 @@ Scene load_gltf_from_memory(const unsigned char* bytes, size_t size, const std::
   const unsigned char* json = bytes;
   size_t json_size = size;
   if (glb) {
-    if (size < 20) throw InputError(name, "byte 0", "truncated GLB: " + std::to_string(size) + " bytes, the header and first chunk header need 20");
+    if (size < 20)
+      throw InputError(name, "byte 0",
+                       "truncated GLB: " + std::to_string(size) + " bytes, the header and first chunk header need 20");
     uint32_t declared;
     std::memcpy(&declared, bytes + 8, 4);
     if (declared > size)
-      throw InputError(name, "byte 8", "truncated GLB: header declares " + std::to_string(declared) + " bytes, the file has " + std::to_string(size));
+      throw InputError(name, "byte 8",
+                       "truncated GLB: header declares " + std::to_string(declared) + " bytes, the file has " +
+                           std::to_string(size));
     check_glb_chunks(bytes, declared, name);
     std::memcpy(&json_size, bytes + 12, 4);
     json_size = static_cast<uint32_t>(json_size);
@@ -777,8 +896,8 @@ Scene load_gltf_from_memory(const unsigned char* bytes, size_t size, const std::
   bool ok;
   try {
     ok = glb ? loader.LoadBinaryFromMemory(&model, &err, &warn_msg, bytes, static_cast<unsigned>(size), base_dir)
-             : loader.LoadASCIIFromString(&model, &err, &warn_msg, reinterpret_cast<const char*>(bytes), static_cast<unsigned>(size),
-                                          base_dir);
+             : loader.LoadASCIIFromString(&model, &err, &warn_msg, reinterpret_cast<const char*>(bytes),
+                                          static_cast<unsigned>(size), base_dir);
   } catch (const InputError&) {
     throw;
   } catch (const std::bad_alloc&) {
@@ -787,7 +906,9 @@ Scene load_gltf_from_memory(const unsigned char* bytes, size_t size, const std::
     // tinygltf indexes some arrays with at() (e.g. an image's bufferView into an empty buffer).
     throw InputError(name, glb ? "GLB container" : "JSON", "inconsistent file (an index or size out of range)");
   }
-  if (!ok) throw InputError(name, glb ? "GLB container" : "JSON", first_line_of(err.empty() ? "tinygltf could not parse the file" : err));
+  if (!ok)
+    throw InputError(name, glb ? "GLB container" : "JSON",
+                     first_line_of(err.empty() ? "tinygltf could not parse the file" : err));
   // tinygltf reports some problems (e.g. a channel target without "node", as in pre-release
   // glTF 2.0 drafts) in `err` yet succeeds, dropping the element: pass them on as warnings.
   if (!err.empty()) warn(name + ": " + first_line_of(err) + " (element ignored)");

@@ -18,7 +18,9 @@ using json = nlohmann::json;
 struct JsonReader {
   std::string file;
 
-  [[noreturn]] void fail(const std::string& where, const std::string& what) const { throw InputError(file, where, what); }
+  [[noreturn]] void fail(const std::string& where, const std::string& what) const {
+    throw InputError(file, where, what);
+  }
 
   const json& member(const json& obj, const char* key, const std::string& where) const {
     if (!obj.is_object() || !obj.contains(key)) fail(where, std::string("missing \"") + key + "\"");
@@ -84,9 +86,12 @@ std::vector<ik::ChainDescription> load_ik_chains(const std::string& path) {
       ik::ChainJoint j;
       if (jj.contains("name") && jj["name"].is_string()) j.name = jj["name"].get<std::string>();
       const json& type = r.member(jj, "type", jw);
-      if (type == "revolute" || type == "continuous") j.prismatic = false;
-      else if (type == "prismatic") j.prismatic = true;
-      else r.fail(jw + ".type", "expected \"revolute\", \"continuous\" or \"prismatic\"");
+      if (type == "revolute" || type == "continuous")
+        j.prismatic = false;
+      else if (type == "prismatic")
+        j.prismatic = true;
+      else
+        r.fail(jw + ".type", "expected \"revolute\", \"continuous\" or \"prismatic\"");
       j.axis = r.vec3(r.member(jj, "axis", jw), jw + ".axis");
       if (!(j.axis.norm() > 1e-12)) r.fail(jw + ".axis", "zero axis");
       j.axis.normalize();
@@ -110,9 +115,11 @@ std::vector<ik::ChainDescription> load_ik_chains(const std::string& path) {
     if (cj.contains("seed_mid")) {
       const json& s = cj["seed_mid"];
       if (!s.is_array() || s.size() != d.joints.size()) r.fail(cw + ".seed_mid", "expected one number per joint");
-      for (size_t i = 0; i < s.size(); ++i) d.seed_mid.push_back(r.number(s[i], cw + ".seed_mid[" + std::to_string(i) + "]"));
+      for (size_t i = 0; i < s.size(); ++i)
+        d.seed_mid.push_back(r.number(s[i], cw + ".seed_mid[" + std::to_string(i) + "]"));
     }
-    if (cj.contains("targets_file") && cj["targets_file"].is_string()) d.targets_file = cj["targets_file"].get<std::string>();
+    if (cj.contains("targets_file") && cj["targets_file"].is_string())
+      d.targets_file = cj["targets_file"].get<std::string>();
     out.push_back(std::move(d));
   }
   return out;

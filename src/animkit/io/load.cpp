@@ -83,7 +83,8 @@ MarkerTrajectories load_markers(const std::string& path, const std::string& opti
   });
 }
 
-void save_scene(const Scene& scene, const Clip* clip, const std::string& path, const std::string& euler_order, double fps) {
+void save_scene(const Scene& scene, const Clip* clip, const std::string& path, const std::string& euler_order,
+                double fps) {
   const std::string ext = file_extension(path);
   if (ext == ".gltf" || ext == ".glb") return save_gltf(scene, path);
   if (ext == ".bvh") {

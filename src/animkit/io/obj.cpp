@@ -24,14 +24,17 @@ void save_posed_obj(const Scene& scene, const PosedScene& posed, const std::stri
         const Primitive& src = mesh.primitives[pi];
         const bool normals = pp.normals.rows() == pp.positions.rows() && pp.normals.rows() > 0;
         if (!pp.positions.allFinite() || !pp.normals.allFinite())
-          throw InputError(path, "o node" + std::to_string(pm.node), "the posed geometry is not finite (the input's numbers overflow); nothing was written");
+          throw InputError(path, "o node" + std::to_string(pm.node),
+                           "the posed geometry is not finite (the input's numbers overflow); nothing was written");
         for (Eigen::Index v = 0; v < pp.positions.rows(); ++v) {
-          std::snprintf(line, sizeof line, "v %.9g %.9g %.9g\n", pp.positions(v, 0), pp.positions(v, 1), pp.positions(v, 2));
+          std::snprintf(line, sizeof line, "v %.9g %.9g %.9g\n", pp.positions(v, 0), pp.positions(v, 1),
+                        pp.positions(v, 2));
           out << line;
         }
         if (normals)
           for (Eigen::Index v = 0; v < pp.normals.rows(); ++v) {
-            std::snprintf(line, sizeof line, "vn %.6g %.6g %.6g\n", pp.normals(v, 0), pp.normals(v, 1), pp.normals(v, 2));
+            std::snprintf(line, sizeof line, "vn %.6g %.6g %.6g\n", pp.normals(v, 0), pp.normals(v, 1),
+                          pp.normals(v, 2));
             out << line;
           }
         for (size_t t = 0; t + 2 < src.indices.size(); t += 3) {
@@ -95,7 +98,8 @@ ObjMesh parse_obj(const char* data, size_t size, const std::string& name) {
     ++line_no;
     // A trailing backslash continues a statement on the next line.
     std::string joined;
-    while (!line.empty() && (line.back() == '\\' || (line.size() > 1 && line.back() == '\r' && line[line.size() - 2] == '\\'))) {
+    while (!line.empty() &&
+           (line.back() == '\\' || (line.size() > 1 && line.back() == '\r' && line[line.size() - 2] == '\\'))) {
       joined.append(line.substr(0, line.find_last_of('\\')));
       joined.push_back(' ');
       if (pos >= text.size()) {
@@ -124,7 +128,8 @@ ObjMesh parse_obj(const char* data, size_t size, const std::string& name) {
         const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
         if (r.ec != std::errc() || r.ptr != t.data() + t.size() || !std::isfinite(v))
           fail(quoted(t) + " is not a finite number");
-        if (std::abs(v) > 3.4028234663852886e38) fail(quoted(t) + " is beyond single precision (animkit's limit for coordinates)");
+        if (std::abs(v) > 3.4028234663852886e38)
+          fail(quoted(t) + " is beyond single precision (animkit's limit for coordinates)");
         xyz.push_back(v);
       }
       // An optional w (and vertex colours some tools append) are ignored.
@@ -149,8 +154,8 @@ ObjMesh parse_obj(const char* data, size_t size, const std::string& name) {
         mesh.triangles.push_back(static_cast<uint32_t>(face[k + 1]));
         mesh.triangle_lines.push_back(line_no);
       }
-    } else if (key == "vn" || key == "vt" || key == "vp" || key == "o" || key == "g" || key == "s" ||
-               key == "usemtl" || key == "mtllib" || key == "l" || key == "p") {
+    } else if (key == "vn" || key == "vt" || key == "vp" || key == "o" || key == "g" || key == "s" || key == "usemtl" ||
+               key == "mtllib" || key == "l" || key == "p") {
       continue;
     } else if (!warned) {
       warned = true;
@@ -174,7 +179,8 @@ void save_obj(const ObjMesh& mesh, const std::string& path, const std::string& n
     char line[128];
     for (Eigen::Index v = 0; v < mesh.positions.rows(); ++v) {
       if (!mesh.positions.row(v).allFinite())
-        throw InputError(path, "vertex " + std::to_string(v + 1), "is not finite (the deformation overflows); nothing was written");
+        throw InputError(path, "vertex " + std::to_string(v + 1),
+                         "is not finite (the deformation overflows); nothing was written");
       // 17 significant digits: a double written and read back is the same double.
       std::snprintf(line, sizeof line, "v %.17g %.17g %.17g\n", mesh.positions(v, 0), mesh.positions(v, 1),
                     mesh.positions(v, 2));
@@ -217,7 +223,9 @@ ObjMesh load_obj_cage(const std::string& path) {
 
 ObjMesh load_obj_cage_pose(const std::string& path, const ObjMesh& rest) {
   ObjMesh pose = load_obj(path);
-  with_obj_face_lines(pose, [&] { check_same_cage_topology(rest.positions, cage_faces(rest), pose.positions, cage_faces(pose), path); });
+  with_obj_face_lines(pose, [&] {
+    check_same_cage_topology(rest.positions, cage_faces(rest), pose.positions, cage_faces(pose), path);
+  });
   return pose;
 }
 

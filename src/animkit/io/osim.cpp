@@ -67,7 +67,8 @@ std::string body_of_path(const Context& c, const XmlNode& n) {
   const std::string p = trimmed(n.text);
   if (p == "/ground" || p == "ground") return "ground";
   const std::string prefix = "/bodyset/";
-  if (p.compare(0, prefix.size(), prefix) == 0 && p.size() > prefix.size() && p.find('/', prefix.size()) == std::string::npos)
+  if (p.compare(0, prefix.size(), prefix) == 0 && p.size() > prefix.size() &&
+      p.find('/', prefix.size()) == std::string::npos)
     return p.substr(prefix.size());
   c.fail(n, "frame path \"" + p + "\" is not /ground or /bodyset/BODY");
 }
@@ -171,9 +172,12 @@ Eigen::Isometry3d default_motion(const Context& c, const XmlNode& joint) {
     for (const XmlNode& k : ax.children)
       if (k.name != "coordinates" && k.name != "axis") fn = &k;
     const double value = fn ? function_value(c, *fn, x) : 0.0;
-    if (an->compare(0, 8, "rotation") == 0) r = r * Eigen::AngleAxisd(value, axis.normalized());
-    else if (an->compare(0, 11, "translation") == 0) t += value * axis.normalized();
-    else c.fail(ax, "axis name \"" + *an + "\" is neither rotationN nor translationN");
+    if (an->compare(0, 8, "rotation") == 0)
+      r = r * Eigen::AngleAxisd(value, axis.normalized());
+    else if (an->compare(0, 11, "translation") == 0)
+      t += value * axis.normalized();
+    else
+      c.fail(ax, "axis name \"" + *an + "\" is neither rotationN nor translationN");
   }
   X.translation() = t;
   X.linear() = r.toRotationMatrix();
@@ -236,7 +240,8 @@ OsimModel load_osim(const std::string& path) {
   return parse_osim(reinterpret_cast<const char*>(bytes.data()), bytes.size(), path);
 }
 
-std::vector<std::pair<std::string, double>> parse_osim_marker_weights(const char* text, size_t size, const std::string& file) {
+std::vector<std::pair<std::string, double>> parse_osim_marker_weights(const char* text, size_t size,
+                                                                      const std::string& file) {
   const Context c{file};
   const XmlNode doc = parse_xml(text, size, file);
   std::vector<std::pair<std::string, double>> out;
@@ -273,16 +278,19 @@ Scene osim_to_scene(const OsimModel& model, const std::string& file) {
   // Each body's joint (the one that has it as child).
   std::map<std::string, const OsimJoint*> joint_of;
   for (const OsimJoint& j : model.joints) {
-    if (j.child_body == "ground") throw InputError(file, "line " + std::to_string(j.line), "joint " + j.name + " has the ground as its child");
+    if (j.child_body == "ground")
+      throw InputError(file, "line " + std::to_string(j.line), "joint " + j.name + " has the ground as its child");
     if (!joint_of.emplace(j.child_body, &j).second)
-      throw InputError(file, "line " + std::to_string(j.line), "body " + j.child_body + " is the child of two joints (closed loops are not supported)");
+      throw InputError(file, "line " + std::to_string(j.line),
+                       "body " + j.child_body + " is the child of two joints (closed loops are not supported)");
   }
   std::map<std::string, int> known;
   for (const std::string& b : model.bodies) known[b] = 0;
   for (const OsimJoint& j : model.joints)
     for (const std::string* b : {&j.parent_body, &j.child_body})
       if (*b != "ground" && !known.count(*b))
-        throw InputError(file, "line " + std::to_string(j.line), "joint " + j.name + " names body \"" + *b + "\", which the BodySet lacks");
+        throw InputError(file, "line " + std::to_string(j.line),
+                         "joint " + j.name + " names body \"" + *b + "\", which the BodySet lacks");
   Scene scene;
   scene.source = file;
   scene.format = "OpenSim model (.osim)";
@@ -314,13 +322,15 @@ Scene osim_to_scene(const OsimModel& model, const std::string& file) {
   if (queue.size() != model.joints.size())
     for (const OsimJoint& j : model.joints)
       if (!index.count(j.child_body))
-        throw InputError(file, "line " + std::to_string(j.line), "joint " + j.name + " does not connect body " + j.child_body + " to the ground");
+        throw InputError(file, "line " + std::to_string(j.line),
+                         "joint " + j.name + " does not connect body " + j.child_body + " to the ground");
   if (scene.nodes.empty()) throw InputError(file, "JointSet", "no joint connects a body to the ground");
   scene.build_skeleton();  // parents first: joint i is node i
   return scene;
 }
 
-std::vector<OsimMarkerPlacement> osim_marker_placements(const OsimModel& model, const Skeleton& sk, const std::string& file) {
+std::vector<OsimMarkerPlacement> osim_marker_placements(const OsimModel& model, const Skeleton& sk,
+                                                        const std::string& file) {
   std::map<std::string, const OsimJoint*> joint_of;
   for (const OsimJoint& j : model.joints) joint_of[j.child_body] = &j;
   std::vector<OsimMarkerPlacement> out;

@@ -72,7 +72,9 @@ class Lines {
 
 MarkerTrajectories parse_trc(const char* text, size_t size, const std::string& name) {
   Lines lines(text, size);
-  auto fail = [&](int line, const std::string& what) -> void { throw InputError(name, "line " + std::to_string(line), what); };
+  auto fail = [&](int line, const std::string& what) -> void {
+    throw InputError(name, "line " + std::to_string(line), what);
+  };
   std::string_view l;
   std::vector<std::string_view> cells, keys;
   if (!lines.next(&l) || l.rfind("PathFileType", 0) != 0) fail(1, "not a TRC file (expected \"PathFileType\" first)");
@@ -85,10 +87,14 @@ MarkerTrajectories parse_trc(const char* text, size_t size, const std::string& n
   for (size_t k = 0; k < keys.size() && k < cells.size(); ++k) {
     const std::string_view key = trim(keys[k]);
     double v;
-    if (key == "DataRate" && number(cells[k], &v)) rate = v;
-    else if (key == "NumFrames" && number(cells[k], &v)) frames_declared = v;
-    else if (key == "NumMarkers" && number(cells[k], &v)) markers_declared = v;
-    else if (key == "Units") units = std::string(trim(cells[k]));
+    if (key == "DataRate" && number(cells[k], &v))
+      rate = v;
+    else if (key == "NumFrames" && number(cells[k], &v))
+      frames_declared = v;
+    else if (key == "NumMarkers" && number(cells[k], &v))
+      markers_declared = v;
+    else if (key == "Units")
+      units = std::string(trim(cells[k]));
   }
   if (!(rate > 0)) fail(3, "DataRate must be a positive number");
   const double unit = metres_per_unit(units);
@@ -134,7 +140,8 @@ MarkerTrajectories parse_trc(const char* text, size_t size, const std::string& n
     // Cells beyond the markers must be empty (trailing tabs are common).
     for (size_t k = 2 + 3 * static_cast<size_t>(nm); k < cells.size(); ++k)
       if (!trim(cells[k]).empty())
-        fail(lines.number(), "more values than the " + std::to_string(nm) + " markers named on line 4 (column " + std::to_string(k + 1) + ")");
+        fail(lines.number(), "more values than the " + std::to_string(nm) + " markers named on line 4 (column " +
+                                 std::to_string(k + 1) + ")");
     for (int i = 0; i < nm; ++i) {
       double xyz[3];
       int present = 0;
@@ -142,7 +149,8 @@ MarkerTrajectories parse_trc(const char* text, size_t size, const std::string& n
         const size_t k = 2 + 3 * static_cast<size_t>(i) + c;
         if (k < cells.size() && !trim(cells[k]).empty()) {
           if (!number(cells[k], &xyz[c]))
-            fail(lines.number(), "column " + std::to_string(k + 1) + " (" + m.names[i] + ") \"" + std::string(trim(cells[k])) + "\" is not a finite number");
+            fail(lines.number(), "column " + std::to_string(k + 1) + " (" + m.names[i] + ") \"" +
+                                     std::string(trim(cells[k])) + "\" is not a finite number");
           ++present;
         }
       }
@@ -155,7 +163,8 @@ MarkerTrajectories parse_trc(const char* text, size_t size, const std::string& n
     ++frames;
   }
   if (frames_declared >= 0 && frames_declared != static_cast<double>(frames))
-    warn(name + ": NumFrames " + format_count(frames_declared) + " but " + std::to_string(frames) + " frame lines follow; using " + std::to_string(frames));
+    warn(name + ": NumFrames " + format_count(frames_declared) + " but " + std::to_string(frames) +
+         " frame lines follow; using " + std::to_string(frames));
   m.first_frame = first_frame < 0 ? 1 : first_frame;
   m.positions.resize(frames, 3 * nm);
   m.valid.resize(frames, nm);
@@ -176,13 +185,14 @@ std::string format_trc(const MarkerTrajectories& m, const std::string& file_name
   std::string out = "PathFileType\t4\t(X/Y/Z)\t" + file_name + "\n";
   out += "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n";
   char buf[128];
-  std::snprintf(buf, sizeof buf, "%.6g\t%.6g\t%d\t%d\tmm\t%.6g\t%d\t%d\n", m.rate, m.rate, m.frame_count(), m.marker_count(), m.rate,
-                m.first_frame, m.frame_count());
+  std::snprintf(buf, sizeof buf, "%.6g\t%.6g\t%d\t%d\tmm\t%.6g\t%d\t%d\n", m.rate, m.rate, m.frame_count(),
+                m.marker_count(), m.rate, m.first_frame, m.frame_count());
   out += buf;
   out += "Frame#\tTime";
   for (const std::string& n : m.names) out += "\t" + n + "\t\t";
   out += "\n\t";
-  for (int i = 1; i <= m.marker_count(); ++i) out += "\tX" + std::to_string(i) + "\tY" + std::to_string(i) + "\tZ" + std::to_string(i);
+  for (int i = 1; i <= m.marker_count(); ++i)
+    out += "\tX" + std::to_string(i) + "\tY" + std::to_string(i) + "\tZ" + std::to_string(i);
   out += "\n\n";
   for (int f = 0; f < m.frame_count(); ++f) {
     std::snprintf(buf, sizeof buf, "%d\t%.6f", m.first_frame + f, f / m.rate);
@@ -192,8 +202,8 @@ std::string format_trc(const MarkerTrajectories& m, const std::string& file_name
         out += "\t\t\t";
         continue;
       }
-      std::snprintf(buf, sizeof buf, "\t%.6f\t%.6f\t%.6f", m.positions(f, 3 * i) * 1000, m.positions(f, 3 * i + 1) * 1000,
-                    m.positions(f, 3 * i + 2) * 1000);
+      std::snprintf(buf, sizeof buf, "\t%.6f\t%.6f\t%.6f", m.positions(f, 3 * i) * 1000,
+                    m.positions(f, 3 * i + 1) * 1000, m.positions(f, 3 * i + 2) * 1000);
       out += buf;
     }
     out += "\n";

@@ -39,7 +39,9 @@ class XmlParser {
   }
 
  private:
-  [[noreturn]] void fail(const std::string& what) const { throw InputError(file_, "line " + std::to_string(line_), what); }
+  [[noreturn]] void fail(const std::string& what) const {
+    throw InputError(file_, "line " + std::to_string(line_), what);
+  }
 
   bool starts(const char* s) const {
     const size_t n = std::strlen(s);
@@ -63,20 +65,26 @@ class XmlParser {
   void skip_misc() {
     for (;;) {
       skip_space();
-      if (starts("<!--")) skip_past("-->", "comment");
-      else if (starts("<?")) skip_past("?>", "processing instruction");
-      else if (starts("<!DOCTYPE")) skip_past(">", "DOCTYPE");
-      else return;
+      if (starts("<!--"))
+        skip_past("-->", "comment");
+      else if (starts("<?"))
+        skip_past("?>", "processing instruction");
+      else if (starts("<!DOCTYPE"))
+        skip_past(">", "DOCTYPE");
+      else
+        return;
     }
   }
   static bool name_char(char c) {
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' || c == '.' || c == ':' ||
-           static_cast<unsigned char>(c) >= 0x80;
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' ||
+           c == '.' || c == ':' || static_cast<unsigned char>(c) >= 0x80;
   }
   std::string name() {
     const char* b = p_;
     while (p_ < end_ && name_char(*p_)) ++p_;
-    if (p_ == b) fail(p_ < end_ ? std::string("expected a name, found '") + *p_ + "'" : "expected a name, found the end of the file");
+    if (p_ == b)
+      fail(p_ < end_ ? std::string("expected a name, found '") + *p_ + "'"
+                     : "expected a name, found the end of the file");
     return std::string(b, p_);
   }
   // Appends the character data up to `stop`, resolving references.
@@ -110,7 +118,10 @@ class XmlParser {
       const bool hex = r[1] == 'x';
       for (size_t k = hex ? 2 : 1; k < r.size(); ++k) {
         const char c = r[k];
-        const int d = c >= '0' && c <= '9' ? c - '0' : hex && c >= 'a' && c <= 'f' ? c - 'a' + 10 : hex && c >= 'A' && c <= 'F' ? c - 'A' + 10 : -1;
+        const int d = c >= '0' && c <= '9'          ? c - '0'
+                      : hex && c >= 'a' && c <= 'f' ? c - 'a' + 10
+                      : hex && c >= 'A' && c <= 'F' ? c - 'A' + 10
+                                                    : -1;
         if (d < 0) fail("bad character reference &" + std::string(r) + ";");
         code = code * (hex ? 16 : 10) + static_cast<unsigned long>(d);
         if (code > 0x10FFFF) fail("character reference &" + std::string(r) + "; is beyond Unicode");
@@ -122,10 +133,13 @@ class XmlParser {
   }
   static std::string utf8(unsigned long c) {
     std::string s;
-    if (c < 0x80) s += static_cast<char>(c);
-    else if (c < 0x800) s += static_cast<char>(0xC0 | (c >> 6)), s += static_cast<char>(0x80 | (c & 0x3F));
+    if (c < 0x80)
+      s += static_cast<char>(c);
+    else if (c < 0x800)
+      s += static_cast<char>(0xC0 | (c >> 6)), s += static_cast<char>(0x80 | (c & 0x3F));
     else if (c < 0x10000)
-      s += static_cast<char>(0xE0 | (c >> 12)), s += static_cast<char>(0x80 | ((c >> 6) & 0x3F)), s += static_cast<char>(0x80 | (c & 0x3F));
+      s += static_cast<char>(0xE0 | (c >> 12)), s += static_cast<char>(0x80 | ((c >> 6) & 0x3F)),
+          s += static_cast<char>(0x80 | (c & 0x3F));
     else
       s += static_cast<char>(0xF0 | (c >> 18)), s += static_cast<char>(0x80 | ((c >> 12) & 0x3F)),
           s += static_cast<char>(0x80 | ((c >> 6) & 0x3F)), s += static_cast<char>(0x80 | (c & 0x3F));
@@ -156,7 +170,8 @@ class XmlParser {
       if (p_ >= end_ || *p_ != '=') fail("attribute " + key + " of <" + node.name + "> has no value");
       advance();
       skip_space();
-      if (p_ >= end_ || (*p_ != '"' && *p_ != '\'')) fail("attribute " + key + " of <" + node.name + ">: the value must be quoted");
+      if (p_ >= end_ || (*p_ != '"' && *p_ != '\''))
+        fail("attribute " + key + " of <" + node.name + ">: the value must be quoted");
       const char q = *p_;
       advance();
       std::string value;

@@ -14,7 +14,7 @@ struct XmlNode {
   std::vector<std::pair<std::string, std::string>> attributes;
   std::string text;  ///< the element's character data, concatenated, entities resolved
   std::vector<XmlNode> children;
-  int line = 0;      ///< where the start tag is
+  int line = 0;  ///< where the start tag is
 
   /// First child named `n`, or nullptr.
   const XmlNode* child(std::string_view n) const;

@@ -79,7 +79,8 @@ struct WindowSetup {
 // `held_front` and the last `held_back` frames fixed (already refined by a neighbouring window:
 // their poses carry the continuity across the boundary). Returns false (and changes nothing)
 // if the solve failed or left a non-finite value: never a NaN out of the solver.
-bool solve_window(const WindowSetup& w, int begin, int end, int held_front, int held_back, std::vector<Eigen::VectorXd>& configurations) {
+bool solve_window(const WindowSetup& w, int begin, int end, int held_front, int held_back,
+                  std::vector<Eigen::VectorXd>& configurations) {
   const ik::Model& model = w.model;
   const SmootherOptions& o = w.o;
   const int nm = static_cast<int>(w.set.markers.size());
@@ -96,8 +97,8 @@ bool solve_window(const WindowSetup& w, int begin, int end, int held_front, int 
       if (w.columns[i] < 0 || !w.m.valid(f, w.columns[i]) || w.set.markers[i].weight <= 0) continue;
       const std::vector<int>& chain = w.chains[w.set.markers[i].joint];
       if (model.joints[chain[0]].type != ik::JointType::Free) continue;
-      detail::add_marker_residual(problem, model, chain, w.m.at(f, w.columns[i]), p, offsets[i].data(), w.set.markers[i].weight,
-                                  o.robust_scale);
+      detail::add_marker_residual(problem, model, chain, w.m.at(f, w.columns[i]), p, offsets[i].data(),
+                                  w.set.markers[i].weight, o.robust_scale);
     }
   }
   for (int i = 0; i < nm; ++i)
@@ -110,18 +111,22 @@ bool solve_window(const WindowSetup& w, int begin, int end, int held_front, int 
       if (!problem.HasParameterBlock(q)) continue;
       problem.SetManifold(q, new ceres::EigenQuaternionManifold);
       const auto& t = tracked[k].quats[j];
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Stay, 3, 4>(new Stay{Eigen::Quaterniond(t[3], t[0], t[1], t[2]), w.w_stay}),
-                               nullptr, q);
-      if (k >= 2 && problem.HasParameterBlock(pose[k - 1].quats[j].data()) && problem.HasParameterBlock(pose[k - 2].quats[j].data()))
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<AngularAcceleration, 3, 4, 4, 4>(new AngularAcceleration{w.w_ang}),
-                                 nullptr, pose[k - 2].quats[j].data(), pose[k - 1].quats[j].data(), q);
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<Stay, 3, 4>(new Stay{Eigen::Quaterniond(t[3], t[0], t[1], t[2]), w.w_stay}),
+          nullptr, q);
+      if (k >= 2 && problem.HasParameterBlock(pose[k - 1].quats[j].data()) &&
+          problem.HasParameterBlock(pose[k - 2].quats[j].data()))
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<AngularAcceleration, 3, 4, 4, 4>(new AngularAcceleration{w.w_ang}), nullptr,
+            pose[k - 2].quats[j].data(), pose[k - 1].quats[j].data(), q);
     }
   }
   for (int k = 2; k < end - begin; ++k)
     if (problem.HasParameterBlock(pose[k].root_t.data()) && problem.HasParameterBlock(pose[k - 1].root_t.data()) &&
         problem.HasParameterBlock(pose[k - 2].root_t.data()))
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<LinearAcceleration, 3, 3, 3, 3>(new LinearAcceleration{w.w_lin}), nullptr,
-                               pose[k - 2].root_t.data(), pose[k - 1].root_t.data(), pose[k].root_t.data());
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<LinearAcceleration, 3, 3, 3, 3>(new LinearAcceleration{w.w_lin}), nullptr,
+          pose[k - 2].root_t.data(), pose[k - 1].root_t.data(), pose[k].root_t.data());
   auto hold = [&](int k) {
     if (problem.HasParameterBlock(pose[k].root_t.data())) problem.SetParameterBlockConstant(pose[k].root_t.data());
     for (auto& q : pose[k].quats)
@@ -149,8 +154,8 @@ bool solve_window(const WindowSetup& w, int begin, int end, int held_front, int 
 
 // The windows of frames [first, last) in order, each holding the previous one's last two
 // frames; `done` counts the frames finished.
-int solve_chain(const WindowSetup& w, int first, int last, std::vector<Eigen::VectorXd>& configurations, std::atomic<int>& done,
-                const std::function<void()>& after_window) {
+int solve_chain(const WindowSetup& w, int first, int last, std::vector<Eigen::VectorXd>& configurations,
+                std::atomic<int>& done, const std::function<void()>& after_window) {
   int windows = 0;
   for (int begin = first; begin < last;) {
     const int end = std::min(last, begin + w.o.window);
@@ -168,21 +173,29 @@ int solve_chain(const WindowSetup& w, int first, int last, std::vector<Eigen::Ve
 
 }  // namespace
 
-void smooth_take(Tracker& tracker, const MarkerTrajectories& m, TakeResult& take, const SmootherOptions& o, SmootherReport* report,
-                 const std::function<void(int)>& progress) {
+void smooth_take(Tracker& tracker, const MarkerTrajectories& m, TakeResult& take, const SmootherOptions& o,
+                 SmootherReport* report, const std::function<void(int)>& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   const ik::Model& model = tracker.model();
-  if (!detail::free_and_ball_only(model)) throw InputError("", "smooth_take", "the model has joints other than a free root and balls");
+  if (!detail::free_and_ball_only(model))
+    throw InputError("", "smooth_take", "the model has joints other than a free root and balls");
   const int nf = m.frame_count();
-  if (static_cast<int>(take.configurations.size()) != nf) throw InputError("", "smooth_take", "the take does not match the markers");
+  if (static_cast<int>(take.configurations.size()) != nf)
+    throw InputError("", "smooth_take", "the take does not match the markers");
   if (!(o.marker_sigma > 0 && o.angular_accel_sigma > 0 && o.root_accel_sigma > 0 && o.stay_sigma > 0 && o.window >= 6))
     throw InputError("", "smooth_take", "sigmas must be positive and the window at least 6 frames");
   const std::vector<std::vector<int>> chains = detail::root_chains(model);
   // Residuals in units of the marker noise: an acceleration of one sigma weighs as a marker
   // residual of one marker_sigma. Per-frame accelerations: sigma / rate².
   const double dt2 = 1.0 / (m.rate * m.rate);
-  const WindowSetup w{model, tracker.marker_set(), tracker.columns(), m, chains, o,
-                      o.marker_sigma / (o.angular_accel_sigma * dt2), o.marker_sigma / (o.root_accel_sigma * dt2),
+  const WindowSetup w{model,
+                      tracker.marker_set(),
+                      tracker.columns(),
+                      m,
+                      chains,
+                      o,
+                      o.marker_sigma / (o.angular_accel_sigma * dt2),
+                      o.marker_sigma / (o.root_accel_sigma * dt2),
                       o.marker_sigma / o.stay_sigma};
   SmootherReport rep;
   auto mean_frame_rms = [&] {

@@ -39,11 +39,13 @@ struct ScalePrior {
 std::vector<int> calibration_frames(const MarkerTrajectories& m, const CalibrationOptions& o) {
   const int nf = m.frame_count();
   int first = std::clamp(o.first_frame, 0, std::max(0, nf - 1));
-  int last = o.last_frame < 0 ? std::min(nf - 1, first + static_cast<int>(std::round(m.rate)) - 1) : std::min(o.last_frame, nf - 1);
+  int last = o.last_frame < 0 ? std::min(nf - 1, first + static_cast<int>(std::round(m.rate)) - 1)
+                              : std::min(o.last_frame, nf - 1);
   if (last < first) throw InputError("", "--calibrate", "the frame range is empty");
   const int count = std::min(o.max_frames, last - first + 1);
   std::vector<int> frames;
-  for (int k = 0; k < count; ++k) frames.push_back(first + static_cast<int>(std::llround(double(k) * (last - first) / std::max(1, count - 1))));
+  for (int k = 0; k < count; ++k)
+    frames.push_back(first + static_cast<int>(std::llround(double(k) * (last - first) / std::max(1, count - 1))));
   frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
   return frames;
 }
@@ -51,21 +53,23 @@ std::vector<int> calibration_frames(const MarkerTrajectories& m, const Calibrati
 }  // namespace
 
 Skeleton scale_bones(const Skeleton& skeleton, const std::vector<double>& scales) {
-  if (static_cast<int>(scales.size()) != skeleton.size()) throw std::invalid_argument("scale_bones: one scale per joint");
+  if (static_cast<int>(scales.size()) != skeleton.size())
+    throw std::invalid_argument("scale_bones: one scale per joint");
   Skeleton out = skeleton;
   for (int j = 0; j < out.size(); ++j)
     if (out.parents[j] >= 0) out.rest[j].translation *= static_cast<float>(scales[out.parents[j]]);
   return out;
 }
 
-MarkerSet calibrate_markers(const Skeleton& sk, const MarkerSet& input, const std::vector<int>& columns, const MarkerTrajectories& m,
-                            const CalibrationOptions& o, CalibrationReport* report) {
-  if (o.bone_scales) throw std::invalid_argument("calibrate_markers: bone scales need calibrate(), which returns the scaled skeleton");
+MarkerSet calibrate_markers(const Skeleton& sk, const MarkerSet& input, const std::vector<int>& columns,
+                            const MarkerTrajectories& m, const CalibrationOptions& o, CalibrationReport* report) {
+  if (o.bone_scales)
+    throw std::invalid_argument("calibrate_markers: bone scales need calibrate(), which returns the scaled skeleton");
   return calibrate(sk, input, columns, m, o, report).set;
 }
 
-Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vector<int>& columns, const MarkerTrajectories& m,
-                      const CalibrationOptions& o, CalibrationReport* report) {
+Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vector<int>& columns,
+                      const MarkerTrajectories& m, const CalibrationOptions& o, CalibrationReport* report) {
   const std::vector<int> frames = calibration_frames(m, o);
   MarkerSet set = input;
   std::vector<char> free_offset(set.markers.size());
@@ -81,7 +85,8 @@ Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vec
       set.markers[i].offset = *set.markers[i].guess;
     } else if (!set.markers[i].offset) {
       const int c = first_child[set.markers[i].joint];
-      set.markers[i].offset = c >= 0 ? Eigen::Vector3d(0.5 * sk.rest[c].translation.cast<double>()) : Eigen::Vector3d::Zero();
+      set.markers[i].offset =
+          c >= 0 ? Eigen::Vector3d(0.5 * sk.rest[c].translation.cast<double>()) : Eigen::Vector3d::Zero();
     }
   }
   const int nm = static_cast<int>(set.markers.size());
@@ -115,7 +120,8 @@ Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vec
   ik::Problem empty;
   for (int round = 0; round < o.alternations; ++round) {
     Tracker tracker(sk, set, columns, to);
-    for (size_t k = 0; k < frames.size(); ++k) tracker.solve_frame(m, frames[k], q[k], /*first=*/round == 0 && k == 0 ? true : q[k].size() == 0);
+    for (size_t k = 0; k < frames.size(); ++k)
+      tracker.solve_frame(m, frames[k], q[k], /*first=*/round == 0 && k == 0 ? true : q[k].size() == 0);
     const ik::Model& model = tracker.model();
     ws.prepare(model, empty);
     std::vector<Eigen::Vector3d> sum(nm, Eigen::Vector3d::Zero());
@@ -132,8 +138,10 @@ Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vec
     // With a placement prior the closed form is the prior-weighted mean.
     for (int i = 0; i < nm; ++i) {
       if (!free_offset[i]) continue;
-      if (prior_of(i)) set.markers[i].offset = (sum[i] + prior_lambda[i] * prior_centre[i]) / (seen[i] + prior_lambda[i]);
-      else if (seen[i]) set.markers[i].offset = sum[i] / seen[i];
+      if (prior_of(i))
+        set.markers[i].offset = (sum[i] + prior_lambda[i] * prior_centre[i]) / (seen[i] + prior_lambda[i]);
+      else if (seen[i])
+        set.markers[i].offset = sum[i] / seen[i];
     }
   }
 
@@ -166,11 +174,14 @@ Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vec
         longest = std::max(longest, reach[p]);
       }
     for (int i = 0; i < nm; ++i)  // markers in the file that count
-      if (columns[i] >= 0 && set.markers[i].weight > 0) scale_block[set.markers[i].joint] = &scale[set.markers[i].joint];
+      if (columns[i] >= 0 && set.markers[i].weight > 0)
+        scale_block[set.markers[i].joint] = &scale[set.markers[i].joint];
     for (int j = 0; j < nj; ++j) {  // parents first
       if (scale_block[j]) continue;
-      if (reach[j] >= 0.15 * longest) scale_block[j] = &scale[j];
-      else if (model.joints[j].parent >= 0) scale_block[j] = scale_block[model.joints[j].parent];
+      if (reach[j] >= 0.15 * longest)
+        scale_block[j] = &scale[j];
+      else if (model.joints[j].parent >= 0)
+        scale_block[j] = scale_block[model.joints[j].parent];
     }
   }
 
@@ -195,8 +206,9 @@ Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vec
       const std::vector<int>& chain = chains[j];
       if (model.joints[chain[0]].type != ik::JointType::Free) continue;
       std::vector<double*> blocks;
-      const MarkerResidual* f = detail::add_marker_residual(problem, model, chain, m.at(frames[k], columns[i]), pose[k], offsets[i].data(),
-                                                            set.markers[i].weight, o.robust_scale, &blocks, scale_block);
+      const MarkerResidual* f =
+          detail::add_marker_residual(problem, model, chain, m.at(frames[k], columns[i]), pose[k], offsets[i].data(),
+                                      set.markers[i].weight, o.robust_scale, &blocks, scale_block);
       evaluated.emplace_back(f, std::move(blocks));
     }
   }
@@ -206,12 +218,14 @@ Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vec
   for (size_t k = 0; k < frames.size(); ++k)
     for (int j = 0; j < nj; ++j)
       if (problem.HasParameterBlock(pose[k].quats[j].data())) {
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RotationPrior, 3, 4>(new RotationPrior{o.rotation_prior}), nullptr,
-                                 pose[k].quats[j].data());
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<RotationPrior, 3, 4>(new RotationPrior{o.rotation_prior}), nullptr,
+            pose[k].quats[j].data());
         problem.SetManifold(pose[k].quats[j].data(), new ceres::EigenQuaternionManifold);
       }
   for (int i = 0; i < nm; ++i)
-    if (!free_offset[i] && problem.HasParameterBlock(offsets[i].data())) problem.SetParameterBlockConstant(offsets[i].data());
+    if (!free_offset[i] && problem.HasParameterBlock(offsets[i].data()))
+      problem.SetParameterBlockConstant(offsets[i].data());
   for (int i = 0; i < nm; ++i)
     if (prior_of(i) && problem.HasParameterBlock(offsets[i].data()))
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<OffsetPrior, 3, 3>(
@@ -222,9 +236,9 @@ Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vec
   // placement prior: the frames decide wherever they can), and their bounds.
   for (int j = 0; j < nj && o.bone_scales; ++j)
     if (scale_block[j] == &scale[j] && problem.HasParameterBlock(scale_block[j])) {
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ScalePrior, 1, 1>(
-                                   new ScalePrior{marker_sigma / o.scale_sigma}),
-                               nullptr, scale_block[j]);
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<ScalePrior, 1, 1>(new ScalePrior{marker_sigma / o.scale_sigma}), nullptr,
+          scale_block[j]);
       problem.SetParameterLowerBound(scale_block[j], 0, o.min_scale);
       problem.SetParameterUpperBound(scale_block[j], 0, o.max_scale);
     }
@@ -239,8 +253,9 @@ Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vec
 
   // Offsets in the scaled segment's frame: the solve's offset times the segment's scale.
   for (int i = 0; i < nm; ++i)
-    set.markers[i].offset = (o.bone_scales && scale_block[set.markers[i].joint] ? *scale_block[set.markers[i].joint] : 1.0) *
-                            Eigen::Vector3d(offsets[i][0], offsets[i][1], offsets[i][2]);
+    set.markers[i].offset =
+        (o.bone_scales && scale_block[set.markers[i].joint] ? *scale_block[set.markers[i].joint] : 1.0) *
+        Eigen::Vector3d(offsets[i][0], offsets[i][1], offsets[i][2]);
   if (report) {
     report->frames_used = static_cast<int>(frames.size());
     report->rms_before = std::sqrt(before / residuals);
@@ -259,8 +274,8 @@ Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vec
 }
 
 MarkerSet fit_offsets_to_motion(const Skeleton& sk, const MarkerSet& input, const std::vector<int>& columns,
-                                const MarkerTrajectories& m, const Clip& motion, double motion_rate, int first, int last,
-                                const Eigen::Isometry3d& motion_to_markers) {
+                                const MarkerTrajectories& m, const Clip& motion, double motion_rate, int first,
+                                int last, const Eigen::Isometry3d& motion_to_markers) {
   if (!(motion_rate > 0)) throw InputError("", "motion rate", "must be positive");
   first = std::max(first, 0);
   last = std::min(last, m.frame_count() - 1);
@@ -275,7 +290,8 @@ MarkerSet fit_offsets_to_motion(const Skeleton& sk, const MarkerSet& input, cons
   std::vector<Mat4> local(sk.size()), world(sk.size());
   for (int f = first; f <= last; ++f) {
     locals.assign(sk.rest.begin(), sk.rest.end());
-    sample_clip(motion, static_cast<float>(motion.start_time() + f / motion_rate), Extrapolation::Clamp, cursor, locals, weights);
+    sample_clip(motion, static_cast<float>(motion.start_time() + f / motion_rate), Extrapolation::Clamp, cursor, locals,
+                weights);
     local_matrices(locals, local);
     local_to_model(sk.parents, local, world);
     for (size_t i = 0; i < nm; ++i) {

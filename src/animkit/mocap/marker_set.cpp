@@ -36,7 +36,8 @@ MarkerSet parse_marker_set(const std::string& text, const Skeleton& skeleton, co
   for (size_t i = 0; i < arr.size(); ++i) {
     const std::string where = "markers[" + std::to_string(i) + "]";
     const auto& m = arr[i];
-    if (!m.is_object() || !m.contains("name") || !m["name"].is_string() || !m.contains("joint") || !m["joint"].is_string())
+    if (!m.is_object() || !m.contains("name") || !m["name"].is_string() || !m.contains("joint") ||
+        !m["joint"].is_string())
       throw InputError(file, where, "needs string fields \"name\" and \"joint\"");
     MarkerSpec s;
     s.name = m["name"].get<std::string>();
@@ -52,7 +53,8 @@ MarkerSet parse_marker_set(const std::string& text, const Skeleton& skeleton, co
       Eigen::Vector3d v(o[0].get<double>(), o[1].get<double>(), o[2].get<double>());
       if (!v.allFinite()) throw InputError(file, where + "." + key, "must be finite");
       // Squared residuals must stay finite: no marker sits a billion kilometres from its joint.
-      if (v.cwiseAbs().maxCoeff() > 1e12) throw InputError(file, where + "." + key, "is beyond animkit's limit of 1e12 skeleton units");
+      if (v.cwiseAbs().maxCoeff() > 1e12)
+        throw InputError(file, where + "." + key, "is beyond animkit's limit of 1e12 skeleton units");
       (std::string(key) == "offset" ? s.offset : s.guess) = v;
     }
     if (m.contains("weight")) {
@@ -97,8 +99,10 @@ std::vector<int> bind_markers(const MarkerSet& set, const MarkerTrajectories& t,
   for (size_t i = 0; i < set.markers.size(); ++i) {
     const auto it = in_take.find(set.markers[i].name);
     column[i] = it == in_take.end() ? -1 : it->second;
-    if (column[i] >= 0) ++bound;
-    else missing.push_back(set.markers[i].name);
+    if (column[i] >= 0)
+      ++bound;
+    else
+      missing.push_back(set.markers[i].name);
   }
   if (bound == 0) throw InputError(file, "markers", "the marker set names none of the file's markers");
   if (!missing.empty())
@@ -122,7 +126,8 @@ MarkerSet marker_set_from_osim(const OsimModel& model, const Skeleton& skeleton,
   return set;
 }
 
-std::vector<std::string> apply_marker_weights(MarkerSet& set, const std::vector<std::pair<std::string, double>>& weights) {
+std::vector<std::string> apply_marker_weights(MarkerSet& set,
+                                              const std::vector<std::pair<std::string, double>>& weights) {
   std::vector<std::string> unknown;
   double sum = 0;
   int positive = 0;
@@ -131,8 +136,10 @@ std::vector<std::string> apply_marker_weights(MarkerSet& set, const std::vector<
   const double scale = positive ? positive / sum : 1.0;
   for (const auto& [name, w] : weights) {
     const int i = set.find(name);
-    if (i < 0) unknown.push_back(name);
-    else set.markers[i].weight = w * scale;
+    if (i < 0)
+      unknown.push_back(name);
+    else
+      set.markers[i].weight = w * scale;
   }
   return unknown;
 }

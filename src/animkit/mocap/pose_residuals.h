@@ -134,8 +134,10 @@ class MarkerCost final : public ceres::CostFunction {
       const int sb = chain[k].scale;
       if (sb < 0 || !jacobians[2 + n + sb]) continue;
       Eigen::Map<V3> js(jacobians[2 + n + sb]);
-      if (k + 1 < n) js += R_[k] * chain[k + 1].t;
-      else js += rot * offset;
+      if (k + 1 < n)
+        js += R_[k] * chain[k + 1].t;
+      else
+        js += rot * offset;
     }
     return true;
   }
@@ -207,7 +209,8 @@ inline std::vector<std::vector<int>> root_chains(const ik::Model& model) {
 // The distinct scale blocks along a chain, in chain order, and each chain joint's index among
 // them (-1: none). `scales`: empty, or one pointer per model joint (null where its segment has
 // no scale; segments may share one).
-inline std::vector<double*> chain_scales(const std::vector<int>& chain, const std::vector<double*>& scales, std::vector<int>* slot = nullptr) {
+inline std::vector<double*> chain_scales(const std::vector<int>& chain, const std::vector<double*>& scales,
+                                         std::vector<int>* slot = nullptr) {
   std::vector<double*> unique;
   if (slot) slot->assign(chain.size(), -1);
   if (scales.empty()) return unique;
@@ -246,16 +249,18 @@ inline std::vector<double*> marker_blocks(const std::vector<int>& chain, PoseBlo
 // scales of the chain's segments that have one in `scales` (see chain_links); weighted and robust
 // (Cauchy of scale `robust_scale`: a mislabelled marker cannot drag the fit). Returns the
 // residual's functor and its blocks, for evaluating it before or after the solve.
-inline const MarkerResidual* add_marker_residual(ceres::Problem& problem, const ik::Model& model, const std::vector<int>& chain,
-                                                 const Eigen::Vector3d& observed, PoseBlocks& pose, double* offset, double weight,
-                                                 double robust_scale, std::vector<double*>* blocks_out = nullptr,
+inline const MarkerResidual* add_marker_residual(ceres::Problem& problem, const ik::Model& model,
+                                                 const std::vector<int>& chain, const Eigen::Vector3d& observed,
+                                                 PoseBlocks& pose, double* offset, double weight, double robust_scale,
+                                                 std::vector<double*>* blocks_out = nullptr,
                                                  const std::vector<double*>& scales = {}) {
   MarkerResidual f;
   f.chain = chain_links(model, chain, scales);
   f.observed = observed;
   auto* cost = new MarkerCost(std::move(f));
   std::vector<double*> blocks = marker_blocks(chain, pose, offset, scales);
-  problem.AddResidualBlock(cost, new ceres::ScaledLoss(new ceres::CauchyLoss(robust_scale), weight, ceres::TAKE_OWNERSHIP), blocks);
+  problem.AddResidualBlock(
+      cost, new ceres::ScaledLoss(new ceres::CauchyLoss(robust_scale), weight, ceres::TAKE_OWNERSHIP), blocks);
   if (blocks_out) *blocks_out = std::move(blocks);
   return &cost->functor();
 }

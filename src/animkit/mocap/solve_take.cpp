@@ -1,9 +1,11 @@
 #include "animkit/mocap/solve_take.h"
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "animkit/core/error.h"
+#include "animkit/core/json_output.h"
 #include "animkit/core/text.h"
 #include "animkit/mocap/batch_smoother.h"
 #include "animkit/mocap/calibrate.h"
@@ -12,7 +14,9 @@ namespace animkit::mocap {
 
 namespace {
 
-char up_axis(const SolveTakeOptions& o, const MarkerTrajectories& m) { return o.marker_up ? o.marker_up : m.up_axis ? m.up_axis : 'y'; }
+char up_axis(const SolveTakeOptions& o, const MarkerTrajectories& m) {
+  return o.marker_up ? o.marker_up : m.up_axis ? m.up_axis : 'y';
+}
 
 void require_markers(const MarkerTrajectories& m, const std::string& file) {
   if (m.frame_count() == 0 || m.marker_count() == 0) throw InputError(file, "", "no marker data");
@@ -48,7 +52,8 @@ void calibrate_set(SolveTakeInput& in, const SolveTakeOptions& o, const MarkerTr
     const auto [a, b] = *o.calibrate_frames;
     if (a < 0 || b < a) throw InputError("", "--calibrate", "FIRST:LAST needs 0 <= FIRST <= LAST");
     if (a >= markers.frame_count())
-      throw InputError(file, "--calibrate", "first frame past the file's " + std::to_string(markers.frame_count()) + " frames");
+      throw InputError(file, "--calibrate",
+                       "first frame past the file's " + std::to_string(markers.frame_count()) + " frames");
     co.first_frame = a;
     co.last_frame = b;
   } else if (trial) {
@@ -78,8 +83,9 @@ void calibrate_set(SolveTakeInput& in, const SolveTakeOptions& o, const MarkerTr
   // A scale at its bound is the frames failing to measure the segment, not a measurement.
   if (!summary.scales_at_bound.empty()) {
     std::ostringstream msg;
-    msg << file << ": --bone-scales: the scale of " << name_list(summary.scales_at_bound) << " reached its bound (" << co.min_scale
-        << " or " << co.max_scale << "); give the markers' offsets or a --calibration-trial that moves those joints";
+    msg << file << ": --bone-scales: the scale of " << name_list(summary.scales_at_bound) << " reached its bound ("
+        << co.min_scale << " or " << co.max_scale
+        << "); give the markers' offsets or a --calibration-trial that moves those joints";
     warn(msg.str());
   }
   // The scaled bones replace the skeleton's everywhere downstream: the solve, the scene's nodes
@@ -93,8 +99,8 @@ void calibrate_set(SolveTakeInput& in, const SolveTakeOptions& o, const MarkerTr
   }
 }
 
-void summarise(const SolveTakeInput& in, const SolveTakeOptions& o, const MarkerTrajectories& markers, const TakeResult& take,
-               SolveReport& r) {
+void summarise(const SolveTakeInput& in, const SolveTakeOptions& o, const MarkerTrajectories& markers,
+               const TakeResult& take, SolveReport& r) {
   const double mpu = o.metres_per_unit;
   const MarkerSet& set = in.set;
   const int nf = markers.frame_count();
@@ -127,6 +133,18 @@ void summarise(const SolveTakeInput& in, const SolveTakeOptions& o, const Marker
   }
 }
 
+/// Markers whose coordinates overflow the solver's arithmetic leave non-finite errors: an error,
+/// not a report of NaN (the clip itself is checked by the writers).
+void require_finite(const SolveReport& r) {
+  bool ok = std::isfinite(r.mean_rms_error_m) && std::isfinite(r.max_error_m) && std::isfinite(r.calibration.rms_before_m) &&
+            std::isfinite(r.calibration.rms_after_m) && std::isfinite(r.smoothing.mean_rms_before_m) &&
+            std::isfinite(r.smoothing.mean_rms_after_m);
+  for (const MarkerSummary& m : r.markers) ok = ok && std::isfinite(m.mean_error_m) && m.offset.allFinite();
+  for (const auto& [name, s] : r.calibration.bone_scales) ok = ok && std::isfinite(s);
+  if (!ok)
+    throw InputError(r.markers_file, "", "the solve's errors are not finite (the input's numbers overflow); nothing was written");
+}
+
 }  // namespace
 
 SolveTakeResult solve_take(SolveTakeInput in, const SolveTakeOptions& o, const SolveProgress& progress) {
@@ -151,17 +169,25 @@ SolveTakeResult solve_take(SolveTakeInput in, const SolveTakeOptions& o, const S
   const int nf = markers.frame_count();
   TakeOptions take_options;
   take_options.threads = o.threads;
-  out.take = track_take(tracker, markers, [&](int done) { if (progress) progress("solving", done, nf); }, take_options);
+  out.take = track_take(
+      tracker, markers,
+      [&](int done) {
+        if (progress) progress("solving", done, nf);
+      },
+      take_options);
   if (o.smooth) {
     SmootherOptions so = SmootherOptions::for_units(mpu);
     so.robust_scale = to.robust_scale;
     so.threads = o.threads;
     SmootherReport sr;
-    smooth_take(tracker, markers, out.take, so, &sr, [&](int done) { if (progress) progress("smoothing", done, nf); });
+    smooth_take(tracker, markers, out.take, so, &sr, [&](int done) {
+      if (progress) progress("smoothing", done, nf);
+    });
     out.report.smoothing = {true, sr.windows, sr.seconds, sr.rms_before * mpu, sr.rms_after * mpu};
   }
   if (o.fill_markers) out.filled = filled_markers(tracker, out.take, in.markers, in.set, mpu, up);
   summarise(in, o, markers, out.take, out.report);
+  require_finite(out.report);
 
   out.scene = std::move(in.scene);
   out.scene.clips = {out.take.clip};
@@ -174,7 +200,10 @@ std::string solve_report_json(const SolveReport& r, bool per_frame, int indent) 
   nlohmann::ordered_json j;
   if (r.calibration.ran) {
     const CalibrationSummary& c = r.calibration;
-    j["calibration"] = {{"file", c.file}, {"frames", c.frames}, {"rms_before_m", c.rms_before_m}, {"rms_after_m", c.rms_after_m},
+    j["calibration"] = {{"file", c.file},
+                        {"frames", c.frames},
+                        {"rms_before_m", c.rms_before_m},
+                        {"rms_after_m", c.rms_after_m},
                         {"ceres", c.ceres_summary}};
     if (c.fitted_bone_scales) {
       nlohmann::ordered_json scales = nlohmann::ordered_json::object();
@@ -183,8 +212,10 @@ std::string solve_report_json(const SolveReport& r, bool per_frame, int indent) 
     }
   }
   if (r.smoothing.ran)
-    j["smoothing"] = {{"windows", r.smoothing.windows}, {"seconds", r.smoothing.seconds},
-                      {"mean_rms_before_m", r.smoothing.mean_rms_before_m}, {"mean_rms_after_m", r.smoothing.mean_rms_after_m}};
+    j["smoothing"] = {{"windows", r.smoothing.windows},
+                      {"seconds", r.smoothing.seconds},
+                      {"mean_rms_before_m", r.smoothing.mean_rms_before_m},
+                      {"mean_rms_after_m", r.smoothing.mean_rms_after_m}};
   j["markers_file"] = r.markers_file;
   j["skeleton"] = r.skeleton_file;
   j["frames"] = r.frames;
@@ -195,15 +226,19 @@ std::string solve_report_json(const SolveReport& r, bool per_frame, int indent) 
   j["max_error_m_overall"] = r.max_error_m;
   nlohmann::ordered_json markers = nlohmann::ordered_json::array();
   for (const MarkerSummary& m : r.markers)
-    markers.push_back({{"name", m.name}, {"joint", m.joint}, {"mean_error_m", m.mean_error_m}, {"missing_frames", m.missing_frames},
-                       {"frames_worst_over_4cm", m.frames_worst_over_4cm}, {"offset", {m.offset.x(), m.offset.y(), m.offset.z()}}});
+    markers.push_back({{"name", m.name},
+                       {"joint", m.joint},
+                       {"mean_error_m", m.mean_error_m},
+                       {"missing_frames", m.missing_frames},
+                       {"frames_worst_over_4cm", m.frames_worst_over_4cm},
+                       {"offset", {m.offset.x(), m.offset.y(), m.offset.z()}}});
   j["markers"] = markers;
   if (per_frame) {
     j["rms_error_m"] = r.rms_error_m;
     j["max_error_m"] = r.max_error_m_per_frame;
     j["max_error_marker"] = r.max_error_marker;
   }
-  return j.dump(indent, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+  return detail::finite_json_text(j, indent, r.markers_file);
 }
 
 }  // namespace animkit::mocap

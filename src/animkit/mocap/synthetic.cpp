@@ -20,7 +20,8 @@ MarkerSet make_bone_marker_set(const Skeleton& sk, double min_fraction, double r
     const double L = bone.norm();
     if (L < min_fraction * longest) continue;
     const Eigen::Vector3d d = bone / L;
-    const Eigen::Vector3d a = (std::abs(d.x()) < 0.9 ? d.cross(Eigen::Vector3d::UnitX()) : d.cross(Eigen::Vector3d::UnitY())).normalized();
+    const Eigen::Vector3d a =
+        (std::abs(d.x()) < 0.9 ? d.cross(Eigen::Vector3d::UnitX()) : d.cross(Eigen::Vector3d::UnitY())).normalized();
     const Eigen::Vector3d b = d.cross(a);
     for (int k = 0; k < 3; ++k) {
       const double ang = 2 * M_PI * k / 3;
@@ -84,7 +85,8 @@ MarkerTrajectories synthesize_markers(const Skeleton& sk, const Clip& clip, cons
       const bool drop = (o.dropout > 0 && uni(rng) < o.dropout) ||
                         (i == o.gap_marker && f >= o.gap_start && f < o.gap_start + o.gap_frames);
       m.valid(f, i) = !drop;
-      m.positions.block<1, 3>(f, 3 * i) = drop ? Eigen::RowVector3d::Constant(std::nan("")) : Eigen::RowVector3d(p.transpose());
+      m.positions.block<1, 3>(f, 3 * i) =
+          drop ? Eigen::RowVector3d::Constant(std::nan("")) : Eigen::RowVector3d(p.transpose());
     }
   }
   return m;
@@ -96,7 +98,8 @@ Eigen::MatrixXd joint_positions_of(const Skeleton& sk, const Clip& clip, int fra
   ps.cursor.reset(clip);
   for (int f = 0; f < frames; ++f) {
     world_of(sk, clip, static_cast<float>(clip.start_time() + f / rate), ps);
-    for (int j = 0; j < sk.size(); ++j) out.block<1, 3>(f, 3 * j) = ps.world[j].block<3, 1>(0, 3).cast<double>().transpose();
+    for (int j = 0; j < sk.size(); ++j)
+      out.block<1, 3>(f, 3 * j) = ps.world[j].block<3, 1>(0, 3).cast<double>().transpose();
   }
   return out;
 }

@@ -38,7 +38,8 @@ TrackerData::TrackerData(const TrackerModel& m) : problem(m.problem) {
   ws.prepare(m.model, problem);  // FK buffers for predict_markers() before the first solve
 }
 
-Tracker::Tracker(const Skeleton& skeleton, const MarkerSet& set, std::vector<int> columns, const TrackerOptions& options)
+Tracker::Tracker(const Skeleton& skeleton, const MarkerSet& set, std::vector<int> columns,
+                 const TrackerOptions& options)
     : Tracker(std::make_shared<const TrackerModel>(skeleton, set, std::move(columns), options)) {}
 
 Tracker::Tracker(std::shared_ptr<const TrackerModel> model) : shared_(std::move(model)), data_(*shared_) {}
@@ -48,7 +49,8 @@ void Tracker::pose(const Eigen::VectorXd& q, std::vector<Transform>& locals) con
   ik::pose_from_configuration(shared_->model, shared_->skeleton, q, locals);
 }
 
-void predict_markers(const TrackerModel& M, TrackerData& D, const Eigen::VectorXd& q, std::vector<Eigen::Vector3d>& out) {
+void predict_markers(const TrackerModel& M, TrackerData& D, const Eigen::VectorXd& q,
+                     std::vector<Eigen::Vector3d>& out) {
   ik::forward_kinematics(M.model, q, D.ws);
   out.resize(D.problem.effectors.size());
   for (size_t i = 0; i < D.problem.effectors.size(); ++i) out[i] = ik::effector_position(D.ws, D.problem.effectors[i]);
@@ -56,7 +58,8 @@ void predict_markers(const TrackerModel& M, TrackerData& D, const Eigen::VectorX
 
 // Rigid (Kabsch) fit of the rest-pose markers to the observed ones, applied to the root, so the
 // first frame's solve starts near the answer instead of across the room.
-static void align_root(const TrackerModel& M, TrackerData& D, const MarkerTrajectories& m, int frame, Eigen::VectorXd& q) {
+static void align_root(const TrackerModel& M, TrackerData& D, const MarkerTrajectories& m, int frame,
+                       Eigen::VectorXd& q) {
   q = M.model.neutral;
   std::vector<Eigen::Vector3d> pred;
   predict_markers(M, D, q, pred);
@@ -73,7 +76,8 @@ static void align_root(const TrackerModel& M, TrackerData& D, const MarkerTrajec
   co /= n;
   Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
   for (size_t i = 0; i < pred.size(); ++i)
-    if (M.columns[i] >= 0 && m.valid(frame, M.columns[i])) H += (pred[i] - cp) * (m.at(frame, M.columns[i]) - co).transpose();
+    if (M.columns[i] >= 0 && m.valid(frame, M.columns[i]))
+      H += (pred[i] - cp) * (m.at(frame, M.columns[i]) - co).transpose();
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   if (n >= 3) {
     Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -91,8 +95,8 @@ static void align_root(const TrackerModel& M, TrackerData& D, const MarkerTrajec
   q.segment<4>(root.iq + 3) = Eigen::Quaterniond(Ro.transpose() * Rw).normalized().coeffs();
 }
 
-FrameReport solve_frame(const TrackerModel& M, TrackerData& D, const MarkerTrajectories& m, int frame, Eigen::VectorXd& q,
-                        bool first) {
+FrameReport solve_frame(const TrackerModel& M, TrackerData& D, const MarkerTrajectories& m, int frame,
+                        Eigen::VectorXd& q, bool first) {
   FrameReport rep;
   if (first || q.size() != M.model.nq) align_root(M, D, m, frame, q);
   for (size_t i = 0; i < D.problem.effectors.size(); ++i) {
@@ -163,13 +167,15 @@ static void track_range(Tracker& tracker, const MarkerTrajectories& m, int begin
     out.frames[f] = report;
     out.configurations[f] = q;
     for (size_t i = 0; i < nm; ++i)
-      errors(f, static_cast<Eigen::Index>(i)) =
-          report.visible > 0 && tracker.last_visible(i) ? tracker.last_error(i) : std::numeric_limits<double>::quiet_NaN();
+      errors(f, static_cast<Eigen::Index>(i)) = report.visible > 0 && tracker.last_visible(i)
+                                                    ? tracker.last_error(i)
+                                                    : std::numeric_limits<double>::quiet_NaN();
     if (on_frame) on_frame(f);
   }
 }
 
-static void finish_take(const Tracker& tracker, const MarkerTrajectories& m, TakeResult& out, const Eigen::MatrixXd& errors);
+static void finish_take(const Tracker& tracker, const MarkerTrajectories& m, TakeResult& out,
+                        const Eigen::MatrixXd& errors);
 
 TakeResult track_take(Tracker& tracker, const MarkerTrajectories& m, const std::function<void(int)>& progress,
                       const TakeOptions& options) {
@@ -193,7 +199,8 @@ TakeResult track_take(Tracker& tracker, const MarkerTrajectories& m, const std::
   // reports progress (from this thread only).
   parallel_ranges(static_cast<size_t>(threads), threads, 1, [&](size_t b, size_t e) {
     for (size_t c = b; c < e; ++c) {
-      const int first = static_cast<int>(int64_t(nf) * c / threads), last = static_cast<int>(int64_t(nf) * (c + 1) / threads);
+      const int first = static_cast<int>(int64_t(nf) * c / threads),
+                last = static_cast<int>(int64_t(nf) * (c + 1) / threads);
       if (c == 0)
         track_range(tracker, m, first, last, options.lead_in, out, errors, [&](int) {
           reported = std::min(done.fetch_add(1, std::memory_order_relaxed) + 1, nf);
@@ -212,7 +219,8 @@ TakeResult track_take(Tracker& tracker, const MarkerTrajectories& m, const std::
 
 // Per-marker statistics from the frames × markers error matrix (NaN: not visible), and the
 // clip from the configurations.
-static void finish_take(const Tracker& tracker, const MarkerTrajectories& m, TakeResult& out, const Eigen::MatrixXd& errors) {
+static void finish_take(const Tracker& tracker, const MarkerTrajectories& m, TakeResult& out,
+                        const Eigen::MatrixXd& errors) {
   const int nf = m.frame_count();
   const size_t nm = tracker.marker_count();
   out.marker_mean_error.assign(nm, 0.0);
@@ -273,7 +281,8 @@ void refresh_take(Tracker& tracker, const MarkerTrajectories& m, TakeResult& tak
   const int nf = m.frame_count();
   const size_t nm = tracker.marker_count();
   const std::vector<int>& columns = tracker.columns();
-  Eigen::MatrixXd errors = Eigen::MatrixXd::Constant(nf, static_cast<Eigen::Index>(nm), std::numeric_limits<double>::quiet_NaN());
+  Eigen::MatrixXd errors =
+      Eigen::MatrixXd::Constant(nf, static_cast<Eigen::Index>(nm), std::numeric_limits<double>::quiet_NaN());
   std::vector<Eigen::Vector3d> pred;
   for (int f = 0; f < nf; ++f) {
     tracker.predict(take.configurations[f], pred);
@@ -298,8 +307,8 @@ void refresh_take(Tracker& tracker, const MarkerTrajectories& m, TakeResult& tak
   finish_take(tracker, m, take, errors);
 }
 
-MarkerTrajectories filled_markers(Tracker& tracker, const TakeResult& take, const MarkerTrajectories& original, const MarkerSet& set,
-                                  double metres_per_unit, char up) {
+MarkerTrajectories filled_markers(Tracker& tracker, const TakeResult& take, const MarkerTrajectories& original,
+                                  const MarkerSet& set, double metres_per_unit, char up) {
   MarkerTrajectories out;
   out.names.clear();
   for (const MarkerSpec& s : set.markers) out.names.push_back(s.name);

@@ -51,10 +51,11 @@ Mat4 projection_matrix(const Camera& c, float aspect) {
 }
 
 Eigen::Vector3f project_to_pixel(const Camera& camera, int width, int height, const Vec3& p) {
-  const Eigen::Vector4f clip =
-      projection_matrix(camera, float(width) / float(height)) * view_matrix(camera) * Eigen::Vector4f(p.x(), p.y(), p.z(), 1);
+  const Eigen::Vector4f clip = projection_matrix(camera, float(width) / float(height)) * view_matrix(camera) *
+                               Eigen::Vector4f(p.x(), p.y(), p.z(), 1);
   const Eigen::Vector3f ndc = clip.head<3>() / clip.w();
-  return {(ndc.x() * 0.5f + 0.5f) * width, (0.5f - ndc.y() * 0.5f) * height, clip.w() > 0 ? ndc.z() * 0.5f + 0.5f : -1.0f};
+  return {(ndc.x() * 0.5f + 0.5f) * width, (0.5f - ndc.y() * 0.5f) * height,
+          clip.w() > 0 ? ndc.z() * 0.5f + 0.5f : -1.0f};
 }
 
 Camera frame_bounds(const Bounds3& box_in, float aspect, const FramingOptions& o) {
@@ -76,7 +77,8 @@ Camera frame_bounds(const Bounds3& box_in, float aspect, const FramingOptions& o
   // d must satisfy |x| <= tx (d − z) and |y| <= ty (d − z).
   float d = 0, reach = 0;
   for (int i = 0; i < 8; ++i) {
-    const Vec3 c((i & 1) ? box.hi.x() : box.lo.x(), (i & 2) ? box.hi.y() : box.lo.y(), (i & 4) ? box.hi.z() : box.lo.z());
+    const Vec3 c((i & 1) ? box.hi.x() : box.lo.x(), (i & 2) ? box.hi.y() : box.lo.y(),
+                 (i & 4) ? box.hi.z() : box.lo.z());
     const Vec3 r = c - target;
     const float x = r.dot(right), y = r.dot(up), z = r.dot(back);
     d = std::max({d, z + std::abs(x) / tx, z + std::abs(y) / ty});
@@ -113,8 +115,8 @@ Vec3 parse_vec3(const std::string& text, const std::string& where, const std::st
   std::stringstream ss(text);
   Vec3 v;
   char comma1 = 0, comma2 = 0;
-  if (!(ss >> v.x() >> comma1 >> v.y() >> comma2 >> v.z()) || comma1 != ',' || comma2 != ',' || !(ss >> std::ws).eof() ||
-      !v.allFinite())
+  if (!(ss >> v.x() >> comma1 >> v.y() >> comma2 >> v.z()) || comma1 != ',' || comma2 != ',' ||
+      !(ss >> std::ws).eof() || !v.allFinite())
     throw InputError("", where, "expected EX,EY,EZ/TX,TY,TZ[/UX,UY,UZ] (eye/target/up), got \"" + whole + "\"");
   return v;
 }

@@ -42,7 +42,8 @@ void check_output(const std::string& path) {
   if (ext != ".png" && ext != ".gif" && ext != ".mp4")
     throw InputError(path, "--out", "unknown extension \"" + ext + "\": render writes .png, .gif or .mp4");
   if (ext != ".png") {
-    if (const std::string why = ffmpeg_problem(); !why.empty()) throw EnvironmentError(path, "cannot write video: " + why);
+    if (const std::string why = ffmpeg_problem(); !why.empty())
+      throw EnvironmentError(path, "cannot write video: " + why);
   }
   // Created exclusively (never through a link) and removed again.
   std::remove(create_temporary_beside(path).c_str());
@@ -58,8 +59,10 @@ int write_clip_video(const Scene& scene, const Clip* clip, const std::string& pa
 
   const double start = clip ? clip->start_time() : 0.0, length = clip ? clip->duration() : 0.0;
   std::vector<float> times;
-  if (still) times = {o.still_time.value_or(static_cast<float>(start))};
-  else times = frame_times(start, o.duration.value_or(length), o.fps);
+  if (still)
+    times = {o.still_time.value_or(static_cast<float>(start))};
+  else
+    times = frame_times(start, o.duration.value_or(length), o.fps);
 
   // Frame the whole clip (sampled at 30 fps, at most 600 poses) so that stills of one clip share
   // a camera.
@@ -99,8 +102,10 @@ int write_clip_video(const Scene& scene, const Clip* clip, const std::string& pa
     }
     if (o.caption) content.caption = frame_caption(clip ? clip->name : "", int(k) + 1, int(times.size()), times[k]);
     const Image image = renderer.render(content, settings);
-    if (still) save_png(image, path);
-    else video->add_frame(image);
+    if (still)
+      save_png(image, path);
+    else
+      video->add_frame(image);
     if (progress) progress(int(k) + 1, int(times.size()));
   }
   if (video) video->finish();

@@ -123,7 +123,8 @@ void draw_text(Image& image, int x, int y, std::string_view text, Rgb color, int
         for (int col = 0; col < kGlyphWidth; ++col)
           if (g->rows[row] & (1u << (kGlyphWidth - 1 - col)))
             for (int dy = 0; dy < scale; ++dy)
-              for (int dx = 0; dx < scale; ++dx) image.blend(x + col * scale + dx, y + row * scale + dy, color, opacity);
+              for (int dx = 0; dx < scale; ++dx)
+                image.blend(x + col * scale + dx, y + row * scale + dy, color, opacity);
     }
     x += kGlyphAdvance * scale;
   }

@@ -42,14 +42,17 @@ std::vector<uint8_t> encode_png(const Image& image) {
     auto* v = static_cast<std::vector<uint8_t>*>(ctx);
     v->insert(v->end(), static_cast<uint8_t*>(data), static_cast<uint8_t*>(data) + size);
   };
-  if (image.empty() || !stbi_write_png_to_func(sink, &out, image.width, image.height, 3, image.rgb.data(), image.width * 3))
-    throw EnvironmentError("", "png: cannot encode an image of " + std::to_string(image.width) + "x" + std::to_string(image.height));
+  if (image.empty() ||
+      !stbi_write_png_to_func(sink, &out, image.width, image.height, 3, image.rgb.data(), image.width * 3))
+    throw EnvironmentError(
+        "", "png: cannot encode an image of " + std::to_string(image.width) + "x" + std::to_string(image.height));
   return out;
 }
 
 void save_png(const Image& image, const std::string& path) {
   const std::vector<uint8_t> bytes = encode_png(image);
-  write_file_atomic(path, [&](std::ostream& out) { out.write(reinterpret_cast<const char*>(bytes.data()), bytes.size()); });
+  write_file_atomic(path,
+                    [&](std::ostream& out) { out.write(reinterpret_cast<const char*>(bytes.data()), bytes.size()); });
 }
 
 Image load_png(const std::string& path) {

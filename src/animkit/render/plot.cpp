@@ -152,8 +152,10 @@ void layout_panel(const Panel& panel, double x0, double y0, double w, double h, 
       out.push_back(rect(Point2(L + 6, T + 6), Point2(L + 6 + bw, T + 6 + bh), kPaper, 0.85));
       for (size_t i = 0; i < items.size(); ++i) {
         const double y = T + 6 + 9.5 + 13.0 * i;
-        if (kinds[i] == 1) out.push_back(disc(Point2(L + 19, y), 3, items[i].second));
-        else out.push_back(line({Point2(L + 11, y), Point2(L + 27, y)}, items[i].second, kinds[i] == 0 ? 2.0 : 1.5));
+        if (kinds[i] == 1)
+          out.push_back(disc(Point2(L + 19, y), 3, items[i].second));
+        else
+          out.push_back(line({Point2(L + 11, y), Point2(L + 27, y)}, items[i].second, kinds[i] == 0 ? 2.0 : 1.5));
         out.push_back(text(Point2(L + 32, y), items[i].first, kInk));
       }
     }
@@ -220,15 +222,18 @@ double segment_distance(const Point2& p, const Point2& a, const Point2& b) {
 }
 
 /// Anti-aliased polyline: coverage is the max over its segments (no dark beads at joints).
-void raster_polyline(Image& img, const std::vector<Point2>& pts_units, double scale, double width, Rgb color, double opacity) {
+void raster_polyline(Image& img, const std::vector<Point2>& pts_units, double scale, double width, Rgb color,
+                     double opacity) {
   if (pts_units.size() < 2) return;
   std::vector<Point2> pts;
   for (const Point2& p : pts_units) pts.push_back(p * scale);
   const double hw = 0.5 * std::max(width * scale, 1.0);
   double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
-  for (const Point2& p : pts) x0 = std::min(x0, p.x()), y0 = std::min(y0, p.y()), x1 = std::max(x1, p.x()), y1 = std::max(y1, p.y());
+  for (const Point2& p : pts)
+    x0 = std::min(x0, p.x()), y0 = std::min(y0, p.y()), x1 = std::max(x1, p.x()), y1 = std::max(y1, p.y());
   const int bx0 = std::max(0, int(std::floor(x0 - hw - 1))), by0 = std::max(0, int(std::floor(y0 - hw - 1)));
-  const int bx1 = std::min(img.width - 1, int(std::ceil(x1 + hw + 1))), by1 = std::min(img.height - 1, int(std::ceil(y1 + hw + 1)));
+  const int bx1 = std::min(img.width - 1, int(std::ceil(x1 + hw + 1))),
+            by1 = std::min(img.height - 1, int(std::ceil(y1 + hw + 1)));
   if (bx1 < bx0 || by1 < by0) return;
   const int bw = bx1 - bx0 + 1;
   std::vector<float> cov(static_cast<size_t>(bw) * (by1 - by0 + 1), 0.0f);
@@ -266,11 +271,16 @@ void raster_disc(Image& img, const Point2& c_units, double scale, double r_units
 std::string xml_escape(const std::string& s) {
   std::string o;
   for (char c : s) {
-    if (c == '&') o += "&amp;";
-    else if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '"') o += "&quot;";
-    else o += c;
+    if (c == '&')
+      o += "&amp;";
+    else if (c == '<')
+      o += "&lt;";
+    else if (c == '>')
+      o += "&gt;";
+    else if (c == '"')
+      o += "&quot;";
+    else
+      o += c;
   }
   return o;
 }
@@ -292,8 +302,8 @@ std::pair<int, int> figure_size(const Figure& f) {
 std::string to_svg(const Figure& f) {
   const auto [W, H] = figure_size(f);
   std::ostringstream s;
-  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\" viewBox=\"0 0 " << W << ' ' << H
-    << "\" font-family=\"DejaVu Sans Mono, Menlo, Consolas, monospace\" font-size=\"11\">\n";
+  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\" viewBox=\"0 0 " << W
+    << ' ' << H << "\" font-family=\"DejaVu Sans Mono, Menlo, Consolas, monospace\" font-size=\"11\">\n";
   s.setf(std::ios::fixed);
   s.precision(2);
   for (const Prim& p : layout(f)) {
@@ -307,21 +317,25 @@ std::string to_svg(const Figure& f) {
       case Prim::Polyline:
         if (p.pts.size() < 2) break;
         s << "<polyline fill=\"none\" stroke=\"" << css(p.color) << "\" stroke-width=\"" << p.width
-          << "\" stroke-linejoin=\"round\" stroke-linecap=\"round\"" << (p.dashed ? " stroke-dasharray=\"6 4\"" : "") << " points=\"";
+          << "\" stroke-linejoin=\"round\" stroke-linecap=\"round\"" << (p.dashed ? " stroke-dasharray=\"6 4\"" : "")
+          << " points=\"";
         for (const Point2& q : p.pts) s << q.x() << ',' << q.y() << ' ';
         s << "\"/>\n";
         break;
       case Prim::Circle:
-        s << "<circle cx=\"" << p.pts[0].x() << "\" cy=\"" << p.pts[0].y() << "\" r=\"" << p.radius << "\" fill=\"" << css(p.color)
-          << "\"/>\n";
+        s << "<circle cx=\"" << p.pts[0].x() << "\" cy=\"" << p.pts[0].y() << "\" r=\"" << p.radius << "\" fill=\""
+          << css(p.color) << "\"/>\n";
         break;
       case Prim::Square:
-        s << "<rect x=\"" << p.pts[0].x() - p.radius << "\" y=\"" << p.pts[0].y() - p.radius << "\" width=\"" << 2 * p.radius
-          << "\" height=\"" << 2 * p.radius << "\" fill=\"" << css(p.color) << "\"/>\n";
+        s << "<rect x=\"" << p.pts[0].x() - p.radius << "\" y=\"" << p.pts[0].y() - p.radius << "\" width=\""
+          << 2 * p.radius << "\" height=\"" << 2 * p.radius << "\" fill=\"" << css(p.color) << "\"/>\n";
         break;
       case Prim::Text:
-        s << "<text x=\"" << p.pts[0].x() << "\" y=\"" << p.pts[0].y() << "\" dominant-baseline=\"middle\" fill=\"" << css(p.color)
-          << '"' << (p.anchor == 0 ? " text-anchor=\"middle\"" : p.anchor > 0 ? " text-anchor=\"end\"" : "")
+        s << "<text x=\"" << p.pts[0].x() << "\" y=\"" << p.pts[0].y() << "\" dominant-baseline=\"middle\" fill=\""
+          << css(p.color) << '"'
+          << (p.anchor == 0  ? " text-anchor=\"middle\""
+              : p.anchor > 0 ? " text-anchor=\"end\""
+                             : "")
           << (p.bold ? " font-weight=\"bold\" font-size=\"12\"" : "") << '>' << xml_escape(p.text) << "</text>\n";
         break;
     }
@@ -338,7 +352,8 @@ Image rasterize(const Figure& f, int scale) {
     switch (p.kind) {
       case Prim::Rect:
         for (int y = int(p.pts[0].y() * scale); y < int(p.pts[1].y() * scale); ++y)
-          for (int x = int(p.pts[0].x() * scale); x < int(p.pts[1].x() * scale); ++x) img.blend(x, y, p.color, float(p.opacity));
+          for (int x = int(p.pts[0].x() * scale); x < int(p.pts[1].x() * scale); ++x)
+            img.blend(x, y, p.color, float(p.opacity));
         break;
       case Prim::Polyline:
         if (p.dashed)
@@ -347,15 +362,15 @@ Image rasterize(const Figure& f, int scale) {
           raster_polyline(img, p.pts, scale, p.width, p.color, p.opacity);
         break;
       case Prim::Circle:
-      case Prim::Square:
-        raster_disc(img, p.pts[0], scale, p.radius, p.color, p.kind == Prim::Square);
-        break;
+      case Prim::Square: raster_disc(img, p.pts[0], scale, p.radius, p.color, p.kind == Prim::Square); break;
       case Prim::Text: {
         const int fs = std::max(1, scale * (p.bold ? 6 : 5) / 4);  // 7-pixel glyphs ≈ 9-10 SVG units tall
         const int w = text_width(p.text, fs);
         int x = int(std::lround(p.pts[0].x() * scale));
-        if (p.anchor == 0) x -= w / 2;
-        else if (p.anchor > 0) x -= w;
+        if (p.anchor == 0)
+          x -= w / 2;
+        else if (p.anchor > 0)
+          x -= w;
         const int y = int(std::lround(p.pts[0].y() * scale)) - text_height(fs) / 2;
         draw_text(img, x, y, p.text, p.color, fs);
         if (p.bold) draw_text(img, x + 1, y, p.text, p.color, fs);
@@ -394,7 +409,8 @@ std::vector<Point2> sample(const Eigen::VectorXd& grid, const Eigen::MatrixXd& v
 
 /// Short segments through each knot along its slope, a quarter of the shorter neighbouring
 /// interval to each side.
-Segments tangent_segments(const Eigen::VectorXd& t, const Eigen::VectorXd& v, const Eigen::VectorXd& m, const std::string& label) {
+Segments tangent_segments(const Eigen::VectorXd& t, const Eigen::VectorXd& v, const Eigen::VectorXd& m,
+                          const std::string& label) {
   Segments s{label, kTangentInk, {}, 1.5};
   for (Eigen::Index i = 0; i < t.size(); ++i) {
     double h = INFINITY;
@@ -408,7 +424,8 @@ Segments tangent_segments(const Eigen::VectorXd& t, const Eigen::VectorXd& v, co
 
 }  // namespace
 
-Figure interpolant_figure(const Eigen::VectorXd& t, const Eigen::VectorXd& v, const Eigen::VectorXd& hermite_m, int samples) {
+Figure interpolant_figure(const Eigen::VectorXd& t, const Eigen::VectorXd& v, const Eigen::VectorXd& hermite_m,
+                          int samples) {
   curves::validate_knots({t.data(), static_cast<size_t>(t.size())}, 2, "plotted curve");
   if (v.size() != t.size()) throw InputError("", "values", "one value per knot is needed");
   if (hermite_m.size() != t.size()) throw InputError("", "tangents", "one Hermite tangent per knot is needed");
@@ -501,7 +518,8 @@ Figure track_figure(const Scene& scene, const Clip& clip, int node, int samples)
     static const char* names[4][4] = {{"x", "y", "z", ""}, {"x", "y", "z", "w"}, {"x", "y", "z", ""}, {"", "", "", ""}};
     const int path = static_cast<int>(tr.path);
     Panel p;
-    p.title = std::string(to_string(tr.path)) + " (" + to_string(tr.interpolation) + ", " + std::to_string(tr.key_count()) + " keys)";
+    p.title = std::string(to_string(tr.path)) + " (" + to_string(tr.interpolation) + ", " +
+              std::to_string(tr.key_count()) + " keys)";
     if (tr.path == TrackPath::Rotation) p.title += ", quaternion components";
     p.x_label = "time (s)";
     const float lo = std::min(t0, tr.times.front()), hi = std::max(t1, tr.times.back());
@@ -544,7 +562,8 @@ Figure track_figure(const Scene& scene, const Clip& clip, int node, int samples)
     f.panels.push_back(std::move(p));
   }
   if (f.panels.empty())
-    throw InputError(scene.source, "--joint", "no track of clip \"" + clip.name + "\" animates \"" + scene.nodes[node].name + "\"");
+    throw InputError(scene.source, "--joint",
+                     "no track of clip \"" + clip.name + "\" animates \"" + scene.nodes[node].name + "\"");
   return f;
 }
 

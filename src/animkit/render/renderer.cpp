@@ -35,7 +35,8 @@ std::pair<int, int> parse_image_size(const std::string& text, const std::string&
       throw InputError("", where, "expected WIDTHxHEIGHT in pixels (e.g. 640x480), got \"" + text + "\"");
     return std::stol(s);
   };
-  if (x == std::string::npos) throw InputError("", where, "expected WIDTHxHEIGHT in pixels (e.g. 640x480), got \"" + text + "\"");
+  if (x == std::string::npos)
+    throw InputError("", where, "expected WIDTHxHEIGHT in pixels (e.g. 640x480), got \"" + text + "\"");
   const long w = number(text.substr(0, x)), h = number(text.substr(x + 1));
   validate_image_size(static_cast<int>(std::min(w, 100000L)), static_cast<int>(std::min(h, 100000L)), where);
   return {static_cast<int>(w), static_cast<int>(h)};
@@ -254,11 +255,14 @@ std::vector<Vec3> contact_points(const FrameContent& content, const Ground& grou
     if (!p.allFinite() || p.y() - ground.height > reach) return;
     const std::pair<int, int> key{int(std::floor(p.x() / cell)), int(std::floor(p.z() / cell))};
     auto it = lowest.find(key);
-    if (it == lowest.end()) lowest.emplace(key, p);
-    else if (p.y() < it->second.y()) it->second = p;
+    if (it == lowest.end())
+      lowest.emplace(key, p);
+    else if (p.y() < it->second.y())
+      it->second = p;
   };
   for (const MeshView& m : content.meshes)
-    for (size_t i = 0; i + 2 < m.positions.size(); i += 3) consider(Vec3(m.positions[i], m.positions[i + 1], m.positions[i + 2]));
+    for (size_t i = 0; i + 2 < m.positions.size(); i += 3)
+      consider(Vec3(m.positions[i], m.positions[i + 1], m.positions[i + 2]));
   if (content.meshes.empty()) {
     for (const Vec3& j : content.joints) consider(j);
     for (const Bone& b : content.bones)
@@ -333,7 +337,9 @@ struct Renderer::Impl {
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, msaa_color);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, msaa_depth);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-      throw InputError("", "--size", "cannot allocate a " + std::to_string(w) + "x" + std::to_string(h) + " framebuffer (too large for the renderer)");
+      throw InputError("", "--size",
+                       "cannot allocate a " + std::to_string(w) + "x" + std::to_string(h) +
+                           " framebuffer (too large for the renderer)");
     glGenFramebuffers(1, &resolve_fbo);
     glGenRenderbuffers(1, &resolve_color);
     glBindRenderbuffer(GL_RENDERBUFFER, resolve_color);
@@ -341,7 +347,9 @@ struct Renderer::Impl {
     glBindFramebuffer(GL_FRAMEBUFFER, resolve_fbo);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolve_color);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-      throw InputError("", "--size", "cannot allocate a " + std::to_string(w) + "x" + std::to_string(h) + " framebuffer (too large for the renderer)");
+      throw InputError("", "--size",
+                       "cannot allocate a " + std::to_string(w) + "x" + std::to_string(h) +
+                           " framebuffer (too large for the renderer)");
     fbo_w = w, fbo_h = h, fbo_samples = samples;
   }
 
@@ -403,7 +411,9 @@ std::string Renderer::gl_renderer() const {
   return s ? reinterpret_cast<const char*>(s) : "";
 }
 
-Image Renderer::render(const FrameContent& content, const RenderSettings& settings) { return impl_->render(content, settings); }
+Image Renderer::render(const FrameContent& content, const RenderSettings& settings) {
+  return impl_->render(content, settings);
+}
 
 namespace {
 /// Model matrix taking the unit bone (0,0,0)→(0,1,0) onto head→tail.
@@ -489,7 +499,8 @@ Image Renderer::Impl::render(const FrameContent& content, const RenderSettings& 
     ground.set("floor_color", Vec3(0.86f, 0.865f, 0.875f));
     ground.set("line_color", Vec3(0.60f, 0.62f, 0.66f));
     ground.set("contact_count", static_cast<int>(contacts.size()));
-    if (!contacts.empty()) glUniform3fv(ground.at("contacts[0]"), static_cast<GLsizei>(contacts.size()), contacts[0].data());
+    if (!contacts.empty())
+      glUniform3fv(ground.at("contacts[0]"), static_cast<GLsizei>(contacts.size()), contacts[0].data());
     // Depth is not written: the floor is a backdrop, and geometry dipping below it stays visible.
     glDepthMask(GL_FALSE);
     draw_indexed(quad, {}, idx);
@@ -552,23 +563,28 @@ Image Renderer::Impl::render(const FrameContent& content, const RenderSettings& 
     const float len = (b.tail - b.head).norm();
     if (len > 1e-4f * size) shortest = std::min(shortest, len);
   }
-  const float joint_radius = std::min(0.011f * size, std::isfinite(shortest) ? 0.5f * shortest + 0.004f * size : INFINITY);
+  const float joint_radius =
+      std::min(0.011f * size, std::isfinite(shortest) ? 0.5f * shortest + 0.004f * size : INFINITY);
   surface.set("specular", 0.3f);
   surface.set("base_color", Vec3(0.93f, 0.55f, 0.20f));
   const bool many = content.joints.size() > kManyShapes || content.bones.size() > kManyShapes;
   std::vector<float> xyz;
   for (const Bone& b : content.bones) {
     if (!b.head.allFinite() || !b.tail.allFinite() || (b.tail - b.head).norm() <= 1e-4f * size) continue;
-    if (many) xyz.insert(xyz.end(), {b.head.x(), b.head.y(), b.head.z(), b.tail.x(), b.tail.y(), b.tail.z()});
-    else draw_shape(bone, bone_matrix(b.head, b.tail));
+    if (many)
+      xyz.insert(xyz.end(), {b.head.x(), b.head.y(), b.head.z(), b.tail.x(), b.tail.y(), b.tail.z()});
+    else
+      draw_shape(bone, bone_matrix(b.head, b.tail));
   }
   draw_primitives(xyz, GL_LINES);
   surface.set("base_color", Vec3(0.30f, 0.32f, 0.38f));
   xyz.clear();
   for (const Vec3& j : content.joints) {
     if (!j.allFinite()) continue;
-    if (many) xyz.insert(xyz.end(), {j.x(), j.y(), j.z()});
-    else draw_shape(sphere, sphere_matrix(j, joint_radius));
+    if (many)
+      xyz.insert(xyz.end(), {j.x(), j.y(), j.z()});
+    else
+      draw_shape(sphere, sphere_matrix(j, joint_radius));
   }
   draw_primitives(xyz, GL_POINTS);
 
@@ -579,8 +595,10 @@ Image Renderer::Impl::render(const FrameContent& content, const RenderSettings& 
   const bool many_markers = mk.positions.size() > kManyShapes;
   for (size_t i = 0; i < mk.positions.size(); ++i) {
     if (!((i >= mk.valid.size() || mk.valid[i]) && mk.positions[i].allFinite())) continue;
-    if (many_markers) xyz.insert(xyz.end(), {mk.positions[i].x(), mk.positions[i].y(), mk.positions[i].z()});
-    else draw_shape(sphere, sphere_matrix(mk.positions[i], marker_radius));
+    if (many_markers)
+      xyz.insert(xyz.end(), {mk.positions[i].x(), mk.positions[i].y(), mk.positions[i].z()});
+    else
+      draw_shape(sphere, sphere_matrix(mk.positions[i], marker_radius));
   }
   draw_primitives(xyz, GL_POINTS);
   if (!mk.solved.empty()) {

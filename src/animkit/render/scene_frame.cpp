@@ -36,7 +36,8 @@ FrameContent scene_frame(const Scene& scene, const PosedScene& posed, const Scen
         if (prim.indices.empty() || pp.positions.rows() == 0) continue;
         MeshView v;
         v.positions = {pp.positions.data(), static_cast<size_t>(pp.positions.size())};
-        if (pp.normals.rows() == pp.positions.rows()) v.normals = {pp.normals.data(), static_cast<size_t>(pp.normals.size())};
+        if (pp.normals.rows() == pp.positions.rows())
+          v.normals = {pp.normals.data(), static_cast<size_t>(pp.normals.size())};
         v.indices = prim.indices;
         v.edges_only = cage;
         f.meshes.push_back(v);
@@ -69,21 +70,25 @@ Bounds3 animation_bounds(const Scene& scene, const Clip* clip, std::span<const f
     pose_scene(scene, clip, t, po, ws, posed);
     const FrameContent f = scene_frame(scene, posed, options);
     for (const MeshView& m : f.meshes)
-      for (size_t i = 0; i + 2 < m.positions.size(); i += 3) box.add(Vec3(m.positions[i], m.positions[i + 1], m.positions[i + 2]));
+      for (size_t i = 0; i + 2 < m.positions.size(); i += 3)
+        box.add(Vec3(m.positions[i], m.positions[i + 1], m.positions[i + 2]));
     for (const Vec3& j : f.joints) box.add(j);
   }
   return box;
 }
 
 std::vector<float> frame_times(double start, double duration, double fps, size_t max_frames) {
-  if (!(fps > 0) || !std::isfinite(fps)) throw InputError("", "--fps", "must be a positive number of frames per second");
-  if (!(duration >= 0) || !std::isfinite(duration)) throw InputError("", "--duration", "must be a non-negative number of seconds");
+  if (!(fps > 0) || !std::isfinite(fps))
+    throw InputError("", "--fps", "must be a positive number of frames per second");
+  if (!(duration >= 0) || !std::isfinite(duration))
+    throw InputError("", "--duration", "must be a non-negative number of seconds");
   // Frames at start + k / fps for k·(1/fps) < duration; round so 1 s at 30 fps is 30 frames.
   const double exact = duration * fps;
   size_t n = static_cast<size_t>(std::ceil(exact - 1e-6));
   n = std::max<size_t>(n, 1);
   if (n > max_frames)
-    throw InputError("", "--duration", std::to_string(n) + " frames is more than the limit of " + std::to_string(max_frames));
+    throw InputError("", "--duration",
+                     std::to_string(n) + " frames is more than the limit of " + std::to_string(max_frames));
   std::vector<float> t(n);
   for (size_t k = 0; k < n; ++k) t[k] = static_cast<float>(start + k / fps);
   return t;

@@ -67,7 +67,8 @@ std::string ffmpeg_problem() {
   if (const char* env = std::getenv("ANIMKIT_FFMPEG"); env && *env && access(env, X_OK) != 0)
     return std::string("ANIMKIT_FFMPEG=") + env + " is not an executable";
   if (ffmpeg_executable().empty())
-    return "the ffmpeg command-line tool is not on PATH (Debian: apt-get install ffmpeg; scripts/setup-deps.sh installs it)";
+    return "the ffmpeg command-line tool is not on PATH (Debian: apt-get install ffmpeg; scripts/setup-deps.sh "
+           "installs it)";
   return {};
 }
 
@@ -75,8 +76,10 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
     : path_(path), width_(width), height_(height) {
   const VideoFormat format = video_format_for(path);
   validate_image_size(width, height);
-  if (!(fps > 0) || !std::isfinite(fps) || fps > 1000) throw InputError(path, "--fps", "must be between 0 and 1000 frames per second");
-  if (const std::string why = ffmpeg_problem(); !why.empty()) throw EnvironmentError(path, "cannot write video: " + why);
+  if (!(fps > 0) || !std::isfinite(fps) || fps > 1000)
+    throw InputError(path, "--fps", "must be between 0 and 1000 frames per second");
+  if (const std::string why = ffmpeg_problem(); !why.empty())
+    throw EnvironmentError(path, "cannot write video: " + why);
   // Created now (exclusively, never through a link): an unwritable directory is reported
   // before any frame is rendered.
   tmp_ = create_temporary_beside(path, format == VideoFormat::Gif ? ".gif" : ".mp4");
@@ -84,8 +87,9 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, double 
   char size[32], rate[32];
   std::snprintf(size, sizeof size, "%dx%d", width, height);
   std::snprintf(rate, sizeof rate, "%.6g", fps);
-  std::vector<std::string> args = {ffmpeg_executable(), "-hide_banner", "-loglevel", "error", "-nostdin", "-y",
-                                   "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", size, "-framerate", rate, "-i", "pipe:0"};
+  std::vector<std::string> args = {
+      ffmpeg_executable(), "-hide_banner", "-loglevel", "error", "-nostdin",   "-y", "-f", "rawvideo",
+      "-pix_fmt",          "rgb24",        "-s",        size,    "-framerate", rate, "-i", "pipe:0"};
   if (format == VideoFormat::Gif) {
     // One palette from every frame (the background gradient needs its greys), error diffusion
     // limited to changed areas so the still background does not shimmer.
@@ -148,7 +152,8 @@ void VideoWriter::add_frame(const Image& frame) {
   if (frame.width != width_ || frame.height != height_)
     throw InputError(path_, "frame " + std::to_string(frames_), "frame size differs from the video's");
   // A dying ffmpeg must give EPIPE here, not kill the process with SIGPIPE.
-  struct sigaction ignore {}, old {};
+  struct sigaction ignore {
+  }, old{};
   ignore.sa_handler = SIG_IGN;
   sigaction(SIGPIPE, &ignore, &old);
   const uint8_t* p = frame.rgb.data();
@@ -168,7 +173,7 @@ void VideoWriter::add_frame(const Image& frame) {
     const std::string msg = last_lines(log_);
     abort();
     throw EnvironmentError(path_, "ffmpeg stopped reading frames (" + std::string(std::strerror(error)) + ")" +
-                                    (msg.empty() ? "" : ": " + msg));
+                                      (msg.empty() ? "" : ": " + msg));
   }
   ++frames_;
 }

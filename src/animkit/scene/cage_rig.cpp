@@ -24,16 +24,19 @@ static std::string where_of(int node) { return "nodes[" + std::to_string(node) +
 // triangle primitive, a bound mesh that nothing else deforms.
 static void check_binding(const Scene& s, const CageBinding& b) {
   const int n = static_cast<int>(s.nodes.size());
-  if (b.node < 0 || b.node >= n) throw InputError(s.source, "extras.animkit_cage", "bound node " + std::to_string(b.node) + " out of range");
+  if (b.node < 0 || b.node >= n)
+    throw InputError(s.source, "extras.animkit_cage", "bound node " + std::to_string(b.node) + " out of range");
   const std::string where = where_of(b.node);
   const Node& node = s.nodes[b.node];
   if (node.mesh < 0) throw InputError(s.source, where, "the node has no mesh to deform");
   if (b.cage_node < 0 || b.cage_node >= n)
     throw InputError(s.source, where + ".cage", "node index " + std::to_string(b.cage_node) + " out of range");
   if (b.cage_node == b.node) throw InputError(s.source, where + ".cage", "a mesh cannot be its own cage");
-  if (node.skin >= 0) throw InputError(s.source, where, "a cage-deformed mesh cannot also be skinned (skin the cage instead)");
+  if (node.skin >= 0)
+    throw InputError(s.source, where, "a cage-deformed mesh cannot also be skinned (skin the cage instead)");
   const Mesh& mesh = s.meshes[node.mesh];
-  if (mesh.target_count()) throw InputError(s.source, where, "a cage-deformed mesh cannot have morph targets (put them on the cage)");
+  if (mesh.target_count())
+    throw InputError(s.source, where, "a cage-deformed mesh cannot have morph targets (put them on the cage)");
   const Node& cn = s.nodes[b.cage_node];
   if (cn.mesh < 0) throw InputError(s.source, where + ".cage", "node " + std::to_string(b.cage_node) + " has no mesh");
   const Mesh& cage = s.meshes[cn.mesh];
@@ -41,9 +44,11 @@ static void check_binding(const Scene& s, const CageBinding& b) {
     throw InputError(s.source, "meshes[" + std::to_string(cn.mesh) + "]",
                      "a cage must be one triangle primitive, this mesh has " + std::to_string(cage.primitives.size()));
   if (cage.primitives[0].indices.empty())
-    throw InputError(s.source, "meshes[" + std::to_string(cn.mesh) + "].primitives[0]", "a cage must be a triangle list");
+    throw InputError(s.source, "meshes[" + std::to_string(cn.mesh) + "].primitives[0]",
+                     "a cage must be a triangle list");
   if (cage_binding_of(s, b.cage_node) >= 0)
-    throw InputError(s.source, where + ".cage", "node " + std::to_string(b.cage_node) + " is itself cage-deformed (cages do not nest)");
+    throw InputError(s.source, where + ".cage",
+                     "node " + std::to_string(b.cage_node) + " is itself cage-deformed (cages do not nest)");
 }
 
 void bind_cages(Scene& scene, int threads) {
@@ -89,8 +94,10 @@ void bind_cages(Scene& scene, int threads) {
     const PosedMesh& pm = posed_mesh(b.node);
     for (size_t p = 0; p < mesh.primitives.size(); ++p) {
       const CagePoints points = pm.primitives[p].positions.cast<double>();
-      const std::string mesh_name = scene.source + " (nodes[" + std::to_string(b.node) + "] primitive " + std::to_string(p) + ")";
-      bound->primitives.push_back(to_float(compute_cage_weights(bound->rest_cage, bound->faces, points, b.method, threads, mesh_name)));
+      const std::string mesh_name =
+          scene.source + " (nodes[" + std::to_string(b.node) + "] primitive " + std::to_string(p) + ")";
+      bound->primitives.push_back(
+          to_float(compute_cage_weights(bound->rest_cage, bound->faces, points, b.method, threads, mesh_name)));
     }
     b.bound = std::move(bound);
   }
@@ -128,7 +135,8 @@ Scene make_cage_rig(const Points& mesh_positions, const std::vector<uint32_t>& m
     for (Eigen::Index v = 0; v < d.rows(); ++v)
       if (!d.row(v).isZero(0)) t.indices.push_back(static_cast<uint32_t>(v));
     t.position_deltas.resize(static_cast<Eigen::Index>(t.indices.size()), 3);
-    for (size_t i = 0; i < t.indices.size(); ++i) t.position_deltas.row(static_cast<Eigen::Index>(i)) = d.row(t.indices[i]);
+    for (size_t i = 0; i < t.indices.size(); ++i)
+      t.position_deltas.row(static_cast<Eigen::Index>(i)) = d.row(t.indices[i]);
   }
   s.meshes[1].default_weights.assign(K, 0.0f);
   if (K > 0) {

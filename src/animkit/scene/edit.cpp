@@ -45,18 +45,22 @@ void rotate_scene(Scene& scene, const Quat& r) {
         float* v = &t.values[e * t.width];
         if (t.path == TrackPath::Translation) {
           const Vec3 x = r * Vec3(v[0], v[1], v[2]);
-          v[0] = x.x(); v[1] = x.y(); v[2] = x.z();
+          v[0] = x.x();
+          v[1] = x.y();
+          v[2] = x.z();
         } else if (t.path == TrackPath::Rotation) {
           // Left-multiplying by r is linear in q, so it applies to CUBICSPLINE tangents as well.
           const Quat q = r * Quat(v[3], v[0], v[1], v[2]);
-          v[0] = q.x(); v[1] = q.y(); v[2] = q.z(); v[3] = q.w();
+          v[0] = q.x();
+          v[1] = q.y();
+          v[2] = q.z();
+          v[3] = q.w();
         }
       }
     }
   // Skinned meshes need nothing more: world'(joint) = R·world(joint), so with the inverse bind
   // matrices unchanged every skinned vertex becomes R·p, which is the rotated scene.
 }
-
 
 std::vector<Transform> sample_skeleton_pose(const Scene& scene, const Clip* clip, float t) {
   std::vector<Transform> locals = scene.skeleton.rest;

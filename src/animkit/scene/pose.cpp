@@ -40,7 +40,9 @@ static void normalize_rows(Points& p) {
 // Second pass: every cage-bound mesh instance as W · controls of its posed cage.
 static void pose_cage_bound_meshes(const Scene& scene, PoseWorkspace& ws, PosedScene& out) {
   for (const CageBinding& b : scene.cages) {
-    if (!b.bound) throw std::logic_error("pose_scene: the cage bindings of " + scene.source + " are not prepared (call bind_cages)");
+    if (!b.bound)
+      throw std::logic_error("pose_scene: the cage bindings of " + scene.source +
+                             " are not prepared (call bind_cages)");
     const PosedMesh* cage = nullptr;
     PosedMesh* target = nullptr;
     for (PosedMesh& pm : out.meshes) {
@@ -56,8 +58,10 @@ static void pose_cage_bound_meshes(const Scene& scene, PoseWorkspace& ws, PosedS
     for (size_t p = 0; p < mesh.primitives.size(); ++p) {
       PosedPrimitive& pp = target->primitives[p];
       deform_with_cage(b.bound->primitives.at(p), ws.cage_controls_f, pp.positions);
-      if (mesh.primitives[p].normals.rows()) vertex_normals(pp.positions, mesh.primitives[p].indices, pp.normals);
-      else pp.normals.resize(0, 3);
+      if (mesh.primitives[p].normals.rows())
+        vertex_normals(pp.positions, mesh.primitives[p].indices, pp.normals);
+      else
+        pp.normals.resize(0, 3);
     }
   }
 }
@@ -149,7 +153,8 @@ void pose_scene(const Scene& scene, const Clip* clip, float t, const PoseOptions
       } else {
         for (Eigen::Index r = 0; r < P.rows(); ++r)
           pp.positions.row(r) = (M.block<3, 3>(0, 0) * P.row(r).transpose() + M.block<3, 1>(0, 3)).transpose();
-        for (Eigen::Index r = 0; r < N.rows(); ++r) pp.normals.row(r) = (normal_matrix * N.row(r).transpose()).transpose();
+        for (Eigen::Index r = 0; r < N.rows(); ++r)
+          pp.normals.row(r) = (normal_matrix * N.row(r).transpose()).transpose();
         normalize_rows(pp.normals);
       }
     }
@@ -159,15 +164,17 @@ void pose_scene(const Scene& scene, const Clip* clip, float t, const PoseOptions
 
 void require_finite_pose(const Scene& scene, const PosedScene& posed, float t) {
   auto fail = [&](const std::string& where, const char* what) {
-    throw InputError(scene.source, where, std::string(what) + " at t = " + std::to_string(t) +
-                                              " is not finite (the file's numbers overflow when combined)");
+    throw InputError(scene.source, where,
+                     std::string(what) + " at t = " + std::to_string(t) +
+                         " is not finite (the file's numbers overflow when combined)");
   };
   for (size_t i = 0; i < posed.node_world.size(); ++i)
     if (!posed.node_world[i].allFinite()) fail("nodes[" + std::to_string(i) + "]", "the world transform");
   for (const PosedMesh& m : posed.meshes)
     for (size_t p = 0; p < m.primitives.size(); ++p)
       if (!m.primitives[p].positions.allFinite() || !m.primitives[p].normals.allFinite())
-        fail("meshes[" + std::to_string(m.mesh) + "].primitives[" + std::to_string(p) + "] (node " + std::to_string(m.node) + ")",
+        fail("meshes[" + std::to_string(m.mesh) + "].primitives[" + std::to_string(p) + "] (node " +
+                 std::to_string(m.node) + ")",
              "the posed geometry");
 }
 

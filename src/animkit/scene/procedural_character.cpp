@@ -22,7 +22,11 @@ struct Rig {
 
 Rig build_rig() {
   Rig r;
-  auto T = [](float x, float y, float z) { Transform t; t.translation = Vec3(x, y, z); return t; };
+  auto T = [](float x, float y, float z) {
+    Transform t;
+    t.translation = Vec3(x, y, z);
+    return t;
+  };
   r.hips = r.sk.add_joint("Hips", -1, T(0, 0.95f, 0));
   r.spine = r.sk.add_joint("Spine", r.hips, T(0, 0.12f, 0));
   r.chest = r.sk.add_joint("Chest", r.spine, T(0, 0.16f, 0));
@@ -91,7 +95,8 @@ void add_tube(const Chain& c, const std::vector<BoneSegment>& candidates, const 
   }
   // Smooth tangents at polyline corners, then parallel-transported ring frames (no twist flips).
   for (int k = 1; k + 1 < rings; ++k)
-    if (seg_of[k] != seg_of[k + 1] || seg_of[k] != seg_of[k - 1]) tangent[k] = (centre[k + 1] - centre[k - 1]).normalized();
+    if (seg_of[k] != seg_of[k + 1] || seg_of[k] != seg_of[k - 1])
+      tangent[k] = (centre[k + 1] - centre[k - 1]).normalized();
   Eigen::Vector3f normal = std::abs(tangent[0].z()) < 0.9f ? tangent[0].cross(Eigen::Vector3f::UnitZ()).normalized()
                                                            : tangent[0].cross(Eigen::Vector3f::UnitX()).normalized();
   auto weights_at = [&](const Eigen::Vector3f& axis_point, uint16_t* jj, float* ww) {
@@ -112,7 +117,13 @@ void add_tube(const Chain& c, const std::vector<BoneSegment>& candidates, const 
     }
     // Drop negligible influences (< 1%) and renormalise: fewer bones per vertex, same shape.
     float kept = 0;
-    for (int i = 0; i < 4; ++i) { if (ww[i] < 0.01f) { ww[i] = 0; jj[i] = 0; } kept += ww[i]; }
+    for (int i = 0; i < 4; ++i) {
+      if (ww[i] < 0.01f) {
+        ww[i] = 0;
+        jj[i] = 0;
+      }
+      kept += ww[i];
+    }
     for (int i = 0; i < 4; ++i) ww[i] /= kept;
   };
   const size_t base = P.rows();
@@ -138,7 +149,8 @@ void add_tube(const Chain& c, const std::vector<BoneSegment>& candidates, const 
       N.row(v) = dir.transpose();
       std::copy_n(jj, 4, &J[v * 4]);
       std::copy_n(ww, 4, &W[v * 4]);
-      chest_region[v] = std::find(jj, jj + 4, chest_joint) != jj + 4 && ww[std::find(jj, jj + 4, chest_joint) - jj] > 0.3f;
+      chest_region[v] =
+          std::find(jj, jj + 4, chest_joint) != jj + 4 && ww[std::find(jj, jj + 4, chest_joint) - jj] > 0.3f;
     }
   }
   // Caps: a centre vertex at each end, fanned to the end rings.
@@ -230,14 +242,21 @@ Scene make_procedural_character(const CharacterOptions& o) {
   // --- Mesh: five limb tubes.
   std::vector<Chain> chains;
   Chain torso;
-  torso.points = {pos(r.hips) - Eigen::Vector3f(0, 0.1f, 0), pos(r.hips), pos(r.spine), pos(r.chest), pos(r.neck),
-                  pos(r.head), pos(r.head) + Eigen::Vector3f(0, 0.12f, 0.02f), pos(r.head) + Eigen::Vector3f(0, 0.24f, 0)};
+  torso.points = {pos(r.hips) - Eigen::Vector3f(0, 0.1f, 0),
+                  pos(r.hips),
+                  pos(r.spine),
+                  pos(r.chest),
+                  pos(r.neck),
+                  pos(r.head),
+                  pos(r.head) + Eigen::Vector3f(0, 0.12f, 0.02f),
+                  pos(r.head) + Eigen::Vector3f(0, 0.24f, 0)};
   torso.radii = {0.11f, 0.14f, 0.13f, 0.16f, 0.06f, 0.09f, 0.11f, 0.03f};
   chains.push_back(torso);
   for (int s = 0; s < 2; ++s) {
     Chain leg;
-    leg.points = {pos(r.thigh[s]) + Eigen::Vector3f(0, 0.06f, 0), pos(r.thigh[s]), pos(r.shin[s]), pos(r.foot[s]),
-                  pos(r.toe[s]), pos(r.toe[s]) + Eigen::Vector3f(0, 0, 0.07f)};
+    leg.points = {
+        pos(r.thigh[s]) + Eigen::Vector3f(0, 0.06f, 0), pos(r.thigh[s]), pos(r.shin[s]), pos(r.foot[s]), pos(r.toe[s]),
+        pos(r.toe[s]) + Eigen::Vector3f(0, 0, 0.07f)};
     leg.radii = {0.07f, 0.08f, 0.055f, 0.045f, 0.04f, 0.025f};
     chains.push_back(leg);
     Chain arm;
@@ -252,7 +271,8 @@ Scene make_procedural_character(const CharacterOptions& o) {
     int child = -1;
     for (int c = j + 1; c < r.sk.size(); ++c)
       if (r.sk.parents[c] == j && (child < 0 || j != r.chest || c == r.neck)) child = c;
-    Eigen::Vector3f end = child >= 0 ? pos(child) : Eigen::Vector3f(pos(j) + (pos(j) - pos(r.sk.parents[j])).normalized() * 0.08f);
+    Eigen::Vector3f end =
+        child >= 0 ? pos(child) : Eigen::Vector3f(pos(j) + (pos(j) - pos(r.sk.parents[j])).normalized() * 0.08f);
     if (j == r.hips) end = pos(r.spine);
     if (j == r.head) end = pos(r.head) + Eigen::Vector3f(0, 0.2f, 0);
     bones.push_back({pos(j), end, j});
@@ -348,23 +368,35 @@ Scene make_procedural_character(const CharacterOptions& o) {
     clip.tracks.push_back(cubic_track(J_(joint), TrackPath::Rotation, times, keys, periodic_slopes(f, n, 4, T, false)));
   };
   const Vec3 X = Vec3::UnitX(), Y = Vec3::UnitY(), Z = Vec3::UnitZ();
-  rotation_track(r.hips, [](double ph) { return 5 * kDeg * std::sin(ph); }, Y);
-  rotation_track(r.spine, [](double ph) { return -4 * kDeg * std::sin(ph); }, Y);
-  rotation_track(r.chest, [](double ph) { return -5 * kDeg * std::sin(ph); }, Y);
-  rotation_track(r.head, [](double ph) { return 4 * kDeg * std::sin(ph); }, Y);
+  rotation_track(
+      r.hips, [](double ph) { return 5 * kDeg * std::sin(ph); }, Y);
+  rotation_track(
+      r.spine, [](double ph) { return -4 * kDeg * std::sin(ph); }, Y);
+  rotation_track(
+      r.chest, [](double ph) { return -5 * kDeg * std::sin(ph); }, Y);
+  rotation_track(
+      r.head, [](double ph) { return 4 * kDeg * std::sin(ph); }, Y);
   for (int s = 0; s < 2; ++s) {
-    const double sgn = s == 0 ? 1 : -1;   // left and right legs half a cycle apart
+    const double sgn = s == 0 ? 1 : -1;  // left and right legs half a cycle apart
     // Positive rotation about +X swings a downward limb backwards (−Z).
-    rotation_track(r.thigh[s], [sgn](double ph) { return -25 * kDeg * sgn * std::sin(ph); }, X);
+    rotation_track(
+        r.thigh[s], [sgn](double ph) { return -25 * kDeg * sgn * std::sin(ph); }, X);
     // The knee bends most while its leg swings through (a squared raised sine, 5° to 35°).
-    rotation_track(r.shin[s], [sgn](double ph) {
-      const double u = 0.5 + 0.5 * std::sin(ph + 2.2 + (sgn > 0 ? 0.0 : std::numbers::pi));
-      return (5 + 30 * u * u) * kDeg;
-    }, X);
-    rotation_track(r.foot[s], [sgn](double ph) { return 10 * kDeg * sgn * std::sin(ph); }, X);
-    rotation_track(r.upper_arm[s], [sgn](double ph) { return 20 * kDeg * sgn * std::sin(ph); }, X);
-    rotation_track(r.forearm[s], [sgn](double ph) { return -(15 + 10 * (0.5 + 0.5 * sgn * std::sin(ph))) * kDeg; }, X);
-    rotation_track(r.shoulder[s], [sgn](double ph) { return 3 * kDeg * sgn * std::sin(ph); }, Z);
+    rotation_track(
+        r.shin[s],
+        [sgn](double ph) {
+          const double u = 0.5 + 0.5 * std::sin(ph + 2.2 + (sgn > 0 ? 0.0 : std::numbers::pi));
+          return (5 + 30 * u * u) * kDeg;
+        },
+        X);
+    rotation_track(
+        r.foot[s], [sgn](double ph) { return 10 * kDeg * sgn * std::sin(ph); }, X);
+    rotation_track(
+        r.upper_arm[s], [sgn](double ph) { return 20 * kDeg * sgn * std::sin(ph); }, X);
+    rotation_track(
+        r.forearm[s], [sgn](double ph) { return -(15 + 10 * (0.5 + 0.5 * sgn * std::sin(ph))) * kDeg; }, X);
+    rotation_track(
+        r.shoulder[s], [sgn](double ph) { return 3 * kDeg * sgn * std::sin(ph); }, Z);
   }
   // Breathing: the morph weight rises and falls once per cycle.
   Track w;

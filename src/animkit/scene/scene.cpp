@@ -35,7 +35,8 @@ void Scene::build_skeleton() {
     depth[i] = nodes[i].parent < 0 ? 1 : depth[nodes[i].parent] + 1;
     if (depth[i] > limits::kMaxHierarchyDepth)
       throw InputError(source, "nodes[" + std::to_string(i) + "]",
-                       "the hierarchy nests deeper than " + std::to_string(limits::kMaxHierarchyDepth) + " levels (animkit's limit)");
+                       "the hierarchy nests deeper than " + std::to_string(limits::kMaxHierarchyDepth) +
+                           " levels (animkit's limit)");
     joint_of_node[i] = skeleton.add_joint(nodes[i].name, parent_joint, nodes[i].local);
     node_of_joint.push_back(i);
     if (!parent_first)
@@ -56,11 +57,10 @@ int Scene::find_clip(const std::string& key) const {
   if (ec == std::errc() && ptr == key.data() + key.size() && index >= 0 && index < static_cast<int>(clips.size()))
     return index;
   std::string names;
-  for (size_t i = 0; i < clips.size(); ++i)
-    names += (i ? ", " : "") + std::to_string(i) + " \"" + clips[i].name + "\"";
-  throw InputError(source, "--clip " + key,
-                   clips.empty() ? "the file has no animations"
-                                 : "no clip with that name or index; the file has: " + names);
+  for (size_t i = 0; i < clips.size(); ++i) names += (i ? ", " : "") + std::to_string(i) + " \"" + clips[i].name + "\"";
+  throw InputError(
+      source, "--clip " + key,
+      clips.empty() ? "the file has no animations" : "no clip with that name or index; the file has: " + names);
 }
 
 }  // namespace animkit

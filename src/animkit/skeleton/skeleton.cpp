@@ -14,7 +14,6 @@
 
 namespace animkit {
 
-
 int Skeleton::find(std::string_view name) const {
   for (int j = 0; j < size(); ++j)
     if (names[j] == name) return j;
