@@ -136,13 +136,14 @@ void summarise(const SolveTakeInput& in, const SolveTakeOptions& o, const Marker
 /// Markers whose coordinates overflow the solver's arithmetic leave non-finite errors: an error,
 /// not a report of NaN (the clip itself is checked by the writers).
 void require_finite(const SolveReport& r) {
-  bool ok = std::isfinite(r.mean_rms_error_m) && std::isfinite(r.max_error_m) && std::isfinite(r.calibration.rms_before_m) &&
-            std::isfinite(r.calibration.rms_after_m) && std::isfinite(r.smoothing.mean_rms_before_m) &&
-            std::isfinite(r.smoothing.mean_rms_after_m);
+  bool ok = std::isfinite(r.mean_rms_error_m) && std::isfinite(r.max_error_m) &&
+            std::isfinite(r.calibration.rms_before_m) && std::isfinite(r.calibration.rms_after_m) &&
+            std::isfinite(r.smoothing.mean_rms_before_m) && std::isfinite(r.smoothing.mean_rms_after_m);
   for (const MarkerSummary& m : r.markers) ok = ok && std::isfinite(m.mean_error_m) && m.offset.allFinite();
   for (const auto& [name, s] : r.calibration.bone_scales) ok = ok && std::isfinite(s);
   if (!ok)
-    throw InputError(r.markers_file, "", "the solve's errors are not finite (the input's numbers overflow); nothing was written");
+    throw InputError(r.markers_file, "",
+                     "the solve's errors are not finite (the input's numbers overflow); nothing was written");
 }
 
 }  // namespace
