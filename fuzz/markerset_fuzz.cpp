@@ -6,7 +6,7 @@
 
 #include "animkit/core/error.h"
 #include "animkit/io/load.h"
-#include "animkit/mocap/marker_set.h"
+#include "animkit/io/marker_set.h"
 
 static animkit::Scene* g_scene = nullptr;
 
@@ -18,8 +18,8 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const animkit::ScopedWarningHandler quiet([](const std::string&) {});  // warnings are not failures
   try {
-    (void)animkit::mocap::parse_marker_set(std::string(reinterpret_cast<const char*>(data), size), g_scene->skeleton,
-                                           "fuzz-input");
+    (void)animkit::parse_marker_set(std::string(reinterpret_cast<const char*>(data), size), g_scene->skeleton,
+                                    "fuzz-input");
   } catch (const animkit::InputError&) {
   }
   return 0;

@@ -14,7 +14,7 @@
 #include "animkit/io/load.h"
 #include "animkit/io/osim.h"
 #include "animkit/io/trc.h"
-#include "animkit/mocap/marker_set.h"
+#include "animkit/io/marker_set.h"
 #include "animkit/mocap/solve_take.h"
 #include "cli_common.h"
 
@@ -120,11 +120,10 @@ Runner add_solve(CLI::App& app) {
 
     SkeletonSource skeleton = load_skeleton_source(o->skeleton, o->load);
     mocap::SolveTakeInput in;
-    in.set = o->markerset.empty() ? mocap::marker_set_from_osim(*skeleton.osim, skeleton.scene.skeleton, o->skeleton)
-                                  : mocap::load_marker_set(o->markerset, skeleton.scene.skeleton);
+    in.set = o->markerset.empty() ? marker_set_from_osim(*skeleton.osim, skeleton.scene.skeleton, o->skeleton)
+                                  : load_marker_set(o->markerset, skeleton.scene.skeleton);
     if (!o->ik_tasks.empty()) {
-      const std::vector<std::string> unknown =
-          mocap::apply_marker_weights(in.set, load_osim_marker_weights(o->ik_tasks));
+      const std::vector<std::string> unknown = apply_marker_weights(in.set, load_osim_marker_weights(o->ik_tasks));
       if (!unknown.empty())
         warn(o->ik_tasks + ": task(s) for " + name_list(unknown) + ", which the marker set lacks, are ignored");
     }
@@ -150,7 +149,7 @@ Runner add_solve(CLI::App& app) {
       }
     }
     if (result.filled) save_trc(*result.filled, o->filled);
-    if (!o->save_set.empty()) save_text(o->save_set, mocap::format_marker_set(result.set));
+    if (!o->save_set.empty()) save_text(o->save_set, format_marker_set(result.set));
     if (!o->report.empty()) save_text(o->report, mocap::solve_report_json(result.report, true, 1) + "\n");
     if (o->json) {
       print_text(mocap::solve_report_json(result.report, false));

@@ -14,7 +14,7 @@
 #include "../test_support.h"
 #include "animkit/io/osim.h"
 #include "animkit/io/trc.h"
-#include "animkit/mocap/marker_set.h"
+#include "animkit/io/marker_set.h"
 #include "animkit/mocap/tracker.h"
 #include "animkit/skeleton/skeleton.h"
 

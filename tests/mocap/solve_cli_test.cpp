@@ -22,13 +22,13 @@ struct Fixture {
   std::string trc, set_json;
   Fixture() {
     const Scene s = bvh_to_scene(load_bvh(bvh), "c");
-    const mocap::MarkerSet set = mocap::make_bone_marker_set(s.skeleton, 0.1, 0.1);
+    const MarkerSet set = mocap::make_bone_marker_set(s.skeleton, 0.1, 0.1);
     MarkerTrajectories m = mocap::synthesize_markers(s.skeleton, s.clips[0], set, 60);
     m.source_units = "m";
     trc = dir.file("take.trc");
     save_trc(m, trc);
     set_json = dir.file("set.json");
-    test::write_text(set_json, mocap::format_marker_set(set));
+    test::write_text(set_json, format_marker_set(set));
   }
   std::string base() const {
     return "solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " + shell_quote(set_json);
@@ -74,11 +74,11 @@ TEST(SolveCli, SmoothRunsTheBatchSolve) {
 TEST(SolveCli, CalibrateRefinesGivenOffsets) {
   Fixture fx;
   const Scene s = bvh_to_scene(load_bvh(fx.bvh), "c");
-  mocap::MarkerSet set = mocap::make_bone_marker_set(s.skeleton, 0.1, 0.1);
+  MarkerSet set = mocap::make_bone_marker_set(s.skeleton, 0.1, 0.1);
   for (size_t i = 0; i < set.markers.size(); ++i)
     *set.markers[i].offset += 0.02 * Eigen::Vector3d(i % 3 == 0, i % 3 == 1, i % 3 == 2);
   const std::string moved = fx.dir.file("moved.json");
-  test::write_text(moved, mocap::format_marker_set(set));
+  test::write_text(moved, format_marker_set(set));
   const std::string base =
       "solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " + shell_quote(moved);
   auto mean_rms = [](const nlohmann::json& j) {
@@ -102,7 +102,7 @@ TEST(SolveCli, CalibrateRefinesGivenOffsets) {
 TEST(SolveCli, CalibrationTrialCalibratesOnAnotherFile) {
   Fixture fx;
   const Scene s = bvh_to_scene(load_bvh(fx.bvh), "c");
-  mocap::MarkerSet set = mocap::make_bone_marker_set(s.skeleton, 0.1, 0.1);
+  MarkerSet set = mocap::make_bone_marker_set(s.skeleton, 0.1, 0.1);
   MarkerTrajectories trial = mocap::synthesize_markers(s.skeleton, s.clips[0], set, 30);
   trial.source_units = "m";
   const std::string trial_trc = fx.dir.file("trial.trc");
@@ -110,7 +110,7 @@ TEST(SolveCli, CalibrationTrialCalibratesOnAnotherFile) {
   for (size_t i = 0; i < set.markers.size(); ++i)
     *set.markers[i].offset += 0.02 * Eigen::Vector3d(i % 3 == 0, i % 3 == 1, i % 3 == 2);
   const std::string moved = fx.dir.file("moved.json"), report = fx.dir.file("r.json");
-  test::write_text(moved, mocap::format_marker_set(set));
+  test::write_text(moved, format_marker_set(set));
   const std::string base =
       "solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " + shell_quote(moved);
   const test::CommandResult r = test::run_cli(base + " --calibration-trial " + shell_quote(trial_trc) +
@@ -235,15 +235,15 @@ struct ScaledTake {
   explicit ScaledTake(double factor) {
     scene = bvh_to_scene(load_bvh(bvh), "c");
     const Skeleton subject = mocap::scale_bones(scene.skeleton, std::vector<double>(scene.skeleton.size(), factor));
-    const mocap::MarkerSet set = mocap::make_bone_marker_set(scene.skeleton, 0.1, 0.1);
-    mocap::MarkerSet subject_set = set;
-    for (mocap::MarkerSpec& mk : subject_set.markers) *mk.offset *= factor;
+    const MarkerSet set = mocap::make_bone_marker_set(scene.skeleton, 0.1, 0.1);
+    MarkerSet subject_set = set;
+    for (MarkerSpec& mk : subject_set.markers) *mk.offset *= factor;
     MarkerTrajectories m = mocap::synthesize_markers(subject, scene.clips[0], subject_set, 60);
     m.source_units = "m";
     trc = dir.file("take.trc");
     set_json = dir.file("set.json");
     save_trc(m, trc);
-    test::write_text(set_json, mocap::format_marker_set(set));
+    test::write_text(set_json, format_marker_set(set));
   }
   std::string base() const {
     return "solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " + shell_quote(set_json);

@@ -11,7 +11,7 @@
 
 #include "animkit/clips/clip.h"
 #include "animkit/core/markers.h"
-#include "animkit/mocap/marker_set.h"
+#include "animkit/io/marker_set.h"
 #include "animkit/skeleton/skeleton.h"
 
 namespace animkit::mocap {

@@ -11,7 +11,7 @@
 
 #include "animkit/io/bvh.h"
 #include "animkit/core/markers.h"
-#include "animkit/mocap/marker_set.h"
+#include "animkit/io/marker_set.h"
 #include "animkit/mocap/tracker.h"
 #include "animkit/scene/scene.h"
 

@@ -16,7 +16,7 @@
 #include "animkit/ik/problem.h"
 #include "animkit/ik/kinematics.h"
 #include "animkit/core/markers.h"
-#include "animkit/mocap/marker_set.h"
+#include "animkit/io/marker_set.h"
 #include "animkit/skeleton/skeleton.h"
 
 namespace animkit::mocap {

@@ -4,7 +4,7 @@
 //   {"markers": [{"name": "LFWT", "joint": "LHipJoint", "offset": [x, y, z], "weight": 1.0}, ...]}
 // `offset` may be omitted (then it is calibrated), `weight` defaults to 1. A marker to calibrate
 // may carry `"guess": [x, y, z]`, where the placement template puts it: calibration starts
-// there and is pulled towards it (CalibrationOptions::guess_sigma), as marker-placement
+// there and is pulled towards it (mocap::CalibrationOptions::guess_sigma), as marker-placement
 // priors do in production solvers.
 #include <Eigen/Core>
 #include <optional>
@@ -15,7 +15,7 @@
 #include "animkit/io/osim.h"
 #include "animkit/skeleton/skeleton.h"
 
-namespace animkit::mocap {
+namespace animkit {
 
 struct MarkerSpec {
   std::string name;
@@ -53,4 +53,4 @@ MarkerSet marker_set_from_osim(const OsimModel& model, const Skeleton& skeleton,
 /// reported once each as warnings; a set that matches nothing at all is an InputError.
 std::vector<int> bind_markers(const MarkerSet& set, const MarkerTrajectories& trajectories, const std::string& file);
 
-}  // namespace animkit::mocap
+}  // namespace animkit

@@ -1,4 +1,4 @@
-#include "animkit/mocap/marker_set.h"
+#include "animkit/io/marker_set.h"
 
 #include <cmath>
 #include <nlohmann/json.hpp>
@@ -10,7 +10,7 @@
 #include "animkit/core/limits.h"
 #include "animkit/core/text.h"
 
-namespace animkit::mocap {
+namespace animkit {
 
 int MarkerSet::find(const std::string& name) const {
   for (size_t i = 0; i < markers.size(); ++i)
@@ -144,4 +144,4 @@ std::vector<std::string> apply_marker_weights(MarkerSet& set,
   return unknown;
 }
 
-}  // namespace animkit::mocap
+}  // namespace animkit

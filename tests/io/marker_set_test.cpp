@@ -3,9 +3,9 @@
 #include <gtest/gtest.h>
 
 #include "../test_support.h"
-#include "animkit/mocap/marker_set.h"
+#include "animkit/io/marker_set.h"
 
-namespace animkit::mocap {
+namespace animkit {
 namespace {
 
 Skeleton two_joints() {
@@ -59,4 +59,4 @@ TEST(MarkerSet, MistakesAreNamedByJsonPath) {
 }
 
 }  // namespace
-}  // namespace animkit::mocap
+}  // namespace animkit
