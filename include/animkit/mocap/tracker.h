@@ -48,7 +48,10 @@ struct TrackerModel {
   std::vector<int> columns;
   TrackerOptions options;
   ik::Model model;
-  ik::Problem problem;  ///< one effector per marker, weights 0 (TrackerData's copy gets the frame's)
+  /// One effector per marker the take has (a column ≥ 0), weights 0 (TrackerData's copy gets the
+  /// frame's): a marker absent from the file costs the per-frame solve nothing.
+  ik::Problem problem;
+  std::vector<int> marker_of_effector;  ///< effector → marker of the set
 };
 
 /// The per-thread part (Pinocchio's Data): the frame's targets and weights, the IK workspace and
@@ -58,8 +61,9 @@ struct TrackerData {
   ik::Problem problem;
   ik::Workspace ws;
   ik::Result result;
-  std::vector<char> visible;
-  std::vector<double> robust_residual;  ///< last residual of each marker (IRLS weights)
+  std::vector<char> visible;            ///< per marker of the set, at the last solved frame
+  std::vector<double> robust_residual;  ///< per effector: its last residual (IRLS weights)
+  std::vector<int> effector_of_marker;  ///< marker → effector, -1 for markers the take lacks
 };
 
 /// Solves `frame` of `markers` (skeleton units, Y-up), starting from `q` (the previous frame's
@@ -87,10 +91,11 @@ class Tracker {
 
   /// Residual of each marker of the set at the last solved frame, and whether it was visible.
   double last_error(size_t marker) const {
-    return data_.result.errors.size() > marker ? data_.result.errors[marker].position : 0.0;
+    const int k = data_.effector_of_marker[marker];
+    return k >= 0 && data_.result.errors.size() > size_t(k) ? data_.result.errors[size_t(k)].position : 0.0;
   }
   bool last_visible(size_t marker) const { return data_.visible[marker] != 0; }
-  size_t marker_count() const { return shared_->problem.effectors.size(); }
+  size_t marker_count() const { return shared_->set.markers.size(); }
   const MarkerSet& marker_set() const { return shared_->set; }
   const std::vector<int>& columns() const { return shared_->columns; }
 

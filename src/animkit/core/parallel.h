@@ -5,6 +5,7 @@
 // its range runs on the calling thread instead.
 #include <algorithm>
 #include <atomic>
+#include <functional>
 #include <barrier>
 #include <cstddef>
 #include <system_error>
@@ -20,6 +21,24 @@ inline int resolve_thread_count(int threads) {
   if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   return std::min(threads, limits::kMaxThreads);
 }
+
+namespace detail {
+/// Starts fn(i) on a new thread for i = 1, 2, … < count until the system refuses a thread;
+/// returns the first index no thread took (count when every thread started).
+template <class Fn>
+int start_workers(int count, Fn& fn, std::vector<std::thread>& pool) {
+  pool.reserve(static_cast<size_t>(count));
+  int i = 1;
+  for (; i < count; ++i) {
+    try {
+      pool.emplace_back(std::ref(fn), i);
+    } catch (const std::system_error&) {
+      break;  // no more threads to be had: the rest runs on the calling thread
+    }
+  }
+  return i;
+}
+}  // namespace detail
 
 /// Splits [0, n) into at most `threads` contiguous ranges of at least `min_per_thread` items
 /// and calls fn(begin, end) for each, concurrently. fn must not throw across ranges' shared
@@ -45,15 +64,7 @@ void parallel_ranges(size_t n, int threads, size_t min_per_thread, Fn&& fn) {
     }
   };
   std::vector<std::thread> pool;
-  pool.reserve(static_cast<size_t>(threads));
-  int started = 1;
-  for (; started < threads; ++started) {
-    try {
-      pool.emplace_back(run, started);
-    } catch (const std::system_error&) {
-      break;  // no more threads to be had: the rest runs here
-    }
-  }
+  const int started = detail::start_workers(threads, run, pool);
   run(0);
   for (int i = started; i < threads; ++i) run(i);
   for (auto& t : pool) t.join();
@@ -88,15 +99,7 @@ bool parallel_check_then_run(size_t n, int threads, size_t min_per_thread, Check
     if (b < e && !bad.load(std::memory_order_relaxed)) run(b, e);
   };
   std::vector<std::thread> pool;
-  pool.reserve(static_cast<size_t>(threads));
-  int started = 1;
-  for (; started < threads; ++started) {
-    try {
-      pool.emplace_back(worker, started);
-    } catch (const std::system_error&) {
-      break;  // no more threads to be had: the rest runs here
-    }
-  }
+  const int started = detail::start_workers(threads, worker, pool);
   // The calling thread checks its range and those no thread took, then meets the others (the
   // ranges without a thread leave the barrier's count).
   for (int i = started; i < threads; ++i) {

@@ -29,12 +29,19 @@ TrackerModel::TrackerModel(const Skeleton& skeleton_in, const MarkerSet& set_in,
     e.joint = s.joint;
     e.point = *s.offset;
     e.position_weight = 0;
-    problem.effectors.push_back(e);
+    if (i < columns.size() && columns[i] >= 0) {
+      problem.effectors.push_back(e);
+      marker_of_effector.push_back(static_cast<int>(i));
+    }
   }
+  if (columns.size() != set.markers.size())
+    throw InputError("", "marker columns", "one column per marker of the set is needed");
 }
 
 TrackerData::TrackerData(const TrackerModel& m) : problem(m.problem) {
-  visible.assign(problem.effectors.size(), 0);
+  visible.assign(m.set.markers.size(), 0);
+  effector_of_marker.assign(m.set.markers.size(), -1);
+  for (size_t k = 0; k < m.marker_of_effector.size(); ++k) effector_of_marker[size_t(m.marker_of_effector[k])] = int(k);
   ws.prepare(m.model, problem);  // FK buffers for predict_markers() before the first solve
 }
 
@@ -52,8 +59,12 @@ void Tracker::pose(const Eigen::VectorXd& q, std::vector<Transform>& locals) con
 void predict_markers(const TrackerModel& M, TrackerData& D, const Eigen::VectorXd& q,
                      std::vector<Eigen::Vector3d>& out) {
   ik::forward_kinematics(M.model, q, D.ws);
-  out.resize(D.problem.effectors.size());
-  for (size_t i = 0; i < D.problem.effectors.size(); ++i) out[i] = ik::effector_position(D.ws, D.problem.effectors[i]);
+  // Every marker of the set, also those the take lacks (filled_markers predicts them all).
+  out.resize(M.set.markers.size());
+  for (size_t i = 0; i < M.set.markers.size(); ++i) {
+    const MarkerSpec& s = M.set.markers[i];
+    out[i] = D.ws.p[size_t(s.joint)] + D.ws.R[size_t(s.joint)] * *s.offset;
+  }
 }
 
 // Rigid (Kabsch) fit of the rest-pose markers to the observed ones, applied to the root, so the
@@ -99,9 +110,10 @@ FrameReport solve_frame(const TrackerModel& M, TrackerData& D, const MarkerTraje
                         Eigen::VectorXd& q, bool first) {
   FrameReport rep;
   if (first || q.size() != M.model.nq) align_root(M, D, m, frame, q);
-  for (size_t i = 0; i < D.problem.effectors.size(); ++i) {
-    ik::Effector& e = D.problem.effectors[i];
-    const bool vis = M.columns[i] >= 0 && m.valid(frame, M.columns[i]);
+  for (size_t k = 0; k < D.problem.effectors.size(); ++k) {
+    ik::Effector& e = D.problem.effectors[k];
+    const size_t i = size_t(M.marker_of_effector[k]);
+    const bool vis = m.valid(frame, M.columns[i]);
     e.position_weight = vis ? M.set.markers[i].weight : 0.0;
     D.visible[i] = vis;
     if (vis) e.target_position = m.at(frame, M.columns[i]);
@@ -123,26 +135,27 @@ FrameReport solve_frame(const TrackerModel& M, TrackerData& D, const MarkerTraje
   const int passes = first ? M.options.robust_passes + 1 : 1;
   for (int pass = 0; pass < passes; ++pass) {
     if (pass > 0 || !first) {
-      for (size_t i = 0; i < D.problem.effectors.size(); ++i) {
-        ik::Effector& e = D.problem.effectors[i];
+      for (size_t k = 0; k < D.problem.effectors.size(); ++k) {
+        ik::Effector& e = D.problem.effectors[k];
         if (e.position_weight == 0) continue;
-        const double r = (D.robust_residual.size() > i ? D.robust_residual[i] : 0.0) / M.options.robust_scale;
-        e.position_weight = M.set.markers[i].weight / (1 + r * r);
+        const double r = (D.robust_residual.size() > k ? D.robust_residual[k] : 0.0) / M.options.robust_scale;
+        e.position_weight = M.set.markers[size_t(M.marker_of_effector[k])].weight / (1 + r * r);
       }
     }
     ik::solve_dls(M.model, D.problem, so, D.ws, q, D.result);
     rep.iterations += D.result.iterations;
     D.robust_residual.resize(D.problem.effectors.size());
-    for (size_t i = 0; i < D.problem.effectors.size(); ++i)
-      if (D.visible[i]) D.robust_residual[i] = D.result.errors[i].position;
+    for (size_t k = 0; k < D.problem.effectors.size(); ++k)
+      if (D.visible[size_t(M.marker_of_effector[k])]) D.robust_residual[k] = D.result.errors[k].position;
   }
   // The frame's fit over the markers the solve uses: a marker of weight 0 (e.g. an OpenSim IK
   // task not applied) is reported per marker but is no part of the fit.
   double sum = 0;
   int fitted = 0;
-  for (size_t i = 0; i < D.problem.effectors.size(); ++i) {
-    if (!(M.columns[i] >= 0 && m.valid(frame, M.columns[i])) || M.set.markers[i].weight <= 0) continue;
-    const double r = D.result.errors[i].position;
+  for (size_t k = 0; k < D.problem.effectors.size(); ++k) {
+    const size_t i = size_t(M.marker_of_effector[k]);
+    if (!m.valid(frame, M.columns[i]) || M.set.markers[i].weight <= 0) continue;
+    const double r = D.result.errors[k].position;
     sum += r * r;
     ++fitted;
     if (rep.worst_marker < 0 || r > rep.max_error) rep.max_error = r, rep.worst_marker = static_cast<int>(i);

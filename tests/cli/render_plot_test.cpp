@@ -2,7 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "animkit/render/image.h"
-#include "test_support.h"
+#include "../test_support.h"
 
 namespace animkit::render {
 namespace {
