@@ -81,7 +81,7 @@ const Cmu& cmu() {
 struct CmuSolve {
   double mean_joint_m = 0, worst_frame_m = 0;  ///< joint distance to CMU's solution, aligned, judged frames
   double frames_rms_under_2cm = 0, frames_max_under_4cm = 0;
-  double fps = 0, heading_deg = 0;
+  double heading_deg = 0;
 };
 
 // Solves the take with `set` (calibrated first on frames 0..239 if `calibrate`; offsets the set
@@ -141,13 +141,12 @@ CmuSolve solve(const MarkerSet& set0, bool calibrate, int judge_from, const std:
     out.frames_rms_under_2cm += (r.frames[f].rms_error * kMetresPerUnit < 0.02) / double(judged);
     out.frames_max_under_4cm += (r.frames[f].max_error * kMetresPerUnit < 0.04) / double(judged);
   }
-  out.fps = nf / r.seconds;
   out.heading_deg = Eigen::AngleAxisd(T.linear()).angle() * 180 / M_PI;
   std::printf(
       "CMU 01_01, %s: joint distance to CMU's solution %.1f mm mean, %.1f mm worst frame (frames %d-%d); marker RMS "
-      "< 2 cm on %.1f%% of them, max < 4 cm on %.1f%%; %.0f frames/s; heading %.1f deg\n",
+      "< 2 cm on %.1f%% of them, max < 4 cm on %.1f%%; heading %.1f deg\n",
       label.c_str(), 1e3 * out.mean_joint_m, 1e3 * out.worst_frame_m, judge_from, nf - 1,
-      100 * out.frames_rms_under_2cm, 100 * out.frames_max_under_4cm, out.fps, out.heading_deg);
+      100 * out.frames_rms_under_2cm, 100 * out.frames_max_under_4cm, out.heading_deg);
   return out;
 }
 
@@ -176,7 +175,6 @@ TEST(CmuReal, PlacementTemplateHalvesTheDistanceToCmusSolution) {
   EXPECT_LT(s.worst_frame_m, 0.100);
   EXPECT_GT(s.frames_rms_under_2cm, 0.90);
   EXPECT_GT(s.frames_max_under_4cm, 0.80);
-  EXPECT_GT(s.fps, 100.0);  // never stalls (the speed itself is measured in bench/mocap_bench)
   RecordProperty("mean_joint_distance_mm", std::to_string(1e3 * s.mean_joint_m));
 }
 
