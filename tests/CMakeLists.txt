@@ -55,6 +55,21 @@ else()
   message(WARNING "node not found: the reference agreement tests are not registered (scripts/setup-deps.sh installs it)")
 endif()
 
+# The Python module and the batch runner (tests/python, pytest from Debian), one CTest entry per
+# file, against the build tree's package and CLI.
+if(ANIMKIT_PYTHON)
+  file(GLOB py_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(f IN LISTS py_tests)
+    get_filename_component(name ${f} NAME_WE)
+    string(REGEX REPLACE "^test_" "" name ${name})
+    add_test(NAME python.${name}
+             COMMAND ${ANIMKIT_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${f}
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(python.${name} PROPERTIES LABELS python TIMEOUT 900 ENVIRONMENT
+      "PYTHONPATH=${PROJECT_BINARY_DIR}/python:${CMAKE_CURRENT_SOURCE_DIR}/python;ANIMKIT_CLI=$<TARGET_FILE:animkit_cli>")
+  endforeach()
+endif()
+
 # Hostile inputs: every reader fed truncated, flipped, oversized, deeply nested, cyclic,
 # non-finite, non-UTF-8 and path-escaping variants through the CLI under resource limits
 # (tests/hostile/hostile_inputs.py; --only SUBSTRING and --list select cases).

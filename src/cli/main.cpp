@@ -30,6 +30,8 @@ int main(int argc, char** argv) {
   add("render", "Draw a scene (one image, GIF or MP4) without a display", animkit::cli::add_render);
   add("plot", "Plot curves as SVG/PNG: interpolants through knots, or a clip's tracks of a joint",
       animkit::cli::add_plot);
+  add("batch", "Run a verb over a whole dataset on Dask distributed (a local cluster by default); needs the Python package",
+      animkit::cli::add_batch);
   animkit::cli::require_finite_options(app);
   try {
     app.parse(argc, argv);

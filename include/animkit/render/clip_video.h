@@ -4,7 +4,9 @@
 // (and solved) markers drawn over the character. `animkit render` and the demo are this call.
 #include <functional>
 #include <optional>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "animkit/core/markers.h"
 #include "animkit/render/camera.h"
@@ -36,6 +38,18 @@ struct ClipVideoOptions {
 int write_clip_video(const Scene& scene, const Clip* clip, const std::string& path, const ClipVideoOptions& options,
                      const std::function<void(int, int)>& progress = {});
 
+/// The times write_clip_video draws: still_time (default the clip's start) for a still, else
+/// from the clip's start over `duration` at `fps`.
+std::vector<float> clip_frame_times(const Clip* clip, const ClipVideoOptions& options, bool still);
+/// The frames of `clip` at `times`, framed and drawn as write_clip_video draws them, handed to
+/// `sink(image, k, count)` one by one. Throws InputError for a bad size or a scene with nothing to
+/// draw.
+int render_clip_frames(const Scene& scene, const Clip* clip, std::span<const float> times,
+                       const ClipVideoOptions& options,
+                       const std::function<void(const Image& image, int k, int count)>& sink);
+/// One image at options.still_time (default: the clip's start), in memory: what a .png of
+/// write_clip_video holds.
+Image render_still(const Scene& scene, const Clip* clip, const ClipVideoOptions& options);
 /// Refuses an output before anything is loaded or drawn: an extension other than .png, .gif or
 /// .mp4, a video without a usable ffmpeg, a path that cannot be created (InputError naming it).
 void check_output(const std::string& path);

@@ -49,24 +49,19 @@ void check_output(const std::string& path) {
   std::remove(create_temporary_beside(path).c_str());
 }
 
-int write_clip_video(const Scene& scene, const Clip* clip, const std::string& path, const ClipVideoOptions& o,
-                     const std::function<void(int, int)>& progress) {
-  check_output(path);
-  const bool still = file_extension(path) == ".png";
-  validate_image_size(o.width, o.height);
-  std::optional<VideoWriter> video;
-  if (!still) video.emplace(path, o.width, o.height, o.fps);
-
+std::vector<float> clip_frame_times(const Clip* clip, const ClipVideoOptions& o, bool still) {
   const double start = clip ? clip->start_time() : 0.0, length = clip ? clip->duration() : 0.0;
-  std::vector<float> times;
-  if (still)
-    times = {o.still_time.value_or(static_cast<float>(start))};
-  else
-    times = frame_times(start, o.duration.value_or(length), o.fps);
+  if (still) return {o.still_time.value_or(static_cast<float>(start))};
+  return frame_times(start, o.duration.value_or(length), o.fps);
+}
 
+int render_clip_frames(const Scene& scene, const Clip* clip, std::span<const float> times, const ClipVideoOptions& o,
+                       const std::function<void(const Image&, int, int)>& sink) {
+  validate_image_size(o.width, o.height);
+  const double start = clip ? clip->start_time() : 0.0, length = clip ? clip->duration() : 0.0;
   // Frame the whole clip (sampled at 30 fps, at most 600 poses) so that stills of one clip share
   // a camera.
-  std::vector<float> framing = times;
+  std::vector<float> framing(times.begin(), times.end());
   if (clip && length > 0) {
     framing = frame_times(start, length, std::min(30.0, 600.0 / length));
     framing.push_back(static_cast<float>(start + length));
@@ -93,23 +88,44 @@ int write_clip_video(const Scene& scene, const Clip* clip, const std::string& pa
   PosedScene posed;
   PoseOptions pose = o.pose;
   pose.meshes = o.draw.meshes;
-  for (size_t k = 0; k < times.size(); ++k) {
+  const int n = static_cast<int>(times.size());
+  for (int k = 0; k < n; ++k) {
     pose_scene(scene, clip, times[k], pose, ws, posed);
     FrameContent content = scene_frame(scene, posed, o.draw);
     if (o.markers) {
       content.markers = markers_at(*o.markers, times[k] - start);
       if (o.solved_markers) attach_solved(content.markers, *o.solved_markers, times[k] - start);
     }
-    if (o.caption) content.caption = frame_caption(clip ? clip->name : "", int(k) + 1, int(times.size()), times[k]);
-    const Image image = renderer.render(content, settings);
+    if (o.caption) content.caption = frame_caption(clip ? clip->name : "", k + 1, n, times[k]);
+    sink(renderer.render(content, settings), k, n);
+  }
+  return n;
+}
+
+Image render_still(const Scene& scene, const Clip* clip, const ClipVideoOptions& options) {
+  const std::vector<float> times = clip_frame_times(clip, options, true);
+  Image out;
+  render_clip_frames(scene, clip, times, options, [&](const Image& image, int, int) { out = image; });
+  return out;
+}
+
+int write_clip_video(const Scene& scene, const Clip* clip, const std::string& path, const ClipVideoOptions& o,
+                     const std::function<void(int, int)>& progress) {
+  check_output(path);
+  const bool still = file_extension(path) == ".png";
+  validate_image_size(o.width, o.height);
+  std::optional<VideoWriter> video;
+  if (!still) video.emplace(path, o.width, o.height, o.fps);
+  const std::vector<float> times = clip_frame_times(clip, o, still);
+  const int n = render_clip_frames(scene, clip, times, o, [&](const Image& image, int k, int count) {
     if (still)
       save_png(image, path);
     else
       video->add_frame(image);
-    if (progress) progress(int(k) + 1, int(times.size()));
-  }
+    if (progress) progress(k + 1, count);
+  });
   if (video) video->finish();
-  return static_cast<int>(times.size());
+  return n;
 }
 
 }  // namespace animkit::render
