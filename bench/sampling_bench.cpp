@@ -16,6 +16,8 @@
 #include <vector>
 
 #include "animkit/clips/clip.h"
+#include "animkit/io/load.h"
+#include "animkit/scene/pose.h"
 #include "animkit/skeleton/skeleton.h"
 
 namespace {
@@ -216,6 +218,32 @@ void BM_SampleAndLocalToModel(benchmark::State& state) {
       benchmark::Counter(joints * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_SampleAndLocalToModel);
+
+// A real take, the Python module's benchmark (bench/python/bench_sample.py) in C++: CMU 01_01
+// (2752 BVH frames, 31 joints) sampled at every frame and posed to world matrices by
+// pose_scene without meshes, the path Scene.sample takes. ns per joint and frame.
+void BM_PoseSceneCmu0101(benchmark::State& state) {
+  static const Scene scene = load_scene(ANIMKIT_BENCH_SHARED_DIR "/data/bvh/cmu/01_01.bvh");
+  const Clip& clip = scene.clips[0];
+  const int frames = static_cast<int>(std::lround(clip.duration() / clip.sample_period)) + 1;
+  PoseOptions opt;
+  opt.meshes = false;
+  PoseWorkspace ws;
+  PosedScene posed;
+  std::vector<Mat4> out(static_cast<size_t>(frames) * scene.skeleton.size());
+  for (auto _ : state) {
+    for (int f = 0; f < frames; ++f) {
+      pose_scene(scene, &clip, static_cast<float>(f * clip.sample_period), opt, ws, posed);
+      std::copy(ws.joint_world.begin(), ws.joint_world.end(), out.begin() + size_t(f) * scene.skeleton.size());
+    }
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  const double joints = double(frames) * scene.skeleton.size() * state.iterations();
+  state.counters["ns_per_joint"] =
+      benchmark::Counter(joints * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_PoseSceneCmu0101)->Unit(benchmark::kMillisecond);
 
 // ---------------------------------------------------------------------------------------------
 // Self-check against an exact double-precision reference over one playback loop (and a

@@ -18,6 +18,7 @@ from ._animkit import (  # noqa: F401  (the public API)
     InputError,
     Scene,
     __version__,
+    build_info,
     ik,
     load,
     markers,
@@ -27,7 +28,7 @@ from ._animkit import (  # noqa: F401  (the public API)
     skin,
 )
 
-__all__ = ["AnimkitWarning", "Clip", "EnvironmentFailure", "InputError", "Scene", "__version__", "batch", "ik", "load",
+__all__ = ["AnimkitWarning", "Clip", "EnvironmentFailure", "InputError", "Scene", "__version__", "batch", "build_info", "ik", "load",
            "markers", "mocap", "plot", "render", "skin"]
 
 

@@ -1,6 +1,7 @@
 // Scenes: load/save, the skeleton and meshes as numpy views, clip sampling with FK, posing
 // (morph + skin) and skinning on plain arrays.
 #include <cstring>
+#include <mutex>
 
 #include "animkit/core/error.h"
 #include "animkit/deform/dual_quaternion_skinning.h"
@@ -45,6 +46,38 @@ py::dict primitive_dict(const Primitive& p, py::handle owner) {
   return d;
 }
 
+// Preparing a cursor (the SoA copy of a clip's keys, sorted by when playback needs them) costs
+// far more than sampling a frame (~20 ms for CMU 01_01's 2752 frames × 96 channels): it is done
+// once per clip of a scene object and kept with it; each call starts from a copy (Scenes are
+// immutable from Python, so the clips' addresses stay valid).
+struct CursorCache {
+  std::mutex mutex;
+  std::vector<std::unique_ptr<SamplingCursor>> by_clip;
+};
+
+SamplingCursor prepared_cursor(const ScenePtr& s, const Clip* clip) {
+  py::object self = py::cast(s);
+  if (!py::hasattr(self, "_cursor_cache"))
+    self.attr("_cursor_cache") =
+        py::capsule(new CursorCache, [](void* p) { delete static_cast<CursorCache*>(p); });
+  auto* cache = static_cast<CursorCache*>(self.attr("_cursor_cache").cast<py::capsule>().get_pointer());
+  const size_t i = static_cast<size_t>(clip - s->clips.data());
+  py::gil_scoped_release release;
+  std::lock_guard<std::mutex> lock(cache->mutex);
+  if (cache->by_clip.size() < s->clips.size()) cache->by_clip.resize(s->clips.size());
+  if (!cache->by_clip[i]) {
+    cache->by_clip[i] = std::make_unique<SamplingCursor>();
+    cache->by_clip[i]->reset(*clip);
+  }
+  return *cache->by_clip[i];
+}
+
+void warm_workspace(const ScenePtr& s, const Clip* clip, PoseWorkspace& ws) {
+  if (!clip) return;
+  ws.cursor = prepared_cursor(s, clip);
+  ws.cursor_clip = clip;
+}
+
 std::vector<float> times_vector(const py::array_t<double, py::array::forcecast>& times) {
   std::vector<float> t(static_cast<size_t>(times.size()));
   const double* p = times.data();
@@ -65,12 +98,13 @@ py::object sample(const ScenePtr& s, const py::object& clip_arg, const py::array
   py::array_t<float> world({nt, nj, py::ssize_t(4), py::ssize_t(4)});
   py::array_t<float> tr({nt, nj, py::ssize_t(3)}), rot({nt, nj, py::ssize_t(4)}), sc({nt, nj, py::ssize_t(3)});
   float *pw = world.mutable_data(), *pt = tr.mutable_data(), *pr = rot.mutable_data(), *ps = sc.mutable_data();
+  PoseWorkspace ws;
+  warm_workspace(s, clip, ws);
   {
     py::gil_scoped_release release;
     PoseOptions opt;
     opt.meshes = false;
     opt.extrapolation = loop ? Extrapolation::Loop : Extrapolation::Clamp;
-    PoseWorkspace ws;
     PosedScene posed;
     for (py::ssize_t i = 0; i < nt; ++i) {
       pose_scene(*s, clip, t[i], opt, ws, posed);
@@ -104,9 +138,10 @@ py::dict pose(const ScenePtr& s, const py::object& clip_arg, double time, const 
   opt.extrapolation = loop ? Extrapolation::Loop : Extrapolation::Clamp;
   opt.skinning = parse_skinning(skinning);
   auto posed = std::make_shared<PosedScene>();
+  PoseWorkspace ws;
+  warm_workspace(s, clip, ws);
   {
     py::gil_scoped_release release;
-    PoseWorkspace ws;
     pose_scene(*s, clip, static_cast<float>(time), opt, ws, *posed);
     require_finite_pose(*s, *posed, static_cast<float>(time));
   }
@@ -237,7 +272,7 @@ void bind_scene(py::module_& m) {
                std::to_string(c.duration()) + " s>";
       });
 
-  py::class_<Scene, ScenePtr>(m, "Scene",
+  py::class_<Scene, ScenePtr>(m, "Scene", py::dynamic_attr(),
                               "A loaded scene: node hierarchy (its skeleton), meshes, skins, clips. Arrays are "
                               "read-only views into the scene (they keep it alive).")
       .def_readonly("source", &Scene::source)

@@ -6,6 +6,7 @@
 
 #include "animkit/core/error.h"
 #include "animkit/core/version.h"
+#include "animkit/skeleton/skeleton.h"
 #include "common.h"
 
 namespace animkit::python {
@@ -111,6 +112,14 @@ PYBIND11_MODULE(_animkit, m) {
       raise_with_fields(environment_error_type, e.what(), e.file(), "", e.problem());
     }
   });
+
+  m.def("build_info", [] {
+    py::dict d;
+    d["version"] = animkit::version_string;
+    d["sampler_avx512"] = animkit::detail::sampler_uses_avx512();
+    d["fk_avx512"] = animkit::detail::fk_uses_avx512();
+    return d;
+  }, "The version and the kernels this CPU runs (the dispatched targets)");
 
   bind_scene(m);
   bind_ik(m);
