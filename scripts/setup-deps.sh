@@ -22,6 +22,8 @@ test_packages=(
   clang libclang-rt-14-dev  # libFuzzer + sanitizers for the ASan stage
   python3                   # the hostile-input suite (standard library only)
   pkgconf                   # the pkg-config consumer (scripts/test-package.sh)
+  python3-dev pybind11-dev python3-pybind11 python3-numpy  # the Python module (ANIMKIT_PYTHON)
+  python3-pytest python3-distributed python3-tqdm          # its tests and the Dask batch runner
 )
 with_tests=0
 [ "${1:-}" = "--with-test-tools" ] && with_tests=1

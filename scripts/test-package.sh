@@ -22,6 +22,29 @@ version=$("$tmp/full/bin/animkit" --version)
 pc_version=$(PKG_CONFIG_PATH="$tmp/full/lib/pkgconfig" pkg-config --modversion animkit)
 [ "$version" = "animkit $pc_version" ] || { echo "animkit --version ($version) is not the package's ($pc_version)" >&2; exit 1; }
 
+if grep -q "^ANIMKIT_PYTHON:BOOL=ON" "$here/build/CMakeCache.txt"; then
+  echo "-- the Python package, installed beside the library (imported and run from the prefix alone)"
+  pydir=$(sed -n 's/^ANIMKIT_PYTHON_INSTALL_DIR:STRING=//p' "$here/build/CMakeCache.txt")
+  (cd "$tmp" && PYTHONPATH="$tmp/full/$pydir" ANIMKIT_CLI= /usr/bin/python3 - "$tmp/full" "$data" <<'PY'
+import os, sys
+import animkit
+from animkit._cli import cli_path
+prefix, data = sys.argv[1], sys.argv[2]
+assert animkit.__file__.startswith(prefix), animkit.__file__
+assert os.path.samefile(cli_path(), os.path.join(prefix, "bin", "animkit")), cli_path()
+scene = animkit.load(os.path.join(data, "gltf", "CesiumMan.glb"))
+assert scene.sample(0, [0.0, 0.5]).shape == (2, 22, 4, 4)
+PY
+  )
+  # The installed CLI's batch verb finds the installed package: one BVH converted on one worker.
+  mkdir -p "$tmp/batch-in"
+  cp "$data/bvh/cmu/01_01.bvh" "$tmp/batch-in/take.bvh"
+  (cd "$tmp" && env -u PYTHONPATH "$tmp/full/bin/animkit" batch convert --inputs "$tmp/batch-in/*.bvh" --to glb \
+    --out "$tmp/batch-out" --workers 1 >/dev/null)
+  cmp "$tmp/batch-out/take.glb" <("$tmp/full/bin/animkit" convert "$tmp/batch-in/take.bvh" "$tmp/one.glb" >/dev/null &&
+    cat "$tmp/one.glb")
+fi
+
 echo "-- core-only package (no render, no mocap, Ceres hidden)"
 if ! grep -q "^ANIMKIT_WITH_MOCAP:BOOL=OFF" "$here/build-core/CMakeCache.txt" 2>/dev/null; then
   cmake -S "$here" -B "$here/build-core" -DCMAKE_BUILD_TYPE=Release -DANIMKIT_WITH_RENDER=OFF -DANIMKIT_WITH_MOCAP=OFF \
