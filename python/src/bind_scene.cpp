@@ -266,6 +266,21 @@ void bind_scene(py::module_& m) {
       .def_property_readonly("start", &Clip::start_time)
       .def_property_readonly("end", &Clip::end_time)
       .def_property_readonly("duration", &Clip::duration)
+      .def_property_readonly(
+          "channels",
+          [](const Clip& c) {
+            py::list l;
+            for (const Track& t : c.tracks) {
+              py::dict d;
+              d["joint"] = t.target;
+              d["path"] = to_string(t.path);
+              d["interpolation"] = to_string(t.interpolation);
+              d["keys"] = t.key_count();
+              l.append(d);
+            }
+            return l;
+          },
+          "per track: joint (index into Scene.joints), path, interpolation, key count")
       .def_readonly("sample_period", &Clip::sample_period, "seconds per frame of a frame-based source (BVH), else 0")
       .def("__repr__", [](const Clip& c) {
         return "<animkit.Clip \"" + c.name + "\" " + std::to_string(c.tracks.size()) + " channels, " +

@@ -57,25 +57,37 @@ def test_views_keep_the_scene_alive():
     np.testing.assert_array_equal(positions, again)
 
 
-@pytest.mark.parametrize("path,clip,times", [
-    (CESIUM, 0, [0.0, 0.37, 1.2, 5.0]),
-    (FOX, 2, [0.1, 0.9]),
-    (BVH_0101, 0, [0.0, 1.0, 7.25, 22.9]),
-])
-def test_sample_agrees_with_the_cli_to_the_last_bit(path, clip, times):
+SHARED_SCENES = sorted(p for p in list((SHARED / "gltf").rglob("*.gl*")) + list(SHARED.rglob("*.bvh"))
+                       if "malformed" not in p.parts and p.suffix in (".glb", ".gltf", ".bvh"))
+
+
+@pytest.mark.parametrize("path", SHARED_SCENES, ids=lambda p: p.name)
+def test_sample_and_pose_agree_with_the_cli_to_the_last_bit(path):
+    """Every shared glTF model and BVH file: world matrices of scene.sample and the posed
+    vertices of scene.pose equal `animkit pose --json`'s numbers exactly, at three times of the
+    first clip (or the rest pose)."""
     s = animkit.load(str(path))
-    world = s.sample(clip, times)
+    clip = s.clips[0] if s.clips else None
+    times = [clip.start, clip.start + 0.37 * clip.duration, clip.end + 0.5] if clip else [0.0]
+    world = s.sample(None, times)
     assert world.shape == (len(times), len(s.joints), 4, 4)
     for k, t in enumerate(times):
-        j = cli_json("pose", path, "--clip", clip, "--time", repr(t), "--json")
+        j = cli_json("pose", path, "--time", repr(t), "--json")
         # The CLI prints 16 column-major floats per node (glTF's order), each exactly (as a double).
         cli_world = np.array([n["world"] for n in j["nodes"]], np.float64).reshape(-1, 4, 4).transpose(0, 2, 1)
         ours = world[k][s.joint_of_node].astype(np.float64)
         assert np.array_equal(ours, cli_world), f"t = {t}: max diff {np.abs(ours - cli_world).max()}"
+        posed = s.pose(None, t)
+        assert np.array_equal(posed["node_world"].astype(np.float64), cli_world)
+        assert len(posed["meshes"]) == len(j["meshes"])
+        for mine, theirs in zip(posed["meshes"], j["meshes"]):
+            assert (mine["node"], mine["mesh"]) == (theirs["node"], theirs["mesh"])
+            for pm, pt in zip(mine["primitives"], theirs["primitives"]):
+                assert np.array_equal(pm["positions"].astype(np.float64).ravel(), np.array(pt["positions"]))
 
 
-def test_pose_vertices_agree_with_the_cli_to_the_last_bit(cesium):
-    for skinning in ("lbs", "dqs"):
+def test_dual_quaternion_pose_agrees_with_the_cli_to_the_last_bit(cesium):
+    for skinning in ("dqs", "rigid"):
         posed = cesium.pose(0, 0.5, skinning=skinning)
         j = cli_json("pose", CESIUM, "--clip", 0, "--time", 0.5, "--skinning", skinning, "--json")
         for mine, theirs in zip(posed["meshes"], j["meshes"]):
