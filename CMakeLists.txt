@@ -122,7 +122,10 @@ if(ANIMKIT_WITH_RENDER)
   find_path(STB_IMAGE_WRITE_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
   animkit_module(render DEPS animkit_clips animkit_core animkit_curves animkit_deform animkit_scene)
   target_include_directories(animkit_render PRIVATE ${OSMESA_INCLUDE_DIR} ${STB_INCLUDE_DIR} ${STB_IMAGE_WRITE_INCLUDE_DIR})
-  target_link_libraries(animkit_render PRIVATE ${OSMESA_LIBRARY})
+  # libOSMesa is opened on first render (render/gl_loader.cpp), not linked: processes that never
+  # render do not load it and the LLVM it brings. The library is still required to build (its
+  # headers) and at run time to render.
+  target_link_libraries(animkit_render PRIVATE ${CMAKE_DL_LIBS})
 endif()
 
 # animkit::animkit: every module built.
@@ -178,7 +181,7 @@ if(ANIMKIT_WITH_MOCAP)
   set(ANIMKIT_PC_LIBS_PRIVATE "-lceres -lglog")
 endif()
 if(ANIMKIT_WITH_RENDER)
-  string(APPEND ANIMKIT_PC_LIBS_PRIVATE " -lOSMesa")
+  string(APPEND ANIMKIT_PC_LIBS_PRIVATE " -ldl")  # OSMesa itself is opened at run time
 endif()
 # The .pc file finds its prefix from where it lies (relocatable, as the CMake package is).
 file(RELATIVE_PATH ANIMKIT_PC_TO_PREFIX /${CMAKE_INSTALL_LIBDIR}/pkgconfig /)

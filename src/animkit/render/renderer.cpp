@@ -3,10 +3,7 @@
 // dummy and one context serves every image size.
 #include "animkit/render/renderer.h"
 
-#define GL_GLEXT_PROTOTYPES
-#include <GL/osmesa.h>
-#include <GL/gl.h>
-#include <GL/glext.h>
+#include "gl_loader.h"
 
 #include <algorithm>
 #include <cmath>
@@ -152,14 +149,14 @@ void main() {
 })";
 
 GLuint compile(GLenum type, const char* src) {
-  const GLuint s = glCreateShader(type);
-  glShaderSource(s, 1, &src, nullptr);
-  glCompileShader(s);
+  const GLuint s = gl::glCreateShader(type);
+  gl::glShaderSource(s, 1, &src, nullptr);
+  gl::glCompileShader(s);
   GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  gl::glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
   if (!ok) {
     char log[2048];
-    glGetShaderInfoLog(s, sizeof log, nullptr, log);
+    gl::glGetShaderInfoLog(s, sizeof log, nullptr, log);
     throw std::runtime_error(std::string("animkit render: shader compile error: ") + log);
   }
   return s;
@@ -169,31 +166,31 @@ struct Program {
   GLuint id = 0;
   std::map<std::string, GLint> locations;
   void build(const char* vs, const char* fs) {
-    id = glCreateProgram();
+    id = gl::glCreateProgram();
     const GLuint v = compile(GL_VERTEX_SHADER, vs), f = compile(GL_FRAGMENT_SHADER, fs);
-    glAttachShader(id, v);
-    glAttachShader(id, f);
-    glLinkProgram(id);
-    glDeleteShader(v);
-    glDeleteShader(f);
+    gl::glAttachShader(id, v);
+    gl::glAttachShader(id, f);
+    gl::glLinkProgram(id);
+    gl::glDeleteShader(v);
+    gl::glDeleteShader(f);
     GLint ok = 0;
-    glGetProgramiv(id, GL_LINK_STATUS, &ok);
+    gl::glGetProgramiv(id, GL_LINK_STATUS, &ok);
     if (!ok) {
       char log[2048];
-      glGetProgramInfoLog(id, sizeof log, nullptr, log);
+      gl::glGetProgramInfoLog(id, sizeof log, nullptr, log);
       throw std::runtime_error(std::string("animkit render: shader link error: ") + log);
     }
   }
   GLint at(const std::string& name) {
     auto it = locations.find(name);
-    if (it == locations.end()) it = locations.emplace(name, glGetUniformLocation(id, name.c_str())).first;
+    if (it == locations.end()) it = locations.emplace(name, gl::glGetUniformLocation(id, name.c_str())).first;
     return it->second;
   }
-  void set(const std::string& n, const Mat4& m) { glUniformMatrix4fv(at(n), 1, GL_FALSE, m.data()); }
-  void set(const std::string& n, const Eigen::Matrix3f& m) { glUniformMatrix3fv(at(n), 1, GL_FALSE, m.data()); }
-  void set(const std::string& n, const Vec3& v) { glUniform3f(at(n), v.x(), v.y(), v.z()); }
-  void set(const std::string& n, float f) { glUniform1f(at(n), f); }
-  void set(const std::string& n, int i) { glUniform1i(at(n), i); }
+  void set(const std::string& n, const Mat4& m) { gl::glUniformMatrix4fv(at(n), 1, GL_FALSE, m.data()); }
+  void set(const std::string& n, const Eigen::Matrix3f& m) { gl::glUniformMatrix3fv(at(n), 1, GL_FALSE, m.data()); }
+  void set(const std::string& n, const Vec3& v) { gl::glUniform3f(at(n), v.x(), v.y(), v.z()); }
+  void set(const std::string& n, float f) { gl::glUniform1f(at(n), f); }
+  void set(const std::string& n, int i) { gl::glUniform1i(at(n), i); }
 };
 
 Vec3 to_vec(Rgb c) { return Vec3(c.r, c.g, c.b) / 255.0f; }
@@ -288,65 +285,66 @@ struct Renderer::Impl {
   std::vector<float> normal_scratch;
 
   Impl() {
-    context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
+    gl::load();
+    context = gl::OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
     if (!context) throw EnvironmentError("", "render: cannot create an OSMesa (offscreen OpenGL) context");
     make_current();
     background.build(kBackgroundVs, kBackgroundFs);
     ground.build(kGroundVs, kGroundFs);
     surface.build(kSurfaceVs, kSurfaceFs);
-    glGenVertexArrays(1, &vao);
-    glGenBuffers(1, &vbo_pos);
-    glGenBuffers(1, &vbo_nrm);
-    glGenBuffers(1, &ebo);
-    glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+    gl::glGenVertexArrays(1, &vao);
+    gl::glGenBuffers(1, &vbo_pos);
+    gl::glGenBuffers(1, &vbo_nrm);
+    gl::glGenBuffers(1, &ebo);
+    gl::glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
   }
   ~Impl() {
     if (!context) return;
     make_current();
-    glDeleteBuffers(1, &vbo_pos);
-    glDeleteBuffers(1, &vbo_nrm);
-    glDeleteBuffers(1, &ebo);
-    glDeleteVertexArrays(1, &vao);
+    gl::glDeleteBuffers(1, &vbo_pos);
+    gl::glDeleteBuffers(1, &vbo_nrm);
+    gl::glDeleteBuffers(1, &ebo);
+    gl::glDeleteVertexArrays(1, &vao);
     release_targets();
-    OSMesaDestroyContext(context);
+    gl::OSMesaDestroyContext(context);
   }
   void make_current() {
-    if (!OSMesaMakeCurrent(context, dummy.data(), GL_UNSIGNED_BYTE, 4, 4))
+    if (!gl::OSMesaMakeCurrent(context, dummy.data(), GL_UNSIGNED_BYTE, 4, 4))
       throw EnvironmentError("", "render: cannot make the OSMesa context current");
   }
   void release_targets() {
     if (!msaa_fbo) return;
-    glDeleteFramebuffers(1, &msaa_fbo);
-    glDeleteFramebuffers(1, &resolve_fbo);
-    glDeleteRenderbuffers(1, &msaa_color);
-    glDeleteRenderbuffers(1, &msaa_depth);
-    glDeleteRenderbuffers(1, &resolve_color);
+    gl::glDeleteFramebuffers(1, &msaa_fbo);
+    gl::glDeleteFramebuffers(1, &resolve_fbo);
+    gl::glDeleteRenderbuffers(1, &msaa_color);
+    gl::glDeleteRenderbuffers(1, &msaa_depth);
+    gl::glDeleteRenderbuffers(1, &resolve_color);
     msaa_fbo = 0;
   }
   void ensure_targets(int w, int h, int samples) {
     if (msaa_fbo && w == fbo_w && h == fbo_h && samples == fbo_samples) return;
     release_targets();
-    glGenFramebuffers(1, &msaa_fbo);
-    glGenRenderbuffers(1, &msaa_color);
-    glGenRenderbuffers(1, &msaa_depth);
-    glBindRenderbuffer(GL_RENDERBUFFER, msaa_color);
-    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_RGBA8, w, h);
-    glBindRenderbuffer(GL_RENDERBUFFER, msaa_depth);
-    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH24_STENCIL8, w, h);
-    glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, msaa_color);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, msaa_depth);
-    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    gl::glGenFramebuffers(1, &msaa_fbo);
+    gl::glGenRenderbuffers(1, &msaa_color);
+    gl::glGenRenderbuffers(1, &msaa_depth);
+    gl::glBindRenderbuffer(GL_RENDERBUFFER, msaa_color);
+    gl::glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_RGBA8, w, h);
+    gl::glBindRenderbuffer(GL_RENDERBUFFER, msaa_depth);
+    gl::glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH24_STENCIL8, w, h);
+    gl::glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo);
+    gl::glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, msaa_color);
+    gl::glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, msaa_depth);
+    if (gl::glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
       throw InputError("", "--size",
                        "cannot allocate a " + std::to_string(w) + "x" + std::to_string(h) +
                            " framebuffer (too large for the renderer)");
-    glGenFramebuffers(1, &resolve_fbo);
-    glGenRenderbuffers(1, &resolve_color);
-    glBindRenderbuffer(GL_RENDERBUFFER, resolve_color);
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
-    glBindFramebuffer(GL_FRAMEBUFFER, resolve_fbo);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolve_color);
-    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    gl::glGenFramebuffers(1, &resolve_fbo);
+    gl::glGenRenderbuffers(1, &resolve_color);
+    gl::glBindRenderbuffer(GL_RENDERBUFFER, resolve_color);
+    gl::glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
+    gl::glBindFramebuffer(GL_FRAMEBUFFER, resolve_fbo);
+    gl::glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolve_color);
+    if (gl::glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
       throw InputError("", "--size",
                        "cannot allocate a " + std::to_string(w) + "x" + std::to_string(h) +
                            " framebuffer (too large for the renderer)");
@@ -356,27 +354,27 @@ struct Renderer::Impl {
   /// Uploads and draws one indexed mesh with the bound program.
   void draw_indexed(std::span<const float> positions, std::span<const float> normals, std::span<const uint32_t> indices,
                     GLenum mode = GL_TRIANGLES) {
-    glBindVertexArray(vao);
-    glBindBuffer(GL_ARRAY_BUFFER, vbo_pos);
-    glBufferData(GL_ARRAY_BUFFER, positions.size_bytes(), positions.data(), GL_STREAM_DRAW);
-    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
-    glEnableVertexAttribArray(0);
+    gl::glBindVertexArray(vao);
+    gl::glBindBuffer(GL_ARRAY_BUFFER, vbo_pos);
+    gl::glBufferData(GL_ARRAY_BUFFER, positions.size_bytes(), positions.data(), GL_STREAM_DRAW);
+    gl::glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+    gl::glEnableVertexAttribArray(0);
     if (!normals.empty()) {
-      glBindBuffer(GL_ARRAY_BUFFER, vbo_nrm);
-      glBufferData(GL_ARRAY_BUFFER, normals.size_bytes(), normals.data(), GL_STREAM_DRAW);
-      glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
-      glEnableVertexAttribArray(1);
+      gl::glBindBuffer(GL_ARRAY_BUFFER, vbo_nrm);
+      gl::glBufferData(GL_ARRAY_BUFFER, normals.size_bytes(), normals.data(), GL_STREAM_DRAW);
+      gl::glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+      gl::glEnableVertexAttribArray(1);
     } else {
-      glDisableVertexAttribArray(1);
-      glVertexAttrib3f(1, 0, 1, 0);
+      gl::glDisableVertexAttribArray(1);
+      gl::glVertexAttrib3f(1, 0, 1, 0);
     }
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER, indices.size_bytes(), indices.data(), GL_STREAM_DRAW);
-    glDrawElements(mode, static_cast<GLsizei>(indices.size()), GL_UNSIGNED_INT, nullptr);
+    gl::glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo);
+    gl::glBufferData(GL_ELEMENT_ARRAY_BUFFER, indices.size_bytes(), indices.data(), GL_STREAM_DRAW);
+    gl::glDrawElements(mode, static_cast<GLsizei>(indices.size()), GL_UNSIGNED_INT, nullptr);
   }
   /// Redraws what draw_indexed uploaded last (same buffers), e.g. as a wireframe.
   void redraw(size_t index_count, GLenum mode = GL_TRIANGLES) {
-    glDrawElements(mode, static_cast<GLsizei>(index_count), GL_UNSIGNED_INT, nullptr);
+    gl::glDrawElements(mode, static_cast<GLsizei>(index_count), GL_UNSIGNED_INT, nullptr);
   }
   void draw_shape(const Shape& s, const Mat4& model) {
     surface.set("model", model);
@@ -407,7 +405,7 @@ Renderer::~Renderer() = default;
 
 std::string Renderer::gl_renderer() const {
   impl_->make_current();
-  const GLubyte* s = glGetString(GL_RENDERER);
+  const GLubyte* s = gl::glGetString(GL_RENDERER);
   return s ? reinterpret_cast<const char*>(s) : "";
 }
 
@@ -450,13 +448,13 @@ Image Renderer::Impl::render(const FrameContent& content, const RenderSettings& 
   make_current();
   const int samples = std::clamp(st.samples, 1, std::max(1, max_samples));
   ensure_targets(st.width, st.height, samples);
-  glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo);
-  glViewport(0, 0, st.width, st.height);
-  glDisable(GL_CULL_FACE);
-  glEnable(GL_MULTISAMPLE);
-  glClearColor(0, 0, 0, 1);
-  glClearDepth(1.0);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
+  gl::glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo);
+  gl::glViewport(0, 0, st.width, st.height);
+  gl::glDisable(GL_CULL_FACE);
+  gl::glEnable(GL_MULTISAMPLE);
+  gl::glClearColor(0, 0, 0, 1);
+  gl::glClearDepth(1.0);
+  gl::glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
 
   const Camera& cam = st.camera;
   const Mat4 vp = projection_matrix(cam, float(st.width) / float(st.height)) * view_matrix(cam);
@@ -466,19 +464,19 @@ Image Renderer::Impl::render(const FrameContent& content, const RenderSettings& 
   const float size = st.ground.scene_size;
 
   // Background gradient.
-  glDisable(GL_DEPTH_TEST);
-  glDepthMask(GL_FALSE);
-  glUseProgram(background.id);
+  gl::glDisable(GL_DEPTH_TEST);
+  gl::glDepthMask(GL_FALSE);
+  gl::glUseProgram(background.id);
   background.set("top_color", Vec3(0.925f, 0.933f, 0.945f));
   background.set("bottom_color", Vec3(0.765f, 0.776f, 0.796f));
-  glBindVertexArray(vao);
-  glDrawArrays(GL_TRIANGLES, 0, 3);
+  gl::glBindVertexArray(vao);
+  gl::glDrawArrays(GL_TRIANGLES, 0, 3);
 
-  glEnable(GL_DEPTH_TEST);
-  glDepthFunc(GL_LEQUAL);
-  glDepthMask(GL_TRUE);
-  glEnable(GL_BLEND);
-  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  gl::glEnable(GL_DEPTH_TEST);
+  gl::glDepthFunc(GL_LEQUAL);
+  gl::glDepthMask(GL_TRUE);
+  gl::glEnable(GL_BLEND);
+  gl::glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
 
   // Ground: a square around the floor centre, faded to the background at its radius.
   if (st.draw_ground) {
@@ -488,7 +486,7 @@ Image Renderer::Impl::render(const FrameContent& content, const RenderSettings& 
                             g.center.x() + r, g.height, g.center.z() + r, g.center.x() - r, g.height, g.center.z() + r};
     const uint32_t idx[6] = {0, 1, 2, 0, 2, 3};
     const std::vector<Vec3> contacts = contact_points(content, g);
-    glUseProgram(ground.id);
+    gl::glUseProgram(ground.id);
     ground.set("view_projection", vp);
     ground.set("center", g.center);
     ground.set("radius", r);
@@ -500,15 +498,15 @@ Image Renderer::Impl::render(const FrameContent& content, const RenderSettings& 
     ground.set("line_color", Vec3(0.60f, 0.62f, 0.66f));
     ground.set("contact_count", static_cast<int>(contacts.size()));
     if (!contacts.empty())
-      glUniform3fv(ground.at("contacts[0]"), static_cast<GLsizei>(contacts.size()), contacts[0].data());
+      gl::glUniform3fv(ground.at("contacts[0]"), static_cast<GLsizei>(contacts.size()), contacts[0].data());
     // Depth is not written: the floor is a backdrop, and geometry dipping below it stays visible.
-    glDepthMask(GL_FALSE);
+    gl::glDepthMask(GL_FALSE);
     draw_indexed(quad, {}, idx);
-    glDepthMask(GL_TRUE);
+    gl::glDepthMask(GL_TRUE);
   }
 
   // Meshes.
-  glUseProgram(surface.id);
+  gl::glUseProgram(surface.id);
   surface.set("view_projection", vp);
   surface.set("eye", cam.eye);
   surface.set("key_dir", Vec3((-0.55f * right + 0.75f * up + 0.55f * back).normalized()));
@@ -521,12 +519,12 @@ Image Renderer::Impl::render(const FrameContent& content, const RenderSettings& 
   for (const MeshView& m : content.meshes) {
     if (m.indices.empty()) continue;
     if (m.edges_only) {  // unlit lines, depth-tested, so the mesh inside shows through
-      glPolygonMode(GL_FRONT_AND_BACK, GL_LINE);
+      gl::glPolygonMode(GL_FRONT_AND_BACK, GL_LINE);
       surface.set("unlit", 1);
       surface.set("base_color", Vec3(0.16f, 0.45f, 0.85f));
       surface.set("opacity", 0.9f);
       draw_indexed(m.positions, {}, m.indices);
-      glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
+      gl::glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
       continue;
     }
     std::span<const float> normals = m.normals;
@@ -539,25 +537,25 @@ Image Renderer::Impl::render(const FrameContent& content, const RenderSettings& 
     surface.set("unlit", 0);
     surface.set("opacity", 1.0f);
     if (st.wireframe) {
-      glEnable(GL_POLYGON_OFFSET_FILL);
-      glPolygonOffset(1.0f, 1.0f);
+      gl::glEnable(GL_POLYGON_OFFSET_FILL);
+      gl::glPolygonOffset(1.0f, 1.0f);
     }
     draw_indexed(m.positions, normals, m.indices);
-    glDisable(GL_POLYGON_OFFSET_FILL);
+    gl::glDisable(GL_POLYGON_OFFSET_FILL);
     if (st.wireframe) {
-      glPolygonMode(GL_FRONT_AND_BACK, GL_LINE);
+      gl::glPolygonMode(GL_FRONT_AND_BACK, GL_LINE);
       surface.set("unlit", 1);
       surface.set("base_color", Vec3(0.22f, 0.24f, 0.28f));
       surface.set("opacity", 0.35f);
       redraw(m.indices.size());
-      glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
+      gl::glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
     }
   }
   surface.set("unlit", 0);
   surface.set("opacity", 1.0f);
 
   // Skeleton and markers, over the meshes when asked (x-ray), always depth-tested among themselves.
-  if (st.skeleton_in_front && !content.meshes.empty()) glClear(GL_DEPTH_BUFFER_BIT);
+  if (st.skeleton_in_front && !content.meshes.empty()) gl::glClear(GL_DEPTH_BUFFER_BIT);
   float shortest = INFINITY;
   for (const Bone& b : content.bones) {
     const float len = (b.tail - b.head).norm();
@@ -617,23 +615,23 @@ Image Renderer::Impl::render(const FrameContent& content, const RenderSettings& 
       surface.set("model", Mat4(Mat4::Identity()));
       surface.set("unlit", 1);
       surface.set("base_color", Vec3(0.85f, 0.20f, 0.25f));
-      glLineWidth(std::max(1.0f, st.height / 320.0f));
+      gl::glLineWidth(std::max(1.0f, st.height / 320.0f));
       draw_indexed(line, {}, idx, GL_LINES);
-      glLineWidth(1.0f);
+      gl::glLineWidth(1.0f);
       surface.set("unlit", 0);
     }
   }
 
   // Resolve the samples and read back, bottom row first in GL, so flip.
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, msaa_fbo);
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, resolve_fbo);
-  glBlitFramebuffer(0, 0, st.width, st.height, 0, 0, st.width, st.height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, resolve_fbo);
+  gl::glBindFramebuffer(GL_READ_FRAMEBUFFER, msaa_fbo);
+  gl::glBindFramebuffer(GL_DRAW_FRAMEBUFFER, resolve_fbo);
+  gl::glBlitFramebuffer(0, 0, st.width, st.height, 0, 0, st.width, st.height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  gl::glBindFramebuffer(GL_READ_FRAMEBUFFER, resolve_fbo);
   Image img(st.width, st.height);
   std::vector<uint8_t> rows(static_cast<size_t>(st.width) * st.height * 3);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadPixels(0, 0, st.width, st.height, GL_RGB, GL_UNSIGNED_BYTE, rows.data());
-  const GLenum err = glGetError();
+  gl::glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  gl::glReadPixels(0, 0, st.width, st.height, GL_RGB, GL_UNSIGNED_BYTE, rows.data());
+  const GLenum err = gl::glGetError();
   if (err != GL_NO_ERROR) {
     char code[16];
     std::snprintf(code, sizeof code, "0x%04x", err);
