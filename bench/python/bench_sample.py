@@ -51,22 +51,32 @@ def main():
     times = np.arange(frames) * clip.sample_period
     joints = len(scene.joints)
     scene.sample(0, times)  # warm
-    py = median_seconds(lambda: scene.sample(0, times), args.repetitions)
-    py_ns = py * 1e9 / (frames * joints)
+
+    def cpp_ns():
+        out = subprocess.run([args.cpp, "--benchmark_filter=BM_PoseSceneCmu0101", "--benchmark_format=json",
+                              f"--benchmark_repetitions={args.repetitions}",
+                              "--benchmark_report_aggregates_only=true"],
+                             capture_output=True, text=True, check=True)
+        return next(b["ns_per_joint"] for b in json.loads(out.stdout)["benchmarks"]
+                    if b.get("aggregate_name") == "median")
+
+    # Alternating rounds, the best of each: both see the same load of the machine.
+    py_runs, cpp_runs = [], []
+    for _ in range(3):
+        py_runs.append(median_seconds(lambda: scene.sample(0, times), args.repetitions) * 1e9 / (frames * joints))
+        cpp_runs.append(cpp_ns())
+    py_ns, cpp_ns_best = min(py_runs), min(cpp_runs)
     small = median_seconds(lambda: scene.sample(0, [0.5]), 5, inner=2000)
     tiny = animkit.load(str(ROOT.parent / "shared" / "data" / "gltf" / "SimpleSkin.gltf"))
     pose_small = median_seconds(lambda: tiny.pose(0, 0.5), 5, inner=2000)
-    out = subprocess.run([args.cpp, "--benchmark_filter=BM_PoseSceneCmu0101", "--benchmark_format=json",
-                          f"--benchmark_repetitions={args.repetitions}", "--benchmark_report_aggregates_only=true"],
-                         capture_output=True, text=True, check=True)
-    cpp_ns = next(b["ns_per_joint"] for b in json.loads(out.stdout)["benchmarks"]
-                  if b.get("aggregate_name") == "median")
     info = animkit.build_info()
     print(f"CPU: {cpu_name()}; sampler {'AVX-512' if info['sampler_avx512'] else 'portable'}, "
           f"FK {'AVX-512' if info['fk_avx512'] else 'portable'}")
     print(f"CMU 01_01: {frames} frames x {joints} joints")
-    print(f"  C++ pose_scene (no meshes) + copy : {cpp_ns:6.2f} ns/joint")
-    print(f"  Python scene.sample(0, times)     : {py_ns:6.2f} ns/joint   ratio {py_ns / cpp_ns:.2f}")
+    print(f"  C++ pose_scene (no meshes) + copy : {cpp_ns_best:6.2f} ns/joint (rounds: "
+          f"{', '.join(f'{x:.2f}' for x in cpp_runs)})")
+    print(f"  Python scene.sample(0, times)     : {py_ns:6.2f} ns/joint (rounds: "
+          f"{', '.join(f'{x:.2f}' for x in py_runs)})   ratio {py_ns / cpp_ns_best:.2f}")
     print(f"  one call scene.sample(0, [0.5])   : {small * 1e6:6.2f} us")
     print(f"  one call SimpleSkin pose(0, 0.5)  : {pose_small * 1e6:6.2f} us")
 

@@ -96,7 +96,9 @@ py::object sample(const ScenePtr& s, const py::object& clip_arg, const py::array
   const std::vector<float> t = times_vector(times);
   const py::ssize_t nt = static_cast<py::ssize_t>(t.size()), nj = s->skeleton.size();
   py::array_t<float> world({nt, nj, py::ssize_t(4), py::ssize_t(4)});
-  py::array_t<float> tr({nt, nj, py::ssize_t(3)}), rot({nt, nj, py::ssize_t(4)}), sc({nt, nj, py::ssize_t(3)});
+  // The local TRS arrays only when asked for (they are 60 % of the world's size).
+  const py::ssize_t nl = local ? nt : 0;
+  py::array_t<float> tr({nl, nj, py::ssize_t(3)}), rot({nl, nj, py::ssize_t(4)}), sc({nl, nj, py::ssize_t(3)});
   float *pw = world.mutable_data(), *pt = tr.mutable_data(), *pr = rot.mutable_data(), *ps = sc.mutable_data();
   PoseWorkspace ws;
   warm_workspace(s, clip, ws);
