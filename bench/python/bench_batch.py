@@ -30,50 +30,21 @@ CMU_SET = ROOT / "data" / "markersets" / "cmu41_subject01.json"
 CMU_UNITS = 0.0254 / 0.45  # CMU's length unit: 1/0.45 inch
 
 
-class CmuSource:
-    """Takes cut from CMU 01_01's C3D (through animkit.markers), written as TRC."""
+class Source:
+    """Takes cut from one marker file (through animkit.markers), written as TRC files."""
 
-    def __init__(self):
+    def __init__(self, path, options):
         import animkit
         self.animkit = animkit
-        self.markers = animkit.markers.load(str(CMU_C3D))
+        self.markers = animkit.markers.load(str(path))
         self.total = self.markers.positions.shape[0]
-        self.options = ["--skeleton", str(CMU_BVH), "--markerset", str(CMU_SET), "--skeleton-units",
-                        repr(CMU_UNITS), "--marker-up", "z"]
+        self.options = options
 
     def cut(self, dst, first, count):
         m = self.markers
         part = self.animkit.markers.Markers(m.names, m.rate, m.positions[first:first + count],
-                                            m.valid[first:first + count], first_frame=1)
+                                            m.valid[first:first + count], units=m.source_units or "m")
         self.animkit.markers.save(str(dst), part)
-
-
-class GaitSource:
-    def __init__(self, smooth):
-        self.total = len([l for l in TRIAL.read_text().splitlines()[5:] if l.strip()])
-        self.options = ["--skeleton", str(MODEL)] + (["--smooth"] if smooth else [])
-
-    def cut(self, dst, first, count):
-        slice_trc(TRIAL, dst, first, count)
-
-
-def slice_trc(src, dst, first, count):
-    """Frames first..first+count-1 (0-based) of a TRC file as a take of its own: frame numbers
-    from 1, times from 0, NumFrames / OrigNumFrames / OrigDataStartFrame updated."""
-    lines = Path(src).read_text().splitlines()
-    header, rows = lines[:5], [l for l in lines[5:] if l.strip()][first:first + count]
-    keys, values = header[1].split("\t"), header[2].split("\t")
-    field = {k: i for i, k in enumerate(keys)}
-    values[field["NumFrames"]] = values[field["OrigNumFrames"]] = str(len(rows))
-    values[field["OrigDataStartFrame"]] = str(first + 1)
-    t0 = float(rows[0].split("\t")[1])
-    body = []
-    for n, row in enumerate(rows, 1):
-        cells = row.split("\t")
-        cells[0], cells[1] = str(n), f"{float(cells[1]) - t0:.6f}"
-        body.append("\t".join(cells))
-    Path(dst).write_text("\n".join([header[0], "\t".join(keys), "\t".join(values), *header[3:5],
-                                    "", *body]) + "\n")
 
 
 def cpu_model():
@@ -94,7 +65,11 @@ def main():
     ap.add_argument("--repeats", type=int, default=3, help="best of this many runs")
     ap.add_argument("--no-smooth", action="store_true", help="gait: per-frame solve only (lighter items)")
     args = ap.parse_args()
-    source = CmuSource() if args.source == "cmu" else GaitSource(not args.no_smooth)
+    if args.source == "cmu":
+        source = Source(CMU_C3D, ["--skeleton", str(CMU_BVH), "--markerset", str(CMU_SET), "--skeleton-units",
+                                  repr(CMU_UNITS), "--marker-up", "z"])
+    else:
+        source = Source(TRIAL, ["--skeleton", str(MODEL)] + ([] if args.no_smooth else ["--smooth"]))
     args.items = args.items or (8 if args.source == "cmu" else 16)
     args.frames = args.frames or (1200 if args.source == "cmu" else 120)
 

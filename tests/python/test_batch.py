@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+import animkit
 from animkit import batch
 from animkit._cli import cli_path
 
@@ -59,23 +60,13 @@ def takes(tmp_path_factory):
     return sorted(d.glob("take_*.bvh"))
 
 
-def slice_trc(src, dst, first, count):
-    """Frames first..first+count-1 (0-based) of a TRC file as a take of its own: frame numbers
-    from 1, times from 0, NumFrames / OrigNumFrames / OrigDataStartFrame updated."""
-    lines = Path(src).read_text().splitlines()
-    header, rows = lines[:5], [l for l in lines[5:] if l.strip()][first:first + count]
-    keys, values = header[1].split("\t"), header[2].split("\t")
-    field = {k: i for i, k in enumerate(keys)}
-    values[field["NumFrames"]] = values[field["OrigNumFrames"]] = str(len(rows))
-    values[field["OrigDataStartFrame"]] = str(first + 1)
-    t0 = float(rows[0].split("\t")[1])
-    body = []
-    for n, row in enumerate(rows, 1):
-        cells = row.split("\t")
-        cells[0], cells[1] = str(n), f"{float(cells[1]) - t0:.6f}"
-        body.append("\t".join(cells))
-    Path(dst).write_text("\n".join([header[0], "\t".join(keys), "\t".join(values), *header[3:5],
-                                    "", *body]) + "\n")
+def slice_markers(src, dst, first, count):
+    """Frames first..first+count-1 (0-based) of a marker file as a take of its own (a TRC), cut
+    with the animkit module."""
+    m = animkit.markers.load(str(src))
+    part = animkit.markers.Markers(m.names, m.rate, m.positions[first:first + count],
+                                   m.valid[first:first + count], units=m.source_units or "m")
+    animkit.markers.save(str(dst), part)
 
 
 def _wait(predicate, timeout, what):
@@ -268,7 +259,7 @@ def test_solve_figures_and_relative_options(cluster, tmp_path, monkeypatch):
         pytest.skip(f"no OpenSim gait data in {GAIT}")
     address, _ = cluster
     for i, first in enumerate((0, 40)):
-        slice_trc(GAIT / "subject01_walk1.trc", tmp_path / f"walk_{i}.trc", first, 60)
+        slice_markers(GAIT / "subject01_walk1.trc", tmp_path / f"walk_{i}.trc", first, 60)
     monkeypatch.chdir(GAIT)
     out = tmp_path / "out"
     summary = batch.run("solve", str(tmp_path / "walk_*.trc"), out,
