@@ -220,41 +220,37 @@ py::tuple skin(const py::array_t<float, py::array::c_style | py::array::forcecas
   std::span<float> o_n = has_normals ? std::span<float>(out_n.mutable_data(), count) : std::span<float>();
   const SkinningMethod sm = parse_skinning(method);
   std::string why;
-  bool ok = false;
-  {
+  std::vector<DualQuat> dq;
+  std::vector<StretchMatrix> stretch;
+  bool non_rigid = false;
+  if (sm == SkinningMethod::DualQuaternion) {
+    dq.resize(np);
+    stretch.resize(np);
+    if (!dual_quaternion_palette(pal, dq, stretch, &non_rigid, &why)) throw InputError("", "palette", why);
+  }
+  // The spans both jobs take; then validate (joint indices were checked above) and run.
+  const auto run = [&](auto& job) {
+    job.influences = static_cast<int>(k);
+    job.joints = {jp, static_cast<size_t>(n * k)};
+    job.weights = {wp, static_cast<size_t>(n * k)};
+    job.in_positions = {p, count};
+    job.in_normals = in_n;
+    job.out_positions = {out_p.mutable_data(), count};
+    job.out_normals = o_n;
     py::gil_scoped_release release;
-    if (sm == SkinningMethod::DualQuaternion) {
-      std::vector<DualQuat> dq(np);
-      std::vector<StretchMatrix> stretch(np);
-      bool non_rigid = false;
-      if (!dual_quaternion_palette(pal, dq, stretch, &non_rigid, &why)) {
-        py::gil_scoped_acquire acquire;
-        throw InputError("", "palette", why);
-      }
-      DualQuatSkinningJob job;
-      job.palette = dq;
-      if (non_rigid) job.stretch = stretch;
-      job.influences = static_cast<int>(k);
-      job.joints = {jp, static_cast<size_t>(n * k)};
-      job.weights = {wp, static_cast<size_t>(n * k)};
-      job.in_positions = {p, count};
-      job.in_normals = in_n;
-      job.out_positions = {out_p.mutable_data(), count};
-      job.out_normals = o_n;
-      ok = job.validate(&why) && run_parallel(job, threads);
-    } else {
-      SkinningJob job;
-      job.method = sm;
-      job.palette = pal;
-      job.influences = static_cast<int>(k);
-      job.joints = {jp, static_cast<size_t>(n * k)};
-      job.weights = {wp, static_cast<size_t>(n * k)};
-      job.in_positions = {p, count};
-      job.in_normals = in_n;
-      job.out_positions = {out_p.mutable_data(), count};
-      job.out_normals = o_n;
-      ok = job.validate(&why) && run_parallel(job, threads);
-    }
+    return job.validate(&why, false) && run_parallel(job, threads);
+  };
+  bool ok = false;
+  if (sm == SkinningMethod::DualQuaternion) {
+    DualQuatSkinningJob job;
+    job.palette = dq;
+    if (non_rigid) job.stretch = stretch;
+    ok = run(job);
+  } else {
+    SkinningJob job;
+    job.method = sm;
+    job.palette = pal;
+    ok = run(job);
   }
   if (!ok) throw InputError("", "skin", why.empty() ? "the arrays do not agree" : why);
   return py::make_tuple(out_p, has_normals ? py::object(out_n) : py::object(py::none()));
