@@ -204,8 +204,9 @@ def _connect(scheduler, workers):
                   f"DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES={ALLOWED_FAILURES}",
                   file=sys.stderr)
         return client, None
+    n = workers or os.cpu_count() or 1
     cluster = distributed.LocalCluster(
-        n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+        n_workers=n, threads_per_worker=1, processes=True,
         dashboard_address=None, silence_logs=logging.ERROR, host="127.0.0.1",
         # No dashboard; the small HTTP servers (health, metrics) of the scheduler and the
         # workers on free ports of this host only (the scheduler's would take 8787).
@@ -213,7 +214,12 @@ def _connect(scheduler, workers):
                           "allowed_failures": max(ALLOWED_FAILURES, dask.config.get(
                               "distributed.scheduler.allowed-failures"))},
         worker_dashboard_address="127.0.0.1:0")
-    return distributed.Client(cluster), cluster
+    client = distributed.Client(cluster)
+    # Every worker up before the first task: tasks submitted while only one is up all queue on
+    # it, and work stealing of tasks of unknown length is slow to move them (measured: a cold
+    # 2-worker batch of 8 one-second items ran as on one worker).
+    client.wait_for_workers(n, timeout=120)
+    return client, cluster
 
 
 def run(verb, inputs, out, options=(), to=None, scheduler=None, workers=None, force=False,
