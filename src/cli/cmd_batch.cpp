@@ -4,9 +4,11 @@
 // PYTHONPATH and this executable as the one the workers run.
 #include <unistd.h>
 
-#include <climits>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "animkit/core/error.h"
 #include "cli_common.h"
