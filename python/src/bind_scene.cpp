@@ -256,6 +256,21 @@ py::tuple skin(const py::array_t<float, py::array::c_style | py::array::forcecas
   return py::make_tuple(out_p, has_normals ? py::object(out_n) : py::object(py::none()));
 }
 
+// A clip's tracks: joint (an index into the skeleton, or its name when `names` is given), path,
+// interpolation and key count.
+py::list channel_list(const Clip& c, const std::vector<std::string>* names) {
+  py::list l;
+  for (const Track& t : c.tracks) {
+    py::dict d;
+    d["joint"] = names ? py::object(py::str((*names)[t.target])) : py::object(py::int_(t.target));
+    d["path"] = to_string(t.path);
+    d["interpolation"] = to_string(t.interpolation);
+    d["keys"] = t.key_count();
+    l.append(d);
+  }
+  return l;
+}
+
 }  // namespace
 
 void bind_scene(py::module_& m) {
@@ -266,18 +281,7 @@ void bind_scene(py::module_& m) {
       .def_property_readonly("duration", &Clip::duration)
       .def_property_readonly(
           "channels",
-          [](const Clip& c) {
-            py::list l;
-            for (const Track& t : c.tracks) {
-              py::dict d;
-              d["joint"] = t.target;
-              d["path"] = to_string(t.path);
-              d["interpolation"] = to_string(t.interpolation);
-              d["keys"] = t.key_count();
-              l.append(d);
-            }
-            return l;
-          },
+          [](const Clip& c) { return channel_list(c, nullptr); },
           "per track: joint (index into Scene.joints), path, interpolation, key count")
       .def_readonly("sample_period", &Clip::sample_period, "seconds per frame of a frame-based source (BVH), else 0")
       .def("__repr__", [](const Clip& c) {
@@ -367,17 +371,7 @@ void bind_scene(py::module_& m) {
           "per skin: name, joints (node indices) and inverse_bind (K, 4, 4) float32")
       .def("channels", [](const Scene& s, const py::object& clip_arg) {
         const Clip* c = find_clip(s, clip_arg);
-        py::list l;
-        if (!c) return l;
-        for (const Track& t : c->tracks) {
-          py::dict d;
-          d["joint"] = s.skeleton.names[t.target];
-          d["path"] = to_string(t.path);
-          d["interpolation"] = to_string(t.interpolation);
-          d["keys"] = t.key_count();
-          l.append(d);
-        }
-        return l;
+        return c ? channel_list(*c, &s.skeleton.names) : py::list();
       }, py::arg("clip") = py::none(), "the clip's tracks: joint, path, interpolation, key count")
       .def("sample", &sample, py::arg("clip"), py::arg("times"), py::kw_only(), py::arg("local") = false,
            py::arg("loop") = false,
