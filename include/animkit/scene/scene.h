@@ -56,6 +56,8 @@ struct BoundCage;  // scene/cage_rig.h: the coordinates, computed once by bind_c
 /// (the world-space mesh of `cage_node`, itself animated by anything glTF animates: morph
 /// weights for keyframed cage positions, skinning, node transforms). Stored in glTF as the
 /// node extras {"animkit_cage": {"cage": cage_node, "method": "mvc"|"green"}}.
+struct GltfSource;  // io/gltf_source.h: the glTF a scene was read from, for lossless writing
+
 struct CageBinding {
   int node = -1;
   int cage_node = -1;
@@ -71,6 +73,9 @@ struct Scene {
   std::vector<Skin> skins;
   std::vector<Clip> clips;         ///< track targets are skeleton joint indices (see below)
   std::vector<CageBinding> cages;  ///< cage-deformed mesh instances
+  /// Set by the glTF reader: what save_gltf() needs to write back everything the file held
+  /// (materials, textures, cameras, extras, ...) beside what animkit changed. Shared by copies.
+  std::shared_ptr<const GltfSource> gltf_source;
 
   /// The node hierarchy ordered parent-before-child, for FK. Built by build_skeleton().
   Skeleton skeleton;

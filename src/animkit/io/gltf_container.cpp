@@ -135,6 +135,7 @@ ExternalFiles resolve_external_files(const unsigned char* json, size_t size, siz
   }
   if (!j.is_object()) throw InputError(name, "JSON", "the top level is not an object");
   check_offsets(j, name);
+  if (auto im = j.find("images"); im != j.end() && im->is_array()) files.image_files.resize(im->size());
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::path dir = fs::canonical(base_dir.empty() ? "." : base_dir, ec);
@@ -166,7 +167,10 @@ ExternalFiles resolve_external_files(const unsigned char* json, size_t size, siz
             "\"" + uri.substr(0, 200) + "\" points outside the folder that holds the glTF (" +
                 (dir.empty() ? base_dir : dir.string()) +
                 "); animkit reads only files inside it (--allow-external-uris lifts this for trusted files)");
-      if (std::string(kind) == "images") continue;  // pixels are never read
+      if (std::string(kind) == "images") {  // pixels are never decoded; the bytes are copied on writing
+        files.image_files[i] = real.string();
+        continue;
+      }
       if (!fs::is_regular_file(real, ec))
         throw InputError(
             name, where,
@@ -181,6 +185,7 @@ ExternalFiles resolve_external_files(const unsigned char* json, size_t size, siz
       files.bytes += ec ? 0 : static_cast<size_t>(file_size);
     }
   }
+  files.json = std::move(j);
   return files;
 }
 

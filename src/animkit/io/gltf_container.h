@@ -4,6 +4,8 @@
 // folder, sized — with the file-system callbacks that let tinygltf read only those.
 #include <tiny_gltf.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cstddef>
 #include <cstdint>
 #include <map>
@@ -23,6 +25,8 @@ struct ExternalFiles {
   std::string base_dir;
   std::map<std::string, std::string> by_request;  // the path tinygltf asks for → the file to read
   size_t bytes = 0;                               // their total size
+  std::vector<std::string> image_files;           // images[i]: the file its uri names, or ""
+  nlohmann::json json;                            // the document as parsed
 };
 
 /// Parses the JSON (depth and value count checked first), checks offsets and counts as written,

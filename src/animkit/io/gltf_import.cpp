@@ -18,6 +18,7 @@
 #include "animkit/deform/cage_deformer.h"
 #include "animkit/io/gltf.h"
 #include "animkit/io/gltf_container.h"
+#include "animkit/io/gltf_source.h"
 
 namespace animkit {
 namespace {
@@ -693,7 +694,12 @@ Scene load_gltf_from_memory(const unsigned char* bytes, size_t size, const std::
   if (!err.empty()) warn(name + ": " + first_line_of(err) + " (element ignored)");
   if (model.asset.version.rfind("2.", 0) != 0)
     throw InputError(name, "asset.version", "\"" + model.asset.version + "\" is not glTF 2.x");
-  return convert(model, name, glb ? "glTF 2.0 binary (.glb)" : "glTF 2.0 (.gltf)", size + files.bytes);
+  Scene scene = convert(model, name, glb ? "glTF 2.0 binary (.glb)" : "glTF 2.0 (.gltf)", size + files.bytes);
+  std::vector<std::vector<unsigned char>> buffers;
+  for (tinygltf::Buffer& b : model.buffers) buffers.push_back(std::move(b.data));
+  scene.gltf_source =
+      detail::make_gltf_source(scene, std::move(files.json), std::move(buffers), std::move(files.image_files));
+  return scene;
 }
 
 Scene load_gltf(const std::string& path, const GltfReadOptions& options) {
