@@ -24,6 +24,7 @@ test_packages=(
   pkgconf                   # the pkg-config consumer (scripts/test-package.sh)
   python3-dev pybind11-dev python3-pybind11 python3-numpy  # the Python module (ANIMKIT_PYTHON)
   python3-pytest python3-distributed python3-tqdm          # its tests and the Dask batch runner
+  blender                   # an independent importer: BVH → glTF shows as an armature with a skinned mesh
 )
 with_tests=0
 [ "${1:-}" = "--with-test-tools" ] && with_tests=1

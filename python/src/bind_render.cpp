@@ -37,7 +37,7 @@ void bind_render(py::module_& m) {
   m.def(
       "render",
       [](const ScenePtr& s, const py::object& clip_arg, const py::object& time, std::pair<int, int> size,
-         bool skeleton, bool ground, bool wireframe, bool caption, const std::string& skinning,
+         bool bones, bool ground, bool wireframe, bool caption, const std::string& skinning,
          const py::object& markers) {
         const Clip* clip = find_clip(*s, clip_arg);
         render::ClipVideoOptions o;
@@ -49,7 +49,7 @@ void bind_render(py::module_& m) {
             throw InputError("", "time", "must be a finite number of seconds");
           o.still_time = static_cast<float>(t);
         }
-        o.draw.skeleton = skeleton;
+        o.draw.skeleton = bones;
         o.ground = ground;
         o.wireframe = wireframe;
         o.caption = caption;
@@ -64,7 +64,7 @@ void bind_render(py::module_& m) {
         return image_array(image);
       },
       py::arg("scene"), py::arg("clip") = py::none(), py::arg("time") = py::none(), py::kw_only(),
-      py::arg("size") = std::pair<int, int>(320, 240), py::arg("skeleton") = false, py::arg("ground") = true,
+      py::arg("size") = std::pair<int, int>(320, 240), py::arg("bones") = false, py::arg("ground") = true,
       py::arg("wireframe") = false, py::arg("caption") = true, py::arg("skinning") = "lbs",
       py::arg("markers") = py::none(),
       "One image (H, W, 3) uint8 of `clip` at `time` (default its start), framed on the whole clip as `animkit "

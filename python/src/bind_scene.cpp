@@ -390,7 +390,7 @@ void bind_scene(py::module_& m) {
           save_scene(s, c, path, euler, fps);
         }
         flush_warnings();
-      }, py::arg("path"), py::kw_only(), py::arg("clip") = py::none(), py::arg("euler_order") = "ZXY",
+      }, py::arg("path"), py::kw_only(), py::arg("clip") = py::none(), py::arg("euler_order") = "",
            py::arg("fps") = 0.0,
            "Writes by extension: .glb/.gltf (every clip) or .bvh (`clip` sampled at `fps`, 0: its own rate)")
       .def("__repr__", [](const Scene& s) {

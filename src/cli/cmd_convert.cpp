@@ -1,4 +1,5 @@
 // animkit convert IN OUT [--clip C] [--scale S] [--up y|z] [--euler ORDER] [--fps F] [--start S] [--end E]
+//                        [--no-mesh]
 #include <cmath>
 #include <cstdio>
 
@@ -8,6 +9,7 @@
 #include "animkit/io/gltf.h"
 #include "animkit/io/load.h"
 #include "animkit/scene/edit.h"
+#include "animkit/scene/stick_figure.h"
 #include "cli_common.h"
 
 namespace animkit::cli {
@@ -17,7 +19,7 @@ Runner add_convert(CLI::App& app) {
     std::string in, out, clip, up = "y", euler;
     double scale = 1, fps = 0;
     std::optional<double> start, end;
-    bool json = false;
+    bool json = false, no_mesh = false;
     LoadOptions load;
   };
   auto o = std::make_shared<Opts>();
@@ -35,6 +37,9 @@ Runner add_convert(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   app.add_option("--start", o->start, "Trim: first time (seconds) kept (BVH output)");
   app.add_option("--end", o->end, "Trim: last time (seconds) kept (BVH output)");
+  app.add_flag("--no-mesh", o->no_mesh,
+               "glTF output of a skeleton without meshes (BVH, OpenSim): the bare node hierarchy, without the skinned "
+               "stick figure that makes the motion visible in viewers");
   app.add_flag("--json", o->json, "Print a JSON summary");
   return [o]() {
     const std::string out_ext = file_extension(o->out);
@@ -49,6 +54,7 @@ Runner add_convert(CLI::App& app) {
     else if (!s.clips.empty())
       clip = &s.clips[0];
     size_t frames = 0;
+    bool stick_figure = false;
     if (out_ext == ".bvh") {
       BvhExportOptions bo;
       bo.fps = o->fps;
@@ -75,15 +81,19 @@ Runner add_convert(CLI::App& app) {
     } else {
       if (o->fps > 0 || o->start || o->end)
         throw InputError(o->out, "--fps/--start/--end", "resampling and trimming apply to BVH output");
+      // A bare skeleton shows nothing in most viewers: give it a body unless asked not to.
+      if (!o->no_mesh && !s.gltf_source && s.meshes.empty()) stick_figure = add_stick_figure(s);
       save_gltf(s, o->out);
       if (clip && !clip->tracks.empty()) frames = clip->tracks[0].times.size();
     }
     if (o->json) {
       nlohmann::ordered_json j = {
-          {"in", o->in}, {"out", o->out}, {"nodes", s.nodes.size()}, {"clips", s.clips.size()}, {"frames", frames}};
+          {"in", o->in},         {"out", o->out},       {"nodes", s.nodes.size()},
+          {"clips", s.clips.size()}, {"frames", frames}, {"stick_figure", stick_figure}};
       print_json(j, 2, o->in);
     } else {
-      std::printf("wrote %s (%zu nodes, %zu frames)\n", o->out.c_str(), s.nodes.size(), frames);
+      std::printf("wrote %s (%zu nodes, %zu frames%s)\n", o->out.c_str(), s.nodes.size(), frames,
+                  stick_figure ? ", with a stick figure" : "");
     }
     return 0;
   };

@@ -1,6 +1,7 @@
 // animkit ik FILE [--clip C --time T | --frame N] --target JOINT=x,y,z[,qw,qx,qy,qz] ...
 //              [--solver dls|ccd|fabrik|gd|jt|two-bone] [--lock JOINT]... [--root-translates]
-//              [--json] [--out POSED.(bvh|glb|gltf|obj)]
+//              [--move-helpers] [--best-effort] [--json] [--out POSED.(bvh|glb|gltf|obj)]
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -14,6 +15,7 @@
 #include "animkit/io/load.h"
 #include "animkit/io/obj.h"
 #include "animkit/scene/edit.h"
+#include "animkit/core/text.h"
 #include "animkit/scene/pose.h"
 #include "cli_common.h"
 
@@ -30,7 +32,7 @@ ik::JointTarget parse_target(const std::string& text, const Skeleton& sk, const 
   const std::string name = text.substr(0, eq);
   ik::JointTarget t;
   t.joint = sk.find(name);
-  if (t.joint < 0) throw InputError(file, where, "no joint named \"" + name + "\" in the file");
+  if (t.joint < 0) throw InputError(file, where, unknown_name_message("joint", name, sk.names));
   std::vector<double> v;
   const std::string nums = text.substr(eq + 1);
   size_t pos = 0;
@@ -67,7 +69,7 @@ Runner add_ik(CLI::App& app) {
     double time = 0;
     int frame = -1;
     std::vector<std::string> targets, locks;
-    bool json = false, root_translates = false;
+    bool json = false, root_translates = false, move_helpers = false, best_effort = false;
     SkinningMethod skinning = SkinningMethod::Linear;
     LoadOptions load;
   };
@@ -90,6 +92,12 @@ Runner add_ik(CLI::App& app) {
       ->check(CLI::IsMember({"dls", "ccd", "fabrik", "gd", "jt", "two-bone"}));
   app.add_option("--lock", o->locks, "Hold this joint at its starting rotation; repeatable");
   app.add_flag("--root-translates", o->root_translates, "Let the root(s) translate as well as rotate");
+  app.add_flag("--move-helpers", o->move_helpers,
+               "Let nodes that no skin uses turn too (by default a skinned character's helper nodes, such as Z_UP or "
+               "Armature, stay where they are and only its joints move)");
+  app.add_flag("--best-effort", o->best_effort,
+               "When a target cannot be met, keep the closest pose and exit 0 (default: exit 1 naming the residual, "
+               "writing nothing)");
   app.add_flag("--json", o->json, "Print joint rotations, residuals, status and iterations as one JSON object");
   app.add_option("--out", o->out, "Write the posed result (.bvh, .glb, .gltf or .obj)");
   return [o, time, frame]() {
@@ -119,12 +127,27 @@ Runner add_ik(CLI::App& app) {
     po.root_translates = o->root_translates;
     for (const std::string& name : o->locks) {
       const int j = sk.find(name);
-      if (j < 0) throw InputError(o->file, "--lock " + name, "no joint named \"" + name + "\" in the file");
+      if (j < 0) throw InputError(o->file, "--lock " + name, unknown_name_message("joint", name, sk.names));
       po.locked.push_back(j);
     }
+    if (!o->move_helpers)
+      for (int j : joints_outside_skins(scene))
+        if (std::find(po.locked.begin(), po.locked.end(), j) == po.locked.end()) po.locked.push_back(j);
     const ik::PoseSkeletonResult solved = ik::pose_skeleton(sk, start, targets, po);
     const ik::Result& result = solved.result;
-    const std::vector<Transform>& locals = solved.pose;
+    std::vector<Transform> locals = solved.pose;
+    for (int j : po.locked) locals[j] = start[j];  // held exactly: a helper node keeps its form
+    if (result.status != ik::Status::Converged && !o->best_effort) {
+      std::string residuals;
+      for (size_t i = 0; i < targets.size(); ++i) {
+        residuals += (i ? ", " : "") + sk.names[targets[i].joint] + " " + std::to_string(result.errors[i].position);
+        if (targets[i].rotation) residuals += " (" + std::to_string(result.errors[i].orientation) + " rad)";
+      }
+      throw InputError(o->file, "--target",
+                       std::string("the targets were not met (") + ik::to_string(result.status) + " after " +
+                           std::to_string(result.iterations) + " iterations; residual " + residuals +
+                           "); nothing was written (--best-effort keeps the closest pose)");
+    }
 
     if (!o->out.empty()) {
       const Scene posed = scene_with_pose(scene, locals, clip, "ik");
@@ -143,7 +166,7 @@ Runner add_ik(CLI::App& app) {
           layout = load_bvh(o->file);
           bo.layout = &layout;
         }
-        save_bvh(scene_to_bvh(posed, &posed.clips[0], bo), o->out);
+        save_bvh(scene_to_bvh(posed, &posed.clips.back(), bo), o->out);
       } else {
         save_gltf(posed, o->out);
       }

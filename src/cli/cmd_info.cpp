@@ -11,9 +11,39 @@
 #include "animkit/io/c3d.h"
 #include "animkit/io/trc.h"
 #include "animkit/io/load.h"
+#include "animkit/scene/pose.h"
 #include "cli_common.h"
 
 namespace animkit::cli {
+
+// The node hierarchy, one node a line, children indented under their parent; skin joints
+// marked "*", mesh holders "[mesh N]". Long trees stop after kMaxLines.
+static void print_node_tree(const Scene& s, const nlohmann::ordered_json& j) {
+  constexpr size_t kMaxLines = 400;
+  std::vector<std::vector<int>> children(s.nodes.size());
+  std::vector<int> roots;
+  for (size_t i = 0; i < s.nodes.size(); ++i)
+    (s.nodes[i].parent < 0 ? roots : children[s.nodes[i].parent]).push_back(static_cast<int>(i));
+  std::printf("tree (* a skin's joint):\n");
+  std::vector<std::pair<int, int>> stack;  // node, depth
+  for (auto r = roots.rbegin(); r != roots.rend(); ++r) stack.emplace_back(*r, 1);
+  size_t lines = 0;
+  while (!stack.empty()) {
+    const auto [n, depth] = stack.back();
+    stack.pop_back();
+    if (++lines > kMaxLines) {
+      std::printf("  ... %zu more nodes (info --json lists them all)\n", s.nodes.size() - kMaxLines);
+      return;
+    }
+    const Node& node = s.nodes[n];
+    std::string line(2 * static_cast<size_t>(depth), ' ');
+    line += node.name.empty() ? "(node " + std::to_string(n) + ")" : node.name;
+    if (j["nodes"][n]["joint"].get<bool>()) line += " *";
+    if (node.mesh >= 0) line += " [mesh " + std::to_string(node.mesh) + "]";
+    std::printf("%s\n", line.c_str());
+    for (auto c = children[n].rbegin(); c != children[n].rend(); ++c) stack.emplace_back(*c, depth + 1);
+  }
+}
 
 static nlohmann::ordered_json describe(const Scene& s) {
   using json = nlohmann::ordered_json;
@@ -33,6 +63,29 @@ static nlohmann::ordered_json describe(const Scene& s) {
   }
   j["nodes"] = nodes;
   j["node_count"] = s.nodes.size();
+  // The scene's size at rest: its meshes (skinned as bound), else its nodes.
+  {
+    PoseWorkspace ws;
+    PosedScene posed;
+    PoseOptions po;
+    po.meshes = s.cages.empty();  // info reads cage rigs' structure only
+    pose_scene(s, nullptr, 0.0f, po, ws, posed);
+    Eigen::AlignedBox3f box;
+    for (const PosedMesh& m : posed.meshes)
+      for (const PosedPrimitive& p : m.primitives)
+        for (Eigen::Index v = 0; v < p.positions.rows(); ++v)
+          if (p.positions.row(v).allFinite()) box.extend(p.positions.row(v).transpose());
+    if (box.isEmpty())
+      for (const Mat4& w : posed.node_world)
+        if (w.allFinite()) box.extend(Vec3(w.block<3, 1>(0, 3)));
+    if (!box.isEmpty()) {
+      const Vec3 lo = box.min(), hi = box.max(), size = hi - lo;
+      j["bounds"] = {{"min", {lo.x(), lo.y(), lo.z()}},
+                     {"max", {hi.x(), hi.y(), hi.z()}},
+                     {"size", {size.x(), size.y(), size.z()}},
+                     {"of", posed.meshes.empty() || !po.meshes ? "nodes" : "meshes"}};
+    }
+  }
   j["joint_count"] = std::count(is_joint.begin(), is_joint.end(), 1);
   json skins = json::array();
   for (const Skin& sk : s.skins) skins.push_back({{"name", sk.name}, {"joints", sk.joints.size()}});
@@ -177,6 +230,15 @@ Runner add_info(CLI::App& app) {
     }
     std::printf("%s: %s\n", s.source.c_str(), s.format.c_str());
     std::printf("nodes: %zu (%d joints in %zu skin(s))\n", s.nodes.size(), j["joint_count"].get<int>(), s.skins.size());
+    if (j.contains("bounds")) {
+      const auto& b = j["bounds"];
+      std::printf("size: %.4g x %.4g x %.4g (x, y, z of the rest pose's %s), from (%.4g, %.4g, %.4g) to (%.4g, %.4g, %.4g)\n",
+                  b["size"][0].get<double>(), b["size"][1].get<double>(), b["size"][2].get<double>(),
+                  b["of"].get<std::string>().c_str(), b["min"][0].get<double>(), b["min"][1].get<double>(),
+                  b["min"][2].get<double>(), b["max"][0].get<double>(), b["max"][1].get<double>(),
+                  b["max"][2].get<double>());
+    }
+    print_node_tree(s, j);
     for (size_t i = 0; i < s.clips.size(); ++i)
       std::printf("clip %zu \"%s\": %.4g s (%.4g to %.4g), %zu channels\n", i, s.clips[i].name.c_str(),
                   s.clips[i].duration(), s.clips[i].start_time(), s.clips[i].end_time(), s.clips[i].tracks.size());

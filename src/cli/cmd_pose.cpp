@@ -1,4 +1,4 @@
-// animkit pose FILE [--clip NAME|INDEX] --time SECONDS [--loop] [--json] [--out POSED.obj]
+// animkit pose FILE [--clip NAME|INDEX] --time SECONDS [--loop] | --rest | --bind [--json] [--out POSED.obj]
 #include <cmath>
 #include <cstdio>
 
@@ -6,6 +6,7 @@
 #include "animkit/core/file_io.h"
 #include "animkit/io/load.h"
 #include "animkit/io/obj.h"
+#include "animkit/scene/edit.h"
 #include "animkit/scene/pose.h"
 #include "cli_common.h"
 
@@ -17,7 +18,7 @@ Runner add_pose(CLI::App& app) {
     SkinningMethod skinning = SkinningMethod::Linear;
     double time = 0;
     int frame = -1;
-    bool json = false, loop = false;
+    bool json = false, loop = false, rest = false, bind = false;
     LoadOptions load;
   };
   auto o = std::make_shared<Opts>();
@@ -30,10 +31,18 @@ Runner add_pose(CLI::App& app) {
           ->check(CLI::NonNegativeNumber);
   time->excludes(frame);
   frame->excludes(time);
-  app.callback([time, frame]() {
-    if (time->count() + frame->count() == 0) throw CLI::RequiredError("--time or --frame");
-  });
   app.add_flag("--loop", o->loop, "Wrap the time into the clip's range instead of clamping");
+  auto* rest = app.add_flag("--rest", o->rest, "The rest pose (the nodes' own transforms), whatever the clips say");
+  auto* bind = app.add_flag("--bind", o->bind,
+                            "The bind pose: joints where the skins' inverse bind matrices put them, skinned meshes "
+                            "as stored");
+  app.callback([time, frame, rest, bind]() {
+    if (time->count() + frame->count() + rest->count() + bind->count() == 0)
+      throw CLI::RequiredError("--time, --frame, --rest or --bind");
+  });
+  for (CLI::Option* a : {rest, bind})
+    for (CLI::Option* b : {time, frame}) a->excludes(b);
+  rest->excludes(bind);
   app.add_flag("--json", o->json, "Print the posed nodes and meshes as one JSON object");
   app.add_option("--out", o->out, "Write the posed geometry as OBJ");
   add_skinning_option(app, &o->skinning);
@@ -43,12 +52,18 @@ Runner add_pose(CLI::App& app) {
       throw InputError("", "--time", "must be a finite number of seconds within single precision");
     if (!o->out.empty() && file_extension(o->out) != ".obj")
       throw InputError(o->out, "--out", "pose writes .obj files");
-    const Scene s = load_scene(o->file, o->load);
+    const Scene loaded = load_scene(o->file, o->load);
+    if ((o->rest || o->bind) && (!o->clip.empty() || o->loop))
+      throw InputError("", o->rest ? "--rest" : "--bind", "poses no clip: --clip and --loop do not apply");
+    // The bind pose is the scene at rest in other transforms.
+    const Scene s = o->bind ? scene_with_pose(loaded, bind_pose(loaded), nullptr, "bind") : loaded;
     const Clip* clip = nullptr;
-    if (!o->clip.empty())
-      clip = &s.clips[s.find_clip(o->clip)];
-    else if (!s.clips.empty())
-      clip = &s.clips[0];
+    if (!o->rest && !o->bind) {
+      if (!o->clip.empty())
+        clip = &s.clips[s.find_clip(o->clip)];
+      else if (!s.clips.empty())
+        clip = &s.clips[0];
+    }
     if (o->frame >= 0) {
       if (!clip || !(clip->sample_period > 0))
         throw InputError(o->file, "--frame", "the file is not frame-based; use --time");
@@ -67,6 +82,7 @@ Runner add_pose(CLI::App& app) {
       using json = nlohmann::ordered_json;
       json j;
       j["clip"] = clip ? json(clip->name) : json(nullptr);
+      if (o->rest || o->bind) j["pose"] = o->rest ? "rest" : "bind";
       j["time"] = o->time;
       json nodes = json::array();
       for (size_t i = 0; i < s.nodes.size(); ++i)
@@ -84,6 +100,9 @@ Runner add_pose(CLI::App& app) {
       }
       j["meshes"] = meshes;
       print_json(j, -1, o->file);
+    } else if (o->out.empty() && (o->rest || o->bind)) {
+      std::printf("posed %zu nodes and %zu mesh instance(s) in the %s pose; use --json or --out to see them\n",
+                  s.nodes.size(), posed.meshes.size(), o->rest ? "rest" : "bind");
     } else if (o->out.empty()) {
       std::printf("posed %zu nodes and %zu mesh instance(s) at t = %g s%s; use --json or --out to see them\n",
                   s.nodes.size(), posed.meshes.size(), o->time, clip ? (" of \"" + clip->name + "\"").c_str() : "");

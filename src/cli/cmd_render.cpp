@@ -1,5 +1,5 @@
 // animkit render FILE [--clip C] [--time T | --fps F [--duration D]] [--skinning lbs|dqs|rigid]
-//                [--skeleton] [--cage] [--markers M.(c3d|trc)] [--size WxH] [--camera E/T/U] --out OUT.(png|gif|mp4)
+//                [--bones] [--cage] [--markers M.(c3d|trc)] [--size WxH] [--camera E/T/U] --out OUT.(png|gif|mp4)
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -36,7 +36,7 @@ Runner add_render(CLI::App& app) {
   fps->excludes(time);
   duration->excludes(time);
   add_skinning_option(app, &o->skinning);
-  app.add_flag("--skeleton", o->skeleton, "Draw the skeleton (bones and joints) over the meshes");
+  app.add_flag("--bones", o->skeleton, "Draw the skeleton (bones and joints) over the meshes (solve's --skeleton names a file)");
   app.add_flag("--wireframe", o->wireframe, "Draw mesh edges over the shaded surface");
   app.add_flag("--cage", o->cages, "Draw the cages of cage rigs as their edges (hidden by default)");
   app.add_flag("--no-mesh", o->no_mesh, "Leave the meshes out (skeleton only)");

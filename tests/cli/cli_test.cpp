@@ -206,7 +206,7 @@ TEST(CliSkinning, EveryVerbThatPosesAMeshTakesIt) {
   EXPECT_GT(dqs_vs_lbs, 1e-4);  // the methods differ where joints blend
   EXPECT_GT(rigid_vs_lbs, 1e-4);
   const test::CommandResult ik =
-      run_cli("ik " + cesium + " --target Skeleton_arm_joint_L__2_=0.3,0.2,1.0 --skinning dqs --out " +
+      run_cli("ik " + cesium + " --target Skeleton_arm_joint_L__3_=0.45,1.0,0.2 --skinning dqs --out " +
               shell_quote(dir.file("ik.obj")));
   EXPECT_EQ(ik.exit_code, 0) << ik.err;
   EXPECT_EQ(count_lines_starting(test::read_text(dir.file("ik.obj")), "v "), 3273u);

@@ -21,7 +21,7 @@ struct Demo {
 
 TEST(CliRender, PngGifAndMp4) {
   Demo d;
-  auto r = run_cli("render " + d.glb + " --time 0.5 --size 96x72 --skeleton --wireframe --out " +
+  auto r = run_cli("render " + d.glb + " --time 0.5 --size 96x72 --bones --wireframe --out " +
                    shell_quote(d.dir.file("a.png")));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("wrote"), std::string::npos);

@@ -257,11 +257,11 @@ INSTANTIATE_TEST_SUITE_P(Kernels, SoaSampler, ::testing::Values(true, false),
 
 // The branch-free slerp against exact double-precision slerp over every arc, 0° to 179.5° between
 // the keys (at 180° the shorter arc is undefined; the wide ones split at their midpoint), both
-// hemispheres, s over [0, 1].
-TEST(SoaSamplerSlerp, WithinOneMicroradianOfExactSlerpOverEveryArc) {
+// hemispheres, s over [0, 1]: glTF's LINEAR rotation sampler to float precision, within 1e-6 rad
+// and 2e-6 in every rotation-matrix entry (90° keys included: AnimatedTriangle's and SimpleSkin's).
+TEST(SoaSamplerSlerp, ExactSlerpToFloatPrecisionOverEveryArc) {
   std::mt19937 rng(3);
   for (bool avx512 : {true, false}) {
-    double worst = 0;
     for (int arc = 0; arc < 360; ++arc) {
       const float angle = static_cast<float>(arc) / 360.0f * std::numbers::pi_v<float>;  // rotation angle, 0..π
       const Quat q0 = random_quat(rng);
@@ -285,13 +285,12 @@ TEST(SoaSamplerSlerp, WithinOneMicroradianOfExactSlerpOverEveryArc) {
         std::vector<std::vector<float>> w(1);
         detail::sample_prepared(c, s, Extrapolation::Clamp, cursor, x, w, avx512);
         const Eigen::Quaterniond exact = d0.slerp(s, d1);  // Eigen: the shorter arc
-        const double e = quat_angle(x[0].rotation, exact.cast<float>());
-        worst = std::max(worst, e);
-        ASSERT_LT(e, 1e-6) << "arc " << angle << " rad, s = " << s;
+        ASSERT_LT(quat_angle(x[0].rotation, exact.cast<float>()), 1e-6) << "arc " << angle << " rad, s = " << s;
+        const double entries = (x[0].rotation.cast<double>().toRotationMatrix() - exact.toRotationMatrix()).cwiseAbs().maxCoeff();
+        ASSERT_LT(entries, 2e-6) << "arc " << angle << " rad, s = " << s << (avx512 ? " (AVX-512)" : " (portable)");
         ASSERT_NEAR(x[0].rotation.norm(), 1.0f, 1e-6f);
       }
     }
-    std::printf("  %s: max error against exact slerp %.2e rad\n", avx512 ? "AVX-512 (if present)" : "portable", worst);
   }
 }
 

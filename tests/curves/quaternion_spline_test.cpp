@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 #include <cmath>
 #include <limits>
 #include <random>
@@ -53,6 +55,26 @@ TEST(QuaternionLogExp, RoundTripAndSmallAngles) {
   // Agrees with Eigen's angle-axis.
   const Eigen::AngleAxisd aa(1.3, Vector3d(0, 0.6, 0.8));
   EXPECT_LT((quat_exp(Vector3d(1.3 * aa.axis())).coeffs() - Quaterniond(aa).coeffs()).norm(), 1e-15);
+}
+
+// The track-by-track path's slerp (float) against double-precision slerp over every arc up to
+// 180°, every interpolation factor: within 2e-6 in each rotation-matrix entry.
+TEST(QuaternionSlerp, FastIsExactToFloatPrecisionOverEveryArc) {
+  std::mt19937 rng(21);
+  for (int arc = 0; arc <= 720; ++arc) {
+    const double angle = arc / 720.0 * 0.9999 * std::numbers::pi;
+    const Quaterniond a = random_unit(rng);
+    const Vector3d axis = Vector3d(rng() % 7 - 3.0, rng() % 5 - 2.0, 1.0).normalized();
+    Quaterniond b = a * Quaterniond(Eigen::AngleAxisd(angle, axis));
+    if (arc % 2) b.coeffs() = -b.coeffs();
+    const Eigen::Quaternionf af = a.cast<float>(), bf = b.cast<float>();
+    for (int i = 0; i <= 50; ++i) {
+      const double t = i / 50.0;
+      const Eigen::Matrix3d exact = slerp(af.cast<double>(), bf.cast<double>(), t).toRotationMatrix();
+      const Eigen::Matrix3d fast = slerp_fast(af, bf, static_cast<float>(t)).cast<double>().toRotationMatrix();
+      ASSERT_LT((exact - fast).cwiseAbs().maxCoeff(), 2e-6) << "arc " << angle << ", t = " << t;
+    }
+  }
 }
 
 TEST(QuaternionSlerp, FastAgreesWithExact) {

@@ -181,7 +181,7 @@ TEST(Determinism, TwoProcessesWriteIdenticalFiles) {
   ASSERT_EQ(test::run_cli("demo --out " + test::shell_quote(dir.path().string())).exit_code, 0);
   for (const char* name : {"a.png", "b.png"}) {
     const auto r = test::run_cli("render " + test::shell_quote(dir.file("character.glb")) +
-                                 " --time 0.4 --size 120x90 --skeleton --out " + test::shell_quote(dir.file(name)));
+                                 " --time 0.4 --size 120x90 --bones --out " + test::shell_quote(dir.file(name)));
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
   EXPECT_EQ(test::read_bytes(dir.file("a.png")), test::read_bytes(dir.file("b.png")));

@@ -48,7 +48,9 @@ void save_bvh(const BvhData& bvh, const std::string& path);
 Scene bvh_to_scene(const BvhData& bvh, const std::string& clip_name);
 
 struct BvhExportOptions {
-  std::string euler_order = "ZXY";   ///< rotation channel order written for every joint
+  /// Rotation channel order written for every joint; empty: each joint's own (the channels a
+  /// BVH listed, kept through glTF in Node::bvh_channels), ZXY for joints without them.
+  std::string euler_order;
   double fps = 0;                    ///< 0: the clip's own frame rate (sample_period or key spacing)
   std::optional<double> start, end;  ///< trim (seconds, clip time); default: the whole clip
   const BvhData* layout = nullptr;   ///< keep this file's joints, offsets and channel orders

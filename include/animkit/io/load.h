@@ -41,8 +41,8 @@ SkeletonSource load_skeleton_source(const std::string& path, const LoadOptions& 
 MarkerTrajectories load_markers(const std::string& path, const std::string& option = "");
 
 /// Writes a scene by extension: .gltf/.glb (all clips) or .bvh (`clip` sampled at `fps`,
-/// 0 = its own rate, rotations as Euler angles in `euler_order`).
-void save_scene(const Scene& scene, const Clip* clip, const std::string& path, const std::string& euler_order = "ZXY",
+/// 0 = its own rate, rotations as Euler angles in `euler_order`; empty: each joint's own order, else ZXY).
+void save_scene(const Scene& scene, const Clip* clip, const std::string& path, const std::string& euler_order = "",
                 double fps = 0);
 
 }  // namespace animkit

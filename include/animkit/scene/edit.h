@@ -20,11 +20,22 @@ void rotate_scene(Scene& scene, const Quat& r);
 /// The rotation taking a Z-up frame to animkit's and glTF's Y-up frame (−90° about X).
 Quat z_up_to_y_up();
 
+/// The skeleton joints whose nodes no skin uses (helper nodes such as "Z_UP" or "Armature",
+/// mesh holders): what posing a skinned character should leave where it is. Empty when the
+/// scene has no skins (then every node is a joint of the character).
+std::vector<int> joints_outside_skins(const Scene& scene);
+
+/// The skeleton's local transforms in the bind pose: each joint a skin uses placed where its
+/// inverse bind matrix says it was bound (the first skin that lists it), the others at rest
+/// relative to their parents. Skinned meshes posed so show their vertices as stored.
+std::vector<Transform> bind_pose(const Scene& scene);
+
 /// The skeleton's local transforms at time t of `clip` (clamped; nullptr: the rest pose).
 std::vector<Transform> sample_skeleton_pose(const Scene& scene, const Clip* clip, float t);
 
-/// A copy of `scene` whose joints rest at `locals` (their node matrices replaced by the TRS),
-/// with one single-key clip `clip_name` holding that pose — rotations of every joint,
+/// A copy of `scene` whose joints rest at `locals` (the node matrices of the joints that moved
+/// replaced by the TRS), its clips kept and one single-key clip `clip_name` added last holding
+/// that pose — rotations of every joint,
 /// translations of the roots and of the joints `source_clip` translates — so that writers keep
 /// it both as the rest pose and as an animation. Everything else is kept.
 Scene scene_with_pose(const Scene& scene, std::span<const Transform> locals, const Clip* source_clip,

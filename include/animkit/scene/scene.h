@@ -14,7 +14,17 @@
 
 namespace animkit {
 
+/// What animkit needs of a glTF material to draw it (everything else a material holds stays in
+/// the file's own JSON and is written back as it was: see GltfSource).
+struct Material {
+  std::string name;
+  Eigen::Vector4f base_color = Eigen::Vector4f::Ones();  ///< pbrMetallicRoughness.baseColorFactor (linear RGBA)
+  float metallic = 1, roughness = 1;
+  bool double_sided = false;
+};
+
 struct Primitive {
+  int material = -1;              ///< index into Scene::materials, or -1 (glTF's default material)
   Points positions;               ///< bind-pose positions
   Points normals;                 ///< same rows as positions, or empty
   std::vector<uint32_t> indices;  ///< triangle list (3 per triangle); empty if not triangles
@@ -47,6 +57,10 @@ struct Node {
   int mesh = -1;
   int skin = -1;
   std::vector<float> weights;  ///< node's morph weights override, or empty
+  /// A BVH joint's CHANNELS as the file listed them ("Xposition Yposition Zposition Zrotation
+  /// Xrotation Yrotation"), so that BVH → glTF → BVH restores them; kept in glTF as the node
+  /// extras {"animkit_bvh_channels": ...}. Empty for other nodes.
+  std::string bvh_channels;
 };
 
 enum class CageMethod;
@@ -70,6 +84,7 @@ struct Scene {
   std::string format;       ///< e.g. "glTF 2.0 binary (.glb)"
   std::vector<Node> nodes;  ///< in the file's order
   std::vector<Mesh> meshes;
+  std::vector<Material> materials;
   std::vector<Skin> skins;
   std::vector<Clip> clips;         ///< track targets are skeleton joint indices (see below)
   std::vector<CageBinding> cages;  ///< cage-deformed mesh instances

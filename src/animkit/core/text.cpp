@@ -1,5 +1,8 @@
 #include "animkit/core/text.h"
 
+#include <algorithm>
+#include <cctype>
+
 #include "animkit/core/error.h"
 
 namespace animkit {
@@ -94,6 +97,55 @@ std::string LegacyTextReport::operator()(std::string_view s, const std::string& 
   std::string out = utf8_from_legacy(s, &t);
   if (t && count_++ == 0) first_where_ = where;
   return out;
+}
+
+namespace {
+std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+// Levenshtein distance, two rows.
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+}  // namespace
+
+std::vector<std::string> closest_names(std::string_view query, const std::vector<std::string>& names, size_t max) {
+  const std::string q = lower(query.substr(0, 200));
+  std::vector<std::pair<size_t, size_t>> scored;  // (score, index)
+  for (size_t i = 0; i < names.size(); ++i) {
+    if (names[i].empty()) continue;
+    const std::string n = lower(std::string_view(names[i]).substr(0, 200));
+    const bool related = !q.empty() && (n.find(q) != std::string::npos || q.find(n) != std::string::npos);
+    // Containing the query beats any distance; among those, the shorter (closer) name first.
+    scored.emplace_back(related ? n.size() : 1000 + edit_distance(q, n), i);
+  }
+  std::stable_sort(scored.begin(), scored.end());
+  std::vector<std::string> out;
+  for (const auto& [score, i] : scored) {
+    if (out.size() >= max) break;
+    if (std::find(out.begin(), out.end(), names[i]) == out.end()) out.push_back(names[i]);
+  }
+  return out;
+}
+
+std::string unknown_name_message(const std::string& what, const std::string& query,
+                                 const std::vector<std::string>& names) {
+  std::string msg = "no " + what + " named \"" + query.substr(0, 200) + "\"";
+  const std::vector<std::string> near = closest_names(query, names, names.size() <= 8 ? 8 : 5);
+  if (near.empty()) return msg + " (the file has none with a name)";
+  msg += names.size() <= 8 ? " (the file has: " : " (closest: ";
+  for (size_t i = 0; i < near.size(); ++i) msg += (i ? ", \"" : "\"") + near[i] + "\"";
+  return msg + ")";
 }
 
 }  // namespace animkit

@@ -22,6 +22,15 @@ std::string user_message(std::string_view library_text, size_t max = 300);
 /// "a, b, c" for at most `max` names, then ", and N more".
 std::string name_list(const std::vector<std::string>& names, size_t max = 10);
 
+/// The names most like `query`, best first, for an "unknown name" message: those containing it
+/// or contained in it (case-insensitively), then by edit distance; at most `max`.
+std::vector<std::string> closest_names(std::string_view query, const std::vector<std::string>& names, size_t max = 5);
+
+/// "no joint named \"Hand\" (closest: \"LeftHand\", \"RightHand\")" — `what` is "joint", "node"...;
+/// every name listed when there are few.
+std::string unknown_name_message(const std::string& what, const std::string& query,
+                                 const std::vector<std::string>& names);
+
 /// Collects the transcodings of one file's names and warns once, naming the file and the first
 /// place (e.g. "line 12"), when the reader is done.
 class LegacyTextReport {

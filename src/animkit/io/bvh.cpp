@@ -7,6 +7,7 @@
 #include <numbers>
 #include <sstream>
 #include <string_view>
+#include <charconv>
 #include <unordered_set>
 
 #include "animkit/core/error.h"
@@ -354,7 +355,13 @@ std::string format_bvh(const BvhData& bvh) {
     out += "}\n";
   }
   out += "MOTION\nFrames: " + std::to_string(bvh.frame_count()) + "\nFrame Time: ";
-  append_number(out, bvh.frame_time);
+  // The shortest text that reads back as the same double: the rate round-trips (1/120 s is
+  // 0.008333333333333333, not 0.008333, which is 120.005 frames/s).
+  if (!std::isfinite(bvh.frame_time))
+    throw InputError("", "BVH output", "the frame time is not finite; nothing was written");
+  char ft[64];
+  const auto res = std::to_chars(ft, ft + sizeof ft, bvh.frame_time);
+  out.append(ft, res.ptr);
   out += "\n";
   const int nc = bvh.channel_count;
   for (int f = 0; f < bvh.frame_count(); ++f) {
@@ -389,6 +396,10 @@ Scene bvh_to_scene(const BvhData& bvh, const std::string& clip_name) {
     node.name = j.name;
     node.parent = j.parent;
     node.local.translation = j.offset.cast<float>();
+    for (BvhChannel c : j.channels) {
+      if (!node.bvh_channels.empty()) node.bvh_channels.push_back(' ');
+      node.bvh_channels.append(channel_name(c));  // append(): GCC 12's false -Wstringop-overflow on +
+    }
     s.nodes.push_back(node);
   }
   s.build_skeleton();  // BVH lists parents first: joint i is node i
@@ -439,7 +450,7 @@ Scene bvh_to_scene(const BvhData& bvh, const std::string& clip_name) {
 }
 
 BvhData scene_to_bvh(const Scene& scene, const Clip* clip, const BvhExportOptions& o) {
-  const EulerAxes order = parse_euler_order(o.euler_order);
+  const EulerAxes order = parse_euler_order(o.euler_order.empty() ? "ZXY" : o.euler_order);
   const Skeleton& sk = scene.skeleton;
   const int nj = sk.size();
   BvhData bvh;
@@ -477,8 +488,9 @@ BvhData scene_to_bvh(const Scene& scene, const Clip* clip, const BvhExportOption
       const int j = stack.back();
       stack.pop_back();
       const bool leaf = children[j].empty() && !in_skin[j] && !moves[j] && !rotates[j];
-      if (leaf && sk.parents[j] >= 0 && scene.nodes[scene.node_of_joint[j]].mesh >= 0)
-        continue;  // a mesh holder, not a bone
+      const Node& node = scene.nodes[scene.node_of_joint[j]];
+      if (leaf && node.mesh >= 0 && (sk.parents[j] >= 0 || node.skin >= 0))
+        continue;  // a mesh holder (a skinned mesh's too, e.g. a stick figure), not a bone
       BvhJoint b;
       b.parent = sk.parents[j] < 0 ? -1 : bvh_of_joint[sk.parents[j]];
       b.end_site = leaf && b.parent >= 0;
@@ -491,9 +503,22 @@ BvhData scene_to_bvh(const Scene& scene, const Clip* clip, const BvhExportOption
       b.offset = sk.rest[j].translation.cast<double>();
       if (!b.end_site) {
         b.first_channel = bvh.channel_count;
-        if (sk.parents[j] < 0 || moves[j])
-          b.channels = {BvhChannel::Xposition, BvhChannel::Yposition, BvhChannel::Zposition};
-        for (int axis : order) b.channels.push_back(static_cast<BvhChannel>(3 + axis));
+        if (o.euler_order.empty() && !node.bvh_channels.empty()) {
+          // The channels the BVH listed (validated when the glTF was read).
+          std::string_view rest = node.bvh_channels;
+          while (!rest.empty()) {
+            const size_t sp = rest.find(' ');
+            BvhChannel c;
+            if (channel_from(rest.substr(0, sp), &c)) b.channels.push_back(c);
+            rest = sp == std::string_view::npos ? std::string_view() : rest.substr(sp + 1);
+          }
+        }
+        const bool has_position = std::any_of(b.channels.begin(), b.channels.end(),
+                                              [](BvhChannel c) { return c <= BvhChannel::Zposition; });
+        if ((sk.parents[j] < 0 || moves[j]) && !has_position)
+          b.channels.insert(b.channels.begin(), {BvhChannel::Xposition, BvhChannel::Yposition, BvhChannel::Zposition});
+        if (std::none_of(b.channels.begin(), b.channels.end(), [](BvhChannel c) { return c >= BvhChannel::Xrotation; }))
+          for (int axis : order) b.channels.push_back(static_cast<BvhChannel>(3 + axis));
         bvh.channel_count += static_cast<int>(b.channels.size());
       }
       bvh_of_joint[j] = static_cast<int>(bvh.joints.size());

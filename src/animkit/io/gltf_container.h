@@ -37,6 +37,14 @@ ExternalFiles resolve_external_files(const unsigned char* json, size_t size, siz
 /// tinygltf's file-system hooks over `files`: only the admitted files exist, nothing is written.
 tinygltf::FsCallbacks admitted_file_callbacks(ExternalFiles* files);
 
+/// What drawing needs of the materials, and each primitive's material (InputError on a bad one).
+void read_materials(const tinygltf::Model& m, const std::string& file, Scene& s);
+/// Node extras {"animkit_bvh_channels": "Xposition ... Yrotation"} into Node::bvh_channels.
+void read_bvh_channels(const tinygltf::Model& m, const std::string& file, Scene& s);
+
+/// Animation extras {"animkit_frame_time": seconds} (a BVH's Frame Time) into Clip::sample_period.
+void read_clip_rates(const tinygltf::Model& m, Scene& s);
+
 /// The GLB header and chunk headers (glTF 2.0 §4.4), errors at their byte offsets.
 void check_glb_chunks(const unsigned char* bytes, uint32_t declared, const std::string& name);
 

@@ -59,6 +59,7 @@ class Exporter {
     asset["version"] = "2.0";
     asset["generator"] = std::string("animkit ") + version_string;
     nodes();
+    materials();
     meshes();
     skins();
     animations();
@@ -112,6 +113,12 @@ class Exporter {
     write_transform(jn, n, was, i);
     if (!was || n.mesh != was->mesh) set_or_erase(jn, "mesh", n.mesh);
     if (!was || n.skin != was->skin) set_or_erase(jn, "skin", n.skin);
+    if (!was || n.bvh_channels != was->bvh_channels) {
+      if (!n.bvh_channels.empty())
+        object_member(jn, "extras")["animkit_bvh_channels"] = n.bvh_channels;
+      else if (jn.contains("extras") && jn["extras"].is_object())
+        jn["extras"].erase("animkit_bvh_channels");
+    }
     if (was && n.weights == was->weights) return;
     if (n.weights.empty())
       jn.erase("weights");
@@ -220,6 +227,7 @@ class Exporter {
 
   json new_primitive(const Primitive& p) {
     json jp = json::object();
+    if (p.material >= 0) jp["material"] = p.material;
     json& attrs = object_member(jp, "attributes");
     attrs["POSITION"] = positions(p.positions, true);
     if (p.normals.rows()) attrs["NORMAL"] = positions(p.normals, false);
@@ -232,6 +240,7 @@ class Exporter {
   // Only the parts that differ are rewritten; TEXCOORD_n, COLOR_n, TANGENT, custom attributes
   // and the material stay, unless the vertex count changed under them.
   void patch_primitive(json& jp, const Primitive& p, const Primitive& was, const std::string& where) {
+    if (p.material != was.material) set_or_erase(jp, "material", p.material);
     json& attrs = object_member(jp, "attributes");
     const bool recount = p.vertex_count() != was.vertex_count();
     if (recount) {
@@ -314,6 +323,25 @@ class Exporter {
     }
   }
 
+  // Materials read are never changed (their JSON stays as it was); those added are written.
+  void materials() {
+    const size_t k0 = src_ ? src_->material_count : 0;
+    if (s_.materials.size() <= k0) return;
+    json& list = array_member(doc_, "materials");
+    for (size_t k = k0; k < s_.materials.size(); ++k) {
+      const Material& m = s_.materials[k];
+      for (float c : m.base_color)
+        if (!std::isfinite(c)) throw InputError(path_, at("materials", k), "a colour is not finite");
+      json jm = {{"pbrMetallicRoughness",
+                  {{"baseColorFactor", std::vector<double>(m.base_color.data(), m.base_color.data() + 4)},
+                   {"metallicFactor", m.metallic},
+                   {"roughnessFactor", m.roughness}}}};
+      if (!m.name.empty()) jm["name"] = m.name;
+      if (m.double_sided) jm["doubleSided"] = true;
+      list.push_back(std::move(jm));
+    }
+  }
+
   // ---- skins ---------------------------------------------------------------------------------
   void write_skin(json& js, const Skin& skin) {
     set_or_erase(js, "name", skin.name);
@@ -364,6 +392,11 @@ class Exporter {
     const json& src_samplers = list_of("samplers");
     const json& src_channels = list_of("channels");
     if (!was || clip.name != was->name) ja["name"] = clip.name;
+    // A BVH's frame time, exactly (float key times cannot give it back to the digit).
+    if (clip.sample_period > 0 && std::isfinite(clip.sample_period))
+      object_member(ja, "extras")["animkit_frame_time"] = clip.sample_period;
+    else if (ja.contains("extras") && ja["extras"].is_object())
+      ja["extras"].erase("animkit_frame_time");
     json samplers = json::array(), channels = json::array();
     auto source_sampler = [&](const json& ch) -> const json* {
       const json* idx = ch.contains("sampler") ? &ch["sampler"] : nullptr;
@@ -397,6 +430,10 @@ class Exporter {
       smp["output"] = layout_.add_floats(tr.values.data(), tr.values.size() / comps, comps, type, 0, false);
       if (!old_sampler || tr.interpolation != old->interpolation) smp["interpolation"] = to_string(tr.interpolation);
       const int node = s_.node_of_joint.at(tr.target);
+      if (s_.nodes[node].matrix && tr.path != TrackPath::Weights)
+        throw InputError(path_, at("animations", k) + ".channels[" + std::to_string(channels.size()) + "]",
+                         "would animate node " + std::to_string(node) +
+                             ", which is given by a matrix (glTF forbids this); nothing was written");
       const bool same_target = old_channel && old && tr.path == old->path && node == src_->node_of_joint.at(old->target);
       json ch = same_target ? *old_channel : json::object();
       ch["sampler"] = samplers.size();

@@ -627,6 +627,9 @@ Scene convert(const Model& m, const std::string& file, const std::string& format
   read_skins(m, r, s);
   read_animations(m, r, s);
   read_cage_bindings(m, r, s);
+  detail::read_materials(m, file, s);
+  detail::read_bvh_channels(m, file, s);
+  detail::read_clip_rates(m, s);
   if (report.renormalised)
     warn(file + ": " + std::to_string(report.renormalised) +
          " vertex weight set(s) did not sum to 1 and were normalised (first: " + report.first_where + ")");

@@ -33,11 +33,13 @@ bool same_points(const Points& a, const Points& b) {
 bool same_node(const Node& a, const Node& b) {
   if (a.name != b.name || a.parent != b.parent || a.mesh != b.mesh || a.skin != b.skin) return false;
   if (!same_transform(a.local, b.local) || !same_vec(a.weights, b.weights)) return false;
+  if (a.bvh_channels != b.bvh_channels) return false;
   if (a.matrix.has_value() != b.matrix.has_value()) return false;
   return !a.matrix || same_bits(a.matrix->data(), b.matrix->data(), 16);
 }
 
 bool same_primitive(const Primitive& a, const Primitive& b) {
+  if (a.material != b.material) return false;
   if (!same_points(a.positions, b.positions) || !same_points(a.normals, b.normals) || !same_vec(a.indices, b.indices))
     return false;
   if (a.influences.per_vertex != b.influences.per_vertex || !same_vec(a.influences.joints, b.influences.joints) ||
@@ -79,7 +81,7 @@ bool same_track(const Track& x, const std::vector<int>& ja, const Track& y, cons
 }
 
 bool same_clip(const Clip& a, const std::vector<int>& ja, const Clip& b, const std::vector<int>& jb) {
-  if (a.name != b.name || a.tracks.size() != b.tracks.size()) return false;
+  if (a.name != b.name || a.tracks.size() != b.tracks.size() || a.sample_period != b.sample_period) return false;
   for (size_t t = 0; t < a.tracks.size(); ++t)
     if (!same_track(a.tracks[t], ja, b.tracks[t], jb)) return false;
   return true;
@@ -95,6 +97,7 @@ std::shared_ptr<const GltfSource> make_gltf_source(const Scene& scene, nlohmann:
   s->nodes = scene.nodes;
   s->meshes = scene.meshes;
   s->skins = scene.skins;
+  s->material_count = scene.materials.size();
   s->clips = scene.clips;
   s->node_of_joint = scene.node_of_joint;
   s->track_channels.resize(s->clips.size());

@@ -62,6 +62,40 @@ void rotate_scene(Scene& scene, const Quat& r) {
   // matrices unchanged every skinned vertex becomes R·p, which is the rotated scene.
 }
 
+std::vector<int> joints_outside_skins(const Scene& scene) {
+  if (scene.skins.empty()) return {};
+  std::vector<char> used(scene.nodes.size(), 0);
+  for (const Skin& skin : scene.skins)
+    for (int node : skin.joints)
+      if (node >= 0 && static_cast<size_t>(node) < used.size()) used[node] = 1;
+  std::vector<int> out;
+  for (int j = 0; j < scene.skeleton.size(); ++j)
+    if (!used[scene.node_of_joint[j]]) out.push_back(j);
+  return out;
+}
+
+std::vector<Transform> bind_pose(const Scene& scene) {
+  const Skeleton& sk = scene.skeleton;
+  std::vector<const Mat4*> ibm(scene.nodes.size(), nullptr);
+  for (const Skin& skin : scene.skins)
+    for (size_t k = 0; k < skin.joints.size() && k < skin.inverse_bind.size(); ++k)
+      if (skin.joints[k] >= 0 && static_cast<size_t>(skin.joints[k]) < ibm.size() && !ibm[skin.joints[k]])
+        ibm[skin.joints[k]] = &skin.inverse_bind[k];
+  std::vector<Mat4> world(sk.size());
+  std::vector<Transform> locals(sk.rest);
+  for (int j = 0; j < sk.size(); ++j) {
+    const int p = sk.parents[j];
+    const Mat4* bound = ibm[scene.node_of_joint[j]];
+    if (!bound) {
+      world[j] = p < 0 ? sk.rest[j].matrix() : Mat4(world[p] * sk.rest[j].matrix());
+      continue;
+    }
+    world[j] = bound->inverse();
+    locals[j] = Transform::from_matrix(p < 0 ? world[j] : Mat4(world[p].inverse() * world[j]));
+  }
+  return locals;
+}
+
 std::vector<Transform> sample_skeleton_pose(const Scene& scene, const Clip* clip, float t) {
   std::vector<Transform> locals = scene.skeleton.rest;
   if (clip) {
@@ -77,6 +111,10 @@ Scene scene_with_pose(const Scene& scene, std::span<const Transform> locals, con
   Scene s = scene;
   for (int j = 0; j < s.skeleton.size(); ++j) {
     Node& n = s.nodes[s.node_of_joint[j]];
+    const Transform& was = scene.skeleton.rest[j];
+    const bool moved = locals[j].translation != was.translation ||
+                       locals[j].rotation.coeffs() != was.rotation.coeffs() || locals[j].scale != was.scale;
+    if (!moved) continue;  // a node that kept its pose keeps its form (a glTF matrix stays one)
     n.local = locals[j];
     n.matrix.reset();
   }
@@ -89,6 +127,7 @@ Scene scene_with_pose(const Scene& scene, std::span<const Transform> locals, con
     for (const Track& t : source_clip->tracks)
       if (t.path == TrackPath::Translation && t.target >= 0 && t.target < s.skeleton.size()) moves[t.target] = 1;
   for (int j = 0; j < s.skeleton.size(); ++j) {
+    if (s.nodes[s.node_of_joint[j]].matrix) continue;  // kept as a matrix: glTF animates no such node
     Track r;
     r.target = j;
     r.path = TrackPath::Rotation;
@@ -107,7 +146,7 @@ Scene scene_with_pose(const Scene& scene, std::span<const Transform> locals, con
       clip.tracks.push_back(std::move(t));
     }
   }
-  s.clips = {std::move(clip)};
+  s.clips.push_back(std::move(clip));
   return s;
 }
 
