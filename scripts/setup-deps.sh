@@ -14,6 +14,7 @@ packages=(
   libceres-dev              # sparse nonlinear least squares (marker calibration)
   libosmesa6-dev            # headless OpenGL (Mesa OSMesa) for animkit render
   ffmpeg                    # GIF/MP4 output of animkit render and demo
+  fonts-dejavu-core         # captions and labels in pictures (DejaVu Sans through stb_truetype)
 )
 # ...and what the tests and benchmarks add (scripts/test: --with-test-tools).
 test_packages=(

@@ -89,17 +89,29 @@ void bind_render(py::module_& m) {
   p.def(
       "tracks",
       [](const ScenePtr& s, const std::string& node_name, const py::object& clip_arg, const py::object& path,
-         int samples, int scale) {
+         int samples, int scale, const std::string& rotations, const std::string& euler_order,
+         std::optional<double> start, std::optional<double> end) {
         const Clip* clip = find_clip(*s, clip_arg);
         if (!clip) throw InputError(s->source, "clip", "the file has no clips");
         int node = -1;
         for (size_t i = 0; i < s->nodes.size(); ++i)
           if (s->nodes[i].name == node_name) node = static_cast<int>(i);
         if (node < 0) throw InputError(s->source, "node", "no node named \"" + node_name + "\"");
-        return figure_out(render::track_figure(*s, *clip, node, samples), path, scale);
+        if (rotations != "euler" && rotations != "quaternion")
+          throw InputError("", "rotations", "must be \"euler\" or \"quaternion\"");
+        render::TrackPlotOptions o;
+        o.samples = samples;
+        o.euler = rotations == "euler";
+        o.euler_order = euler_order;
+        o.start = start;
+        o.end = end;
+        return figure_out(render::track_figure(*s, *clip, node, o), path, scale);
       },
       py::arg("scene"), py::arg("node"), py::arg("clip") = py::none(), py::kw_only(), py::arg("path") = py::none(),
-      py::arg("samples") = 400, py::arg("scale") = 2, "Every track of `clip` driving the node, over time");
+      py::arg("samples") = 400, py::arg("scale") = 2, py::arg("rotations") = "euler", py::arg("euler_order") = "",
+      py::arg("start") = py::none(), py::arg("end") = py::none(),
+      "Every track of `clip` driving the node, over time (rotations as Euler angles in degrees, or quaternion "
+      "components)");
 }
 
 }  // namespace animkit::python

@@ -8,6 +8,7 @@
 #include "animkit/core/file_io.h"
 #include "animkit/io/load.h"
 #include "animkit/render/plot.h"
+#include "animkit/core/text.h"
 #include "cli_common.h"
 
 namespace animkit::cli {
@@ -39,6 +40,8 @@ Runner add_plot(CLI::App& app) {
   struct Opts {
     std::string file, clip, joint, knots = "0:0,1:2,1.5:1.2,3:1.8,4:-0.5,5.5:0.5", tangents = "2.5,0,-1.5,0.5,0,1", out;
     int samples = 400;
+    std::string rotations = "euler", euler;
+    std::optional<double> start, end;
     LoadOptions load;
   };
   auto o = std::make_shared<Opts>();
@@ -51,6 +54,12 @@ Runner add_plot(CLI::App& app) {
   auto* tangents = app.add_option("--tangents", o->tangents, "Hermite tangents (value per second), one per knot")
                        ->capture_default_str();
   app.add_option("--samples", o->samples, "Samples per curve")->check(CLI::Range(16, 20000))->capture_default_str();
+  app.add_option("--rotations", o->rotations,
+                 "Rotation tracks as euler (angles in degrees, continuous; default) or quaternion (components)")
+      ->check(CLI::IsMember({"euler", "quaternion"}));
+  app.add_option("--euler", o->euler, "Euler order (default: the joint's BVH channel order, else ZXY)");
+  app.add_option("--start", o->start, "First time plotted (seconds; default: the clip's start)");
+  app.add_option("--end", o->end, "Last time plotted (seconds; default: the clip's end)");
   app.add_option("--out", o->out, "Output .svg or .png")->required();
   return [o, knots, tangents]() {
     const std::string ext = file_extension(o->out);
@@ -68,12 +77,17 @@ Runner add_plot(CLI::App& app) {
       for (size_t i = 0; i < scene.nodes.size(); ++i)
         if (scene.nodes[i].name == o->joint) node = static_cast<int>(i);
       if (node < 0) {
-        std::string names;
-        for (size_t i = 0; i < scene.nodes.size() && i < 12; ++i) names += (i ? ", " : "") + scene.nodes[i].name;
-        if (scene.nodes.size() > 12) names += ", ...";
-        throw InputError(o->file, "--joint", "no node named \"" + o->joint + "\" (nodes: " + names + ")");
+        std::vector<std::string> names;
+        for (const Node& n : scene.nodes) names.push_back(n.name);
+        throw InputError(o->file, "--joint", unknown_name_message("node", o->joint, names));
       }
-      figure = render::track_figure(scene, clip, node, o->samples);
+      render::TrackPlotOptions to;
+      to.samples = o->samples;
+      to.euler = o->rotations == "euler";
+      to.euler_order = o->euler;
+      to.start = o->start;
+      to.end = o->end;
+      figure = render::track_figure(scene, clip, node, to);
     } else {
       if (!o->joint.empty() || !o->clip.empty()) throw InputError("", "--joint", "--joint and --clip need a FILE");
       std::vector<double> t, v;

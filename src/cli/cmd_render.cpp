@@ -21,12 +21,16 @@ Runner add_render(CLI::App& app) {
     SkinningMethod skinning = SkinningMethod::Linear;
     std::string file, clip, markers, solved_markers, marker_up, units = "m", size = "640x480", camera, out;
     double time = 0, fps = 0, duration = -1;
-    bool skeleton = false, cages = false, wireframe = false, no_ground = false, no_caption = false, no_mesh = false;
+    bool skeleton = false, cages = false, wireframe = false, no_ground = false, no_caption = false, no_mesh = false,
+         labels = false;
+    std::string view, follow;
     LoadOptions load;
   };
   auto o = std::make_shared<Opts>();
   add_load_options(app, &o->load);
-  app.add_option("FILE", o->file, "Scene file (.gltf, .glb, .bvh)")->required();
+  app.add_option("FILE", o->file,
+                 "Scene file (.gltf, .glb, .bvh), or a marker take (.c3d, .trc) drawn alone as its markers")
+      ->required();
   app.add_option("--clip", o->clip, "Clip name or index (default: the first clip, if any)");
   auto* time = app.add_option("--time", o->time, "Time in seconds of a single image (default: the clip's start)");
   auto* fps = app.add_option("--fps", o->fps, "Frames per second of a .gif/.mp4 (default 25 for GIF, 30 for MP4)");
@@ -51,8 +55,17 @@ Runner add_render(CLI::App& app) {
   app.add_option("--marker-up", o->marker_up, "Up axis of the marker files: y or z (default: from the C3D, else y)")
       ->check(CLI::IsMember({"y", "z"}));
   app.add_option("--size", o->size, "Image size WIDTHxHEIGHT in pixels")->capture_default_str();
-  app.add_option("--camera", o->camera,
-                 "Camera EX,EY,EZ/TX,TY,TZ[/UX,UY,UZ] (eye/target/up; default: framed automatically)");
+  auto* camera = app.add_option("--camera", o->camera,
+                                "Camera EX,EY,EZ/TX,TY,TZ[/UX,UY,UZ] (eye/target/up; default: framed automatically)");
+  app.add_option("--view", o->view,
+                 "Direction of the automatic camera: front, side, top or three-quarter (default)")
+      ->check(CLI::IsMember({"front", "side", "top", "three-quarter"}))
+      ->excludes(camera);
+  app.add_option("--follow", o->follow,
+                 "Move the automatic camera with this node (a name, or root) so that a travelling character stays "
+                 "framed")
+      ->excludes(camera);
+  app.add_flag("--labels", o->labels, "Write each marker's name beside it (--markers, or a marker take)");
   app.add_option("--out", o->out, "Output: .png (one image), .gif or .mp4 (animation)")->required();
   return [o, time, fps, duration]() {
     render::check_output(o->out);
@@ -78,13 +91,27 @@ Runner add_render(CLI::App& app) {
     vo.ground = !o->no_ground;
     vo.caption = !o->no_caption;
     vo.wireframe = o->wireframe;
+    vo.follow = o->follow;
+    vo.marker_labels = o->labels;
+    if (o->view == "front") vo.framing.azimuth_degrees = 0, vo.framing.elevation_degrees = 5;
+    if (o->view == "side") vo.framing.azimuth_degrees = 90, vo.framing.elevation_degrees = 5;
+    if (o->view == "top") vo.framing.azimuth_degrees = 0, vo.framing.elevation_degrees = 89;
 
-    const Scene scene = load_scene(o->file, o->load);
+    // A marker take alone: no scene, its markers in metres, the take's own length.
+    const std::string ext = file_extension(o->file);
+    const bool take = ext == ".c3d" || ext == ".trc";
+    if (take && !o->markers.empty())
+      throw InputError(o->file, "--markers", "FILE is already a marker take; --markers draws markers over a scene");
+    if (take && !o->follow.empty()) throw InputError(o->file, "--follow", "a marker take has no nodes to follow");
+    Scene empty;
+    empty.source = o->file;
+    const Scene scene = take ? empty : load_scene(o->file, o->load);
     const Clip* clip =
         o->clip.empty() ? (scene.clips.empty() ? nullptr : &scene.clips[0]) : &scene.clips[scene.find_clip(o->clip)];
     // Markers in the scene's units and Y-up frame; the solved ones follow the measured ones' axes.
-    const double mpu = parse_length_unit(o->units, "--skeleton-units");
+    const double mpu = take ? 1.0 : parse_length_unit(o->units, "--skeleton-units");
     MarkerTrajectories markers, solved;
+    if (take) o->markers = o->file;
     if (!o->markers.empty()) {
       const MarkerTrajectories m = load_markers(o->markers, "--markers");
       const char up = !o->marker_up.empty() ? o->marker_up[0] : m.up_axis ? m.up_axis : 'y';
@@ -92,6 +119,8 @@ Runner add_render(CLI::App& app) {
       if (!o->solved_markers.empty()) solved = to_scene_frame(load_markers(o->solved_markers, "--markers"), mpu, up);
       vo.markers = &markers;
       if (!o->solved_markers.empty()) vo.solved_markers = &solved;
+      if (take && !duration->count() && markers.frame_count() > 1 && markers.rate > 0)
+        vo.duration = (markers.frame_count() - 1) / markers.rate;
     }
     const auto bar = progress_bar("frames");
     const int frames = render::write_clip_video(scene, clip, o->out, vo, [&](int done, int total) {

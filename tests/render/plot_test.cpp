@@ -4,6 +4,7 @@
 
 #include "animkit/render/plot.h"
 #include "animkit/scene/procedural_character.h"
+#include "animkit/io/load.h"
 #include "test_support.h"
 
 namespace animkit::render {
@@ -80,11 +81,49 @@ TEST(Plot, ClipTracksOfAJoint) {
     EXPECT_FALSE(p.dots.empty());
     EXPECT_GE(p.series.size(), 3u);
   }
-  EXPECT_EQ(f.panels[1].series.size() == 4 || f.panels[0].series.size() == 4, true) << "a quaternion panel";
+  // Rotations as Euler angles in degrees by default (the order named), quaternions on request.
+  bool euler_panel = false;
+  for (const Panel& p : f.panels) euler_panel |= p.title.find("Euler angles ZXY (degrees)") != std::string::npos;
+  EXPECT_TRUE(euler_panel);
+  TrackPlotOptions q;
+  q.euler = false;
+  const Figure fq = track_figure(s, s.clips[0], hips, q);
+  EXPECT_EQ(fq.panels[1].series.size() == 4 || fq.panels[0].series.size() == 4, true) << "a quaternion panel";
+  // A range: only its keys are dots, the curve spans it.
+  TrackPlotOptions r;
+  r.start = 0.2;
+  r.end = 0.4;
+  const Figure fr = track_figure(s, s.clips[0], hips, r);
+  for (const Panel& p : fr.panels)
+    for (const Dots& d : p.dots)
+      for (const Point2& k : d.points) EXPECT_TRUE(k.x() >= 0.2 - 1e-6 && k.x() <= 0.4 + 1e-6) << k.x();
+  EXPECT_NEAR(fr.panels[0].series[0].points.front().x(), 0.2, 1e-9);
+  EXPECT_NEAR(fr.panels[0].series[0].points.back().x(), 0.4, 1e-6);
   // A node nothing animates is a clear error.
   Clip still;
   still.name = "Still";
   test::expect_input_error([&] { track_figure(s, still, hips); }, {"no track", "Still", "Hips"});
+}
+
+// A dense track (CMU 01_01: 2752 keys at 120 Hz) is drawn as its curve: no dot per key, and an
+// SVG whose size follows the samples, not the keys.
+TEST(Plot, DenseTracksAreCurvesOfBoundedSize) {
+  const Scene s = load_scene(test::shared_path("data/bvh/cmu/01_01.bvh"));
+  int hips = -1;
+  for (size_t i = 0; i < s.nodes.size(); ++i)
+    if (s.nodes[i].name == "Hips") hips = static_cast<int>(i);
+  ASSERT_GE(hips, 0);
+  const Figure f = track_figure(s, s.clips[0], hips);
+  for (const Panel& p : f.panels) EXPECT_TRUE(p.dots.empty()) << p.title;
+  // The BVH's own rotation order names the Euler panel.
+  bool zyx = false;
+  for (const Panel& p : f.panels) zyx |= p.title.find("Euler angles ZYX (degrees)") != std::string::npos;
+  EXPECT_TRUE(zyx);
+  TrackPlotOptions few;
+  few.start = 0;
+  few.end = 0.05;  // 7 keys
+  const size_t dense = to_svg(f).size(), sparse = to_svg(track_figure(s, s.clips[0], hips, few)).size();
+  EXPECT_LT(dense, 2 * sparse) << dense << " bytes for 2752 keys, " << sparse << " for 7";
 }
 
 }  // namespace

@@ -57,7 +57,8 @@ struct Shot {
     PoseWorkspace ws;
     PosedScene posed;
     pose_scene(scene, clip, t, pose, ws, posed);
-    FrameContent c = scene_frame(scene, posed, draw);
+    TextureCache textures(scene);  // the materials' textures, as render draws them
+    FrameContent c = scene_frame(scene, posed, draw, &textures);
     c.caption = caption;
     return r.render(c, settings);
   }

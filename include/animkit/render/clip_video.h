@@ -20,11 +20,17 @@ struct ClipVideoOptions {
   std::optional<double> duration;   ///< seconds of animation (default: the clip's duration)
   std::optional<float> still_time;  ///< the time of a still image (default: the clip's start)
   std::optional<Camera> camera;     ///< default: framed on the whole clip and the markers
+  FramingOptions framing;           ///< the automatic camera's direction (view presets)
+  /// The automatic camera moves with this node (its name, or "root": the skeleton's root)
+  /// across the ground, at the distance that keeps the whole clip framed around it: a
+  /// travelling character stays in view. Empty: a fixed camera on the whole clip.
+  std::string follow;
   SceneDrawOptions draw;
   PoseOptions pose;
   bool caption = true;
   bool ground = true;
   bool wireframe = false;
+  bool marker_labels = false;  ///< each marker's name beside it
   /// Markers in the scene's frame and units (to_scene_frame), time 0 = the clip's start; the
   /// solved ones (matched by name) are drawn as a line from each measured marker.
   const MarkerTrajectories* markers = nullptr;

@@ -4,6 +4,7 @@
 // coordinates. Two builders: the same knots through every interpolant of the curves module,
 // and the tracks of one joint in a clip over time.
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -68,9 +69,21 @@ void save_figure(const Figure& figure, const std::string& path);
 Figure interpolant_figure(const Eigen::VectorXd& times, const Eigen::VectorXd& values,
                           const Eigen::VectorXd& hermite_tangents, int samples = 400);
 
-/// Every track of `clip` driving the node `node` (translation, rotation as quaternion x, y,
-/// z, w, scale, morph weights), sampled over the clip's range, keys as dots and CUBICSPLINE
-/// tangents drawn. Throws InputError if no track drives the node.
-Figure track_figure(const Scene& scene, const Clip& clip, int node, int samples = 400);
+struct TrackPlotOptions {
+  int samples = 400;                 ///< points per curve (the SVG's size does not grow with the keys)
+  std::optional<double> start, end;  ///< the time range plotted (default: the clip's)
+  /// Rotations as Euler angles in degrees, continuous across the range, in `euler_order`
+  /// (empty: the node's BVH channel order when it came from a BVH, else ZXY); false: the
+  /// quaternion components x, y, z, w.
+  bool euler = true;
+  std::string euler_order;
+  /// Keys are drawn as dots while a panel shows at most this many (denser tracks are the curve).
+  int max_key_dots = 120;
+};
+
+/// Every track of `clip` driving the node `node` (translation, rotation, scale, morph weights),
+/// sampled over the range, keys as dots (sparse tracks) and CUBICSPLINE tangents drawn. Throws
+/// InputError if no track drives the node, or for an empty range or a bad Euler order.
+Figure track_figure(const Scene& scene, const Clip& clip, int node, const TrackPlotOptions& options = {});
 
 }  // namespace animkit::render

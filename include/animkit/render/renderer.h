@@ -12,6 +12,7 @@
 #include "animkit/core/transform.h"
 #include "animkit/render/camera.h"
 #include "animkit/render/image.h"
+#include "animkit/render/texture.h"
 
 namespace animkit::render {
 
@@ -21,6 +22,11 @@ struct MeshView {
   std::span<const float> normals;     ///< vertex_count × 3, or empty: smooth normals are computed
   std::span<const uint32_t> indices;  ///< 3 per triangle
   bool edges_only = false;            ///< drawn as its edges alone (a cage around a mesh)
+  /// Its glTF material (base colour, alpha mode, sides), or nullptr: animkit's clay.
+  const Material* material = nullptr;
+  const TextureImage* texture = nullptr;  ///< the material's base colour texture, decoded
+  std::span<const float> texcoords;       ///< vertex_count × 2 (needed by `texture`), or empty
+  std::span<const float> colors;          ///< vertex_count × 4 linear RGBA (COLOR_0), or empty
 };
 
 /// Marker positions of one frame. `valid[i]` false: a gap (nothing drawn). `solved`, when not
@@ -53,6 +59,7 @@ struct RenderSettings {
   bool draw_ground = true;
   bool wireframe = false;          ///< mesh edges over the shaded surface
   bool skeleton_in_front = true;   ///< bones and markers drawn over the meshes (x-ray)
+  bool marker_labels = false;      ///< each valid marker's name drawn beside it
   Rgb material = {196, 184, 172};  ///< base colour of meshes (a soft clay)
   int samples = 4;                 ///< multisampling (1 = off)
 };

@@ -22,13 +22,22 @@ struct SceneDrawOptions {
 std::vector<int> skeleton_nodes(const Scene& scene);
 
 /// The frame's content, viewing `posed` (which must outlive the result) and the scene's
-/// triangle indices. Bones join each skeleton node to its nearest ancestor in the skeleton.
-FrameContent scene_frame(const Scene& scene, const PosedScene& posed, const SceneDrawOptions& options);
+/// triangle indices, with each primitive's material (and, given `textures`, its decoded base
+/// colour texture: without it materials are drawn untextured). Bones join each skeleton node to its nearest ancestor in the skeleton.
+FrameContent scene_frame(const Scene& scene, const PosedScene& posed, const SceneDrawOptions& options,
+                         TextureCache* textures = nullptr);
 
 /// The box around everything drawn at the given times (meshes, and the skeleton when it is
-/// drawn or the scene has no meshes). One pose per time, in order, with one workspace.
+/// drawn or the scene has no meshes). One pose per time, in order, with one workspace. With
+/// `follow_node` >= 0, each time's box is taken relative to that node's horizontal position
+/// (x, z) at that time: the room a camera following it needs.
 Bounds3 animation_bounds(const Scene& scene, const Clip* clip, std::span<const float> times, const PoseOptions& pose,
-                         const SceneDrawOptions& options);
+                         const SceneDrawOptions& options, int follow_node = -1);
+
+/// The node "--follow NAME" means: a node by name, or for "root" the root of the skeleton
+/// (skeleton_nodes' first node whose parent is not one of them). InputError listing the
+/// closest names otherwise.
+int follow_node(const Scene& scene, const std::string& name);
 
 /// Times of an animation's frames: `fps` frames per second from `start` for `duration`
 /// seconds (at least one frame; the end is excluded so that a looping clip does not repeat

@@ -2,6 +2,7 @@
 // The in-memory scene every reader produces and every writer consumes: a node hierarchy (its
 // skeleton), meshes with morph targets and skin influences, skins and clips. It mirrors glTF's
 // model, so glTF round-trips, and BVH/other readers fill the parts they have.
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -14,13 +15,33 @@
 
 namespace animkit {
 
+enum class AlphaMode { Opaque, Mask, Blend };
+
 /// What animkit needs of a glTF material to draw it (everything else a material holds stays in
 /// the file's own JSON and is written back as it was: see GltfSource).
 struct Material {
   std::string name;
   Eigen::Vector4f base_color = Eigen::Vector4f::Ones();  ///< pbrMetallicRoughness.baseColorFactor (linear RGBA)
+  int base_color_texture = -1;  ///< index into Scene::textures (sRGB), multiplied with base_color, or -1
+  int base_color_texcoord = 0;  ///< which TEXCOORD_n it reads (animkit reads TEXCOORD_0)
   float metallic = 1, roughness = 1;
   bool double_sided = false;
+  AlphaMode alpha_mode = AlphaMode::Opaque;
+  float alpha_cutoff = 0.5f;  ///< AlphaMode::Mask: fragments with less alpha are not drawn
+};
+
+/// A glTF texture: an image and how it is sampled (glTF's sampler enums; -1 = not given).
+struct Texture {
+  int image = -1;  ///< index into Scene::images
+  int wrap_s = 10497, wrap_t = 10497;  ///< REPEAT unless the sampler says otherwise
+  int mag_filter = -1, min_filter = -1;
+};
+
+/// An image as the file stores it (PNG, JPEG, ...): its bytes are read only when something needs
+/// them (a render), by `bytes()`, which throws InputError naming the image.
+struct ImageSource {
+  std::string name, mime_type;
+  std::function<std::vector<unsigned char>()> bytes;
 };
 
 struct Primitive {
@@ -30,6 +51,8 @@ struct Primitive {
   std::vector<uint32_t> indices;  ///< triangle list (3 per triangle); empty if not triangles
   Influences influences;          ///< empty for an unskinned primitive
   std::vector<MorphTarget> targets;
+  std::vector<float> texcoords;   ///< TEXCOORD_0, vertex_count × 2, or empty
+  std::vector<float> colors;      ///< COLOR_0 as linear RGBA, vertex_count × 4, or empty
 
   size_t vertex_count() const { return static_cast<size_t>(positions.rows()); }
   size_t triangle_count() const { return indices.size() / 3; }
@@ -85,6 +108,8 @@ struct Scene {
   std::vector<Node> nodes;  ///< in the file's order
   std::vector<Mesh> meshes;
   std::vector<Material> materials;
+  std::vector<Texture> textures;
+  std::vector<ImageSource> images;
   std::vector<Skin> skins;
   std::vector<Clip> clips;         ///< track targets are skeleton joint indices (see below)
   std::vector<CageBinding> cages;  ///< cage-deformed mesh instances

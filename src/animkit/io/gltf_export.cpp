@@ -225,12 +225,23 @@ class Exporter {
     jp.erase("mode");  // triangles, the default: animkit keeps strips and fans as triangle lists
   }
 
+  void write_surface_attributes(json& attrs, const Primitive& p) {
+    const size_t nv = p.vertex_count();
+    attrs.erase("TEXCOORD_0");
+    attrs.erase("COLOR_0");
+    if (p.texcoords.size() == 2 * nv && nv)
+      attrs["TEXCOORD_0"] = layout_.add_floats(p.texcoords.data(), nv, 2, "VEC2", kArrayBuffer, false);
+    if (p.colors.size() == 4 * nv && nv)
+      attrs["COLOR_0"] = layout_.add_floats(p.colors.data(), nv, 4, "VEC4", kArrayBuffer, false);
+  }
+
   json new_primitive(const Primitive& p) {
     json jp = json::object();
     if (p.material >= 0) jp["material"] = p.material;
     json& attrs = object_member(jp, "attributes");
     attrs["POSITION"] = positions(p.positions, true);
     if (p.normals.rows()) attrs["NORMAL"] = positions(p.normals, false);
+    write_surface_attributes(attrs, p);
     write_influences(attrs, p);
     write_indices(jp, p);
     write_targets(jp, p);
@@ -272,6 +283,7 @@ class Exporter {
       }
       write_influences(attrs, p);
     }
+    if (recount || p.texcoords != was.texcoords || p.colors != was.colors) write_surface_attributes(attrs, p);
     if (recount || p.indices != was.indices) write_indices(jp, p);
     Primitive targets_only_now, targets_only_was;
     targets_only_now.targets = p.targets;
@@ -336,6 +348,11 @@ class Exporter {
                   {{"baseColorFactor", std::vector<double>(m.base_color.data(), m.base_color.data() + 4)},
                    {"metallicFactor", m.metallic},
                    {"roughnessFactor", m.roughness}}}};
+      if (m.base_color_texture >= 0)
+        jm["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", m.base_color_texture},
+                                                          {"texCoord", m.base_color_texcoord}};
+      if (m.alpha_mode != AlphaMode::Opaque) jm["alphaMode"] = m.alpha_mode == AlphaMode::Mask ? "MASK" : "BLEND";
+      if (m.alpha_mode == AlphaMode::Mask) jm["alphaCutoff"] = m.alpha_cutoff;
       if (!m.name.empty()) jm["name"] = m.name;
       if (m.double_sided) jm["doubleSided"] = true;
       list.push_back(std::move(jm));

@@ -37,6 +37,45 @@ void read_materials(const tinygltf::Model& m, const std::string& file, Scene& s)
     mat.metallic = static_cast<float>(pbr.metallicFactor);
     mat.roughness = static_cast<float>(pbr.roughnessFactor);
     mat.double_sided = gm.doubleSided;
+    if (pbr.baseColorTexture.index >= 0) {
+      if (static_cast<size_t>(pbr.baseColorTexture.index) >= m.textures.size())
+        throw InputError(file, where + ".baseColorTexture.index",
+                         "texture index " + std::to_string(pbr.baseColorTexture.index) + " out of range (the file has " +
+                             std::to_string(m.textures.size()) + ")");
+      mat.base_color_texture = pbr.baseColorTexture.index;
+      mat.base_color_texcoord = pbr.baseColorTexture.texCoord;
+    }
+    const std::string alpha = gm.alphaMode.empty() ? "OPAQUE" : gm.alphaMode;
+    if (alpha == "MASK")
+      mat.alpha_mode = AlphaMode::Mask;
+    else if (alpha == "BLEND")
+      mat.alpha_mode = AlphaMode::Blend;
+    else if (alpha != "OPAQUE")
+      throw InputError(file, idx("materials", i) + ".alphaMode", "\"" + alpha.substr(0, 40) + "\" is not OPAQUE, MASK or BLEND");
+    if (!finite_float(gm.alphaCutoff) || gm.alphaCutoff < 0)
+      throw InputError(file, idx("materials", i) + ".alphaCutoff", "must be a finite number >= 0");
+    mat.alpha_cutoff = static_cast<float>(gm.alphaCutoff);
+  }
+  s.textures.resize(m.textures.size());
+  for (size_t i = 0; i < m.textures.size(); ++i) {
+    const tinygltf::Texture& gt = m.textures[i];
+    Texture& t = s.textures[i];
+    if (gt.source >= 0 && static_cast<size_t>(gt.source) >= m.images.size())
+      throw InputError(file, idx("textures", i) + ".source",
+                       "image index " + std::to_string(gt.source) + " out of range (the file has " +
+                           std::to_string(m.images.size()) + ")");
+    t.image = gt.source;
+    if (gt.sampler >= 0) {
+      if (static_cast<size_t>(gt.sampler) >= m.samplers.size())
+        throw InputError(file, idx("textures", i) + ".sampler",
+                         "sampler index " + std::to_string(gt.sampler) + " out of range (the file has " +
+                             std::to_string(m.samplers.size()) + ")");
+      const tinygltf::Sampler& smp = m.samplers[gt.sampler];
+      t.wrap_s = smp.wrapS;
+      t.wrap_t = smp.wrapT;
+      t.mag_filter = smp.magFilter;
+      t.min_filter = smp.minFilter;
+    }
   }
   for (size_t mi = 0; mi < m.meshes.size() && mi < s.meshes.size(); ++mi)
     for (size_t pi = 0; pi < m.meshes[mi].primitives.size() && pi < s.meshes[mi].primitives.size(); ++pi) {

@@ -161,6 +161,30 @@ std::string base64(const unsigned char* data, size_t size) {
   return out;
 }
 
+std::vector<unsigned char> base64_decode(const std::string& text, const std::string& file, const std::string& where) {
+  std::vector<unsigned char> out;
+  out.reserve(text.size() / 4 * 3);
+  uint32_t acc = 0;
+  int bits = 0;
+  for (char ch : text) {
+    int v;
+    if (ch >= 'A' && ch <= 'Z') v = ch - 'A';
+    else if (ch >= 'a' && ch <= 'z') v = ch - 'a' + 26;
+    else if (ch >= '0' && ch <= '9') v = ch - '0' + 52;
+    else if (ch == '+' || ch == '-') v = 62;
+    else if (ch == '/' || ch == '_') v = 63;
+    else if (ch == '=' || ch == '\n' || ch == '\r') continue;
+    else throw InputError(file, where, "not base64 (a character outside its alphabet)");
+    acc = (acc << 6) | static_cast<uint32_t>(v);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out.push_back(static_cast<unsigned char>((acc >> bits) & 0xFF));
+    }
+  }
+  return out;
+}
+
 GltfLayout::GltfLayout(json& doc, const GltfSource* source, std::string source_name, std::string path)
     : doc_(doc), source_(source), source_name_(std::move(source_name)), path_(std::move(path)) {
   auto it = doc_.find("bufferViews");

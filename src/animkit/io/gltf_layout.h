@@ -53,5 +53,7 @@ class GltfLayout {
 
 /// Standard base64 (RFC 4648), for a .gltf's data URI.
 std::string base64(const unsigned char* data, size_t size);
+/// Its inverse; InputError(file, where) for a character outside the alphabet.
+std::vector<unsigned char> base64_decode(const std::string& text, const std::string& file, const std::string& where);
 
 }  // namespace animkit::detail

@@ -4,6 +4,10 @@
 
 #include <cstring>
 
+#include "animkit/core/error.h"
+#include "animkit/core/file_io.h"
+#include "animkit/io/gltf_layout.h"
+
 namespace animkit::detail {
 
 namespace {
@@ -39,7 +43,7 @@ bool same_node(const Node& a, const Node& b) {
 }
 
 bool same_primitive(const Primitive& a, const Primitive& b) {
-  if (a.material != b.material) return false;
+  if (a.material != b.material || !same_vec(a.texcoords, b.texcoords) || !same_vec(a.colors, b.colors)) return false;
   if (!same_points(a.positions, b.positions) || !same_points(a.normals, b.normals) || !same_vec(a.indices, b.indices))
     return false;
   if (a.influences.per_vertex != b.influences.per_vertex || !same_vec(a.influences.joints, b.influences.joints) ||
@@ -85,6 +89,46 @@ bool same_clip(const Clip& a, const std::vector<int>& ja, const Clip& b, const s
   for (size_t t = 0; t < a.tracks.size(); ++t)
     if (!same_track(a.tracks[t], ja, b.tracks[t], jb)) return false;
   return true;
+}
+
+void attach_image_sources(Scene& scene) {
+  const std::shared_ptr<const GltfSource> src = scene.gltf_source;
+  const std::string file = scene.source;
+  const auto list = src->json.find("images");
+  if (list == src->json.end() || !list->is_array()) return;
+  scene.images.resize(list->size());
+  for (size_t i = 0; i < list->size(); ++i) {
+    const nlohmann::json& im = (*list)[i];
+    ImageSource& out = scene.images[i];
+    if (!im.is_object()) continue;
+    out.name = im.value("name", std::string());
+    out.mime_type = im.value("mimeType", std::string());
+    out.bytes = [src, file, i]() -> std::vector<unsigned char> {
+      const std::string where = "images[" + std::to_string(i) + "]";
+      const nlohmann::json& im = src->json.at("images").at(i);
+      if (i < src->image_files.size() && !src->image_files[i].empty()) return read_file_bytes(src->image_files[i]);
+      if (im.contains("bufferView") && im["bufferView"].is_number_unsigned()) {
+        const size_t v = im["bufferView"].get<size_t>();
+        const auto views = src->json.find("bufferViews");
+        if (views == src->json.end() || !views->is_array() || v >= views->size() || !(*views)[v].is_object())
+          throw InputError(file, where + ".bufferView", "not a bufferView of the file");
+        const nlohmann::json& view = (*views)[v];
+        const uint64_t b = view.value("buffer", uint64_t(UINT64_MAX)), off = view.value("byteOffset", uint64_t(0)),
+                       len = view.value("byteLength", uint64_t(UINT64_MAX));
+        if (b >= src->buffers.size() || len > src->buffers[b].size() || off > src->buffers[b].size() - len)
+          throw InputError(file, where + ".bufferView", "lies outside its buffer");
+        return {src->buffers[b].begin() + off, src->buffers[b].begin() + off + len};
+      }
+      if (im.contains("uri") && im["uri"].is_string()) {
+        const std::string uri = im["uri"];
+        const size_t comma = uri.find(',');
+        if (uri.rfind("data:", 0) == 0 && comma != std::string::npos &&
+            uri.substr(0, comma).find(";base64") != std::string::npos)
+          return base64_decode(uri.substr(comma + 1), file, where + ".uri");
+      }
+      throw InputError(file, where, "has no bytes animkit can read (a bufferView, a base64 data URI or a file)");
+    };
+  }
 }
 
 std::shared_ptr<const GltfSource> make_gltf_source(const Scene& scene, nlohmann::json json,

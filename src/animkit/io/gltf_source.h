@@ -35,6 +35,10 @@ std::shared_ptr<const GltfSource> make_gltf_source(const Scene& scene, nlohmann:
                                                    std::vector<std::vector<unsigned char>> buffers,
                                                    std::vector<std::string> image_files);
 
+/// Gives each of scene.images a reader of its bytes from the source (a bufferView, a data URI,
+/// or the admitted file beside the glTF).
+void attach_image_sources(Scene& scene);
+
 // Exact equality of the scene's parts (bit for bit: a verb that changed nothing changed nothing).
 bool same_points(const Points& a, const Points& b);
 bool same_node(const Node& a, const Node& b);

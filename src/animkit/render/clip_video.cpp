@@ -67,8 +67,9 @@ int render_clip_frames(const Scene& scene, const Clip* clip, std::span<const flo
     framing.push_back(static_cast<float>(start + length));
     framing.insert(framing.end(), times.begin(), times.end());
   }
-  Bounds3 box = animation_bounds(scene, clip, framing, o.pose, o.draw);
-  if (o.markers)
+  const int follow = o.follow.empty() || o.camera ? -1 : follow_node(scene, o.follow);
+  Bounds3 box = animation_bounds(scene, clip, framing, o.pose, o.draw, follow);
+  if (o.markers && follow < 0)
     for (float t : framing) {
       const MarkerFrame mf = markers_at(*o.markers, t - start);
       for (size_t k = 0; k < mf.positions.size(); ++k)
@@ -79,11 +80,14 @@ int render_clip_frames(const Scene& scene, const Clip* clip, std::span<const flo
   RenderSettings settings;
   settings.width = o.width;
   settings.height = o.height;
-  settings.camera = o.camera ? *o.camera : frame_bounds(box, float(o.width) / float(o.height));
+  const float aspect = float(o.width) / float(o.height);
+  settings.camera = o.camera ? *o.camera : frame_bounds(box, aspect, o.framing);
   settings.ground = ground_for_bounds(box);
   settings.draw_ground = o.ground;
   settings.wireframe = o.wireframe;
+  settings.marker_labels = o.marker_labels;
   Renderer renderer;
+  TextureCache textures(scene);
   PoseWorkspace ws;
   PosedScene posed;
   PoseOptions pose = o.pose;
@@ -91,7 +95,15 @@ int render_clip_frames(const Scene& scene, const Clip* clip, std::span<const flo
   const int n = static_cast<int>(times.size());
   for (int k = 0; k < n; ++k) {
     pose_scene(scene, clip, times[k], pose, ws, posed);
-    FrameContent content = scene_frame(scene, posed, o.draw);
+    if (follow >= 0) {  // the room around the followed node, where it is now (the ground's lines stay put)
+      const Vec3 at(posed.node_world[follow](0, 3), 0, posed.node_world[follow](2, 3));
+      Bounds3 here;
+      here.add(Vec3(box.lo + at));
+      here.add(Vec3(box.hi + at));
+      settings.camera = frame_bounds(here, aspect, o.framing);
+      settings.ground = ground_for_bounds(here);
+    }
+    FrameContent content = scene_frame(scene, posed, o.draw, &textures);
     if (o.markers) {
       content.markers = markers_at(*o.markers, times[k] - start);
       if (o.solved_markers) attach_solved(content.markers, *o.solved_markers, times[k] - start);

@@ -12,10 +12,12 @@
   X(OSMesaCreateContextExt) \
   X(OSMesaDestroyContext) \
   X(OSMesaMakeCurrent) \
+  X(glActiveTexture) \
   X(glAttachShader) \
   X(glBindBuffer) \
   X(glBindFramebuffer) \
   X(glBindRenderbuffer) \
+  X(glBindTexture) \
   X(glBindVertexArray) \
   X(glBlendFunc) \
   X(glBlitFramebuffer) \
@@ -27,10 +29,12 @@
   X(glCompileShader) \
   X(glCreateProgram) \
   X(glCreateShader) \
+  X(glCullFace) \
   X(glDeleteBuffers) \
   X(glDeleteFramebuffers) \
   X(glDeleteRenderbuffers) \
   X(glDeleteShader) \
+  X(glDeleteTextures) \
   X(glDeleteVertexArrays) \
   X(glDepthFunc) \
   X(glDepthMask) \
@@ -42,8 +46,10 @@
   X(glEnableVertexAttribArray) \
   X(glFramebufferRenderbuffer) \
   X(glGenBuffers) \
+  X(glGenerateMipmap) \
   X(glGenFramebuffers) \
   X(glGenRenderbuffers) \
+  X(glGenTextures) \
   X(glGenVertexArrays) \
   X(glGetError) \
   X(glGetIntegerv) \
@@ -62,14 +68,19 @@
   X(glRenderbufferStorage) \
   X(glRenderbufferStorageMultisample) \
   X(glShaderSource) \
+  X(glTexImage2D) \
+  X(glTexParameteri) \
   X(glUniform1f) \
   X(glUniform1i) \
   X(glUniform3f) \
   X(glUniform3fv) \
+  X(glUniform4f) \
   X(glUniformMatrix3fv) \
   X(glUniformMatrix4fv) \
   X(glUseProgram) \
+  X(glVertexAttrib2f) \
   X(glVertexAttrib3f) \
+  X(glVertexAttrib4f) \
   X(glVertexAttribPointer) \
   X(glViewport)
 

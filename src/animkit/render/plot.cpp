@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <cstdio>
 #include <sstream>
 
 #include "animkit/clips/clip.h"
 #include "animkit/core/error.h"
+#include "animkit/core/euler.h"
 #include "animkit/core/file_io.h"
 #include "animkit/curves/bezier.h"
 #include "animkit/curves/cubic_spline.h"
@@ -503,46 +505,84 @@ Figure interpolant_figure(const Eigen::VectorXd& t, const Eigen::VectorXd& v, co
   return f;
 }
 
-Figure track_figure(const Scene& scene, const Clip& clip, int node, int samples) {
+Figure track_figure(const Scene& scene, const Clip& clip, int node, const TrackPlotOptions& o) {
   if (node < 0 || node >= int(scene.nodes.size())) throw InputError(scene.source, "--joint", "no such node");
   const int joint = node < int(scene.joint_of_node.size()) ? scene.joint_of_node[node] : -1;
-  samples = std::clamp(samples, 16, 20000);
+  const int samples = std::clamp(o.samples, 16, 20000);
+  // The rotation order: asked for, else the BVH's own (its channels), else ZXY.
+  std::string order = o.euler_order;
+  if (order.empty()) {
+    std::istringstream channels(scene.nodes[node].bvh_channels);
+    for (std::string c; channels >> c;)
+      if (c.size() == 9 && c.compare(1, 8, "rotation") == 0) order += c[0];
+    if (order.size() != 3) order = "ZXY";
+  }
+  const EulerAxes axes = parse_euler_order(order);
   Figure f;
   f.title = "Clip \"" + clip.name + "\", node \"" + scene.nodes[node].name + "\": tracks over time";
   f.columns = 1;
   f.panel_width = 760;
   f.panel_height = 250;
-  const float t0 = clip.start_time(), t1 = clip.end_time();
+  const double t0 = o.start.value_or(clip.start_time()), t1 = o.end.value_or(clip.end_time());
+  if (!(t1 >= t0) || !std::isfinite(t0) || !std::isfinite(t1))
+    throw InputError(scene.source, "--start/--end", "the range is empty or not finite");
   for (const Track& tr : clip.tracks) {
     if (tr.target != joint || tr.times.empty()) continue;
     static const char* names[4][4] = {{"x", "y", "z", ""}, {"x", "y", "z", "w"}, {"x", "y", "z", ""}, {"", "", "", ""}};
     const int path = static_cast<int>(tr.path);
-    Panel p;
-    p.title = std::string(to_string(tr.path)) + " (" + to_string(tr.interpolation) + ", " +
-              std::to_string(tr.key_count()) + " keys)";
-    if (tr.path == TrackPath::Rotation) p.title += ", quaternion components";
-    p.x_label = "time (s)";
-    const float lo = std::min(t0, tr.times.front()), hi = std::max(t1, tr.times.back());
-    std::vector<float> value(tr.width);
-    std::vector<Series> series(tr.width);
-    int hint = 0;
-    for (int k = 0; k < samples; ++k) {
-      const float t = lo + (hi - lo) * float(k) / float(samples - 1);
-      sample_track(tr, t, hint, value.data());
-      for (int c = 0; c < tr.width; ++c) series[c].points.emplace_back(t, value[c]);
-    }
+    const bool euler = tr.path == TrackPath::Rotation && o.euler;
     const bool cubic = tr.interpolation == Interpolation::CubicSpline;
     const int stride = cubic ? 3 * tr.width : tr.width;
-    for (int c = 0; c < tr.width; ++c) {
-      series[c].label = path < 3 && c < 4 ? names[path][c] : "weight " + std::to_string(c);
+    int keys_in_range = 0;
+    for (float kt : tr.times) keys_in_range += kt >= t0 && kt <= t1;
+    Panel p;
+    p.title = std::string(to_string(tr.path)) + " (" + to_string(tr.interpolation) + ", " +
+              std::to_string(keys_in_range) + " keys" + (keys_in_range != tr.key_count() ? " in range" : "") + ")";
+    if (tr.path == TrackPath::Rotation)
+      p.title += euler ? ", Euler angles " + order + " (degrees)" : ", quaternion components";
+    p.x_label = "time (s)";
+    const int curves = euler ? 3 : tr.width;
+    std::vector<float> value(tr.width);
+    std::vector<Series> series(curves);
+    Eigen::Vector3d prev = Eigen::Vector3d::Zero();
+    int hint = 0;
+    for (int k = 0; k < samples; ++k) {
+      const double t = samples == 1 ? t0 : t0 + (t1 - t0) * double(k) / double(samples - 1);
+      sample_track(tr, static_cast<float>(t), hint, value.data());
+      if (euler) {
+        const Eigen::Quaterniond q(value[3], value[0], value[1], value[2]);
+        prev = euler_from_quaternion_near(q.normalized(), axes, prev);
+        for (int c = 0; c < 3; ++c) series[c].points.emplace_back(t, prev[c] * 180 / std::numbers::pi);
+      } else {
+        for (int c = 0; c < tr.width; ++c) series[c].points.emplace_back(t, value[c]);
+      }
+    }
+    const bool dots = keys_in_range <= o.max_key_dots;
+    // Keys of a rotation shown as Euler angles: each key's angles on the curve's branch.
+    std::vector<Eigen::Vector3d> key_euler;
+    if (euler && dots) {
+      Eigen::Vector3d near = Eigen::Vector3d::Zero();
+      if (!series[0].points.empty())
+        near = Eigen::Vector3d(series[0].points[0].y(), series[1].points[0].y(), series[2].points[0].y()) *
+               (std::numbers::pi / 180);
+      for (int k = 0; k < tr.key_count(); ++k) {
+        const float* q = &tr.values[static_cast<size_t>(k) * stride + (cubic ? tr.width : 0)];
+        near = euler_from_quaternion_near(Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized(), axes, near);
+        key_euler.push_back(near * (180 / std::numbers::pi));
+      }
+    }
+    for (int c = 0; c < curves; ++c) {
+      series[c].label = euler ? std::string(1, order[c]) : path < 3 && c < 4 ? names[path][c] : "weight " + std::to_string(c);
       series[c].color = kPalette[c % 6];
+      if (!dots) continue;  // a dense track is its curve; thousands of dots would hide it
       Dots keys{"", kPalette[c % 6], {}, 3};
       Segments tangents{"", kTangentInk, {}, 1.3};
       for (int k = 0; k < tr.key_count(); ++k) {
         const double kt = tr.times[k];
-        const double kv = tr.values[static_cast<size_t>(k) * stride + (cubic ? tr.width : 0) + c];
+        if (kt < t0 || kt > t1) continue;
+        const double kv = euler ? key_euler[k][c] : tr.values[static_cast<size_t>(k) * stride + (cubic ? tr.width : 0) + c];
         keys.points.emplace_back(kt, kv);
-        if (cubic) {
+        if (cubic && !euler) {  // tangents of quaternion components have no Euler counterpart
           double h = INFINITY;
           if (k > 0) h = std::min<double>(h, tr.times[k] - tr.times[k - 1]);
           if (k + 1 < tr.key_count()) h = std::min<double>(h, tr.times[k + 1] - tr.times[k]);

@@ -116,23 +116,45 @@ void main() {
 const char* kSurfaceVs = R"(#version 330 core
 layout(location = 0) in vec3 position;
 layout(location = 1) in vec3 normal;
+layout(location = 2) in vec2 texcoord;
+layout(location = 3) in vec4 vertex_color;
 uniform mat4 view_projection, model;
 uniform mat3 normal_matrix;
 out vec3 world, world_normal;
+out vec2 uv;
+out vec4 vcolor;
 void main() {
   vec4 w = model * vec4(position, 1.0);
   world = w.xyz;
   world_normal = normal_matrix * normal;
+  uv = texcoord;
+  vcolor = vertex_color;
   gl_Position = view_projection * w;
 })";
+// A glTF material (use_material): base colour factor × COLOR_0 × the base colour texture (an
+// sRGB texture, so sampled in linear), MASK discards below the cutoff, BLEND keeps the alpha;
+// the lighting below works on display colours, so the linear albedo is encoded first.
 const char* kSurfaceFs = R"(#version 330 core
 in vec3 world, world_normal;
+in vec2 uv;
+in vec4 vcolor;
 uniform vec3 eye, base_color, key_dir, fill_dir, rim_dir;
-uniform float specular, opacity;
-uniform int unlit;
+uniform float specular, opacity, alpha_cutoff;
+uniform int unlit, use_material, textured, alpha_mode;
+uniform vec4 material_color;
+uniform sampler2D base_texture;
 out vec4 color;
 void main() {
-  if (unlit != 0) { color = vec4(base_color, opacity); return; }
+  vec3 albedo = base_color;
+  float alpha = opacity;
+  if (use_material != 0) {
+    vec4 b = material_color * vcolor;
+    if (textured != 0) b *= texture(base_texture, uv);
+    if (alpha_mode == 1 && b.a < alpha_cutoff) discard;
+    albedo = pow(clamp(b.rgb, 0.0, 1.0), vec3(1.0 / 2.2));
+    alpha = alpha_mode == 2 ? clamp(b.a, 0.0, 1.0) : 1.0;
+  }
+  if (unlit != 0) { color = vec4(albedo, alpha); return; }
   vec3 n = normalize(world_normal);
   vec3 v = normalize(eye - world);
   if (dot(n, v) < 0.0) n = -n;  // two-sided: back faces and flipped windings are lit too
@@ -143,9 +165,9 @@ void main() {
   float rim = pow(1.0 - max(dot(n, v), 0.0), 3.0) * max(dot(n, rim_dir) + 0.5, 0.0);
   vec3 h = normalize(key_dir + v);
   float spec = specular * pow(max(dot(n, h), 0.0), 32.0);
-  vec3 c = base_color * (ambient + key * vec3(0.72, 0.70, 0.66) + fill * vec3(0.18, 0.20, 0.24)) +
+  vec3 c = albedo * (ambient + key * vec3(0.72, 0.70, 0.66) + fill * vec3(0.18, 0.20, 0.24)) +
            spec * vec3(1.0) + rim * vec3(0.16, 0.17, 0.19);
-  color = vec4(min(c, vec3(1.0)), opacity);
+  color = vec4(min(c, vec3(1.0)), alpha);
 })";
 
 GLuint compile(GLenum type, const char* src) {
@@ -278,7 +300,8 @@ struct Renderer::Impl {
   OSMesaContext context = nullptr;
   std::vector<uint8_t> dummy = std::vector<uint8_t>(4 * 4 * 4);
   Program background, ground, surface;
-  GLuint vao = 0, vbo_pos = 0, vbo_nrm = 0, ebo = 0;
+  GLuint vao = 0, vbo_pos = 0, vbo_nrm = 0, vbo_uv = 0, vbo_col = 0, ebo = 0;
+  std::map<uint64_t, GLuint> textures;  // TextureImage::id → GL texture
   GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0, resolve_fbo = 0, resolve_color = 0;
   int fbo_w = 0, fbo_h = 0, fbo_samples = 0, max_samples = 1;
   Shape bone = bone_shape(), sphere = sphere_shape();
@@ -295,6 +318,8 @@ struct Renderer::Impl {
     gl::glGenVertexArrays(1, &vao);
     gl::glGenBuffers(1, &vbo_pos);
     gl::glGenBuffers(1, &vbo_nrm);
+    gl::glGenBuffers(1, &vbo_uv);
+    gl::glGenBuffers(1, &vbo_col);
     gl::glGenBuffers(1, &ebo);
     gl::glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
   }
@@ -351,9 +376,38 @@ struct Renderer::Impl {
     fbo_w = w, fbo_h = h, fbo_samples = samples;
   }
 
-  /// Uploads and draws one indexed mesh with the bound program.
+  /// The GL texture of a decoded image, uploaded once (sRGB, mipmapped, its sampler's wrap and
+  /// filters). Few distinct images are drawn by one renderer; the cache is emptied past 64.
+  GLuint texture_for(const TextureImage& t) {
+    if (auto it = textures.find(t.id); it != textures.end()) return it->second;
+    if (textures.size() >= 64) {
+      for (auto& [id, tex] : textures) gl::glDeleteTextures(1, &tex);
+      textures.clear();
+    }
+    GLuint tex = 0;
+    gl::glGenTextures(1, &tex);
+    gl::glBindTexture(GL_TEXTURE_2D, tex);
+    gl::glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    gl::glTexImage2D(GL_TEXTURE_2D, 0, GL_SRGB8_ALPHA8, t.width, t.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, t.rgba.data());
+    gl::glGenerateMipmap(GL_TEXTURE_2D);
+    auto wrap = [](int w) { return w == GL_CLAMP_TO_EDGE || w == GL_MIRRORED_REPEAT ? w : GL_REPEAT; };
+    const bool mag_nearest = t.mag_filter == GL_NEAREST;
+    const bool valid_min = t.min_filter == GL_NEAREST || t.min_filter == GL_LINEAR ||
+                           (t.min_filter >= GL_NEAREST_MIPMAP_NEAREST && t.min_filter <= GL_LINEAR_MIPMAP_LINEAR);
+    const int min = valid_min ? t.min_filter : GL_LINEAR_MIPMAP_LINEAR;
+    gl::glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, wrap(t.wrap_s));
+    gl::glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, wrap(t.wrap_t));
+    gl::glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, mag_nearest ? GL_NEAREST : GL_LINEAR);
+    gl::glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, min);
+    textures.emplace(t.id, tex);
+    return tex;
+  }
+
+  /// Uploads and draws one indexed mesh with the bound program (texture coordinates and vertex
+  /// colours when given; otherwise (0, 0) and white).
   void draw_indexed(std::span<const float> positions, std::span<const float> normals, std::span<const uint32_t> indices,
-                    GLenum mode = GL_TRIANGLES) {
+                    GLenum mode = GL_TRIANGLES, std::span<const float> texcoords = {},
+                    std::span<const float> colors = {}) {
     gl::glBindVertexArray(vao);
     gl::glBindBuffer(GL_ARRAY_BUFFER, vbo_pos);
     gl::glBufferData(GL_ARRAY_BUFFER, positions.size_bytes(), positions.data(), GL_STREAM_DRAW);
@@ -367,6 +421,24 @@ struct Renderer::Impl {
     } else {
       gl::glDisableVertexAttribArray(1);
       gl::glVertexAttrib3f(1, 0, 1, 0);
+    }
+    if (!texcoords.empty()) {
+      gl::glBindBuffer(GL_ARRAY_BUFFER, vbo_uv);
+      gl::glBufferData(GL_ARRAY_BUFFER, texcoords.size_bytes(), texcoords.data(), GL_STREAM_DRAW);
+      gl::glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
+      gl::glEnableVertexAttribArray(2);
+    } else {
+      gl::glDisableVertexAttribArray(2);
+      gl::glVertexAttrib2f(2, 0, 0);
+    }
+    if (!colors.empty()) {
+      gl::glBindBuffer(GL_ARRAY_BUFFER, vbo_col);
+      gl::glBufferData(GL_ARRAY_BUFFER, colors.size_bytes(), colors.data(), GL_STREAM_DRAW);
+      gl::glVertexAttribPointer(3, 4, GL_FLOAT, GL_FALSE, 0, nullptr);
+      gl::glEnableVertexAttribArray(3);
+    } else {
+      gl::glDisableVertexAttribArray(3);
+      gl::glVertexAttrib4f(3, 1, 1, 1, 1);
     }
     gl::glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo);
     gl::glBufferData(GL_ELEMENT_ARRAY_BUFFER, indices.size_bytes(), indices.data(), GL_STREAM_DRAW);
@@ -516,41 +588,73 @@ Image Renderer::Impl::render(const FrameContent& content, const RenderSettings& 
   surface.set("unlit", 0);
   surface.set("model", Mat4(Mat4::Identity()));
   surface.set("normal_matrix", Eigen::Matrix3f(Eigen::Matrix3f::Identity()));
-  for (const MeshView& m : content.meshes) {
-    if (m.indices.empty()) continue;
-    if (m.edges_only) {  // unlit lines, depth-tested, so the mesh inside shows through
-      gl::glPolygonMode(GL_FRONT_AND_BACK, GL_LINE);
-      surface.set("unlit", 1);
-      surface.set("base_color", Vec3(0.16f, 0.45f, 0.85f));
-      surface.set("opacity", 0.9f);
-      draw_indexed(m.positions, {}, m.indices);
-      gl::glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
-      continue;
+  surface.set("use_material", 0);
+  surface.set("base_texture", 0);
+  // Opaque and masked surfaces first, then blended ones over them (without writing depth, so
+  // that what lies behind a blended surface is not hidden by it).
+  for (int blended = 0; blended < 2; ++blended)
+    for (const MeshView& m : content.meshes) {
+      if (m.indices.empty()) continue;
+      const bool blend = m.material && m.material->alpha_mode == AlphaMode::Blend;
+      if (blend != (blended == 1)) continue;
+      if (m.edges_only) {  // unlit lines, depth-tested, so the mesh inside shows through
+        gl::glPolygonMode(GL_FRONT_AND_BACK, GL_LINE);
+        surface.set("unlit", 1);
+        surface.set("base_color", Vec3(0.16f, 0.45f, 0.85f));
+        surface.set("opacity", 0.9f);
+        draw_indexed(m.positions, {}, m.indices);
+        gl::glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
+        continue;
+      }
+      std::span<const float> normals = m.normals;
+      if (normals.empty()) {
+        normal_scratch = smooth_normals(m.positions, m.indices);
+        normals = normal_scratch;
+      }
+      surface.set("base_color", to_vec(st.material));
+      surface.set("specular", 0.18f);
+      surface.set("unlit", 0);
+      surface.set("opacity", 1.0f);
+      if (m.material) {
+        const Material& mat = *m.material;
+        surface.set("use_material", 1);
+        gl::glUniform4f(surface.at("material_color"), mat.base_color[0], mat.base_color[1], mat.base_color[2],
+                        mat.base_color[3]);
+        surface.set("alpha_mode", mat.alpha_mode == AlphaMode::Mask ? 1 : blend ? 2 : 0);
+        surface.set("alpha_cutoff", mat.alpha_cutoff);
+        surface.set("textured", m.texture && !m.texcoords.empty() ? 1 : 0);
+        if (m.texture && !m.texcoords.empty()) {
+          gl::glActiveTexture(GL_TEXTURE0);
+          gl::glBindTexture(GL_TEXTURE_2D, texture_for(*m.texture));
+        }
+        if (!mat.double_sided) {  // glTF: single-sided surfaces show their front faces only
+          gl::glEnable(GL_CULL_FACE);
+          gl::glCullFace(GL_BACK);
+        }
+        if (blend) {
+          gl::glEnable(GL_BLEND);
+          gl::glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+          gl::glDepthMask(GL_FALSE);
+        }
+      }
+      if (st.wireframe) {
+        gl::glEnable(GL_POLYGON_OFFSET_FILL);
+        gl::glPolygonOffset(1.0f, 1.0f);
+      }
+      draw_indexed(m.positions, normals, m.indices, GL_TRIANGLES, m.texcoords, m.colors);
+      gl::glDisable(GL_POLYGON_OFFSET_FILL);
+      gl::glDisable(GL_CULL_FACE);
+      if (blend) gl::glDepthMask(GL_TRUE);
+      surface.set("use_material", 0);
+      if (st.wireframe) {
+        gl::glPolygonMode(GL_FRONT_AND_BACK, GL_LINE);
+        surface.set("unlit", 1);
+        surface.set("base_color", Vec3(0.22f, 0.24f, 0.28f));
+        surface.set("opacity", 0.35f);
+        redraw(m.indices.size());
+        gl::glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
+      }
     }
-    std::span<const float> normals = m.normals;
-    if (normals.empty()) {
-      normal_scratch = smooth_normals(m.positions, m.indices);
-      normals = normal_scratch;
-    }
-    surface.set("base_color", to_vec(st.material));
-    surface.set("specular", 0.18f);
-    surface.set("unlit", 0);
-    surface.set("opacity", 1.0f);
-    if (st.wireframe) {
-      gl::glEnable(GL_POLYGON_OFFSET_FILL);
-      gl::glPolygonOffset(1.0f, 1.0f);
-    }
-    draw_indexed(m.positions, normals, m.indices);
-    gl::glDisable(GL_POLYGON_OFFSET_FILL);
-    if (st.wireframe) {
-      gl::glPolygonMode(GL_FRONT_AND_BACK, GL_LINE);
-      surface.set("unlit", 1);
-      surface.set("base_color", Vec3(0.22f, 0.24f, 0.28f));
-      surface.set("opacity", 0.35f);
-      redraw(m.indices.size());
-      gl::glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
-    }
-  }
   surface.set("unlit", 0);
   surface.set("opacity", 1.0f);
 
@@ -641,6 +745,17 @@ Image Renderer::Impl::render(const FrameContent& content, const RenderSettings& 
   for (int y = 0; y < st.height; ++y)
     std::copy_n(rows.data() + (st.height - 1 - y) * stride, stride, img.rgb.data() + y * stride);
 
+  if (st.marker_labels) {  // names beside the dots, in front of everything
+    const int scale = std::max(1, st.height / 360);
+    const MarkerFrame& mk = content.markers;
+    for (size_t k = 0; k < mk.positions.size() && k < mk.names.size(); ++k) {
+      if (k < mk.valid.size() && !mk.valid[k]) continue;
+      const Eigen::Vector3f px = project_to_pixel(cam, st.width, st.height, mk.positions[k]);
+      if (!(px.z() >= 0 && px.z() <= 1)) continue;
+      draw_text(img, static_cast<int>(px.x()) + 4 * scale, static_cast<int>(px.y()) - text_height(scale) / 2,
+                mk.names[k], {40, 60, 120}, scale, 0.85f);
+    }
+  }
   if (!content.caption.empty()) {
     const int scale = std::max(1, st.height / 240);
     const int margin = 4 * scale;

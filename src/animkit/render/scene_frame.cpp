@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "animkit/core/error.h"
+#include "animkit/core/text.h"
 #include "animkit/scene/cage_rig.h"
 
 namespace animkit::render {
@@ -22,7 +23,8 @@ std::vector<int> skeleton_nodes(const Scene& scene) {
   return nodes;
 }
 
-FrameContent scene_frame(const Scene& scene, const PosedScene& posed, const SceneDrawOptions& options) {
+FrameContent scene_frame(const Scene& scene, const PosedScene& posed, const SceneDrawOptions& options,
+                         TextureCache* textures) {
   FrameContent f;
   if (options.meshes)
     for (const PosedMesh& pm : posed.meshes) {
@@ -40,6 +42,16 @@ FrameContent scene_frame(const Scene& scene, const PosedScene& posed, const Scen
           v.normals = {pp.normals.data(), static_cast<size_t>(pp.normals.size())};
         v.indices = prim.indices;
         v.edges_only = cage;
+        if (prim.material >= 0 && static_cast<size_t>(prim.material) < scene.materials.size()) {
+          v.material = &scene.materials[prim.material];
+          if (prim.colors.size() == 4 * prim.vertex_count()) v.colors = prim.colors;
+          // animkit reads TEXCOORD_0 alone: a texture on another set is drawn as its factor.
+          if (textures && v.material->base_color_texture >= 0 && v.material->base_color_texcoord == 0 &&
+              prim.texcoords.size() == 2 * prim.vertex_count()) {
+            v.texture = textures->get(v.material->base_color_texture);
+            if (v.texture) v.texcoords = prim.texcoords;
+          }
+        }
         f.meshes.push_back(v);
       }
     }
@@ -60,7 +72,7 @@ FrameContent scene_frame(const Scene& scene, const PosedScene& posed, const Scen
 }
 
 Bounds3 animation_bounds(const Scene& scene, const Clip* clip, std::span<const float> times, const PoseOptions& pose,
-                         const SceneDrawOptions& options) {
+                         const SceneDrawOptions& options, int follow) {
   Bounds3 box;
   PoseWorkspace ws;
   PosedScene posed;
@@ -69,12 +81,32 @@ Bounds3 animation_bounds(const Scene& scene, const Clip* clip, std::span<const f
   for (float t : times) {
     pose_scene(scene, clip, t, po, ws, posed);
     const FrameContent f = scene_frame(scene, posed, options);
+    Vec3 anchor = Vec3::Zero();
+    if (follow >= 0 && static_cast<size_t>(follow) < posed.node_world.size())
+      anchor = Vec3(posed.node_world[follow](0, 3), 0, posed.node_world[follow](2, 3));
     for (const MeshView& m : f.meshes)
       for (size_t i = 0; i + 2 < m.positions.size(); i += 3)
-        box.add(Vec3(m.positions[i], m.positions[i + 1], m.positions[i + 2]));
-    for (const Vec3& j : f.joints) box.add(j);
+        box.add(Vec3(Vec3(m.positions[i], m.positions[i + 1], m.positions[i + 2]) - anchor));
+    for (const Vec3& j : f.joints) box.add(Vec3(j - anchor));
   }
   return box;
+}
+
+int follow_node(const Scene& scene, const std::string& name) {
+  if (name == "root") {
+    const std::vector<int> nodes = skeleton_nodes(scene);
+    std::vector<bool> in(scene.nodes.size(), false);
+    for (int n : nodes) in[n] = true;
+    for (int n : nodes)
+      if (scene.nodes[n].parent < 0 || !in[scene.nodes[n].parent]) return n;
+    throw InputError(scene.source, "--follow root", "the scene has no skeleton to follow");
+  }
+  std::vector<std::string> names;
+  for (size_t i = 0; i < scene.nodes.size(); ++i) {
+    if (scene.nodes[i].name == name) return static_cast<int>(i);
+    names.push_back(scene.nodes[i].name);
+  }
+  throw InputError(scene.source, "--follow " + name, unknown_name_message("node", name, names));
 }
 
 std::vector<float> frame_times(double start, double duration, double fps, size_t max_frames) {
