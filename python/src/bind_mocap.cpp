@@ -125,7 +125,7 @@ py::dict solve(const py::object& markers, const py::object& skeleton, const py::
   py::dict d;
   auto scene = std::make_shared<Scene>(std::move(result->scene));
   d["scene"] = scene;
-  d["clip"] = scene->clips.empty() ? py::object(py::none()) : py::object(py::str(scene->clips[0].name));
+  d["clip"] = scene->clips.empty() ? py::object(py::none()) : py::object(py::str(scene->clips.back().name));
   d["rms_error"] = rms;
   d["max_error"] = max;
   d["max_error_marker"] = rep.max_error_marker;

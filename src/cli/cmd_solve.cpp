@@ -143,7 +143,7 @@ Runner add_solve(CLI::App& app) {
         BvhExportOptions bo;
         bo.fps = result.report.rate;
         if (skeleton.bvh) bo.layout = &*skeleton.bvh;
-        save_bvh(scene_to_bvh(result.scene, &result.scene.clips[0], bo), o->out);
+        save_bvh(scene_to_bvh(result.scene, &result.scene.clips.back(), bo), o->out);
       } else {
         save_gltf(result.scene, o->out);
       }

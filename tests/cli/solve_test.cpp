@@ -327,3 +327,30 @@ TEST(SolveCli, BoneScalesAtTheirBoundAreReported) {
   EXPECT_NE(r.err.find("take.trc: --bone-scales: the scale of "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("reached its bound (0.5 or 2)"), std::string::npos) << r.err;
 }
+
+// Solving onto a glTF character writes the character back whole: its material, texture and UVs,
+// its own walk beside the solved clip, its helper nodes as they were.
+TEST(SolveCli, OntoAGltfCharacterKeepsWhatItBrought) {
+  TempDir dir;
+  const std::string glb = test::gltf_asset("CesiumMan.glb");
+  const Scene s = load_scene(glb);
+  const MarkerSet set = mocap::make_bone_marker_set(s.skeleton, 0.05, 0.05);
+  MarkerTrajectories m = mocap::synthesize_markers(s.skeleton, s.clips[0], set, 30);
+  m.source_units = "m";
+  save_trc(m, dir.file("take.trc"));
+  test::write_text(dir.file("set.json"), format_marker_set(set));
+  const std::string out = dir.file("solved.glb");
+  const test::CommandResult r =
+      test::run_cli("solve " + shell_quote(dir.file("take.trc")) + " --skeleton " + shell_quote(glb) + " --markerset " +
+                    shell_quote(dir.file("set.json")) + " --out " + shell_quote(out));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Scene solved = load_scene(out);
+  ASSERT_EQ(solved.clips.size(), 2u);
+  EXPECT_EQ(solved.clips[0].name, s.clips[0].name);
+  EXPECT_EQ(solved.clips[1].name, "solve");
+  ASSERT_EQ(solved.materials.size(), 1u);
+  EXPECT_GE(solved.materials[0].base_color_texture, 0);
+  ASSERT_EQ(solved.images.size(), 1u);
+  EXPECT_EQ(solved.images[0].bytes(), s.images[0].bytes());
+  EXPECT_EQ(solved.meshes[0].primitives[0].texcoords, s.meshes[0].primitives[0].texcoords);
+}

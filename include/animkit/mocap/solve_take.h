@@ -92,7 +92,7 @@ struct SolveReport {
 };
 
 struct SolveTakeResult {
-  Scene scene;      ///< the input scene with fitted bone scales and clips = {the solved clip, "solve"}
+  Scene scene;      ///< the input scene with fitted bone scales, the solved clip "solve" last (a glTF character keeps its own clips before it)
   MarkerSet set;    ///< as solved: calibrated offsets (save with format_marker_set to reuse)
   TakeResult take;  ///< the per-frame configurations and errors (skeleton units)
   SolveReport report;

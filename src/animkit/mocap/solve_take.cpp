@@ -191,8 +191,16 @@ SolveTakeResult solve_take(SolveTakeInput in, const SolveTakeOptions& o, const S
   require_finite(out.report);
 
   out.scene = std::move(in.scene);
-  out.scene.clips = {out.take.clip};
-  out.scene.clips[0].name = "solve";
+  // A glTF character keeps its own clips beside the solved one (what it brought comes out); a
+  // BVH skeleton's motion is only where its rest pose came from.
+  if (!out.scene.gltf_source) out.scene.clips.clear();
+  out.scene.clips.push_back(out.take.clip);
+  out.scene.clips.back().name = "solve";
+  // glTF animates no node given by a matrix: a node the solve moves (a character's root, even a
+  // helper such as Z_UP) is written by its TRS (the same transform at rest).
+  for (const Track& t : out.scene.clips.back().tracks)
+    if (t.path != TrackPath::Weights && t.target >= 0 && t.target < out.scene.skeleton.size())
+      out.scene.nodes[out.scene.node_of_joint[t.target]].matrix.reset();
   out.set = std::move(in.set);
   return out;
 }
