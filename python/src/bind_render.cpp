@@ -38,7 +38,7 @@ void bind_render(py::module_& m) {
       "render",
       [](const ScenePtr& s, const py::object& clip_arg, const py::object& time, std::pair<int, int> size,
          bool bones, bool ground, bool wireframe, bool caption, const std::string& skinning,
-         const py::object& markers) {
+         const py::object& markers, const std::string& view, const std::string& follow) {
         const Clip* clip = find_clip(*s, clip_arg);
         render::ClipVideoOptions o;
         o.width = size.first;
@@ -54,6 +54,8 @@ void bind_render(py::module_& m) {
         o.wireframe = wireframe;
         o.caption = caption;
         o.pose.skinning = parse_skinning(skinning);
+        o.framing = render::view_preset(view, "view");
+        o.follow = follow;
         if (!markers.is_none()) o.markers = &markers.cast<const MarkerTrajectories&>();
         render::Image image;
         {
@@ -66,7 +68,7 @@ void bind_render(py::module_& m) {
       py::arg("scene"), py::arg("clip") = py::none(), py::arg("time") = py::none(), py::kw_only(),
       py::arg("size") = std::pair<int, int>(320, 240), py::arg("bones") = false, py::arg("ground") = true,
       py::arg("wireframe") = false, py::arg("caption") = true, py::arg("skinning") = "lbs",
-      py::arg("markers") = py::none(),
+      py::arg("markers") = py::none(), py::arg("view") = "three-quarter", py::arg("follow") = "",
       "One image (H, W, 3) uint8 of `clip` at `time` (default its start), framed on the whole clip as `animkit "
       "render --out X.png` frames it; markers in the scene's frame and units, time 0 = the clip's start.");
 

@@ -93,9 +93,7 @@ Runner add_render(CLI::App& app) {
     vo.wireframe = o->wireframe;
     vo.follow = o->follow;
     vo.marker_labels = o->labels;
-    if (o->view == "front") vo.framing.azimuth_degrees = 0, vo.framing.elevation_degrees = 5;
-    if (o->view == "side") vo.framing.azimuth_degrees = 90, vo.framing.elevation_degrees = 5;
-    if (o->view == "top") vo.framing.azimuth_degrees = 0, vo.framing.elevation_degrees = 89;
+    if (!o->view.empty()) vo.framing = render::view_preset(o->view);
 
     // A marker take alone: no scene, its markers in metres, the take's own length.
     const std::string ext = file_extension(o->file);

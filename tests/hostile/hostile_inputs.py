@@ -44,6 +44,7 @@ import shutil
 import signal
 import stat
 import struct
+import zlib
 import subprocess
 import sys
 import tempfile
@@ -1171,6 +1172,38 @@ def build_cases(data_dir):
                      ('RiggedFigure.glb', ['joints=200', 'indices=0xFFFF', 'ibm.count=1', 'cubicspline-short'])]:
         for what in whats:
             gl_variant('badref', s, what, lambda doc, bufs, what=what: badref(doc, bufs, what), verbs=gl_cyc[1:])
+
+    # materials, textures and images: decoded only to render (the others carry the bytes over)
+    def material_damage(doc, bufs, what):
+        im = doc['images'][0]
+        view = doc['bufferViews'][im['bufferView']]
+        off, n = view.get('byteOffset', 0), view['byteLength']
+        buf = bufs[view.get('buffer', 0)]
+        if what == 'image-garbage':
+            buf[off:off + n] = bytes((i * 73 + 11) % 256 for i in range(n))
+        elif what == 'image-truncated':
+            buf[off + 64:off + n] = bytes(n - 64)
+        elif what == 'image-huge-png':
+            # a PNG header claiming 100000 x 100000 pixels: refused before anything is decoded
+            hdr = b'\x89PNG\r\n\x1a\n' + struct.pack('>I', 13) + b'IHDR' + struct.pack('>IIBBBBB', 100000, 100000, 8, 6, 0, 0, 0)
+            hdr += struct.pack('>I', zlib.crc32(hdr[12:]) & 0xffffffff)
+            buf[off:off + len(hdr)] = hdr
+            im['mimeType'] = 'image/png'
+        elif what == 'alphaMode=WRONG':
+            doc['materials'][0]['alphaMode'] = 'WRONG'
+        elif what == 'texture.source=9':
+            doc['textures'][0]['source'] = 9
+        elif what == 'baseColorTexture=9':
+            doc['materials'][0].setdefault('pbrMetallicRoughness', {})['baseColorTexture'] = {'index': 9}
+        elif what == 'bvh_channels=bad':
+            doc['nodes'][0].setdefault('extras', {})['animkit_bvh_channels'] = 'Xposition Wrotation'
+        elif what == 'TEXCOORD_0-short':
+            doc['accessors'][doc['meshes'][0]['primitives'][0]['attributes']['TEXCOORD_0']]['count'] = 3
+
+    for what in ['image-garbage', 'image-truncated', 'image-huge-png', 'alphaMode=WRONG', 'texture.source=9',
+                 'baseColorTexture=9', 'bvh_channels=bad', 'TEXCOORD_0-short']:
+        gl_variant('material', 'CesiumMan.glb', what, lambda doc, bufs, what=what: material_damage(doc, bufs, what),
+                   verbs=gl_post)
 
     # ---------------- BVH ----------------
     bvh_verbs = [verb('info', ['info', '{in}', '--json'], json_out=True),

@@ -244,6 +244,26 @@ def test_render_is_the_clis_png(cesium, tmp_path):
     assert len(np.unique(img.reshape(-1, 3), axis=0)) > 20  # a shaded figure, not a blank
 
 
+def test_render_views_and_follow_are_the_clis(cesium, tmp_path):
+    side = animkit.render(cesium, 0, 0.5, size=(96, 72), view="side", follow="root")
+    run_cli("render", CESIUM, "--clip", 0, "--time", 0.5, "--size", "96x72", "--view", "side", "--follow", "root",
+            "--out", tmp_path / "s.png")
+    np.testing.assert_array_equal(side, read_png(tmp_path / "s.png"))
+    assert not np.array_equal(side, animkit.render(cesium, 0, 0.5, size=(96, 72)))
+    with pytest.raises(animkit.InputError) as e:
+        animkit.render(cesium, 0, 0.5, size=(96, 72), view="below")
+    assert e.value.place == "view"
+
+
+def test_plot_tracks_in_euler_angles_or_quaternions(cesium):
+    node = "Skeleton_torso_joint_1"
+    euler = animkit.plot.tracks(cesium, node, 0, scale=1)
+    quat = animkit.plot.tracks(cesium, node, 0, scale=1, rotations="quaternion", start=0.5, end=1.0)
+    assert euler.ndim == 3 and quat.ndim == 3 and not np.array_equal(euler, quat)
+    with pytest.raises(animkit.InputError):
+        animkit.plot.tracks(cesium, node, 0, rotations="matrix")
+
+
 def test_plot_interpolants(tmp_path):
     img = animkit.plot.interpolants([0, 1, 2, 3], [0, 1, 0, 1], scale=1)
     assert img.ndim == 3 and img.shape[2] == 3 and img.dtype == np.uint8

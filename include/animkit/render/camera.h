@@ -52,6 +52,10 @@ struct FramingOptions {
   float margin = 1.08f;  ///< > 1 leaves a border around the box
 };
 
+/// The framing of a named view: "front" (from +Z, 5° up), "side" (from +X, 5° up), "top" (89°
+/// up) or "three-quarter" (the default: 30° around, 12° up). InputError(where) otherwise.
+FramingOptions view_preset(const std::string& name, const std::string& where = "--view");
+
 /// A camera looking at `box` from the given direction, as close as it can be while every
 /// corner of the box lies inside the view (aspect = width / height).
 Camera frame_bounds(const Bounds3& box, float aspect, const FramingOptions& options = {});

@@ -143,4 +143,21 @@ Camera parse_camera(const std::string& text, const std::string& where) {
   return cam;
 }
 
+FramingOptions view_preset(const std::string& name, const std::string& where) {
+  FramingOptions f;
+  if (name == "front") {
+    f.azimuth_degrees = 0;
+    f.elevation_degrees = 5;
+  } else if (name == "side") {
+    f.azimuth_degrees = 90;
+    f.elevation_degrees = 5;
+  } else if (name == "top") {
+    f.azimuth_degrees = 0;
+    f.elevation_degrees = 89;
+  } else if (name != "three-quarter") {
+    throw InputError("", where, "\"" + name.substr(0, 40) + "\" is not a view (front, side, top or three-quarter)");
+  }
+  return f;
+}
+
 }  // namespace animkit::render
