@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <set>
 
 #include "../test_support.h"
 #include "animkit/io/load.h"
@@ -87,6 +88,36 @@ TEST(IkOnACharacter, HelperNodesStayAndTheFileKeepsItsMaterialsAndClip) {
   EXPECT_EQ(g["materials"].size(), 1u);
   EXPECT_EQ(g["images"].size(), 1u);
   EXPECT_TRUE(g["meshes"][0]["primitives"][0]["attributes"].contains("TEXCOORD_0"));
+}
+
+json validate(const std::string& file) {
+  int code = -1;
+  const std::string out = test::command_stdout(
+      "node " + shell_quote(test::source_path("tools/reference/validate.mjs")) + " " + shell_quote(file) + " 2>/dev/null",
+      &code);
+  return code == 2 ? json::object() : json::parse(out);
+}
+
+std::set<std::string> warning_codes(const json& report) {
+  std::set<std::string> s;
+  for (const json& m : report["messages"])
+    if (m["severity"] == 1) s.insert(m["code"].get<std::string>());
+  return s;
+}
+
+TEST(IkOnACharacter, TheOutputPassesTheValidatorWithNoNewWarnings) {
+  ANIMKIT_REQUIRE_REFERENCE_TOOL();
+  TempDir dir;
+  const std::string out = dir.file("posed.glb");
+  ASSERT_EQ(run_cli("ik " + shell_quote(kCesium) + " --target Skeleton_arm_joint_L__3_=0.45,1.0,0.2 --out " +
+                    shell_quote(out))
+                .exit_code,
+            0);
+  const json before = validate(kCesium), after = validate(out);
+  ASSERT_TRUE(after.contains("numErrors")) << "the validator ran";
+  EXPECT_EQ(after["numErrors"], 0) << after.dump(1);
+  const std::set<std::string> was = warning_codes(before);
+  for (const std::string& c : warning_codes(after)) EXPECT_TRUE(was.count(c)) << "new warning " << c;
 }
 
 TEST(IkOnACharacter, ATargetNotMetIsAnErrorUnlessBestEffort) {

@@ -120,6 +120,36 @@ TEST(LinearSampler, RotationOutputIsUnitEvenForRoughKeys) {
 
 // --- STEP --------------------------------------------------------------------------------
 
+// The two places the issue measured (keys 90° apart): every rotation track of AnimatedTriangle
+// at t = 0.78 and of SimpleSkin at t = 4.27, sampled by the prepared (SoA) cursor, against
+// slerp of the file's keys in double precision, within 2e-6 in each rotation-matrix entry.
+TEST(LinearSampler, GltfRotationsAreExactSlerpWhereKeysAreFarApart) {
+  for (const auto& [file, t] : {std::pair<const char*, float>{"AnimatedTriangle.gltf", 0.78f}, {"SimpleSkin.gltf", 4.27f}}) {
+    SCOPED_TRACE(file);
+    const Scene s = load_gltf(test::gltf_asset(file));
+    const Clip& clip = s.clips[0];
+    std::vector<Transform> locals = s.skeleton.rest;
+    std::vector<std::vector<float>> weights(s.skeleton.size());
+    SamplingCursor cursor;
+    sample_clip(clip, t, Extrapolation::Clamp, cursor, locals, weights);
+    int checked = 0;
+    for (const Track& tr : clip.tracks) {
+      if (tr.path != TrackPath::Rotation || tr.interpolation != Interpolation::Linear) continue;
+      size_t k = 0;
+      while (k + 2 < tr.times.size() && tr.times[k + 1] <= t) ++k;
+      if (tr.times.size() < 2 || t < tr.times.front() || t > tr.times.back()) continue;
+      const double u = (double(t) - tr.times[k]) / (double(tr.times[k + 1]) - tr.times[k]);
+      const float* a = &tr.values[4 * k];
+      const Eigen::Quaterniond q0(a[3], a[0], a[1], a[2]), q1(a[7], a[4], a[5], a[6]);
+      const Eigen::Matrix3d exact = q0.normalized().slerp(u, q1.normalized()).toRotationMatrix();
+      const Eigen::Matrix3d got = locals[tr.target].rotation.cast<double>().toRotationMatrix();
+      EXPECT_LT((exact - got).cwiseAbs().maxCoeff(), 2e-6) << "joint " << tr.target;
+      ++checked;
+    }
+    EXPECT_GE(checked, 1);
+  }
+}
+
 TEST(StepSampler, HoldsThePreviousKey) {
   const Track tr = vec3_track(Interpolation::Step, {0, 1, 2}, {0, 0, 0, 5, 5, 5, 9, 9, 9});
   EXPECT_EQ(sample3(tr, 0), Vec3(0, 0, 0));

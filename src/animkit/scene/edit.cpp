@@ -127,7 +127,9 @@ Scene scene_with_pose(const Scene& scene, std::span<const Transform> locals, con
     for (const Track& t : source_clip->tracks)
       if (t.path == TrackPath::Translation && t.target >= 0 && t.target < s.skeleton.size()) moves[t.target] = 1;
   for (int j = 0; j < s.skeleton.size(); ++j) {
-    if (s.nodes[s.node_of_joint[j]].matrix) continue;  // kept as a matrix: glTF animates no such node
+    const Node& node = s.nodes[s.node_of_joint[j]];
+    if (node.matrix) continue;  // kept as a matrix: glTF animates no such node
+    if (node.mesh >= 0 && node.skin >= 0) continue;  // a skinned mesh ignores its node's transform
     Track r;
     r.target = j;
     r.path = TrackPath::Rotation;
