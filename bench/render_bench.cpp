@@ -7,6 +7,7 @@
 // OSMesa runs on llvmpipe with LP_NUM_THREADS threads (default: all cores).
 #include <benchmark/benchmark.h>
 
+#include "animkit/io/load.h"
 #include "animkit/render/camera.h"
 #include "animkit/render/image.h"
 #include "animkit/render/renderer.h"
@@ -71,6 +72,35 @@ void BM_PoseAndRender640x480Skeleton(benchmark::State& s) { run(s, true, true); 
 // Without the floor: what the grid and contact shading (64 contacts per floor pixel) cost.
 void BM_Render640x480NoGround(benchmark::State& s) { run(s, false, false, false); }
 
+// A textured glTF asset (the Fox: 576 triangles, one 1024×1024 JPEG base colour texture) posed
+// and drawn each frame in its material: what sampling the sRGB texture costs (the decode and
+// upload happen once, before the loop).
+void BM_PoseAndRenderTexturedFox640x480(benchmark::State& state) {
+  static const Scene fox = load_scene(ANIMKIT_BENCH_SHARED_DIR "/data/gltf/Fox.glb");
+  const Clip* clip = &fox.clips[0];
+  const std::vector<float> times = frame_times(0, clip->duration(), 30);
+  const Bounds3 box = animation_bounds(fox, clip, times, {}, {});
+  RenderSettings settings;
+  settings.width = 640, settings.height = 480;
+  settings.camera = frame_bounds(box, 640.0f / 480.0f);
+  settings.ground = ground_for_bounds(box);
+  Renderer renderer;
+  TextureCache textures(fox);
+  PoseWorkspace ws;
+  PosedScene posed;
+  pose_scene(fox, clip, 0.3f, {}, ws, posed);
+  for (int i = 0; i < 3; ++i)
+    benchmark::DoNotOptimize(renderer.render(scene_frame(fox, posed, {}, &textures), settings).rgb.data());
+  int frame = 0;
+  for (auto _ : state) {
+    pose_scene(fox, clip, (frame++ % 30) / 30.0f, {}, ws, posed);
+    Image img = renderer.render(scene_frame(fox, posed, {}, &textures), settings);
+    benchmark::DoNotOptimize(img.rgb.data());
+  }
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.SetLabel(renderer.gl_renderer());
+}
+
 void BM_EncodePng640x480(benchmark::State& state) {
   static Setup setup(640, 480);
   Renderer renderer;
@@ -86,6 +116,7 @@ BENCHMARK(BM_Render640x480)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTi
 BENCHMARK(BM_PoseAndRender640x480)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2);
 BENCHMARK(BM_PoseAndRender640x480Skeleton)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2);
 BENCHMARK(BM_Render640x480NoGround)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2);
+BENCHMARK(BM_PoseAndRenderTexturedFox640x480)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2);
 BENCHMARK(BM_EncodePng640x480)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2);
 
 }  // namespace
