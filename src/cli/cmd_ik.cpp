@@ -1,6 +1,6 @@
 // animkit ik FILE [--clip C --time T | --frame N] --target JOINT=x,y,z[,qw,qx,qy,qz] ...
 //              [--solver dls|ccd|fabrik|gd|jt|two-bone] [--lock JOINT]... [--root-translates]
-//              [--move-helpers] [--best-effort] [--json] [--out POSED.(bvh|glb|gltf|obj)]
+//              [--move-helpers] [--move-root] [--best-effort] [--json] [--out POSED.(bvh|glb|gltf|obj)]
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -69,7 +69,7 @@ Runner add_ik(CLI::App& app) {
     double time = 0;
     int frame = -1;
     std::vector<std::string> targets, locks;
-    bool json = false, root_translates = false, move_helpers = false, best_effort = false;
+    bool json = false, root_translates = false, move_helpers = false, move_root = false, best_effort = false;
     SkinningMethod skinning = SkinningMethod::Linear;
     LoadOptions load;
   };
@@ -95,6 +95,9 @@ Runner add_ik(CLI::App& app) {
   app.add_flag("--move-helpers", o->move_helpers,
                "Let nodes that no skin uses turn too (by default a skinned character's helper nodes, such as Z_UP or "
                "Armature, stay where they are and only its joints move)");
+  app.add_flag("--move-root", o->move_root,
+               "Let a skinned character's root joint (its hips) turn too (by default it holds, so that the feet stay "
+               "where they are)");
   app.add_flag("--best-effort", o->best_effort,
                "When a target cannot be met, keep the closest pose and exit 0 (default: exit 1 naming the residual, "
                "writing nothing)");
@@ -130,9 +133,15 @@ Runner add_ik(CLI::App& app) {
       if (j < 0) throw InputError(o->file, "--lock " + name, unknown_name_message("joint", name, sk.names));
       po.locked.push_back(j);
     }
+    // A skinned character: its helper nodes stay, and its hips hold (turning them swings the legs
+    // and slides the feet), unless asked otherwise.
+    auto lock = [&](int j) {
+      if (std::find(po.locked.begin(), po.locked.end(), j) == po.locked.end()) po.locked.push_back(j);
+    };
     if (!o->move_helpers)
-      for (int j : joints_outside_skins(scene))
-        if (std::find(po.locked.begin(), po.locked.end(), j) == po.locked.end()) po.locked.push_back(j);
+      for (int j : joints_outside_skins(scene)) lock(j);
+    if (!o->move_root && !o->root_translates)
+      for (int j : skin_root_joints(scene)) lock(j);
     const ik::PoseSkeletonResult solved = ik::pose_skeleton(sk, start, targets, po);
     const ik::Result& result = solved.result;
     std::vector<Transform> locals = solved.pose;

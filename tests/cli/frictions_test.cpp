@@ -78,6 +78,28 @@ TEST(IkOnACharacter, HelperNodesStayAndTheFileKeepsItsMaterialsAndClip) {
     moved += !same;
   }
   EXPECT_GE(moved, 2);  // the arm
+  // The hips hold, so the feet stay where they were; --move-root lets them go.
+  auto feet = [](const Scene& sc) {
+    PoseWorkspace ws;
+    PosedScene p;
+    pose_scene(sc, nullptr, 0.0f, {}, ws, p);
+    std::vector<Vec3> out;
+    for (size_t n = 0; n < sc.nodes.size(); ++n)
+      if (sc.nodes[n].name.rfind("leg_joint_", 0) == 0) out.push_back(p.node_world[n].block<3, 1>(0, 3));
+    return out;
+  };
+  const std::vector<Vec3> before = feet(in), after = feet(posed);
+  ASSERT_EQ(before.size(), 8u);
+  for (size_t k = 0; k < before.size(); ++k) EXPECT_LT((before[k] - after[k]).norm(), 1e-5) << k;
+  const std::string loose = dir.file("loose.glb");
+  ASSERT_EQ(run_cli("ik " + shell_quote(kCesium) + " --target Skeleton_arm_joint_L__3_=0.45,1.0,0.2 --move-root --out " +
+                    shell_quote(loose))
+                .exit_code,
+            0);
+  const std::vector<Vec3> swung = feet(load_scene(loose));
+  double most = 0;
+  for (size_t k = 0; k < before.size(); ++k) most = std::max<double>(most, (before[k] - swung[k]).norm());
+  EXPECT_GT(most, 0.01) << "with the hips free the solver swings the legs";
   // Its walk and the pose clip; its material, texture and UVs.
   ASSERT_EQ(posed.clips.size(), 2u);
   EXPECT_EQ(posed.clips[1].name, "ik");

@@ -25,6 +25,10 @@ Quat z_up_to_y_up();
 /// scene has no skins (then every node is a joint of the character).
 std::vector<int> joints_outside_skins(const Scene& scene);
 
+/// The skins' root joints: joints a skin uses whose parent it does not (a character's hips or
+/// pelvis: turning one moves the whole body, feet and all). Empty without skins.
+std::vector<int> skin_root_joints(const Scene& scene);
+
 /// The skeleton's local transforms in the bind pose: each joint a skin uses placed where its
 /// inverse bind matrix says it was bound (the first skin that lists it), the others at rest
 /// relative to their parents. Skinned meshes posed so show their vertices as stored.

@@ -74,6 +74,19 @@ std::vector<int> joints_outside_skins(const Scene& scene) {
   return out;
 }
 
+std::vector<int> skin_root_joints(const Scene& scene) {
+  std::vector<char> used(scene.nodes.size(), 0);
+  for (const Skin& skin : scene.skins)
+    for (int node : skin.joints)
+      if (node >= 0 && static_cast<size_t>(node) < used.size()) used[node] = 1;
+  std::vector<int> out;
+  for (int j = 0; j < scene.skeleton.size(); ++j) {
+    const int node = scene.node_of_joint[j], parent = scene.nodes[node].parent;
+    if (used[node] && (parent < 0 || !used[parent])) out.push_back(j);
+  }
+  return out;
+}
+
 std::vector<Transform> bind_pose(const Scene& scene) {
   const Skeleton& sk = scene.skeleton;
   std::vector<const Mat4*> ibm(scene.nodes.size(), nullptr);
