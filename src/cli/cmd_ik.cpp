@@ -135,13 +135,8 @@ Runner add_ik(CLI::App& app) {
     }
     // A skinned character: its helper nodes stay, and its hips hold (turning them swings the legs
     // and slides the feet), unless asked otherwise.
-    auto lock = [&](int j) {
+    for (int j : held_joints(scene, o->move_helpers, o->move_root || o->root_translates))
       if (std::find(po.locked.begin(), po.locked.end(), j) == po.locked.end()) po.locked.push_back(j);
-    };
-    if (!o->move_helpers)
-      for (int j : joints_outside_skins(scene)) lock(j);
-    if (!o->move_root && !o->root_translates)
-      for (int j : skin_root_joints(scene)) lock(j);
     const ik::PoseSkeletonResult solved = ik::pose_skeleton(sk, start, targets, po);
     const ik::Result& result = solved.result;
     std::vector<Transform> locals = solved.pose;

@@ -63,28 +63,13 @@ static nlohmann::ordered_json describe(const Scene& s) {
   }
   j["nodes"] = nodes;
   j["node_count"] = s.nodes.size();
-  // The scene's size at rest: its meshes (skinned as bound), else its nodes.
-  {
-    PoseWorkspace ws;
-    PosedScene posed;
-    PoseOptions po;
-    po.meshes = s.cages.empty();  // info reads cage rigs' structure only
-    pose_scene(s, nullptr, 0.0f, po, ws, posed);
-    Eigen::AlignedBox3f box;
-    for (const PosedMesh& m : posed.meshes)
-      for (const PosedPrimitive& p : m.primitives)
-        for (Eigen::Index v = 0; v < p.positions.rows(); ++v)
-          if (p.positions.row(v).allFinite()) box.extend(p.positions.row(v).transpose());
-    if (box.isEmpty())
-      for (const Mat4& w : posed.node_world)
-        if (w.allFinite()) box.extend(Vec3(w.block<3, 1>(0, 3)));
-    if (!box.isEmpty()) {
-      const Vec3 lo = box.min(), hi = box.max(), size = hi - lo;
-      j["bounds"] = {{"min", {lo.x(), lo.y(), lo.z()}},
-                     {"max", {hi.x(), hi.y(), hi.z()}},
-                     {"size", {size.x(), size.y(), size.z()}},
-                     {"of", posed.meshes.empty() || !po.meshes ? "nodes" : "meshes"}};
-    }
+  // The scene's size at rest (info reads cage rigs' structure only: their nodes then).
+  if (const RestBounds b = rest_bounds(s, s.cages.empty()); !b.box.isEmpty()) {
+    const Vec3 lo = b.box.min(), hi = b.box.max(), size = hi - lo;
+    j["bounds"] = {{"min", {lo.x(), lo.y(), lo.z()}},
+                   {"max", {hi.x(), hi.y(), hi.z()}},
+                   {"size", {size.x(), size.y(), size.z()}},
+                   {"of", b.of_meshes ? "meshes" : "nodes"}};
   }
   j["joint_count"] = std::count(is_joint.begin(), is_joint.end(), 1);
   json skins = json::array();

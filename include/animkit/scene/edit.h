@@ -29,6 +29,12 @@ std::vector<int> joints_outside_skins(const Scene& scene);
 /// pelvis: turning one moves the whole body, feet and all). Empty without skins.
 std::vector<int> skin_root_joints(const Scene& scene);
 
+/// What posing a skinned character should hold still (`animkit ik`'s defaults): the joints no
+/// skin uses unless `move_helpers`, and the skins' root joints unless `move_root` — so that a
+/// hand reaches its target without helper nodes turning or the feet sliding. Sorted, unique;
+/// empty without skins.
+std::vector<int> held_joints(const Scene& scene, bool move_helpers, bool move_root);
+
 /// The skeleton's local transforms in the bind pose: each joint a skin uses placed where its
 /// inverse bind matrix says it was bound (the first skin that lists it), the others at rest
 /// relative to their parents. Skinned meshes posed so show their vertices as stored.

@@ -64,4 +64,13 @@ void require_finite_pose(const Scene& scene, const PosedScene& posed, float t);
 /// mesh.weights, else zeros.
 std::vector<float> default_morph_weights(const Scene& scene, int node);
 
+/// The box the rest pose fills: its posed meshes' vertices (skinned as bound), or its nodes'
+/// origins when it has no meshes or `meshes` is false (cage rigs whose coordinates were not
+/// computed). Non-finite points are left out; empty when nothing is finite.
+struct RestBounds {
+  Eigen::AlignedBox3f box;
+  bool of_meshes = false;
+};
+RestBounds rest_bounds(const Scene& scene, bool meshes = true);
+
 }  // namespace animkit

@@ -1,5 +1,7 @@
 #include "animkit/scene/edit.h"
 
+#include <algorithm>
+
 namespace animkit {
 
 void scale_scene(Scene& scene, float s) {
@@ -84,6 +86,16 @@ std::vector<int> skin_root_joints(const Scene& scene) {
     const int node = scene.node_of_joint[j], parent = scene.nodes[node].parent;
     if (used[node] && (parent < 0 || !used[parent])) out.push_back(j);
   }
+  return out;
+}
+
+std::vector<int> held_joints(const Scene& scene, bool move_helpers, bool move_root) {
+  std::vector<int> out;
+  if (!move_helpers) out = joints_outside_skins(scene);
+  if (!move_root)
+    for (int j : skin_root_joints(scene)) out.push_back(j);
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
   return out;
 }
 

@@ -178,4 +178,22 @@ void require_finite_pose(const Scene& scene, const PosedScene& posed, float t) {
              "the posed geometry");
 }
 
+RestBounds rest_bounds(const Scene& scene, bool meshes) {
+  PoseWorkspace ws;
+  PosedScene posed;
+  PoseOptions po;
+  po.meshes = meshes;
+  pose_scene(scene, nullptr, 0.0f, po, ws, posed);
+  RestBounds out;
+  for (const PosedMesh& m : posed.meshes)
+    for (const PosedPrimitive& p : m.primitives)
+      for (Eigen::Index v = 0; v < p.positions.rows(); ++v)
+        if (p.positions.row(v).allFinite()) out.box.extend(p.positions.row(v).transpose());
+  out.of_meshes = !out.box.isEmpty();
+  if (!out.of_meshes)
+    for (const Mat4& w : posed.node_world)
+      if (w.allFinite()) out.box.extend(Vec3(w.block<3, 1>(0, 3)));
+  return out;
+}
+
 }  // namespace animkit
