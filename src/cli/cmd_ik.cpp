@@ -141,17 +141,10 @@ Runner add_ik(CLI::App& app) {
     const ik::Result& result = solved.result;
     std::vector<Transform> locals = solved.pose;
     for (int j : po.locked) locals[j] = start[j];  // held exactly: a helper node keeps its form
-    if (result.status != ik::Status::Converged && !o->best_effort) {
-      std::string residuals;
-      for (size_t i = 0; i < targets.size(); ++i) {
-        residuals += (i ? ", " : "") + sk.names[targets[i].joint] + " " + std::to_string(result.errors[i].position);
-        if (targets[i].rotation) residuals += " (" + std::to_string(result.errors[i].orientation) + " rad)";
-      }
+    if (result.status != ik::Status::Converged && !o->best_effort)
       throw InputError(o->file, "--target",
-                       std::string("the targets were not met (") + ik::to_string(result.status) + " after " +
-                           std::to_string(result.iterations) + " iterations; residual " + residuals +
+                       "the targets were not met (" + ik::residual_summary(sk, targets, result) +
                            "); nothing was written (--best-effort keeps the closest pose)");
-    }
 
     if (!o->out.empty()) {
       const Scene posed = scene_with_pose(scene, locals, clip, "ik");

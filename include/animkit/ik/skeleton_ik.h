@@ -3,6 +3,7 @@
 // IK model: joint j of the model is joint j of the skeleton.
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "animkit/ik/model.h"
@@ -60,5 +61,9 @@ struct PoseSkeletonResult {
 /// BVH and metre glTF agree). InputError for a target or lock outside the skeleton.
 PoseSkeletonResult pose_skeleton(const Skeleton& skeleton, std::span<const Transform> start,
                                  std::span<const JointTarget> targets, const PoseSkeletonOptions& options = {});
+
+/// "unreachable after 200 iterations; residual LeftHand 983.85, Head 0.01 (0.2 rad)": the status
+/// and every target's remaining error, for a message about targets not met.
+std::string residual_summary(const Skeleton& skeleton, std::span<const JointTarget> targets, const Result& result);
 
 }  // namespace animkit::ik

@@ -154,4 +154,15 @@ PoseSkeletonResult pose_skeleton(const Skeleton& sk, std::span<const Transform> 
   return out;
 }
 
+std::string residual_summary(const Skeleton& sk, std::span<const JointTarget> targets, const Result& result) {
+  std::string out = std::string(to_string(result.status)) + " after " + std::to_string(result.iterations) +
+                    " iterations; residual ";
+  for (size_t i = 0; i < targets.size() && i < result.errors.size(); ++i) {
+    if (i) out += ", ";
+    out += sk.names[targets[i].joint] + " " + std::to_string(result.errors[i].position);
+    if (targets[i].rotation) out += " (" + std::to_string(result.errors[i].orientation) + " rad)";
+  }
+  return out;
+}
+
 }  // namespace animkit::ik
