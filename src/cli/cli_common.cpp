@@ -85,6 +85,10 @@ void add_load_options(CLI::App& app, LoadOptions* options) {
   app.add_flag("--allow-external-uris", options->gltf.allow_external_uris,
                "Let a glTF read buffers outside the folder that holds it (trusted files only; nothing is ever fetched "
                "from a network)");
+  app.add_option("--asf", options->asf,
+                 "The Acclaim skeleton (.asf) of an .amc (default: beside it by CMU's naming, 01.asf for 01_01.amc)");
+  app.add_option("--amc-fps", options->amc_fps, "Frame rate of an .amc, which holds none (default 120, CMU's)")
+      ->check(CLI::Range(1e-3, 1e6));
 }
 
 namespace {

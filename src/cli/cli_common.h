@@ -48,7 +48,7 @@ void print_text(const std::string& text);
 /// (default linear blend).
 void add_skinning_option(CLI::App& app, SkinningMethod* method);
 
-/// `--allow-external-uris` on every verb that loads a scene.
+/// `--allow-external-uris`, `--asf` and `--amc-fps` on every verb that loads a scene.
 void add_load_options(CLI::App& app, LoadOptions* options);
 
 /// The JSON text of a result, after checking that every number in it is finite (else InputError

@@ -24,7 +24,9 @@ Runner add_convert(CLI::App& app) {
   };
   auto o = std::make_shared<Opts>();
   add_load_options(app, &o->load);
-  app.add_option("IN", o->in, "Input (.bvh, .gltf, .glb)")->required();
+  app.add_option("IN", o->in,
+                 "Input (.bvh, .gltf, .glb, .osim, .asf, .amc; an .amc finds its .asf by --asf or beside it)")
+      ->required();
   app.add_option("OUT", o->out, "Output (.bvh, .gltf, .glb)")->required();
   app.add_option("--clip", o->clip, "Clip to write to BVH (name or index; default the first)");
   app.add_option("--scale", o->scale, "Multiply every length by this (e.g. 0.01 for centimetres to metres)")

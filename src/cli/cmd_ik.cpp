@@ -75,7 +75,7 @@ Runner add_ik(CLI::App& app) {
   };
   auto o = std::make_shared<Opts>();
   add_load_options(app, &o->load);
-  app.add_option("FILE", o->file, "Scene file (.gltf, .glb, .bvh)")->required();
+  app.add_option("FILE", o->file, "Scene file (.gltf, .glb, .bvh, .asf, .amc)")->required();
   add_skinning_option(app, &o->skinning);
   app.add_option("--clip", o->clip,
                  "Clip name or index to start from (default: the first clip when --time/--frame is given)");

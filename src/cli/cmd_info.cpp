@@ -7,6 +7,7 @@
 
 #include "animkit/core/file_io.h"
 #include "animkit/deform/cage_deformer.h"
+#include "animkit/io/asf.h"
 #include "animkit/io/bvh.h"
 #include "animkit/io/c3d.h"
 #include "animkit/io/trc.h"
@@ -192,6 +193,85 @@ static int info_bvh(const std::string& path, bool as_json) {
   return 0;
 }
 
+// An Acclaim skeleton (.asf) or motion (.amc, with its skeleton): units, bones and their dof,
+// frames. An infinite limit is null in the JSON.
+static int info_acclaim(const std::string& path, const LoadOptions& load, bool as_json) {
+  const bool motion = file_extension(path) == ".amc";
+  const std::string skeleton = motion ? find_asf_for_amc(path, load.asf) : path;
+  const AsfData asf = load_asf(skeleton);
+  std::optional<AmcData> amc;
+  if (motion) amc = load_amc(path, asf);
+  int end_nodes = 0;
+  for (const AsfBone& b : asf.bones) end_nodes += b.children.empty();
+  auto dofs = [](const std::vector<AsfDof>& d) {
+    std::string s;
+    for (AsfDof x : d) s.append(s.empty() ? "" : " ").append(to_string(x));
+    return s;
+  };
+  auto axes = [](const std::array<int, 3>& a) {
+    return std::string{char('X' + a[0]), char('X' + a[1]), char('X' + a[2])};
+  };
+  const double duration = amc ? (amc->frame_count() - 1) / load.amc_fps : 0.0;
+  if (as_json) {
+    using json = nlohmann::ordered_json;
+    auto limit = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+    json bones = json::array();
+    for (const AsfBone& b : asf.bones) {
+      json limits = json::array();
+      for (const auto& [lo, hi] : b.limits) limits.push_back({limit(lo), limit(hi)});
+      bones.push_back({{"name", b.name},
+                       {"parent", b.parent < 0 ? "root" : asf.bones[b.parent].name},
+                       {"length", b.length},
+                       {"direction", {b.direction.x(), b.direction.y(), b.direction.z()}},
+                       {"axis", {b.axis.x(), b.axis.y(), b.axis.z()}},
+                       {"axis_order", axes(b.axis_order)},
+                       {"dof", dofs(b.dof)},
+                       {"limits", limits}});
+    }
+    json j = {{"file", path},
+              {"format", motion ? "Acclaim AMC" : "Acclaim ASF"},
+              {"skeleton", skeleton},
+              {"version", asf.version},
+              {"name", asf.name},
+              {"units",
+               {{"mass", asf.mass},
+                {"length", asf.length},
+                {"metres_per_unit", asf.metres_per_unit()},
+                {"angle", asf.degrees ? "deg" : "rad"}}},
+              {"root",
+               {{"order", dofs(asf.root.order)},
+                {"axis", axes(asf.root.axis_order)},
+                {"position", {asf.root.position.x(), asf.root.position.y(), asf.root.position.z()}},
+                {"orientation", {asf.root.orientation.x(), asf.root.orientation.y(), asf.root.orientation.z()}}}},
+              {"bone_count", asf.bones.size()},
+              {"end_nodes", end_nodes},
+              {"dof_count", asf.dof_count()},
+              {"bones", bones}};
+    if (amc) {
+      j["frames"] = amc->frame_count();
+      j["first_frame"] = amc->first_frame;
+      j["fully_specified"] = amc->fully_specified;
+      j["angle"] = amc->degrees ? "deg" : "rad";
+      j["fps"] = load.amc_fps;
+      j["duration"] = duration;
+    }
+    print_json(j, 2, path);
+    return 0;
+  }
+  std::printf("%s: Acclaim %s%s (ASF %s \"%s\")\n", path.c_str(), motion ? "AMC, skeleton " : "ASF",
+              motion ? skeleton.c_str() : "", asf.version.c_str(), asf.name.c_str());
+  std::printf("bones: %zu (+ root, %d end nodes), degrees of freedom: %d (root %s)\n", asf.bones.size(), end_nodes,
+              asf.dof_count(), dofs(asf.root.order).c_str());
+  std::printf("units: length %.6g (a unit is 1/%.6g in = %.6g m), angles in %s\n", asf.length, asf.length,
+              asf.metres_per_unit(), asf.degrees ? "degrees" : "radians");
+  if (amc)
+    std::printf("frames: %d (%d to %d%s) in %s at %.6g fps (the AMC holds no rate: --amc-fps), duration %.4g s\n",
+                amc->frame_count(), amc->first_frame, amc->first_frame + amc->frame_count() - 1,
+                amc->fully_specified ? ", fully specified" : "", amc->degrees ? "degrees" : "radians", load.amc_fps,
+                duration);
+  return 0;
+}
+
 Runner add_info(CLI::App& app) {
   struct Opts {
     std::string file;
@@ -200,11 +280,13 @@ Runner add_info(CLI::App& app) {
   };
   auto o = std::make_shared<Opts>();
   add_load_options(app, &o->load);
-  app.add_option("FILE", o->file, "Scene, model or marker file (.gltf, .glb, .bvh, .osim, .c3d, .trc)")->required();
+  app.add_option("FILE", o->file, "Scene, model or marker file (.gltf, .glb, .bvh, .osim, .asf, .amc, .c3d, .trc)")
+      ->required();
   app.add_flag("--json", o->json, "Print one JSON object");
   return [o]() {
     const std::string ext = file_extension(o->file);
     if (ext == ".bvh") return info_bvh(o->file, o->json);
+    if (ext == ".asf" || ext == ".amc") return info_acclaim(o->file, o->load, o->json);
     if (ext == ".c3d" || ext == ".trc") return info_markers(o->file, o->json);
     o->load.bind_cages = false;
     const Scene s = load_scene(o->file, o->load);  // the structure; no cage coordinates needed

@@ -46,7 +46,7 @@ Runner add_plot(CLI::App& app) {
   };
   auto o = std::make_shared<Opts>();
   add_load_options(app, &o->load);
-  app.add_option("FILE", o->file, "Scene file (.gltf, .glb, .bvh): plot a joint's tracks (with --joint)");
+  app.add_option("FILE", o->file, "Scene file (.gltf, .glb, .bvh, .asf, .amc): plot a joint's tracks (with --joint)");
   app.add_option("--clip", o->clip, "Clip name or index (default: the first)");
   app.add_option("--joint", o->joint, "Node name whose tracks are plotted");
   auto* knots =

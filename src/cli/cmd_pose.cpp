@@ -23,7 +23,7 @@ Runner add_pose(CLI::App& app) {
   };
   auto o = std::make_shared<Opts>();
   add_load_options(app, &o->load);
-  app.add_option("FILE", o->file, "Scene file (.gltf, .glb, .bvh)")->required();
+  app.add_option("FILE", o->file, "Scene file (.gltf, .glb, .bvh, .asf, .amc)")->required();
   app.add_option("--clip", o->clip, "Clip name or index (default: the first clip, if any)");
   auto* time = app.add_option("--time", o->time, "Time in seconds");
   auto* frame =

@@ -29,7 +29,7 @@ Runner add_render(CLI::App& app) {
   auto o = std::make_shared<Opts>();
   add_load_options(app, &o->load);
   app.add_option("FILE", o->file,
-                 "Scene file (.gltf, .glb, .bvh), or a marker take (.c3d, .trc) drawn alone as its markers")
+                 "Scene file (.gltf, .glb, .bvh, .asf, .amc), or a marker take (.c3d, .trc) drawn alone as its markers")
       ->required();
   app.add_option("--clip", o->clip, "Clip name or index (default: the first clip, if any)");
   auto* time = app.add_option("--time", o->time, "Time in seconds of a single image (default: the clip's start)");

@@ -20,7 +20,8 @@ int main(int argc, char** argv) {
   };
   add("info", "Describe a scene file: nodes, joints, clips, meshes", animkit::cli::add_info);
   add("pose", "Pose a file at a time of a clip; print JSON and/or write OBJ", animkit::cli::add_pose);
-  add("convert", "Convert between BVH and glTF (.glb/.gltf); resample, trim, rescale, change up axis",
+  add("convert",
+      "Convert to BVH or glTF (.glb/.gltf) from those, ASF/AMC or OpenSim; resample, trim, rescale, change up axis",
       animkit::cli::add_convert);
   add("cage", "Deform an OBJ mesh with a cage (mean value or Green coordinates)", animkit::cli::add_cage);
   add("ik", "Inverse kinematics: pose a file's skeleton so joints reach targets; print JSON, write BVH/glTF/OBJ",

@@ -3,6 +3,7 @@
 #include <optional>
 #include <string>
 
+#include "animkit/io/asf.h"
 #include "animkit/io/bvh.h"
 #include "animkit/io/gltf.h"
 #include "animkit/core/markers.h"
@@ -15,9 +16,13 @@ namespace animkit {
 struct LoadOptions {
   bool bind_cages = true;  ///< compute cage rigs' coordinates (false: structure only)
   GltfReadOptions gltf;    ///< what a glTF may reference outside its own bytes
+  std::string asf;         ///< the skeleton of an .amc; empty: beside it by CMU's naming (find_asf_for_amc)
+  double amc_fps = 120;    ///< an .amc's frame rate (the file holds none; CMU captured at 120 Hz)
 };
 
-/// Loads a scene by extension: .gltf/.glb (glTF 2.0), .bvh (one clip named after the file).
+/// Loads a scene by extension: .gltf/.glb (glTF 2.0), .bvh (one clip named after the file),
+/// .osim (the body tree at its default pose), .asf (an Acclaim skeleton at rest) or .amc (its
+/// motion, one clip named after the file, with the skeleton `options.asf` or beside it).
 /// Throws InputError for an unknown format or a malformed file, also when memory runs out
 /// (naming the file, never std::bad_alloc). Cage rigs are bound
 /// (bind_cages: their coordinates computed) unless `bind` is false (structure only, e.g. for
@@ -33,7 +38,8 @@ struct SkeletonSource {
   std::optional<OsimModel> osim;
 };
 /// By extension: .bvh, .glb/.gltf (its rest pose), .osim (an OpenSim 4 model, a ball joint per
-/// body). Errors as load_scene.
+/// body), .asf/.amc (the Acclaim skeleton; lengths in the file's unit, 0.0254 / `:units length`
+/// metres). Errors as load_scene.
 SkeletonSource load_skeleton_source(const std::string& path, const LoadOptions& options = {});
 
 /// Loads marker trajectories by extension: .c3d or .trc (in metres, the file's own axes).

@@ -6,6 +6,7 @@
 
 #include "animkit/core/error.h"
 #include "animkit/core/file_io.h"
+#include "animkit/io/asf.h"
 #include "animkit/io/bvh.h"
 #include "animkit/io/c3d.h"
 #include "animkit/io/gltf.h"
@@ -35,7 +36,13 @@ Scene load_scene_unguarded(const std::string& path, const LoadOptions& options) 
     return s;
   }
   if (ext == ".osim") return osim_to_scene(load_osim(path), path);  // the body tree at its default pose
-  throw InputError(path, "", "unknown file type \"" + ext + "\" (animkit reads .gltf, .glb, .bvh and .osim)");
+  if (ext == ".asf" || ext == ".amc") {
+    Scene s = load_acclaim_scene(path, options.asf, options.amc_fps);
+    s.source = path;
+    return s;
+  }
+  throw InputError(path, "",
+                   "unknown file type \"" + ext + "\" (animkit reads .gltf, .glb, .bvh, .osim, .asf and .amc)");
 }
 
 // Every reader bounds what it allocates by what it reads; a file that is simply larger than the
