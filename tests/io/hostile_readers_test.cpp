@@ -4,6 +4,7 @@
 // allocated. (tests/hostile/ runs the same classes through the CLI under a memory limit.)
 #include "animkit/core/limits.h"
 #include "animkit/core/text.h"
+#include "animkit/io/asf.h"
 #include "animkit/io/bvh.h"
 #include "animkit/io/c3d.h"
 #include "animkit/io/gltf.h"
@@ -277,6 +278,155 @@ TEST(HostileC3d, ParameterDimensionsCannotOverflow) {
   f[p + 9] = 255;                // dimensions
   for (int k = 0; k < 255 && p + 10 + k < 1024; ++k) f[p + 10 + k] = 255;
   expect_input_error([&] { parse_c3d(f.data(), f.size(), "m.c3d"); }, {"m.c3d", "byte ", "parameter USED"});
+}
+
+// An ASF: `n` bones, each with three rotation dof; `hierarchy` its :hierarchy lines (default: a
+// chain b0 → b1 → … from the root).
+std::string asf_text(int n, const std::string& hierarchy = "", const std::string& bone_extra = "") {
+  std::string s =
+      ":version 1.10\n:units\n  length 1\n  angle deg\n:root\n  order TX TY TZ RX RY RZ\n  axis XYZ\n"
+      "  position 0 0 0\n  orientation 0 0 0\n:bonedata\n";
+  for (int i = 0; i < n; ++i)
+    s += "  begin\n    name b" + std::to_string(i) + "\n    direction 0 1 0\n    length 1\n    axis 0 0 0 XYZ\n" +
+         bone_extra + "    dof rx ry rz\n    limits (-inf inf) (-10 10)\n           (0 1)\n  end\n";
+  s += ":hierarchy\n  begin\n";
+  if (!hierarchy.empty()) {
+    s += hierarchy;
+  } else if (n > 0) {
+    s += "  root b0\n";
+    for (int i = 1; i < n; ++i) s += "  b" + std::to_string(i - 1) + " b" + std::to_string(i) + "\n";
+  }
+  return s + "  end\n";
+}
+
+AsfData asf_of(const std::string& text, const std::string& name = "m.asf") {
+  return parse_asf(text.data(), text.size(), name);
+}
+
+TEST(HostileAsf, DeepHierarchiesAreErrorsNotStackOverflows) {
+  // root + 1022 bones + the last one's end node: 1024 levels, the limit.
+  const Scene ok = asf_to_scene(asf_of(asf_text(limits::kMaxHierarchyDepth - 2)), nullptr);
+  EXPECT_EQ(ok.nodes.size(), static_cast<size_t>(limits::kMaxHierarchyDepth));
+  expect_input_error([&] { asf_of(asf_text(limits::kMaxHierarchyDepth - 1)); },
+                     {"m.asf", "line ", "deeper than 1024", "\"b1022\""});
+  expect_input_error([&] { asf_of(asf_text(20000)); }, {"m.asf", "line ", "deeper than 1024"});
+  // A hundred thousand bones side by side are fine (no recursion, linear time).
+  std::string flat = "  root";
+  for (int i = 0; i < 100000; ++i) flat += " b" + std::to_string(i);
+  EXPECT_EQ(asf_of(asf_text(100000, flat + "\n")).root_children.size(), 100000u);
+}
+
+TEST(HostileAsf, CyclesSecondParentsAndUndefinedBonesAreNamed) {
+  expect_input_error([&] { asf_of(asf_text(3, "  root b0\n  b0 b1\n  b1 b2\n  b2 b1\n")); },
+                     {"m.asf", "line ", "bone \"b1\" has two parents: \"b0\" (line "});
+  expect_input_error([&] { asf_of(asf_text(3, "  root b0\n  b1 b2\n  b2 b1\n")); },
+                     {"m.asf", "line ", "\"b1\" → \"b2\"", "form a cycle"});
+  expect_input_error([&] { asf_of(asf_text(2, "  root b0\n  b1 b1\n")); }, {"line ", "its own parent"});
+  expect_input_error([&] { asf_of(asf_text(2, "  root b0\n  b0 b7\n")); },
+                     {"m.asf", "line ", "no bone named \"b7\"", "not in :bonedata"});
+  expect_input_error([&] { asf_of(asf_text(2, "  root b0\n  b0 root\n")); }, {"line ", "the root cannot be a child"});
+  expect_input_error([&] { asf_of(asf_text(2, "  root b0\n")); }, {"m.asf", "bone \"b1\" is not attached"});
+  std::string unended = asf_text(2);
+  unended.erase(unended.rfind("  end"));
+  expect_input_error([&] { asf_of(unended); }, {"m.asf", ":hierarchy has no \"end\""});
+}
+
+TEST(HostileAsf, UnknownKeywordsAndMismatchedCountsAreNamed) {
+  expect_input_error([&] { asf_of(asf_text(1, "", "    lenght 2\n")); },
+                     {"m.asf", "line 16", "unknown keyword \"lenght\" in bone \"b0\""});
+  std::string t = asf_text(1);
+  expect_input_error([&] { asf_of(std::string(t).replace(t.find("axis XYZ"), 8, "axis XYW")); },
+                     {"line 7", "rotation order"});
+  expect_input_error([&] { asf_of(std::string(t).replace(t.find("  angle deg"), 11, "  time 1")); },
+                     {"line 4", "unknown unit \"time\""});
+  expect_input_error([&] { asf_of(std::string(t).replace(t.find("dof rx ry rz"), 12, "dof rx ry rx")); },
+                     {"line ", "dof rx listed twice"});
+  expect_input_error([&] { asf_of(std::string(t).replace(t.find("           (0 1)\n"), 17, "")); },
+                     {"line ", "3 (min max) pairs", "only 2 before \"end\""});
+  expect_input_error([&] { asf_of(std::string(t).replace(t.find("(0 1)"), 5, "(0 1) (2 3)")); },
+                     {"line ", "more than 3 (min max) pairs"});
+  expect_input_error([&] { asf_of(std::string(t).replace(t.find("  end\n:hier"), 6, "")); },
+                     {"line 11", "has no \"end\""});
+  // Unknown top-level sections are skipped with one warning.
+  WarningCapture w;
+  std::string skin = t;
+  for (int i = 0; i < 1000; ++i) skin += ":skin s" + std::to_string(i) + ".obj\n  whatever (1 2)\n";
+  EXPECT_EQ(asf_of(skin).bones.size(), 1u);
+  EXPECT_EQ(w.messages().size(), 1u);
+}
+
+TEST(HostileAsf, NonFiniteNumbersAreErrors) {
+  const std::string t = asf_text(1);
+  for (const char* bad : {"nan", "inf", "1e39", "1e400", "0x10", "--1"})
+    expect_input_error(
+        [&] { asf_of(std::string(t).replace(t.find("length 1\n    axis"), 8, "length " + std::string(bad))); },
+        {"m.asf", "line 14", bad});
+  expect_input_error([&] { asf_of(std::string(t).replace(t.find("(-10 10)"), 8, "(-10 nan)")); },
+                     {"line ", "\"nan\" is not a number, -inf or inf"});
+  expect_input_error([&] { asf_of(std::string(t).replace(t.find("direction 0 1 0"), 15, "direction 0 1e39 0")); },
+                     {"line 13", "1e39"});
+}
+
+TEST(HostileAmc, CountsNamesAndNumbersAreChecked) {
+  const AsfData a = asf_of(asf_text(2));
+  auto amc = [&](const std::string& s) { return parse_amc(s.data(), s.size(), a, "m.amc"); };
+  const std::string ok = ":FULLY-SPECIFIED\n:DEGREES\n1\nroot 0 0 0 0 0 0\nb0 1 2 3\nb1 4 5 6\n";
+  EXPECT_EQ(amc(ok).frame_count(), 1);
+  expect_input_error([&] { amc(std::string(ok).replace(ok.find("b1 4 5 6"), 8, "b1 4 5")); },
+                     {"m.amc", "line 6", "bone \"b1\" has 3 degree(s) of freedom (dof rx ry rz), the line has 2"});
+  expect_input_error([&] { amc(std::string(ok).replace(ok.find("b1 4 5 6"), 8, "b9 4 5 6")); },
+                     {"m.amc", "line 6", "no bone named \"b9\"", "\"b1\"", "m.asf"});
+  expect_input_error([&] { amc(ok + "b1 1 1 1\n"); }, {"line 7", "appears twice in frame 1"});
+  expect_input_error([&] { amc(ok + "3\n"); }, {"line 7", "frame 3 follows frame 1"});
+  expect_input_error([&] { amc(ok + "2\n:RADIANS\n"); }, {"line 8", "after the first frame"});
+  expect_input_error([&] { amc("root 0 0 0 0 0 0\n1\n"); }, {"line 1", "before the first frame number"});
+  expect_input_error([&] { amc(":FULLY-SPECIFIED\n"); }, {"m.amc", "no frames"});
+  expect_input_error([&] { amc("1\n99999999999\n"); }, {"line 2", "too large"});
+  for (const char* bad : {"nan", "-inf", "1e39", "1e300", "0x10", "1,5"})
+    expect_input_error([&] { amc(std::string(ok).replace(ok.find("b0 1 2 3"), 8, "b0 1 " + std::string(bad) + " 3")); },
+                       {"m.amc", "line 5", bad});
+  // Translations that overflow float only when added up are found when the scene is made.
+  const std::string far = "1\nroot 3e38 0 0 0 0 0\nb0 0 0 0\nb1 0 0 0\n";
+  std::string shifted = asf_text(2);
+  shifted.replace(shifted.find("position 0 0 0"), 14, "position 3e38 0 0");
+  const AsfData sa = asf_of(shifted);
+  const AmcData m = parse_amc(far.data(), far.size(), sa, "far.amc");
+  expect_input_error([&] { asf_to_scene(sa, &m); }, {"far.amc", "line 1", "\"root\"", "single precision"});
+}
+
+TEST(HostileAmc, HeldFramesCannotOutgrowTheFile) {
+  // 2000 bones (6006 columns) and 200000 frames that list no bone: each would hold the
+  // previous frame's 6006 values, 9.6 GB from 1.3 MB. Refused at the frame where the values
+  // pass one per byte of the file, having allocated little.
+  std::string flat = "  root";
+  for (int i = 0; i < 2000; ++i) flat += " b" + std::to_string(i);
+  const AsfData a = asf_of(asf_text(2000, flat + "\n"), "big.asf");
+  std::string frames;
+  for (int f = 1; f <= 200000; ++f) frames += std::to_string(f) + "\n";
+  expect_input_error([&] { parse_amc(frames.data(), frames.size(), a, "m.amc"); },
+                     {"m.amc", "line ", "more values than one per byte"});
+}
+
+TEST(HostileAmc, AMissingSkeletonNamesThePathsTriedAndTheOption) {
+  TempDir d;
+  write_text(d.file("07_12.amc"), "1\nroot 0 0 0 0 0 0\n");
+  expect_input_error([&] { load_acclaim_scene(d.file("07_12.amc")); },
+                     {d.file("07_12.amc"), d.file("07.asf"), d.file("07_12.asf"), "--asf"});
+  write_text(d.file("07.asf"), asf_text(0));
+  EXPECT_EQ(load_acclaim_scene(d.file("07_12.amc")).clips.size(), 1u);
+  // Named explicitly, a missing ASF is named.
+  expect_input_error([&] { load_acclaim_scene(d.file("07_12.amc"), d.file("nope.asf")); }, {d.file("nope.asf")});
+}
+
+TEST(HostileAsf, Latin1BoneNamesMatchInBothFiles) {
+  std::string t = asf_text(2);
+  for (size_t at; (at = t.find("b1")) != std::string::npos;) t.replace(at, 2, "Gel\xe9nk");
+  WarningCapture w;
+  const AsfData a = asf_of(t);
+  EXPECT_EQ(a.bones[1].name, "Gel\xc3\xa9nk");
+  const std::string m = "1\nroot 0 0 0 0 0 0\nGel\xe9nk 1 2 3\n";
+  EXPECT_EQ(parse_amc(m.data(), m.size(), a, "m.amc").values[9], 1);
+  EXPECT_EQ(w.messages().size(), 1u);  // the ASF's, once
 }
 
 TEST(HostileOsim, ChildFirstJointListsLoadInLinearTime) {

@@ -566,8 +566,8 @@ AmcData parse_amc(const char* text, size_t size, const AsfData& asf, const std::
     throw InputError(name, "line " + std::to_string(lines.number()), what);
   };
   // Values held from the previous frame make a frame cost no bytes: the total is bounded by
-  // the file's size all the same (a written value takes at least two bytes).
-  const double max_values = 4.0 * static_cast<double>(size) + amc.channel_count;
+  // the file's size all the same (a written value takes two bytes at least, CMU's thirteen).
+  const double max_values = static_cast<double>(size) + amc.channel_count;
   std::vector<int> seen(nb + 1, -1);  // the last frame that listed each bone (the root last)
   std::vector<std::string_view> tok;
   std::string_view line;
@@ -617,8 +617,7 @@ AmcData parse_amc(const char* text, size_t size, const AsfData& asf, const std::
         fail("frame numbers count up by one: frame " + std::to_string(n) + " follows frame " + std::to_string(number));
       if ((frame + 2.0) * amc.channel_count > max_values)
         fail("frame " + std::to_string(n) +
-             " would hold more values than 4 per byte of the file (bones it leaves "
-             "out keep their values)");
+             " would hold more values than one per byte of the file (the bones it leaves out keep their values)");
       // A new row: the previous frame's values (kept where this frame names no bone), or zeros.
       const size_t cc = static_cast<size_t>(amc.channel_count);
       const size_t old = amc.values.size();
