@@ -37,6 +37,10 @@ animkit_fuzz_target(bvh GLOBS "data/bvh/*.bvh" "data/gltf/blender/*.bvh")
 animkit_fuzz_target(c3d GLOBS "data/markers/*.c3d")
 animkit_fuzz_target(trc GLOBS "data/markers/*.trc")
 animkit_fuzz_target(osim GLOBS "data/markers/*.osim")
+animkit_fuzz_target(asf GLOBS "data/markers/*.asf")
+# AMC motion is read against a skeleton: CMU subject 01's, whose take 01_01 seeds it.
+animkit_fuzz_target(amc GLOBS "data/markers/*.amc")
+target_compile_definitions(amc_fuzz PRIVATE ANIMKIT_FUZZ_ASF="${ANIMKIT_SHARED_DIR}/data/markers/cmu_01_01/01.asf")
 # No OBJ files in the shared data: obj_seeds.cmake writes small cages and meshes instead.
 animkit_fuzz_target(obj GLOBS "data/*.obj" SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/obj_seeds.cmake)
 animkit_fuzz_target(iktasks GLOBS "data/markers/*.xml")

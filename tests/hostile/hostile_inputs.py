@@ -2,7 +2,7 @@
 """Hostile-input suite for the animkit CLI (Python 3 standard library only).
 
 Generates, deterministically, hostile variants of every file format animkit reads (glTF JSON
-and GLB, BVH, C3D, TRC, OBJ, OpenSim .osim, marker-set JSON, OpenSim IK-task XML) and of a
+and GLB, BVH, Acclaim ASF/AMC, C3D, TRC, OBJ, OpenSim .osim, marker-set JSON, OpenSim IK-task XML) and of a
 few option values, writes each into a fresh temporary directory, runs the CLI on it under
 resource limits (address space, no core files, wall-clock timeout) and checks:
 
@@ -10,7 +10,8 @@ resource limits (address space, no core files, wall-clock timeout) and checks:
     hostile part, since a bad option value is a usage error);
  2. exit 1: stderr (after any "warning:" lines) starts with "animkit: error:", names the
     hostile input (path or basename; for option cases the option), and leaks no raw C++ text
-    (std::bad_alloc, vector::reserve, [json.exception ..., terminate called, ...);
+    (std::bad_alloc, vector::reserve, [json.exception ..., terminate called, ...); cases that
+    know their problem (ASF/AMC structure) expect exit 1 and the words that name it;
  3. exit 1: nothing was created in the temporary directory (no output, no *.tmp* file);
     exit 0: no *.tmp* file was left behind;
  4. exit 0: stdout is UTF-8, every JSON it prints parses with strict numbers (no NaN,
@@ -25,7 +26,7 @@ Usage: hostile_inputs.py --cli build/animkit --data ../shared/data [--only SUBST
        [--keep-failed DIR] (inputs of failing cases kept there; the printed command then runs as is)
        [--show] (every run's exit code and stderr) [--verbose] (passing cases and the slowest runs)
        hostile_inputs.py --data ../shared/data --emit-corpus READER OUTDIR: writes the main input
-       file of every case for READER (gltf, bvh, c3d, trc, osim, obj, iktasks, markerset) into
+       file of every case for READER (gltf, bvh, c3d, trc, osim, obj, iktasks, markerset, asf, amc) into
        OUTDIR as a libFuzzer seed corpus (fuzz/make_corpus.cmake) and exits without the CLI
 """
 
@@ -104,10 +105,11 @@ class Variant:
 
 class Case:
     def __init__(self, variant, verb, argv, outputs=(), json_out=False, allow_usage=False, names=(), kind=None,
-                 expect_ok=False):
+                 expect_ok=False, expect_err=()):
         self.variant, self.verb, self.argv = variant, verb, list(argv)
         self.outputs, self.json_out, self.allow_usage = list(outputs), json_out, allow_usage
         self.names = list(names)
+        self.expect_err = list(expect_err)  # exit 1 with each of these in the message
         self.kind = kind or variant.kind
         self.expect_ok = expect_ok or self.kind == 'seed'
         seed = variant.seed + (':' + variant.label if variant.label else '')
@@ -549,6 +551,41 @@ def bvh_roots(n, under_one_root=False):
             out += [b'ROOT r%d' % i, b'{', b'OFFSET 0 0 0', b'CHANNELS 3 Zrotation Xrotation Yrotation', b'}']
         nch = 3 * n
     out += [b'MOTION', b'Frames: 1', b'Frame Time: 0.033333', b' '.join([b'0'] * nch)]
+    return b'\n'.join(out) + b'\n'
+
+
+def amc_truncate_frames(text, n):
+    """The header and the first n frames of an AMC (a frame starts at a line holding only its number)."""
+    lines = text.split(b'\n')
+    seen = 0
+    for i, l in enumerate(lines):
+        if l.strip().isdigit():
+            seen += 1
+            if seen > n:
+                return b'\n'.join(lines[:i]) + b'\n'
+    return text
+
+
+def asf_chain(n, flat=False, name=lambda i: b'b%d' % i):
+    """An ASF of n bones with three rotation dof each: a chain from the root, or all on the root."""
+    out = [b':version 1.10', b':units', b'  length 0.45', b'  angle deg', b':root', b'  order TX TY TZ RX RY RZ', b'  axis XYZ',
+           b'  position 0 0 0', b'  orientation 0 0 0', b':bonedata']
+    for i in range(n):
+        out += [b'  begin', b'    id %d' % (i + 1), b'    name ' + name(i), b'    direction 0 1 0', b'    length 1',
+                b'    axis 0 0 20 XYZ', b'    dof rx ry rz', b'    limits (-inf inf)', b'           (-90 90)', b'           (0 10)', b'  end']
+    out += [b':hierarchy', b'  begin']
+    if flat:
+        out.append(b'  root ' + b' '.join(name(i) for i in range(n)))
+    else:
+        out += [b'  root ' + name(0)] + [b'  ' + name(i - 1) + b' ' + name(i) for i in range(1, n)]
+    return b'\n'.join(out + [b'  end']) + b'\n'
+
+
+def amc_frames(bones, frames, name=lambda i: b'b%d' % i):
+    """An AMC for asf_chain(bones): every frame lists the root and every bone."""
+    out = [b':FULLY-SPECIFIED', b':DEGREES']
+    for f in range(frames):
+        out += [b'%d' % (f + 1), b'root 0 %d 0 0 0 0' % f] + [name(i) + b' 1 2 3' for i in range(bones)]
     return b'\n'.join(out) + b'\n'
 
 
@@ -1305,6 +1342,180 @@ def build_cases(data_dir):
         bvh_variant('structure', 'sinusoidal.bvh', label, fn, kind='seed' if label in ('crlf',) else 'normal',
                     verbs=bvh_verbs if label in ('crlf', 'cr-only', 'motion-twice') else bvh_verbs[1:])
 
+    # ---------------- ASF / AMC (Acclaim) ----------------
+    # An .amc finds its skeleton beside it by CMU's naming: in_01.amc reads in.asf.
+    asf01 = rd(os.path.join(M, 'cmu_01_01/01.asf'))
+    asf11 = rd(os.path.join(M, 'cmu_11_01/11.asf'))
+    amc01 = amc_truncate_frames(rd(os.path.join(M, 'cmu_01_01/01_01.amc')), 20)
+    asf_verbs = [verb('info', ['info', '{in}', '--json'], json_out=True),
+                 verb('pose', ['pose', '{in}', '--rest', '--json'], json_out=True),
+                 verb('convert.glb', ['convert', '{in}', '{d}/OUT.glb'], ['OUT.glb'])]
+    amc_verbs = [verb('info', ['info', '{in}', '--json'], json_out=True),
+                 verb('pose', ['pose', '{in}', '--frame', '3', '--json'], json_out=True),
+                 verb('convert.bvh', ['convert', '{in}', '{d}/OUT.bvh'], ['OUT.bvh'])]
+
+    def with_expect(verbs, expect, names=()):
+        return [dict(v, expect_err=list(expect), names=list(names)) for v in verbs]
+
+    def asf_variant(cls, seed, label, make_bytes, verbs=None, kind='normal', expect=()):
+        add(Variant(cls, seed, label, lambda: {'in.asf': make_bytes()}, 'in.asf', kind), with_expect(verbs or asf_verbs, expect))
+
+    def amc_variant(cls, seed, label, make_amc, make_asf=lambda: asf01, verbs=None, kind='normal', expect=(), names=()):
+        def make():
+            f = {'in_01.amc': make_amc()}
+            a = make_asf()
+            if a is not None:
+                f['in.asf'] = a
+            return f
+        add(Variant(cls, seed, label, make, 'in_01.amc', kind), with_expect(verbs or amc_verbs, expect, names))
+
+    def sub(b, old, new, count=1):
+        assert old in b, old
+        return b.replace(old, new, count)
+
+    asf_variant('seed', '01.asf', '', lambda: asf01, asf_verbs + [verb('convert.bvh', ['convert', '{in}', '{d}/OUT.bvh'], ['OUT.bvh'])],
+                kind='seed')
+    asf_variant('seed', '11.asf', '', lambda: asf11, kind='seed')
+    amc_variant('seed', '01_01_f20.amc', '', lambda: amc01,
+                verbs=amc_verbs + [verb('convert.glb', ['convert', '{in}', '{d}/OUT.glb'], ['OUT.glb'])], kind='seed')
+    for label, fn in [('lf', lambda: amc01.replace(b'\r\n', b'\n')), ('cr-only', lambda: amc01.replace(b'\r\n', b'\r')),
+                      ('bom', lambda: b'\xef\xbb\xbf' + amc01), ('radians', lambda: sub(amc01, b':DEGREES', b':RADIANS')),
+                      ('tabs', lambda: amc01.replace(b' ', b'\t')),
+                      ('held-values', lambda: re.sub(rb'\nl(foot|toes) [^\n]*', b'', sub(amc01, b':FULLY-SPECIFIED\r\n', b''))),
+                      ('unknown-keyword', lambda: sub(amc01, b':DEGREES', b':DEGREES\r\n:SAMPLES-PER-SECOND 120'))]:
+        amc_variant('structure', '01_01_f20.amc', label, fn, kind='seed')
+    for label, fn in [('lf', lambda: asf01.replace(b'\r\n', b'\n')), ('cr-only', lambda: asf01.replace(b'\r\n', b'\r')),
+                      ('bom', lambda: b'\xef\xbb\xbf' + asf01), ('commas', lambda: asf01.replace(b'direction ', b'direction ,')),
+                      ('unknown-section', lambda: asf01 + b':skin body.obj\n  (1 2 3)\n'),
+                      ('angle-rad', lambda: sub(asf01, b'angle deg', b'angle rad')),
+                      ('root-orientation', lambda: sub(asf01, b'orientation 0 0 0', b'orientation 10 20 30'))]:
+        asf_variant('structure', '01.asf', label, fn, kind='seed')
+    # truncations, byte flips, hostile number spellings
+    for s_, b_, variant in [('01.asf', asf01, asf_variant), ('01_01_f20.amc', amc01, amc_variant)]:
+        extra = [b_.index(b':root') if b'.asf' in s_.encode() else b_.index(b':DEGREES'), len(b_) - 3]
+        for label, cut in truncations(b_, extra):
+            variant('truncate', s_, label, lambda cut=cut: cut, verbs=asf_verbs[1:2] if variant is asf_variant else amc_verbs[1:2])
+        for k in range(3):
+            r = rng_for('acclaimflip', s_, k)
+            n = [1, 3, 12][k]
+            variant('byteflip', s_, 'k%d.n%d' % (k, n), lambda b_=b_, r=r, n=n: flip_bytes(b_, r, n),
+                    verbs=(asf_verbs if variant is asf_variant else amc_verbs)[:2])
+        for k in range(3):
+            r = rng_for('acclaimtok', s_, k)
+            out, used = token_flips(b_, r, [1, 2, 6][k], b_.index(b':bonedata') if variant is asf_variant else 0)
+            variant('tokenflip', s_, 'k%d.%s' % (k, ','.join(used)), lambda out=out: out,
+                    verbs=(asf_verbs if variant is asf_variant else amc_verbs)[:2])
+    # what the reader must name (each case checks the words of its message)
+    for label, fn, expect in [
+        ('undefined-bone', lambda: sub(asf01, b'lfemur ltibia', b'lfemur ltibia bogus'), ['line ', 'no bone named "bogus"']),
+        ('two-parents', lambda: sub(asf01, b'ltibia lfoot', b'ltibia lfoot lfemur'), ['"lfemur" has two parents']),
+        ('cycle', lambda: sub(sub(asf01, b'root lhipjoint rhipjoint', b'root rhipjoint'), b'lfoot ltoes', b'lfoot ltoes\r\n    ltoes lhipjoint'),
+         ['form a cycle', 'never reach the root']),
+        ('self-parent', lambda: sub(asf01, b'ltibia lfoot', b'ltibia lfoot ltibia'), ['its own parent']),
+        ('root-as-child', lambda: sub(asf01, b'ltibia lfoot', b'ltibia lfoot root'), ['the root cannot be a child']),
+        ('unattached', lambda: sub(asf01, b'    rhipjoint rfemur\r\n', b''), ['"rfemur" is not attached']),
+        ('no-hierarchy', lambda: asf01[:asf01.index(b':hierarchy')], ['is not attached by :hierarchy']),
+        ('hierarchy-no-end', lambda: asf01[:asf01.rindex(b'end')], [':hierarchy has no "end"']),
+        ('bone-no-end', lambda: sub(asf01, b'    limits (-10.0 170.0)\r\n  end', b'    limits (-10.0 170.0)\r\n'), ['has no "end"']),
+        ('unknown-bone-keyword', lambda: sub(asf01, b'length 7.1578', b'lenght 7.1578'), ['unknown keyword "lenght" in bone "lfemur"']),
+        ('unknown-root-keyword', lambda: sub(asf01, b'axis XYZ', b'scale 2'), ['unknown keyword "scale" in :root']),
+        ('unknown-unit', lambda: sub(asf01, b'mass 1.0', b'time 1.0'), ['unknown unit "time"']),
+        ('angle=grad', lambda: sub(asf01, b'angle deg', b'angle grad'), ['angle takes deg or rad']),
+        ('length-unit=0', lambda: sub(asf01, b'length 0.45', b'length 0'), ['length unit must be positive']),
+        ('limits-short', lambda: sub(asf01, b'           (-70.0 70.0)\r\n', b'', 1), ['(min max) pairs', 'only 2 before']),
+        ('limits-long', lambda: sub(asf01, b'(-60.0 70.0)', b'(-60.0 70.0) (1 2)'), ['more than 3 (min max) pairs']),
+        ('limits-before-dof', lambda: sub(asf01, b'    dof rx ry rz\r\n    limits (-160.0 20.0)', b'    limits (-160.0 20.0)'),
+         ['limits before dof']),
+        ('dof-twice', lambda: sub(asf01, b'dof rx ry rz', b'dof rx ry rx'), ['dof rx listed twice']),
+        ('dof-unknown', lambda: sub(asf01, b'dof rx ry rz', b'dof rx ry rw'), ['unknown dof "rw"']),
+        ('duplicate-bone', lambda: sub(asf01, b'name rfemur', b'name lfemur'), ['a second bone named "lfemur"']),
+        ('bone-named-root', lambda: sub(asf01, b'name lfemur', b'name root'), ['cannot be named "root"']),
+        ('no-direction', lambda: re.sub(rb'(name lfemur\r\n)\s*direction[^\n]*\n', rb'\1', asf01, count=1), ['has no direction']),
+        ('negative-length', lambda: sub(asf01, b'length 7.1578', b'length -7.1578'), ['is negative']),
+        ('section-twice', lambda: asf01 + b':units\n  mass 1\n', ['a second :units']),
+        ('garbage', lambda: b'garbage\n' + asf01, ['not an ASF file']),
+        ('empty', lambda: b'', ['not an ASF file']),
+        ('comments-only', lambda: b'# nothing\n' * 10, ['not an ASF file']),
+        ('nul-bytes', lambda: asf01.replace(b' ', b'\0'), ['line ']),
+    ]:
+        asf_variant('structure', '01.asf', label, fn, verbs=asf_verbs[:2], expect=expect)
+    for label, fn, expect in [
+        ('dof-count', lambda: sub(amc01, b'lfemur 4.00236 1.20472 -13.8412', b'lfemur 4.00236 1.20472'),
+         ['line 31', '"lfemur" has 3 degree(s) of freedom', 'has 2 value(s)']),
+        ('root-count', lambda: sub(amc01, b'root 9.37216 17.8693 -17.3198 -2.01677 -7.59696 -3.23164', b'root 9.37216'),
+         ['"root" has 6 degree(s)', 'order tx ty tz rx ry rz']),
+        ('unknown-bone', lambda: sub(amc01, b'lfemur 4.00236', b'lfemurx 4.00236'), ['no bone named "lfemurx"', 'in.asf']),
+        ('bone-twice', lambda: sub(amc01, b'ltoes -4.61789', b'ltoes -4.61789\r\nltoes -4.61789'), ['appears twice in frame 1']),
+        ('frame-jump', lambda: sub(amc01, b'\n2\r\n', b'\n4\r\n'), ['frame 4 follows frame 1']),
+        ('frame-twice', lambda: sub(amc01, b'\n2\r\n', b'\n1\r\n'), ['frame 1 follows frame 1']),
+        ('frame-huge', lambda: sub(amc01, b'\n2\r\n', b'\n99999999999999\r\n'), ['too large']),
+        ('keyword-after-frames', lambda: sub(amc01, b'\n2\r\n', b'\n:RADIANS\r\n2\r\n'), ['after the first frame']),
+        ('line-before-frame', lambda: sub(amc01, b':DEGREES\r\n', b':DEGREES\r\nroot 0 0 0 0 0 0\r\n'), ['before the first frame number']),
+        ('no-frames', lambda: amc01[:amc01.index(b'\n1\r\n') + 1], ['holds no frames']),
+        ('missing-bone', lambda: sub(amc01, b'ltoes -4.61789\r\n', b''), ['frame 1 has no line for bone "ltoes"', 'FULLY-SPECIFIED']),
+        ('value=nan', lambda: sub(amc01, b'ltoes -4.61789', b'ltoes nan'), ['"nan" is not a finite number']),
+        ('value=inf', lambda: sub(amc01, b'ltoes -4.61789', b'ltoes -inf'), ['"-inf"']),
+        ('value=1e39', lambda: sub(amc01, b'ltoes -4.61789', b'ltoes 1e39'), ['"1e39"', 'single precision']),
+        ('value=1e309', lambda: sub(amc01, b'ltoes -4.61789', b'ltoes 1e309'), ['"1e309"']),
+        ('value=0x10', lambda: sub(amc01, b'ltoes -4.61789', b'ltoes 0x10'), ['"0x10"']),
+        ('value=1,5', lambda: sub(amc01, b'ltoes -4.61789', b'ltoes 1,5'), ['"1,5"']),
+        ('root-translation-overflow', lambda: sub(amc01, b'root 9.37216 17.8693', b'root 3.4e38 17.8693'), ['"root"', 'single precision']),
+    ]:
+        # (info reads the files without making the scene, where a sum overflows)
+        amc_variant('structure', '01_01_f20.amc', label, fn,
+                    make_asf=(lambda: sub(asf01, b'position 0 0 0', b'position 3e38 0 0')) if 'overflow' in label else (lambda: asf01),
+                    verbs=amc_verbs[1:] if 'overflow' in label else amc_verbs[:2], expect=expect)
+    # the skeleton: not beside the AMC, or itself hostile (then the message names the ASF)
+    amc_variant('structure', '01_01_f20.amc', 'no-asf', lambda: amc01, make_asf=lambda: None, verbs=amc_verbs[:2],
+                expect=['in.asf', 'in_01.asf', '--asf'])
+    amc_variant('structure', '01_01_f20.amc', 'asf-cycle', lambda: amc01,
+                make_asf=lambda: sub(sub(asf01, b'root lhipjoint rhipjoint', b'root rhipjoint'), b'lfoot ltoes', b'lfoot ltoes\r\n    ltoes lhipjoint'),
+                verbs=amc_verbs[:2], expect=['form a cycle'], names=['in.asf'])
+    amc_variant('structure', '01_01_f20.amc', 'asf-of-another-subject', lambda: amc01, make_asf=lambda: asf11, kind='seed')
+    amc_variant('structure', '01_01_f20.amc', 'asf-empty', lambda: amc01, make_asf=lambda: b'', verbs=amc_verbs[:2],
+                expect=['not an ASF file'], names=['in.asf'])
+    add(Variant('structure', '01_01_f20.amc', 'asf-option', lambda: {'in_01.amc': amc01, 'skel/x.asf': asf01}, 'in_01.amc', 'seed'),
+        [verb('pose', ['pose', '{in}', '--frame', '3', '--json', '--asf', '{d}/skel/x.asf'], json_out=True)])
+    add(Variant('structure', '01_01_f20.amc', 'asf-option-missing', lambda: {'in_01.amc': amc01, 'in.asf': asf01}, 'in_01.amc'),
+        [verb('info', ['info', '{in}', '--asf', '{d}/nope.asf'], names=['nope.asf'], expect_err=['nope.asf'])])
+    # non-finite numbers in the skeleton
+    for label, old, new, token in [
+            ('length=nan', b'length 7.1578', b'length nan', 'nan'), ('length=inf', b'length 7.1578', b'length inf', 'inf'),
+            ('length=1e39', b'length 7.1578', b'length 1e39', '1e39'), ('length=1e400', b'length 7.1578', b'length 1e400', '1e400'),
+            ('direction=1e39', b'direction 0.34202 -0.939693 0', b'direction 0.34202 1e39 0', '1e39'),
+            ('axis=nan', b'axis 0 0 20', b'axis 0 nan 20', 'nan'), ('axis=1e300', b'axis 0 0 20', b'axis 0 1e300 20', '1e300'),
+            ('limit=nan', b'(-160.0 20.0)', b'(-160.0 nan)', 'nan'),
+            ('position=1e39', b'position 0 0 0', b'position 1e39 0 0', '1e39'),
+            ('orientation=inf', b'orientation 0 0 0', b'orientation inf 0 0', 'inf')]:
+        asf_variant('nonfinite', '01.asf', label, lambda old=old, new=new: sub(asf01, old, new), verbs=asf_verbs[:2],
+                    expect=['line ', '"%s"' % token])
+    # a tiny length unit is only a unit (1e300 m each): the skeleton loads
+    asf_variant('nonfinite', '01.asf', 'length-unit=1e-300', lambda: sub(asf01, b'length 0.45', b'length 1e-300'))
+    for label, old, new in [('limit=inf', b'(-160.0 20.0)', b'(-inf inf)'),
+                            ('direction=0', b'direction 0.34202 -0.939693 0', b'direction 0 0 0'),
+                            ('direction=1e-300', b'direction 0.34202 -0.939693 0', b'direction 1e-300 0 0'),
+                            ('direction-unnormalised', b'direction 0.34202 -0.939693 0', b'direction 3.4202 -9.39693 0'),
+                            ('limits-reversed', b'(-160.0 20.0)', b'(20.0 -160.0)'), ('length=0', b'length 7.1578', b'length 0')]:
+        asf_variant('nonfinite', '01.asf', label, lambda old=old, new=new: sub(asf01, old, new), kind='seed')
+        amc_variant('nonfinite', '01_01_f20.amc', 'asf.' + label, lambda: amc01, make_asf=lambda old=old, new=new: sub(asf01, old, new),
+                    kind='seed')
+    # deep, wide and long
+    asf_variant('deepnest', 'constructed.asf', 'bones20000', lambda: asf_chain(20000), verbs=asf_verbs[:2], expect=['deeper than 1024'])
+    asf_variant('deepnest', 'constructed.asf', 'bones1023', lambda: asf_chain(1023), verbs=asf_verbs[:2], expect=['deeper than 1024'])
+    asf_variant('deepnest', 'constructed.asf', 'bones1022', lambda: asf_chain(1022), kind='seed')
+    asf_variant('hugechain', 'constructed.asf', 'roots50000', lambda: asf_chain(50000, flat=True), verbs=asf_verbs[:2])
+    amc_variant('hugechain', 'constructed.amc', 'frames100000', lambda: amc_frames(1, 100000), make_asf=lambda: asf_chain(1))
+    amc_variant('hugechain', 'constructed.amc', 'bones1000x20', lambda: amc_frames(1000, 20), make_asf=lambda: asf_chain(1000, flat=True))
+    amc_variant('hugecount', '01_01_f20.amc', 'held-frames200000',
+                lambda: b':DEGREES\n' + b''.join(b'%d\n' % (f + 1) for f in range(200000)), verbs=amc_verbs[:2],
+                expect=['more values than one per byte'])
+    # names: Latin-1 in both files (matched as the ASF's), bytes that are no text, a megabyte
+    for label, nm in [('latin1', b'Gel\xe9nk'), ('ff-fe', b'\xff\xfe'), ('nul', b'a\x00b'), ('1MB', b'x' * 1000000)]:
+        amc_variant('utf8', 'constructed.amc', 'bone.name=' + label, lambda nm=nm: amc_frames(3, 2, name=lambda i, nm=nm: nm + b'%d' % i),
+                    make_asf=lambda nm=nm: asf_chain(3, name=lambda i, nm=nm: nm + b'%d' % i))
+        if label == 'latin1':
+            asf_variant('utf8', '01.asf', 'name=' + label, lambda nm=nm: sub(asf01, b':name VICON', b':name ' + nm), kind='seed')
+
     # ---------------- OSIM ----------------
     arm_osim = rd(os.path.join(OS, 'arm26/arm26.osim'))
     small_osim = osim_small()
@@ -1795,6 +2006,10 @@ def build_cases(data_dir):
     rig = {'in.glb': gltf_bytes(*seeds['RiggedFigure.glb'])}
     for label, files, main, argv, names, usage in [
         ('pose--time=1e39--loop', tri, 'in.gltf', ['pose', '{in}', '--time', '1e39', '--loop', '--json'], ['--time'], False),
+        ('info--amc-fps=0', 'amc', 'in_01.amc', ['info', '{in}', '--amc-fps', '0'], ['--amc-fps'], True),
+        ('info--amc-fps=nan', 'amc', 'in_01.amc', ['info', '{in}', '--amc-fps', 'nan'], ['--amc-fps'], True),
+        ('pose--amc-fps=1e300', 'amc', 'in_01.amc', ['pose', '{in}', '--amc-fps', '1e300', '--frame', '1', '--json'], ['--amc-fps'], True),
+        ('convert--amc-fps=1e6', 'amc', 'in_01.amc', ['convert', '{in}', '{d}/OUT.bvh', '--amc-fps', '1e6'], ['--amc-fps'], False),
         ('pose--time=-1e39--loop', skin, 'in.gltf', ['pose', '{in}', '--time', '-1e39', '--loop', '--json'], ['--time'], False),
         ('pose--time=1e30--loop', tri, 'in.gltf', ['pose', '{in}', '--time', '1e30', '--loop', '--json'], ['--time'], False),
         ('pose--time=3.4e38--loop', tri, 'in.gltf', ['pose', '{in}', '--time', '3.4e38', '--loop', '--json'], ['--time'], False),
@@ -1861,10 +2076,13 @@ def build_cases(data_dir):
             fs = {'mesh.obj': mesh_obj, 'cage.obj': cage_obj, 'cage2.obj': cage2_obj}
         elif files == 'arm':
             fs = {'arm26.trc': arm_trc_bytes, 'arm26.osim': arm_osim}
+        elif files == 'amc':
+            fs = {'in_01.amc': amc01, 'in.asf': asf01}
         else:
             fs = dict(files)
         outs = [re.sub(r'^\{d\}/', '', a.split('=')[-1]) for a in argv if '{d}/OUT' in a or '{d}/RIG' in a]
-        seedname = {'in.bvh': 'sinusoidal.bvh', 'mesh.obj': 'cube', 'arm26.trc': 'arm26', 'in.glb': 'RiggedFigure.glb'}.get(main, 'gltf')
+        seedname = {'in.bvh': 'sinusoidal.bvh', 'mesh.obj': 'cube', 'arm26.trc': 'arm26', 'in.glb': 'RiggedFigure.glb',
+                    'in_01.amc': '01_01_f20.amc'}.get(main, 'gltf')
         add(Variant('options', seedname, label, lambda fs=fs: fs, main),
             [verb(argv[0], argv, outs, json_out='--json' in argv, allow_usage=usage, names=names)])
     # ik on the rest pose of seeds must work
@@ -1880,7 +2098,7 @@ def build_cases(data_dir):
 
 # fuzz target name -> extensions of the main input files its reader takes
 CORPUS_READERS = {'gltf': ('.gltf', '.glb'), 'bvh': ('.bvh',), 'c3d': ('.c3d',), 'trc': ('.trc',), 'osim': ('.osim',),
-                  'obj': ('.obj',), 'iktasks': ('.xml',), 'markerset': ('.json',)}
+                  'obj': ('.obj',), 'iktasks': ('.xml',), 'markerset': ('.json',), 'asf': ('.asf',), 'amc': ('.amc',)}
 CORPUS_MAX_LEN = 400000  # libFuzzer's -max_len in fuzz/CMakeLists.txt
 
 
@@ -2177,6 +2395,8 @@ def check(case, rc, timed_out, out, err_b, before, after, d, main, args):
             reasons.append('exit code %d' % rc)
     if case.expect_ok and rc != 0:
         reasons.append('expected exit 0 (%s)' % ('seed must pass' if case.kind == 'seed' else 'external URI allowed'))
+    if case.expect_err and rc != 1 and not timed_out and rc >= 0:
+        reasons.append('expected exit 1 with %s, got exit %d' % (', '.join(repr(t) for t in case.expect_err), rc))
     if case.kind == 'escape' and rc == 0:
         reasons.append('exit 0: the buffer/image outside the file\'s folder was accepted')
     if tmp_left:
@@ -2190,6 +2410,9 @@ def check(case, rc, timed_out, out, err_b, before, after, d, main, args):
         if not any(n and n in body for n in names):
             reasons.append('error does not name %s' % (os.path.basename(main) if not case.names else
                                                          ' or '.join([os.path.basename(main)] + case.names)))
+        missing = [t for t in case.expect_err if t not in body]
+        if missing:
+            reasons.append('the message lacks %s' % ', '.join(repr(t) for t in missing))
         leaked = [t for t in FORBIDDEN if t in err]
         if leaked:
             reasons.append('leaks raw C++ text %s' % ', '.join(repr(t) for t in leaked))

@@ -76,11 +76,14 @@ bool parse_value(std::string_view t, double* v) {
   return b < e && ec == std::errc() && p == e && std::isfinite(*v) && std::abs(*v) <= kMaxValue;
 }
 
-// Messages quote at most this much of a token (a crafted file may hold a megabyte-long one).
-// (append(), not +: GCC 12's false -Wstringop-overflow on the latter.)
+// A token in a message: at most 80 bytes of it (a crafted file may hold a megabyte-long one),
+// control characters (NUL bytes in a damaged file) shown as '?'. (append(), not +: GCC 12's
+// false -Wstringop-overflow on the latter.)
 std::string quoted(std::string_view t) {
   std::string s(1, '"');
   s.append(t.substr(0, 80)).append(t.size() > 80 ? "...\"" : "\"");
+  for (char& c : s)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
   return s;
 }
 
@@ -150,7 +153,7 @@ class AsfParser {
   }
   double number(std::string_view t, const std::string& what) const {
     double v = 0;
-    if (!parse_value(t, &v)) fail(quoted(t) + " is not a finite number (" + what + ")");
+    if (!parse_value(t, &v)) fail(quoted(t) + " is not a finite number within single precision (" + what + ")");
     return v;
   }
   // Exactly `n` numbers after the keyword on this line.
