@@ -398,10 +398,13 @@ void bind_scene(py::module_& m) {
                std::to_string(s.meshes.size()) + " meshes, " + std::to_string(s.clips.size()) + " clips>";
       });
 
-  m.def("load", [](const std::string& path, bool bind_cages, bool allow_external_uris) {
+  m.def("load", [](const std::string& path, bool bind_cages, bool allow_external_uris, const std::string& asf,
+                   double amc_fps) {
     LoadOptions o;
     o.bind_cages = bind_cages;
     o.gltf.allow_external_uris = allow_external_uris;
+    o.asf = asf;
+    o.amc_fps = amc_fps;
     ScenePtr s;
     {
       py::gil_scoped_release release;
@@ -410,7 +413,9 @@ void bind_scene(py::module_& m) {
     flush_warnings();
     return s;
   }, py::arg("path"), py::kw_only(), py::arg("bind_cages") = true, py::arg("allow_external_uris") = false,
-        "Loads a scene by extension: .glb/.gltf (glTF 2.0), .bvh, .osim (OpenSim 4 model)");
+        py::arg("asf") = "", py::arg("amc_fps") = 120.0,
+        "Loads a scene by extension: .glb/.gltf (glTF 2.0), .bvh, .osim (OpenSim 4 model), .asf/.amc (Acclaim; an "
+        ".amc's skeleton is `asf`, else beside it by CMU's naming, its rate `amc_fps`)");
 
   m.def("skin", &skin, py::arg("positions"), py::arg("normals"), py::arg("joints"), py::arg("weights"),
         py::arg("palette"), py::kw_only(), py::arg("method") = "lbs", py::arg("threads") = 1,

@@ -180,6 +180,25 @@ def test_warnings_are_python_warnings():
     assert not [w for w in caught if issubclass(w.category, animkit.AnimkitWarning)]
 
 
+def test_acclaim_motion_with_its_skeleton(tmp_path):
+    """An .amc with its .asf beside it (CMU's naming) poses as `animkit pose` does, to the last
+    bit; asf= names a skeleton elsewhere and amc_fps= the rate (an AMC holds none)."""
+    amc = SHARED / "markers" / "cmu_01_01" / "01_01.amc"
+    s = animkit.load(str(amc))
+    assert s.format == "Acclaim ASF/AMC" and [c.name for c in s.clips] == ["01_01"]
+    t = 100 / 120
+    j = cli_json("pose", amc, "--time", repr(t), "--json")
+    cli_world = np.array([n["world"] for n in j["nodes"]], np.float64).reshape(-1, 4, 4).transpose(0, 2, 1)
+    assert np.array_equal(s.sample(None, [t])[0][s.joint_of_node].astype(np.float64), cli_world)
+    lone = tmp_path / "take_02.amc"
+    lone.symlink_to(amc)
+    with pytest.raises(animkit.InputError) as e:
+        animkit.load(str(lone))
+    assert "take.asf" in str(e.value) and "--asf" in str(e.value)
+    slow = animkit.load(str(lone), asf=str(amc.parent / "01.asf"), amc_fps=60)
+    assert abs(slow.clips[0].duration - 2750 / 60) < 1e-3
+
+
 def test_markers_load_and_round_trip(tmp_path):
     m = animkit.markers.load(str(SHARED / "markers" / "cmu_01_01" / "01_01.c3d"))
     assert len(m.names) == 42 and m.rate == 120 and m.first_frame == 40
