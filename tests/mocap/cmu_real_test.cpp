@@ -81,6 +81,7 @@ const Cmu& cmu() {
 struct CmuSolve {
   double mean_joint_m = 0, worst_frame_m = 0;  ///< joint distance to CMU's solution, aligned, judged frames
   double frames_rms_under_2cm = 0, frames_max_under_4cm = 0;
+  double median_rms_m = 0;  ///< of the judged frames' marker RMS
   double heading_deg = 0;
 };
 
@@ -92,7 +93,7 @@ struct CmuSolve {
 CmuSolve solve(const MarkerSet& set0, bool calibrate, int judge_from, const std::string& label,
                Eigen::Isometry3d* alignment = nullptr, double guess_sigma_m = 0.01, double known_sigma_m = 0,
                bool smooth = false, const Skeleton* skeleton = nullptr, bool bone_scales = false,
-               std::vector<double>* scales = nullptr) {
+               std::vector<double>* scales = nullptr, std::pair<int, int> range = {0, kCalibrationLast}) {
   const Cmu& c = cmu();
   Skeleton sk = skeleton ? *skeleton : c.scene.skeleton;
   const MarkerTrajectories& m = c.markers;
@@ -103,8 +104,8 @@ CmuSolve solve(const MarkerSet& set0, bool calibrate, int judge_from, const std:
     co.robust_scale = 0.02 / kMetresPerUnit;
     co.guess_sigma = guess_sigma_m / kMetresPerUnit;  // animkit solve's defaults (--placement-prior, --refine-prior)
     co.marker_sigma = 0.005 / kMetresPerUnit;
-    co.first_frame = 0;
-    co.last_frame = kCalibrationLast;
+    co.first_frame = range.first;
+    co.last_frame = range.second;
     co.refine_known = known_sigma_m > 0;
     co.known_sigma = known_sigma_m / kMetresPerUnit;
     co.bone_scales = bone_scales;
@@ -141,12 +142,16 @@ CmuSolve solve(const MarkerSet& set0, bool calibrate, int judge_from, const std:
     out.frames_rms_under_2cm += (r.frames[f].rms_error * kMetresPerUnit < 0.02) / double(judged);
     out.frames_max_under_4cm += (r.frames[f].max_error * kMetresPerUnit < 0.04) / double(judged);
   }
+  std::vector<double> rms;
+  for (int f = judge_from; f < nf; ++f) rms.push_back(r.frames[f].rms_error * kMetresPerUnit);
+  std::nth_element(rms.begin(), rms.begin() + rms.size() / 2, rms.end());
+  out.median_rms_m = rms[rms.size() / 2];
   out.heading_deg = Eigen::AngleAxisd(T.linear()).angle() * 180 / M_PI;
   std::printf(
       "CMU 01_01, %s: joint distance to CMU's solution %.1f mm mean, %.1f mm worst frame (frames %d-%d); marker RMS "
-      "< 2 cm on %.1f%% of them, max < 4 cm on %.1f%%; heading %.1f deg\n",
+      "< 2 cm on %.1f%% of them (median %.1f mm), max < 4 cm on %.1f%%; heading %.1f deg\n",
       label.c_str(), 1e3 * out.mean_joint_m, 1e3 * out.worst_frame_m, judge_from, nf - 1,
-      100 * out.frames_rms_under_2cm, 100 * out.frames_max_under_4cm, out.heading_deg);
+      100 * out.frames_rms_under_2cm, 1e3 * out.median_rms_m, 100 * out.frames_max_under_4cm, out.heading_deg);
   return out;
 }
 
@@ -154,15 +159,21 @@ MarkerSet load_set(const std::string& name) {
   return load_marker_set(test::source_path("data/markersets/" + name), cmu().scene.skeleton);
 }
 
-// Offsets calibrated freely (no placement template): the markers are fitted (RMS under 2 cm on
-// 99% of frames) but the skeleton settles elsewhere in the marker cloud than CMU's — the neck
-// chain and the clavicles carry no markers of their own, so nothing holds them: 88 mm mean
-// joint distance (measured 2026-12-15).
-TEST(CmuReal, UncalibratedSetFitsTheMarkers) {
-  const CmuSolve s = solve(load_set("cmu41_uncalibrated.json"), true, 0, "free offsets");
+// Names and joints only (data/markersets/cmu41_uncalibrated.json: no offsets, no template),
+// calibrated on the take's first half and judged on the second, which the calibration never
+// saw. The functional joint centres and the markers' clouds about their bones hold the
+// skeleton: 64.3 mm mean from CMU's solution (measured 2026-12-18; 81.7 mm without the
+// centres, 114.6 mm before either), median marker RMS 2.8 mm. Issue 16 asks for < 30 mm: not
+// met. Much of what is left is the model: CMU's solution keeps the hip links and clavicles
+// still and turns knees and elbows as hinges, where this skeleton has a ball joint each.
+TEST(CmuReal, NamesOnlySetCalibratedOnTheTake) {
+  const CmuSolve s =
+      solve(load_set("cmu41_uncalibrated.json"), true, 1376, "names only, calibrated on frames 0-1375", nullptr, 0.01,
+            0, false, nullptr, false, nullptr, {0, 1375});
   EXPECT_NEAR(s.heading_deg, 90.0, 1.0);  // the manifest's axis map
-  EXPECT_GT(s.frames_rms_under_2cm, 0.99);
-  EXPECT_GT(s.frames_max_under_4cm, 0.9);
+  EXPECT_LT(s.mean_joint_m, 0.066);
+  EXPECT_LT(s.median_rms_m, 0.020);
+  EXPECT_GT(s.frames_rms_under_2cm, 0.95);
   RecordProperty("mean_joint_distance_mm", std::to_string(1e3 * s.mean_joint_m));
 }
 

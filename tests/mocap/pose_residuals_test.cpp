@@ -89,3 +89,33 @@ TEST(MarkerCost, MatchesAutomaticDifferentiation) {
     ASSERT_TRUE(analytic.Evaluate(params.data(), ra, some.data()));
   }
 }
+
+// A cost seen through a matrix (a joint centre measured across a hinge only): W r and W J.
+TEST(MetricCost, IsTheInnerCostThroughTheMatrix) {
+  std::mt19937 rng(5);
+  RandomChain c = random_chain(rng, 4, true);
+  Eigen::Matrix3d W;
+  W << 1, 0.2, 0, 0.2, 0.5, 0.1, 0, 0.1, 0.05;
+  MarkerCost inner(c.f);
+  MetricCost metric(new MarkerCost(c.f), W);
+  ASSERT_EQ(metric.parameter_block_sizes(), inner.parameter_block_sizes());
+  const size_t nb = c.blocks.size();
+  std::vector<const double*> params;
+  for (auto& b : c.blocks) params.push_back(b.data());
+  std::vector<std::vector<double>> ji(nb), jm(nb);
+  std::vector<double*> pi, pm;
+  for (size_t b = 0; b < nb; ++b) {
+    ji[b].assign(3 * c.blocks[b].size(), 0.0), jm[b].assign(3 * c.blocks[b].size(), 0.0);
+    pi.push_back(ji[b].data()), pm.push_back(b == 1 ? nullptr : jm[b].data());  // a block Ceres does not ask for
+  }
+  double ri[3], rm[3];
+  ASSERT_TRUE(inner.Evaluate(params.data(), ri, pi.data()));
+  ASSERT_TRUE(metric.Evaluate(params.data(), rm, pm.data()));
+  EXPECT_LT((Eigen::Map<Eigen::Vector3d>(rm) - W * Eigen::Map<Eigen::Vector3d>(ri)).norm(), 1e-12);
+  for (size_t b = 0; b < nb; ++b) {
+    if (b == 1) continue;
+    const int size = static_cast<int>(c.blocks[b].size());
+    using M = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor>;
+    EXPECT_LT((Eigen::Map<M>(jm[b].data(), 3, size) - W * Eigen::Map<M>(ji[b].data(), 3, size)).norm(), 1e-12);
+  }
+}

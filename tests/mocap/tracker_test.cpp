@@ -175,6 +175,7 @@ TEST(Tracker, NoisyTakeWithGapsStaysOnTrack) {
 }
 
 #include "animkit/mocap/calibrate.h"
+#include "animkit/scene/scene.h"
 
 // Offsets unknown (calibrated from the first second), 5 mm noise, 10% of samples dropped and
 // one marker missing for 2 s: mean joint error < 15 mm, no frame above 40 mm (issue 5). The
@@ -224,6 +225,47 @@ TEST(Calibration, UnknownOffsetsFromATemplateNoiseAndGaps) {
       << offset_err * kMetresPerUnit * 1e3 << " mm; " << rep.ceres_summary;
   EXPECT_LT(worst * kMetresPerUnit, 40e-3);
   for (const FrameReport& fr : r.frames) ASSERT_TRUE(std::isfinite(fr.rms_error));
+}
+
+// Names and joints only (no offsets, no template): issue 16's synthetic takes, every shared CMU
+// clip on CMU's skeleton whole, with 5 mm noise, 10% of samples dropped and one marker missing
+// for 2 s, calibrated on the take's first half (the default 120 frames of it) and judged on the
+// second, which the calibration never saw. Functional joint centres and the markers' clouds
+// about their bones hold the skeleton. Measured 2026-12-18: 01_01 13.3 mm mean (20.4 worst
+// frame), 01_03 12.3 mm (17.5); without the centres 9.4 and 15.3 mm, without either prior 33
+// and 17 mm; before, 59–64 mm from the first second.
+TEST(Calibration, NamesOnlySetFromTheTakeAlone) {
+  for (const char* take : {"01_01", "01_03"}) {
+    const Scene scene =
+        bvh_to_scene(load_bvh(std::string(ANIMKIT_SHARED_DIR) + "/data/bvh/cmu/" + take + ".bvh"), take);
+    const Skeleton& sk = scene.skeleton;
+    const MarkerSet truth_set = make_bone_marker_set(sk, 0.12);
+    Eigen::MatrixXd truth;
+    const MarkerTrajectories m = synthesize_markers(sk, scene.clips[0], truth_set, 120, issue5_noise(7, 200), &truth);
+    MarkerSet names = truth_set;
+    for (MarkerSpec& s : names.markers) s.offset.reset();
+    const std::vector<int> columns = identity_columns(names);
+    const int nf = m.frame_count(), half = nf / 2;
+    CalibrationOptions co;  // as animkit solve --calibrate 0:HALF sets them
+    co.robust_scale = 0.02 / kMetresPerUnit;
+    co.marker_sigma = 0.005 / kMetresPerUnit;
+    co.first_frame = 0;
+    co.last_frame = half;
+    CalibrationReport rep;
+    const MarkerSet calibrated = calibrate_markers(sk, names, columns, m, co, &rep);
+    EXPECT_EQ(rep.frames_used, 120);
+    EXPECT_GE(rep.joint_centres.size(), 15u) << take;
+    TrackerOptions to;
+    to.robust_scale = 0.02 / kMetresPerUnit;
+    Tracker tracker(sk, calibrated, columns, to);
+    const TakeResult r = track_take(tracker, m);
+    const Eigen::MatrixXd solved = joint_positions_of(sk, r.clip, nf, 120);
+    const auto [mean, worst] = joint_errors(solved.bottomRows(nf - half - 1), truth.bottomRows(nf - half - 1),
+                                            observable_joints(sk, names));
+    EXPECT_LT(mean * kMetresPerUnit, 15e-3) << take;
+    EXPECT_LT(worst * kMetresPerUnit, 40e-3) << take;
+    RecordProperty(std::string(take) + "_mean_joint_error_mm", std::to_string(mean * kMetresPerUnit * 1e3));
+  }
 }
 
 // Per-bone length scales: a subject whose thighs, shins, upper arms and clavicles are 5–10%

@@ -17,8 +17,10 @@
 namespace animkit::mocap {
 
 struct CalibrationOptions {
-  int first_frame = 0, last_frame = -1;  ///< inclusive, 0-based; -1 = first second
-  int max_frames = 60;                   ///< frames of the range used (evenly spaced)
+  /// Inclusive, 0-based. last_frame < 0: the max_frames frames from first_frame on that look
+  /// least alike (diverse_frames: the take's range of motion); else the range evenly spaced.
+  int first_frame = 0, last_frame = -1;
+  int max_frames = 0;  ///< 0: 60, or 120 when some markers have neither offset nor guess
   int alternations = 6;                  ///< closed-form offsets ⇄ per-frame IK rounds before Ceres
   double robust_scale = 0.03;            ///< Cauchy loss scale, skeleton units
   bool refine_known = false;             ///< also refine offsets the marker set gives
@@ -44,6 +46,17 @@ struct CalibrationOptions {
   bool bone_scales = false;
   double scale_sigma = 0.1;
   double min_scale = 0.5, max_scale = 2.0;
+  /// For a set with markers that have neither offset nor guess (names and joints only): hold
+  /// the skeleton at the functional joint centres (mocap/joint_centres.h) found on the
+  /// calibration range (the whole take when last_frame < 0), each a pseudo-marker at its joint
+  /// trusted as far as, and in the directions, the motion measured it (centre_weight scales it).
+  bool joint_centres = true;
+  /// How far the centroid of a segment's markers without offset or guess may lie from its
+  /// bone's line (1 σ, skeleton units; 0: 1.5 × robust_scale; negative: no such prior). Markers
+  /// sit on the skin around the bone; this settles a segment the data cannot turn (a forearm
+  /// before an unmarked hand).
+  double cloud_sigma = 0;
+  double centre_weight = 0.3;
 };
 
 struct CalibrationReport {
@@ -51,6 +64,12 @@ struct CalibrationReport {
   double rms_before = 0, rms_after = 0;  ///< marker residual RMS over the calibration frames, skeleton units
   int ceres_iterations = 0;
   std::string ceres_summary;
+  struct Centre {
+    std::string joint;
+    double rms = 0, spread = 0;  ///< its sphere fit's residual (skeleton units) and directions' spread
+  };
+  std::vector<Centre> joint_centres;  ///< the functional joint centres the calibration held
+  int centre_residuals = 0;
 };
 
 struct Calibration {

@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
+#include <memory>
 #include <vector>
 
 #include "animkit/ik/model.h"
@@ -244,6 +245,34 @@ inline std::vector<double*> marker_blocks(const std::vector<int>& chain, PoseBlo
   return blocks;
 }
 
+// A cost seen through a constant 3 × 3 matrix: r' = W r, J' = W J. A functional joint centre
+// is a pseudo-observation measured in some directions only (a hinge's centre not along its axis).
+class MetricCost final : public ceres::CostFunction {
+ public:
+  MetricCost(ceres::CostFunction* inner, const Eigen::Matrix3d& W) : inner_(inner), W_(W) {
+    *mutable_parameter_block_sizes() = inner->parameter_block_sizes();
+    set_num_residuals(3);
+  }
+  bool Evaluate(double const* const* p, double* residual, double** jacobians) const override {
+    double r[3];
+    if (!inner_->Evaluate(p, r, jacobians)) return false;
+    Eigen::Map<Eigen::Vector3d>{residual} = W_ * Eigen::Map<const Eigen::Vector3d>(r);
+    if (!jacobians) return true;
+    const auto& sizes = parameter_block_sizes();
+    for (size_t b = 0; b < sizes.size(); ++b) {
+      if (!jacobians[b]) continue;
+      using J = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor>;
+      Eigen::Map<J> j(jacobians[b], 3, sizes[b]);
+      j = (W_ * j).eval();
+    }
+    return true;
+  }
+
+ private:
+  std::unique_ptr<ceres::CostFunction> inner_;
+  Eigen::Matrix3d W_;
+};
+
 // Adds marker `observed`'s residual at one frame to `problem`: the frame's root translation,
 // the quaternions of `chain` (from root_chains), the marker's offset block, then the length
 // scales of the chain's segments that have one in `scales` (see chain_links); weighted and robust
@@ -253,14 +282,16 @@ inline const MarkerResidual* add_marker_residual(ceres::Problem& problem, const 
                                                  const std::vector<int>& chain, const Eigen::Vector3d& observed,
                                                  PoseBlocks& pose, double* offset, double weight, double robust_scale,
                                                  std::vector<double*>* blocks_out = nullptr,
-                                                 const std::vector<double*>& scales = {}) {
+                                                 const std::vector<double*>& scales = {},
+                                                 const Eigen::Matrix3d* metric = nullptr) {
   MarkerResidual f;
   f.chain = chain_links(model, chain, scales);
   f.observed = observed;
   auto* cost = new MarkerCost(std::move(f));
   std::vector<double*> blocks = marker_blocks(chain, pose, offset, scales);
-  problem.AddResidualBlock(
-      cost, new ceres::ScaledLoss(new ceres::CauchyLoss(robust_scale), weight, ceres::TAKE_OWNERSHIP), blocks);
+  problem.AddResidualBlock(metric ? static_cast<ceres::CostFunction*>(new MetricCost(cost, *metric)) : cost,
+                           new ceres::ScaledLoss(new ceres::CauchyLoss(robust_scale), weight, ceres::TAKE_OWNERSHIP),
+                           blocks);
   if (blocks_out) *blocks_out = std::move(blocks);
   return &cost->functor();
 }
