@@ -87,6 +87,7 @@ py::dict solve(const py::object& markers, const py::object& skeleton, const py::
     } else {
       in.set = load_marker_set(py::str(markerset).cast<std::string>(), src.scene.skeleton);
     }
+    in.joints = mocap::skeleton_joint_freedoms(src);
     in.scene = std::move(src.scene);
     bvh = std::move(src.bvh);
   }

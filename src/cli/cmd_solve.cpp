@@ -1,4 +1,4 @@
-// animkit solve MARKERS.(c3d|trc) --skeleton SKEL.(bvh|glb|gltf|osim) [--markerset MAP.json]
+// animkit solve MARKERS.(c3d|trc) --skeleton SKEL.(bvh|glb|gltf|osim|asf|amc) [--markerset MAP.json]
 //   [--skeleton-units m|cm|mm|in|METRES_PER_UNIT] [--marker-up y|z] [--calibrate FIRST:LAST] [--calibration-trial
 //   TRIAL.(c3d|trc)]
 //   [--placement-prior METRES] [--refine-prior METRES] [--bone-scales [--scale-prior SIGMA]] [--threads N] [--smooth]
@@ -34,7 +34,9 @@ Runner add_solve(CLI::App& app) {
   app.add_option("MARKERS", o->markers, "Marker trajectories (.c3d or .trc)")->required();
   app.add_option(
          "--skeleton", o->skeleton,
-         "Skeleton to solve (.bvh, .glb, .gltf: its rest pose; .osim: an OpenSim 4 model, a ball joint per body)")
+         "Skeleton to solve (.bvh, .glb, .gltf: its rest pose; .osim: an OpenSim 4 model, a ball joint per body; "
+         ".asf/.amc: an Acclaim skeleton whose bones turn about their dof only, in the file's unit — CMU: "
+         "--skeleton-units 0.0564444 — an .amc's found by --asf or beside it)")
       ->required();
   app.add_option(
       "--markerset", o->markerset,
@@ -127,6 +129,7 @@ Runner add_solve(CLI::App& app) {
       if (!unknown.empty())
         warn(o->ik_tasks + ": task(s) for " + name_list(unknown) + ", which the marker set lacks, are ignored");
     }
+    in.joints = mocap::skeleton_joint_freedoms(skeleton);
     in.scene = std::move(skeleton.scene);
     in.skeleton_file = o->skeleton;
     in.markers = load_markers(o->markers);

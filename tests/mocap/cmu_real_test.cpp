@@ -11,10 +11,12 @@
 
 #include "../test_support.h"
 #include "animkit/core/file_io.h"
+#include "animkit/io/asf.h"
 #include "animkit/io/bvh.h"
 #include "animkit/io/c3d.h"
 #include "animkit/mocap/batch_smoother.h"
 #include "animkit/mocap/calibrate.h"
+#include "animkit/mocap/joint_freedom.h"
 #include "animkit/mocap/synthetic.h"
 #include "animkit/mocap/tracker.h"
 
@@ -78,6 +80,34 @@ const Cmu& cmu() {
   return c;
 }
 
+// The same take against CMU's own solution on its own skeleton: 01.asf driven by 01_01.amc
+// (AMC frame k+1 = C3D frame k, as the BVH). The cgspeed BVH conversion drops the lengths of
+// the thorax and the wrists (tests/io/asf_test.cpp): its shoulders sit 11.7 cm from the ASF's,
+// whose the markers follow.
+const Cmu& cmu_asf() {
+  static const Cmu c = [] {
+    Cmu x;
+    const std::string dir = test::shared_path("data/markers/cmu_01_01/");
+    x.scene = load_acclaim_scene(dir + "01_01.amc");
+    x.markers = cmu().markers;
+    x.solution = x.scene.clips[0];
+    for (Track& tr : x.solution.tracks) {
+      tr.times.erase(tr.times.begin());
+      tr.values.erase(tr.values.begin(), tr.values.begin() + tr.width);
+    }
+    const Skeleton& sk = x.scene.skeleton;
+    x.theirs = joint_positions_of(sk, x.solution, x.markers.frame_count(), 1.0 / x.scene.clips[0].sample_period);
+    for (int j = 0; j < sk.size(); ++j) {
+      const std::string& n = sk.names[j];
+      if (n.find("finger") == std::string::npos && n.find("thumb") == std::string::npos && n != "lhand" &&
+          n != "rhand" && !(n.size() > 4 && n.substr(n.size() - 4) == "_end"))
+        x.joints.push_back(j);
+    }
+    return x;
+  }();
+  return c;
+}
+
 struct CmuSolve {
   double mean_joint_m = 0, worst_frame_m = 0;  ///< joint distance to CMU's solution, aligned, judged frames
   double frames_rms_under_2cm = 0, frames_max_under_4cm = 0;
@@ -93,8 +123,8 @@ struct CmuSolve {
 CmuSolve solve(const MarkerSet& set0, bool calibrate, int judge_from, const std::string& label,
                Eigen::Isometry3d* alignment = nullptr, double guess_sigma_m = 0.01, double known_sigma_m = 0,
                bool smooth = false, const Skeleton* skeleton = nullptr, bool bone_scales = false,
-               std::vector<double>* scales = nullptr, std::pair<int, int> range = {0, kCalibrationLast}) {
-  const Cmu& c = cmu();
+               std::vector<double>* scales = nullptr, std::pair<int, int> range = {0, kCalibrationLast},
+               const Cmu& c = cmu(), const std::vector<JointFreedom>& joints = {}) {
   Skeleton sk = skeleton ? *skeleton : c.scene.skeleton;
   const MarkerTrajectories& m = c.markers;
   const std::vector<int> columns = bind_markers(set0, m, "01_01.c3d");
@@ -106,6 +136,7 @@ CmuSolve solve(const MarkerSet& set0, bool calibrate, int judge_from, const std:
     co.marker_sigma = 0.005 / kMetresPerUnit;
     co.first_frame = range.first;
     co.last_frame = range.second;
+    co.joints = joints;
     co.refine_known = known_sigma_m > 0;
     co.known_sigma = known_sigma_m / kMetresPerUnit;
     co.bone_scales = bone_scales;
@@ -116,6 +147,7 @@ CmuSolve solve(const MarkerSet& set0, bool calibrate, int judge_from, const std:
   }
   TrackerOptions to;
   to.robust_scale = 0.02 / kMetresPerUnit;
+  to.joints = joints;
   Tracker tracker(sk, set, columns, to);
   TakeResult r = track_take(tracker, m);
   if (smooth) {
@@ -175,6 +207,47 @@ TEST(CmuReal, NamesOnlySetCalibratedOnTheTake) {
   EXPECT_LT(s.median_rms_m, 0.020);
   EXPECT_GT(s.frames_rms_under_2cm, 0.95);
   RecordProperty("mean_joint_distance_mm", std::to_string(1e3 * s.mean_joint_m));
+}
+
+// The names-only set on CMU's own skeleton (01.asf, its bones' dof kept: hinge knees and
+// elbows, still hip links), against CMU's own solution (01_01.amc): calibrated on the first
+// half, judged on the second. Measured 2026-12-18: 42.6 mm mean (the same set on the BVH: 64.3
+// mm, whose upper body the cgspeed conversion shortened; with ball joints everywhere on the ASF
+// 45.6 mm). Issue 16 asks for < 30 mm: not met. What is left lies along the knees' and elbows'
+// axes: the calibrated joints sit at the lateral markers (LKNE, LANK, LELB), 4-6 cm from where
+// CMU's anatomical model puts them, which the motion of a hinge cannot tell.
+TEST(CmuReal, NamesOnlySetOnCmusOwnSkeleton) {
+  const Cmu& a = cmu_asf();
+  const MarkerSet set = load_marker_set(test::source_path("data/markersets/cmu41_asf_names.json"), a.scene.skeleton);
+  const std::vector<JointFreedom> joints =
+      asf_joint_freedoms(load_asf(test::shared_path("data/markers/cmu_01_01/01.asf")), a.scene.skeleton);
+  const CmuSolve s = solve(set, true, 1376, "ASF, names only, calibrated on frames 0-1375", nullptr, 0.01, 0, false,
+                           &a.scene.skeleton, false, nullptr, {0, 1375}, a, joints);
+  EXPECT_LT(s.mean_joint_m, 0.045);
+  EXPECT_LT(s.median_rms_m, 0.020);
+  EXPECT_GT(s.frames_max_under_4cm, 0.99);
+  RecordProperty("mean_joint_distance_mm", std::to_string(1e3 * s.mean_joint_m));
+}
+
+// The solve on the ASF's dof reproduces CMU's own solution when it has CMU's placement: the
+// offsets fitted to the AMC's motion on the first half (fit_offsets_to_motion, in the markers'
+// world by the heading alignment of the names-only solve) give 14.6 mm on the second
+// (measured 2026-12-18): the hinges and still joints hold what the AMC does.
+TEST(CmuReal, AsfDofFollowCmusSolutionWithItsOffsets) {
+  const Cmu& a = cmu_asf();
+  const MarkerSet names = load_marker_set(test::source_path("data/markersets/cmu41_asf_names.json"), a.scene.skeleton);
+  const std::vector<JointFreedom> joints =
+      asf_joint_freedoms(load_asf(test::shared_path("data/markers/cmu_01_01/01.asf")), a.scene.skeleton);
+  Eigen::Isometry3d markers_to_cmu;
+  solve(names, true, 1376, "ASF, names only (for the alignment)", &markers_to_cmu, 0.01, 0, false, &a.scene.skeleton,
+        false, nullptr, {0, 1375}, a, joints);
+  const std::vector<int> columns = bind_markers(names, a.markers, "01_01.c3d");
+  const MarkerSet fitted = fit_offsets_to_motion(a.scene.skeleton, names, columns, a.markers, a.solution, 120, 0, 1375,
+                                                 markers_to_cmu.inverse());
+  const CmuSolve s = solve(fitted, false, 1376, "ASF, offsets fitted to the AMC on frames 0-1375", nullptr, 0.01, 0,
+                           false, &a.scene.skeleton, false, nullptr, {0, 1375}, a, joints);
+  EXPECT_LT(s.mean_joint_m, 0.018);
+  EXPECT_LT(s.worst_frame_m, 0.045);
 }
 
 // With the anatomical placement template (data/markersets/cmu41_template.json) the skeleton

@@ -36,6 +36,7 @@ struct SkeletonSource {
   Scene scene;  ///< source = the path
   std::optional<BvhData> bvh;
   std::optional<OsimModel> osim;
+  std::optional<AsfData> asf;  ///< an Acclaim skeleton's bones (their dof say how each joint turns)
 };
 /// By extension: .bvh, .glb/.gltf (its rest pose), .osim (an OpenSim 4 model, a ball joint per
 /// body), .asf/.amc (the Acclaim skeleton; lengths in the file's unit, 0.0254 / `:units length`

@@ -12,6 +12,7 @@
 #include "animkit/clips/clip.h"
 #include "animkit/core/markers.h"
 #include "animkit/io/marker_set.h"
+#include "animkit/mocap/tracker.h"
 #include "animkit/skeleton/skeleton.h"
 
 namespace animkit::mocap {
@@ -57,6 +58,7 @@ struct CalibrationOptions {
   /// before an unmarked hand).
   double cloud_sigma = 0;
   double centre_weight = 0.3;
+  std::vector<JointFreedom> joints;  ///< what each joint may do, as TrackerOptions::joints
 };
 
 struct CalibrationReport {

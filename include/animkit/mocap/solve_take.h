@@ -12,6 +12,7 @@
 #include "animkit/io/bvh.h"
 #include "animkit/core/markers.h"
 #include "animkit/io/marker_set.h"
+#include "animkit/mocap/joint_freedom.h"
 #include "animkit/mocap/tracker.h"
 #include "animkit/scene/scene.h"
 
@@ -50,6 +51,8 @@ struct SolveTakeInput {
   /// A BVH skeleton's own layout (channels, offsets): its offsets follow fitted bone scales, so
   /// that a BVH written with it carries the scaled bones.
   BvhData* bvh_layout = nullptr;
+  /// What each joint may do (skeleton_joint_freedoms: an ASF's dof); empty: ball joints.
+  std::vector<JointFreedom> joints;
 };
 
 struct CalibrationSummary {

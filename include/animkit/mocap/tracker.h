@@ -17,6 +17,7 @@
 #include "animkit/ik/kinematics.h"
 #include "animkit/core/markers.h"
 #include "animkit/io/marker_set.h"
+#include "animkit/mocap/joint_freedom.h"
 #include "animkit/skeleton/skeleton.h"
 
 namespace animkit::mocap {
@@ -27,6 +28,10 @@ struct TrackerOptions {
   int robust_passes = 2;       ///< IRLS reweightings of the first frame (later frames reuse the last residuals)
   double robust_scale = 0.03;  ///< Cauchy scale in skeleton units: a residual this large weighs ½
   double smoothness = 0;       ///< null-space pull towards the previous frame (0 = none, ≤ 1)
+  /// What each joint may do (per skeleton joint; empty: the root free, every other a ball), as
+  /// the skeleton says: an ASF bone turns about the axes of its dof (CMU's knees as hinges, its
+  /// hip links not at all).
+  std::vector<JointFreedom> joints;
 };
 
 struct FrameReport {

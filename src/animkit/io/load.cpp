@@ -73,6 +73,16 @@ SkeletonSource load_skeleton_source(const std::string& path, const LoadOptions& 
     } else if (ext == ".osim") {
       out.osim = load_osim(path);
       out.scene = osim_to_scene(*out.osim, path);
+    } else if (ext == ".asf" || ext == ".amc") {
+      out.asf = load_asf(ext == ".asf" ? path : find_asf_for_amc(path, options.asf));
+      if (ext == ".asf") {
+        out.scene = asf_to_scene(*out.asf, nullptr);
+      } else {
+        const AmcData amc = load_amc(path, *out.asf);
+        AcclaimSceneOptions ao;
+        ao.fps = options.amc_fps;
+        out.scene = asf_to_scene(*out.asf, &amc, ao);
+      }
     } else {
       out.scene = load_scene_unguarded(path, options);
     }

@@ -103,12 +103,13 @@ bool solve_window(const WindowSetup& w, int begin, int end, int held_front, int 
   }
   for (int i = 0; i < nm; ++i)
     if (problem.HasParameterBlock(offsets[i].data())) problem.SetParameterBlockConstant(offsets[i].data());
+  detail::hold_joint_freedoms(problem, model, pose);
   // Only the rotations the markers see (those in a marker residual) are refined; the others
   // keep the per-frame answer. Every refined one stays on the unit sphere (the manifold).
   for (int j = 0; j < model.size(); ++j) {
     for (int k = 0; k < end - begin; ++k) {
       double* q = pose[k].quats[j].data();
-      if (!problem.HasParameterBlock(q)) continue;
+      if (!problem.HasParameterBlock(q) || model.joints[j].type == ik::JointType::Fixed) continue;
       problem.SetManifold(q, new ceres::EigenQuaternionManifold);
       const auto& t = tracked[k].quats[j];
       problem.AddResidualBlock(
@@ -177,8 +178,8 @@ void smooth_take(Tracker& tracker, const MarkerTrajectories& m, TakeResult& take
                  SmootherReport* report, const std::function<void(int)>& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   const ik::Model& model = tracker.model();
-  if (!detail::free_and_ball_only(model))
-    throw InputError("", "smooth_take", "the model has joints other than a free root and balls");
+  if (!detail::pose_blocks_hold(model))
+    throw InputError("", "smooth_take", "the model has a sliding joint");
   const int nf = m.frame_count();
   if (static_cast<int>(take.configurations.size()) != nf)
     throw InputError("", "smooth_take", "the take does not match the markers");

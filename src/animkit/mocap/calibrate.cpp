@@ -229,6 +229,7 @@ Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vec
   TrackerOptions to;
   to.first_frame_iterations = 40;
   to.iterations = 20;
+  to.joints = o.joints;
   std::vector<Eigen::VectorXd> q(frames.size());
   ik::Workspace ws;
   ik::Problem empty;
@@ -260,9 +261,7 @@ Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vec
   }
 
   // 2. Joint refinement with Ceres: poses of the calibration frames and free offsets together.
-  ik::SkeletonModelOptions mo;
-  mo.root_translates = true;
-  const ik::Model model = ik::model_from_skeleton(sk, {}, mo);
+  const ik::Model model = detail::tracker_model(sk, o.joints);
   // Parameter storage: per frame, root translation and one quaternion per joint.
   const int nj = model.size();
   std::vector<detail::PoseBlocks> pose(frames.size());
@@ -338,7 +337,7 @@ Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vec
   if (residuals == 0) throw InputError("", "--calibrate", "no visible markers in the calibration frames");
   for (size_t k = 0; k < frames.size(); ++k)
     for (int j = 0; j < nj; ++j)
-      if (problem.HasParameterBlock(pose[k].quats[j].data())) {
+      if (problem.HasParameterBlock(pose[k].quats[j].data()) && model.joints[j].type != ik::JointType::Fixed) {
         problem.AddResidualBlock(
             new ceres::AutoDiffCostFunction<RotationPrior, 3, 4>(new RotationPrior{o.rotation_prior}), nullptr,
             pose[k].quats[j].data());
@@ -347,6 +346,7 @@ Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vec
   for (int i = 0; i < nm; ++i)
     if (!free_offset[i] && problem.HasParameterBlock(offsets[i].data()))
       problem.SetParameterBlockConstant(offsets[i].data());
+  detail::hold_joint_freedoms(problem, model, pose);
   for (int i = 0; i < nm; ++i)
     if (prior_of(i) && problem.HasParameterBlock(offsets[i].data()))
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<OffsetPrior, 3, 3>(

@@ -12,6 +12,8 @@
 #include <vector>
 
 #include "animkit/ik/model.h"
+#include "animkit/ik/skeleton_ik.h"
+#include "animkit/mocap/joint_freedom.h"
 
 namespace animkit::mocap::detail {
 
@@ -168,8 +170,10 @@ struct RotationPrior {
   }
 };
 
-// One frame's pose as Ceres parameter blocks, for a model of one Free root and Ball joints (the
-// tracker's model of a skeleton).
+// One frame's pose as Ceres parameter blocks, for a model of one Free root and Ball, Hinge and
+// Fixed joints (the tracker's model of a skeleton): a unit quaternion per joint. A fixed joint's
+// stays the identity (hold_joint_freedoms keeps it constant), a hinge's is held about its axis
+// by a stiff prior and projected onto it on the way back.
 struct PoseBlocks {
   std::array<double, 3> root_t{};
   std::vector<std::array<double, 4>> quats;  // x, y, z, w per joint
@@ -181,16 +185,28 @@ struct PoseBlocks {
       const bool free = jt.type == ik::JointType::Free;
       if (free)
         for (int c = 0; c < 3; ++c) root_t[c] = q[jt.iq + c];
-      for (int c = 0; c < 4; ++c) quats[j][c] = q[jt.iq + (free ? 3 : 0) + c];
+      if (jt.type == ik::JointType::Fixed) {
+        quats[j] = {0, 0, 0, 1};
+      } else if (jt.type == ik::JointType::Hinge) {
+        const Eigen::Quaterniond h(Eigen::AngleAxisd(q[jt.iq], jt.axis));
+        quats[j] = {h.x(), h.y(), h.z(), h.w()};
+      } else {
+        for (int c = 0; c < 4; ++c) quats[j][c] = q[jt.iq + (free ? 3 : 0) + c];
+      }
     }
   }
   void to_q(const ik::Model& model, Eigen::VectorXd& q) const {
     for (int j = 0; j < model.size(); ++j) {
       const ik::Joint& jt = model.joints[j];
+      if (jt.type == ik::JointType::Fixed) continue;
+      const Eigen::Vector4d v = Eigen::Vector4d(quats[j][0], quats[j][1], quats[j][2], quats[j][3]).normalized();
+      if (jt.type == ik::JointType::Hinge) {  // the turn about the axis (the twist of the swing–twist split)
+        q[jt.iq] = 2 * std::atan2(v.head<3>().dot(jt.axis), v[3]);
+        continue;
+      }
       const bool free = jt.type == ik::JointType::Free;
       if (free)
         for (int c = 0; c < 3; ++c) q[jt.iq + c] = root_t[c];
-      const Eigen::Vector4d v = Eigen::Vector4d(quats[j][0], quats[j][1], quats[j][2], quats[j][3]).normalized();
       for (int c = 0; c < 4; ++c) q[jt.iq + (free ? 3 : 0) + c] = v[c];
     }
   }
@@ -296,11 +312,64 @@ inline const MarkerResidual* add_marker_residual(ceres::Problem& problem, const 
   return &cost->functor();
 }
 
-// Whether the model is what PoseBlocks holds: Free roots and Ball joints only.
-inline bool free_and_ball_only(const ik::Model& model) {
+// Whether the model is what PoseBlocks holds: a Free root, Ball, Hinge and Fixed joints.
+inline bool pose_blocks_hold(const ik::Model& model) {
   for (const ik::Joint& j : model.joints)
-    if (j.type != ik::JointType::Free && j.type != ik::JointType::Ball) return false;
+    if (j.type == ik::JointType::Slide) return false;
   return true;
+}
+
+// The skeleton's joints as the tracker solves them: the root free, every other joint a ball,
+// or what `joints` says (per skeleton joint; empty: all balls).
+inline ik::Model tracker_model(const Skeleton& skeleton, const std::vector<JointFreedom>& joints) {
+  ik::SkeletonModelOptions mo;
+  mo.root_translates = true;
+  ik::Model model = ik::model_from_skeleton(skeleton, {}, mo);
+  bool changed = false;
+  for (int j = 0; j < model.size() && j < static_cast<int>(joints.size()); ++j) {
+    ik::Joint& jt = model.joints[j];
+    if (jt.type != ik::JointType::Ball || joints[j].kind == JointFreedom::Kind::Ball) continue;
+    changed = true;
+    if (joints[j].kind == JointFreedom::Kind::Fixed) {
+      jt.type = ik::JointType::Fixed;
+    } else {
+      jt.type = ik::JointType::Hinge;
+      jt.axis = joints[j].axis.normalized();
+    }
+  }
+  if (changed) model.finalize();
+  return model;
+}
+
+// A hinge's quaternion held about its axis: √λ × its vector part across the axis.
+struct HingePrior {
+  Eigen::Vector3d axis;
+  double weight;
+  template <class T>
+  bool operator()(const T* q, T* r) const {
+    const T along = q[0] * T(axis[0]) + q[1] * T(axis[1]) + q[2] * T(axis[2]);
+    for (int c = 0; c < 3; ++c) r[c] = T(weight) * (q[c] - along * T(axis[c]));
+    return true;
+  }
+};
+
+// What the model says of each joint's quaternion blocks in `pose`: a fixed joint's stays the
+// identity, a hinge's turns about its axis (a stiff prior: a degree off it costs as a marker
+// some centimetres off). Returns whether joint j's quaternion is free to move.
+inline void hold_joint_freedoms(ceres::Problem& problem, const ik::Model& model, std::vector<PoseBlocks>& pose,
+                                double hinge_weight = 100) {
+  for (int j = 0; j < model.size(); ++j) {
+    const ik::Joint& jt = model.joints[j];
+    for (PoseBlocks& p : pose) {
+      double* q = p.quats[j].data();
+      if (!problem.HasParameterBlock(q)) continue;
+      if (jt.type == ik::JointType::Fixed)
+        problem.SetParameterBlockConstant(q);
+      else if (jt.type == ik::JointType::Hinge)
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<HingePrior, 3, 4>(new HingePrior{jt.axis, hinge_weight}), nullptr, q);
+    }
+  }
 }
 
 }  // namespace animkit::mocap::detail

@@ -47,6 +47,7 @@ void calibrate_set(SolveTakeInput& in, const SolveTakeOptions& o, const MarkerTr
   co.known_sigma = o.refine_sigma / mpu;
   co.marker_sigma = 0.005 / mpu;  // a good optical system's noise
   co.bone_scales = o.bone_scales;
+  co.joints = in.joints;
   co.scale_sigma = o.scale_sigma;
   if (o.calibrate_frames) {
     const auto [a, b] = *o.calibrate_frames;
@@ -166,6 +167,7 @@ SolveTakeResult solve_take(SolveTakeInput in, const SolveTakeOptions& o, const S
   // reweighting's help.
   to.robust_scale = o.robust_scale > 0 ? o.robust_scale / mpu : 1e3 / mpu;
   if (o.robust_scale == 0) to.iterations = 10;
+  to.joints = in.joints;
   Tracker tracker(in.scene.skeleton, in.set, columns, to);
   const int nf = markers.frame_count();
   TakeOptions take_options;

@@ -13,15 +13,14 @@
 #include "animkit/core/error.h"
 #include "animkit/ik/skeleton_ik.h"
 #include "animkit/ik/solve.h"
+#include "animkit/mocap/pose_residuals.h"
 
 namespace animkit::mocap {
 
 TrackerModel::TrackerModel(const Skeleton& skeleton_in, const MarkerSet& set_in, std::vector<int> columns_in,
                            const TrackerOptions& options_in)
     : skeleton(skeleton_in), set(set_in), columns(std::move(columns_in)), options(options_in) {
-  ik::SkeletonModelOptions mo;
-  mo.root_translates = true;
-  model = ik::model_from_skeleton(skeleton, {}, mo);
+  model = detail::tracker_model(skeleton, options.joints);
   for (size_t i = 0; i < set.markers.size(); ++i) {
     const MarkerSpec& s = set.markers[i];
     if (!s.offset) throw InputError("", "marker " + s.name, "has no offset: calibrate the marker set first");
