@@ -148,4 +148,18 @@ std::string unknown_name_message(const std::string& what, const std::string& que
   return msg + ")";
 }
 
+std::string quoted_token(std::string_view t, size_t max) {
+  const size_t n = std::min(t.size(), max);
+  std::string s;
+  s.reserve(n + 5);
+  s.push_back('"');
+  for (size_t i = 0; i < n; ++i) {
+    const unsigned char c = static_cast<unsigned char>(t[i]);
+    s.push_back(c < 0x20 || c == 0x7f ? '?' : static_cast<char>(c));
+  }
+  if (t.size() > max) s += "...";
+  s.push_back('"');
+  return s;
+}
+
 }  // namespace animkit

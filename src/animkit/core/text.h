@@ -19,6 +19,10 @@ std::string utf8_from_legacy(std::string_view s, bool* transcoded = nullptr);
 /// any "[lib.tag] " prefix) removed, newlines folded, and cut to `max` bytes with "...".
 std::string user_message(std::string_view library_text, size_t max = 300);
 
+/// A file's token for a message: in double quotes, cut to `max` bytes with "..." (a crafted
+/// file may hold a megabyte-long one), control characters (a damaged file's NUL bytes) as '?'.
+std::string quoted_token(std::string_view token, size_t max = 80);
+
 /// "a, b, c" for at most `max` names, then ", and N more".
 std::string name_list(const std::vector<std::string>& names, size_t max = 10);
 

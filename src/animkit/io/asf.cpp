@@ -76,17 +76,6 @@ bool parse_value(std::string_view t, double* v) {
   return b < e && ec == std::errc() && p == e && std::isfinite(*v) && std::abs(*v) <= kMaxValue;
 }
 
-// A token in a message: at most 80 bytes of it (a crafted file may hold a megabyte-long one),
-// control characters (NUL bytes in a damaged file) shown as '?'. (append(), not +: GCC 12's
-// false -Wstringop-overflow on the latter.)
-std::string quoted(std::string_view t) {
-  std::string s(1, '"');
-  s.append(t.substr(0, 80)).append(t.size() > 80 ? "...\"" : "\"");
-  for (char& c : s)
-    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
-  return s;
-}
-
 bool dof_from(std::string_view t, AsfDof* d) {
   static constexpr std::pair<const char*, AsfDof> table[] = {{"rx", AsfDof::Rx}, {"ry", AsfDof::Ry}, {"rz", AsfDof::Rz},
                                                              {"tx", AsfDof::Tx}, {"ty", AsfDof::Ty}, {"tz", AsfDof::Tz},
@@ -153,7 +142,7 @@ class AsfParser {
   }
   double number(std::string_view t, const std::string& what) const {
     double v = 0;
-    if (!parse_value(t, &v)) fail(quoted(t) + " is not a finite number within single precision (" + what + ")");
+    if (!parse_value(t, &v)) fail(quoted_token(t) + " is not a finite number within single precision (" + what + ")");
     return v;
   }
   // Exactly `n` numbers after the keyword on this line.
@@ -205,14 +194,14 @@ class AsfParser {
 void AsfParser::keyword() {
   const std::string key = lower(tok_[0]);
   const int line = lines_.number();
-  if (in_bone_) fail_at(bone_.line, "the bone begun here has no \"end\" (" + quoted(tok_[0]) + " follows)");
+  if (in_bone_) fail_at(bone_.line, "the bone begun here has no \"end\" (" + quoted_token(tok_[0]) + " follows)");
   if (section_ == Section::Hierarchy && hierarchy_begun_ && !hierarchy_ended_)
-    fail(":hierarchy has no \"end\" before " + quoted(tok_[0]));
+    fail(":hierarchy has no \"end\" before " + quoted_token(tok_[0]));
   static const char* const known[] = {":version", ":name",     ":units",    ":documentation",
                                       ":root",    ":bonedata", ":hierarchy"};
   if (std::find(std::begin(known), std::end(known), key) == std::end(known)) {
     if (unknown_sections_++ == 0)  // once: a crafted file may hold a hundred thousand
-      warn(asf_.file + ": line " + std::to_string(line) + ": unknown section " + quoted(tok_[0]) + " skipped");
+      warn(asf_.file + ": line " + std::to_string(line) + ": unknown section " + quoted_token(tok_[0]) + " skipped");
     section_ = Section::Skip;
     return;
   }
@@ -229,7 +218,7 @@ void AsfParser::keyword() {
     section_ = Section::Skip;
     return;
   }
-  if (tok_.size() > 1) fail(quoted(tok_[1]) + " after " + key + " (its entries go on the lines below)");
+  if (tok_.size() > 1) fail(quoted_token(tok_[1]) + " after " + key + " (its entries go on the lines below)");
   section_ = key == ":units"      ? Section::Units
              : key == ":root"     ? Section::Root
              : key == ":bonedata" ? Section::Bonedata
@@ -245,14 +234,14 @@ void AsfParser::units_line() {
     else if (v == "rad" || v == "radian" || v == "radians")
       asf_.degrees = false;
     else
-      fail("angle takes deg or rad" + (tok_.size() > 1 ? ", not " + quoted(tok_[1]) : std::string()));
+      fail("angle takes deg or rad" + (tok_.size() > 1 ? ", not " + quoted_token(tok_[1]) : std::string()));
   } else if (key == "length") {
     numbers(&asf_.length, 1, "length");
     if (!(asf_.length > 0)) fail("the length unit must be positive (a file unit is 1/length inch)");
   } else if (key == "mass") {
     numbers(&asf_.mass, 1, "mass");
   } else {
-    fail("unknown unit " + quoted(tok_[0]) + " in :units (ASF has mass, length and angle)");
+    fail("unknown unit " + quoted_token(tok_[0]) + " in :units (ASF has mass, length and angle)");
   }
 }
 
@@ -264,9 +253,9 @@ void AsfParser::root_line() {
     for (size_t k = 1; k < tok_.size(); ++k) {
       AsfDof d;
       if (!dof_from(tok_[k], &d) || d == AsfDof::L)
-        fail("unknown root channel " + quoted(tok_[k]) + " (order lists TX TY TZ RX RY RZ)");
+        fail("unknown root channel " + quoted_token(tok_[k]) + " (order lists TX TY TZ RX RY RZ)");
       if (std::find(r.order.begin(), r.order.end(), d) != r.order.end())
-        fail("root channel " + quoted(tok_[k]) + " listed twice in order");
+        fail("root channel " + quoted_token(tok_[k]) + " listed twice in order");
       r.order.push_back(d);
     }
   } else if (key == "axis") {
@@ -277,15 +266,15 @@ void AsfParser::root_line() {
   } else if (key == "orientation") {
     numbers(r.orientation.data(), 3, "root orientation");
   } else {
-    fail("unknown keyword " + quoted(tok_[0]) + " in :root (it has order, axis, position and orientation)");
+    fail("unknown keyword " + quoted_token(tok_[0]) + " in :root (it has order, axis, position and orientation)");
   }
 }
 
 void AsfParser::bonedata_line() {
   const std::string key = lower(tok_[0]);
   if (!in_bone_) {
-    if (key != "begin") fail("expected \"begin\" of a bone in :bonedata, found " + quoted(tok_[0]));
-    if (tok_.size() > 1) fail(quoted(tok_[1]) + " after begin");
+    if (key != "begin") fail("expected \"begin\" of a bone in :bonedata, found " + quoted_token(tok_[0]));
+    if (tok_.size() > 1) fail(quoted_token(tok_[1]) + " after begin");
     in_bone_ = true;
     bone_ = AsfBone();
     bone_.line = lines_.number();
@@ -294,7 +283,7 @@ void AsfParser::bonedata_line() {
   }
   if (key == "begin") fail_at(bone_.line, "the bone begun here has no \"end\" (another \"begin\" follows)");
   if (key == "end") {
-    if (tok_.size() > 1) fail(quoted(tok_[1]) + " after end");
+    if (tok_.size() > 1) fail(quoted_token(tok_[1]) + " after end");
     return end_bone();
   }
   if (std::find(bone_fields_.begin(), bone_fields_.end(), key) != bone_fields_.end())
@@ -329,11 +318,11 @@ void AsfParser::bone_keyword(const std::string& key) {
     if (tok_.size() != 4 && tok_.size() != 5) fail("axis takes three angles and a rotation order such as XYZ");
     for (int k = 0; k < 3; ++k) bone_.axis[k] = number(tok_[k + 1], "axis of " + of);
     if (tok_.size() == 5 && !axis_order_from(tok_[4], &bone_.axis_order))
-      fail(quoted(tok_[4]) + " is not a rotation order such as XYZ (axis of " + of + ")");
+      fail(quoted_token(tok_[4]) + " is not a rotation order such as XYZ (axis of " + of + ")");
   } else if (key == "dof") {
     for (size_t k = 1; k < tok_.size(); ++k) {
       AsfDof d;
-      if (!dof_from(tok_[k], &d)) fail("unknown dof " + quoted(tok_[k]) + " (" + of + "; rx ry rz tx ty tz l)");
+      if (!dof_from(tok_[k], &d)) fail("unknown dof " + quoted_token(tok_[k]) + " (" + of + "; rx ry rz tx ty tz l)");
       if (std::find(bone_.dof.begin(), bone_.dof.end(), d) != bone_.dof.end())
         fail("dof " + std::string(to_string(d)) + " listed twice (" + of + ")");
       bone_.dof.push_back(d);
@@ -346,7 +335,7 @@ void AsfParser::bone_keyword(const std::string& key) {
     double v;
     numbers(&v, 1, key + " of " + of);  // physical properties animkit does not use
   } else {
-    fail("unknown keyword " + quoted(tok_[0]) + " in " + of +
+    fail("unknown keyword " + quoted_token(tok_[0]) + " in " + of +
          " (a bone has id, name, direction, length, axis, dof, limits, bodymass, cofmass)");
   }
 }
@@ -379,11 +368,11 @@ void AsfParser::read_limits() {
       double v;
       if (!tok_.empty() && !limit(tok_[0], &v))
         fail(of + ": " + std::to_string(want / 2) + " (min max) pairs, one per dof (" + dof_list(bone_.dof) +
-             "), but only " + std::to_string(values.size() / 2) + " before " + quoted(tok_[0]));
+             "), but only " + std::to_string(values.size() / 2) + " before " + quoted_token(tok_[0]));
       continue;
     }
     double v;
-    if (!limit(tok_[k], &v)) fail(quoted(tok_[k]) + " is not a number, -inf or inf (" + of + ")");
+    if (!limit(tok_[k], &v)) fail(quoted_token(tok_[k]) + " is not a number, -inf or inf (" + of + ")");
     values.push_back(v);
     ++k;
   }
@@ -413,9 +402,9 @@ void AsfParser::end_bone() {
 void AsfParser::hierarchy_line() {
   const int line = lines_.number();
   const std::string key = lower(tok_[0]);
-  if (hierarchy_ended_) fail(quoted(tok_[0]) + " after the end of :hierarchy");
+  if (hierarchy_ended_) fail(quoted_token(tok_[0]) + " after the end of :hierarchy");
   if (!hierarchy_begun_) {
-    if (key != "begin" || tok_.size() > 1) fail("expected \"begin\" after :hierarchy, found " + quoted(tok_[0]));
+    if (key != "begin" || tok_.size() > 1) fail("expected \"begin\" after :hierarchy, found " + quoted_token(tok_[0]));
     hierarchy_begun_ = true;
     return;
   }
@@ -428,14 +417,14 @@ void AsfParser::hierarchy_line() {
   if (key != "root" && (parent = lookup(tok_[0])) < 0) unknown_bone(tok_[0], "in :hierarchy (not in :bonedata)");
   for (size_t k = 1; k < tok_.size(); ++k) {
     if (lower(tok_[k].substr(0, 5)) == "root" && tok_[k].size() == 4)
-      fail("the root cannot be a child (of " + quoted(tok_[0]) + ")");
+      fail("the root cannot be a child (of " + quoted_token(tok_[0]) + ")");
     const int child = lookup(tok_[k]);
     if (child < 0) unknown_bone(tok_[k], "in :hierarchy (not in :bonedata)");
     AsfBone& c = asf_.bones[child];
     if (child == parent) fail("bone \"" + c.name + "\" is its own parent");
     if (parent_line_[child])
       fail("bone \"" + c.name + "\" has two parents: \"" + (c.parent < 0 ? "root" : asf_.bones[c.parent].name) +
-           "\" (line " + std::to_string(parent_line_[child]) + ") and " + quoted(tok_[0]));
+           "\" (line " + std::to_string(parent_line_[child]) + ") and " + quoted_token(tok_[0]));
     parent_line_[child] = line;
     c.parent = parent;
     (parent < 0 ? asf_.root_children : asf_.bones[parent].children).push_back(child);
@@ -497,8 +486,8 @@ AsfData AsfParser::run() {
       continue;
     }
     switch (section_) {
-      case Section::Start: fail("not an ASF file (expected a keyword such as :version, found " + quoted(tok_[0]) + ")");
-      case Section::Header: fail(quoted(tok_[0]) + " outside a section");
+      case Section::Start: fail("not an ASF file (expected a keyword such as :version, found " + quoted_token(tok_[0]) + ")");
+      case Section::Header: fail(quoted_token(tok_[0]) + " outside a section");
       case Section::Skip: break;
       case Section::Units: units_line(); break;
       case Section::Root: root_line(); break;
@@ -594,7 +583,7 @@ AmcData parse_amc(const char* text, size_t size, const AsfData& asf, const std::
     if (tok.empty()) continue;
     const std::string_view t0 = tok[0];
     if (t0.front() == ':') {
-      if (frame >= 0) fail(quoted(t0) + " after the first frame (keywords go before the frames)");
+      if (frame >= 0) fail(quoted_token(t0) + " after the first frame (keywords go before the frames)");
       std::string key(t0);
       for (char& c : key) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
       if (key == ":FULLY-SPECIFIED")
@@ -605,14 +594,14 @@ AmcData parse_amc(const char* text, size_t size, const AsfData& asf, const std::
         amc.degrees = false;
       else if (!warned_keyword) {
         warned_keyword = true;
-        warn(name + ": line " + std::to_string(lines.number()) + ": unknown keyword " + quoted(t0) + " ignored");
+        warn(name + ": line " + std::to_string(lines.number()) + ": unknown keyword " + quoted_token(t0) + " ignored");
       }
       continue;
     }
     if (tok.size() == 1 && std::all_of(t0.begin(), t0.end(), [](char c) { return c >= '0' && c <= '9'; })) {
       int n = 0;
       auto [p, ec] = std::from_chars(t0.data(), t0.data() + t0.size(), n);
-      if (ec != std::errc() || p != t0.data() + t0.size()) fail("frame number " + quoted(t0) + " is too large");
+      if (ec != std::errc() || p != t0.data() + t0.size()) fail("frame number " + quoted_token(t0) + " is too large");
       check_frame();
       if (frame < 0)
         amc.first_frame = n;
@@ -632,7 +621,7 @@ AmcData parse_amc(const char* text, size_t size, const AsfData& asf, const std::
       continue;
     }
     if (frame < 0)
-      fail(quoted(t0) + " before the first frame number (each frame starts with a line holding its number)");
+      fail(quoted_token(t0) + " before the first frame number (each frame starts with a line holding its number)");
     auto it = index.find(t0.size() == 4 && lower(t0) == "root" ? std::string_view("root") : t0);
     if (it == index.end() && !is_valid_utf8(t0)) it = index.find(utf8_from_legacy(t0));  // as the ASF's names were
     if (it == index.end()) {
@@ -652,7 +641,7 @@ AmcData parse_amc(const char* text, size_t size, const AsfData& asf, const std::
     const int first = b == nb ? 0 : amc.bone_column[b];
     for (size_t k = 0; k < dof.size(); ++k)
       if (!parse_value(tok[k + 1], &row[first + k]))
-        fail(quoted(tok[k + 1]) + " is not a finite number within single precision (bone \"" + name_of(b) +
+        fail(quoted_token(tok[k + 1]) + " is not a finite number within single precision (bone \"" + name_of(b) +
              "\", frame " + std::to_string(number) + ")");
   }
   if (frame < 0) throw InputError(name, "", "holds no frames (each frame starts with a line holding its number)");

@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "animkit/core/error.h"
+#include "animkit/core/text.h"
 #include "animkit/core/file_io.h"
 
 namespace animkit {
@@ -70,15 +71,6 @@ std::string_view next_token(std::string_view line, size_t& at) {
   return line.substr(b, at - b);
 }
 
-// "text" in quotes, cut to 40 characters (a fuzzed token can be the whole file).
-std::string quoted(std::string_view t) {
-  std::string s(1, '"');
-  s.append(t.substr(0, 40));
-  if (t.size() > 40) s.append("...");
-  s.push_back('"');
-  return s;
-}
-
 }  // namespace
 
 ObjMesh parse_obj(const char* data, size_t size, const std::string& name) {
@@ -127,9 +119,9 @@ ObjMesh parse_obj(const char* data, size_t size, const std::string& name) {
         double v;
         const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
         if (r.ec != std::errc() || r.ptr != t.data() + t.size() || !std::isfinite(v))
-          fail(quoted(t) + " is not a finite number");
+          fail(quoted_token(t, 40) + " is not a finite number");
         if (std::abs(v) > 3.4028234663852886e38)
-          fail(quoted(t) + " is beyond single precision (animkit's limit for coordinates)");
+          fail(quoted_token(t, 40) + " is beyond single precision (animkit's limit for coordinates)");
         xyz.push_back(v);
       }
       // An optional w (and vertex colours some tools append) are ignored.
@@ -141,7 +133,7 @@ ObjMesh parse_obj(const char* data, size_t size, const std::string& name) {
         int64_t i = 0;
         const auto r = std::from_chars(ref.data(), ref.data() + ref.size(), i);
         if (ref.empty() || r.ec != std::errc() || r.ptr != ref.data() + ref.size() || i == 0)
-          fail(quoted(t) + " is not a vertex reference (1-based, or negative to count back)");
+          fail(quoted_token(t, 40) + " is not a vertex reference (1-based, or negative to count back)");
         const int64_t idx = i > 0 ? i - 1 : nv + i;
         if (idx < 0 || idx >= nv)
           fail("vertex " + std::to_string(i) + " does not exist (" + std::to_string(nv) + " vertices so far)");
@@ -159,7 +151,7 @@ ObjMesh parse_obj(const char* data, size_t size, const std::string& name) {
       continue;
     } else if (!warned) {
       warned = true;
-      warn(name + ": line " + std::to_string(line_no) + ": skipped the unsupported OBJ statement " + quoted(key) +
+      warn(name + ": line " + std::to_string(line_no) + ": skipped the unsupported OBJ statement " + quoted_token(key, 40) +
            " (and any others)");
     }
   }
