@@ -139,7 +139,7 @@ Runner add_solve(CLI::App& app) {
       in.calibration_file = o->calibration_trial;
     }
     if (skeleton.bvh) in.bvh_layout = &*skeleton.bvh;
-    const mocap::SolveTakeResult result = mocap::solve_take(std::move(in), so, progress_bar("frames"));
+    const mocap::SolveTakeResult result = mocap::solve_take(std::move(in), so, progress_bar(""));
 
     if (!o->out.empty()) {
       if (file_extension(o->out) == ".bvh") {
@@ -157,9 +157,7 @@ Runner add_solve(CLI::App& app) {
     if (o->json) {
       print_text(mocap::solve_report_json(result.report, false));
     } else {
-      std::printf("solved %d frames at %.0f frames/s: marker RMS %.1f mm mean, max %.1f mm%s\n", result.report.frames,
-                  result.report.frames_per_second, 1000 * result.report.mean_rms_error_m,
-                  1000 * result.report.max_error_m, o->out.empty() ? "" : (", wrote " + o->out).c_str());
+      std::printf("%s%s\n", mocap::solve_summary(result.report).c_str(), o->out.empty() ? "" : ("; wrote " + o->out).c_str());
     }
     return 0;
   };

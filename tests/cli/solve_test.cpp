@@ -5,6 +5,7 @@
 #include "../test_support.h"
 #include "animkit/io/bvh.h"
 #include "animkit/io/load.h"
+#include "animkit/io/marker_set.h"
 #include "animkit/io/trc.h"
 #include "animkit/mocap/calibrate.h"
 #include "animkit/mocap/synthetic.h"
@@ -51,6 +52,37 @@ TEST(SolveCli, SolvesASyntheticTakeAndReports) {
   EXPECT_GT(j["solve_frames_per_second"].get<double>(), 0);
   EXPECT_EQ(load_bvh(out).frame_count(), j["frames"].get<int>());
   EXPECT_EQ(load_trc(filled).frame_count(), j["frames"].get<int>());
+}
+
+// The summary line and the report give the whole take's time (calibration and smoothing
+// included) and its worst frames; a names-only set is calibrated from the take with the joint
+// centres named.
+TEST(SolveCli, SummaryGivesTheWholeTimeAndTheWorstFrames) {
+  Fixture fx;
+  const MarkerSet given = load_marker_set(fx.set_json, bvh_to_scene(load_bvh(fx.bvh), "c").skeleton);
+  MarkerSet names = given;
+  for (MarkerSpec& m : names.markers) m.offset.reset();
+  const std::string names_json = fx.dir.file("names.json"), report = fx.dir.file("r.json");
+  test::write_text(names_json, format_marker_set(names));
+  const test::CommandResult r =
+      test::run_cli("solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " +
+                    shell_quote(names_json) + " --smooth --report " + shell_quote(report));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = test::read_json(report);
+  EXPECT_NE(r.out.find("solved " + std::to_string(j["frames"].get<int>()) + " frames in "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("with calibration and smoothing; the per-frame solve"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("worst markers "), std::string::npos) << r.out;
+  EXPECT_GE(j["total_seconds"].get<double>(), j["solve_seconds"].get<double>() + j["smoothing"]["seconds"].get<double>());
+  EXPECT_LT(j["total_frames_per_second"].get<double>(), j["solve_frames_per_second"].get<double>());
+  ASSERT_FALSE(j["worst_frames"].empty());
+  const int worst = j["worst_frames"][0]["frame"].get<int>();
+  for (const auto& e : j["max_error_m"]) EXPECT_LE(e.get<double>(), j["max_error_m"][worst].get<double>());
+  EXPECT_TRUE(j["calibration"]["converged"].is_boolean());
+  EXPECT_FALSE(j["calibration"]["joint_centres"].empty());
+  // Noise-free markers fit to far below a millimetre: no warning, whether Ceres stopped by
+  // convergence or at its iteration limit.
+  EXPECT_LT(j["calibration"]["rms_after_m"].get<double>(), 1e-3);
+  EXPECT_EQ(r.err.find("converg"), std::string::npos) << r.err;
 }
 
 // --smooth runs the batch solve after the per-frame one and reports it.

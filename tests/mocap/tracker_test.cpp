@@ -268,6 +268,35 @@ TEST(Calibration, NamesOnlySetFromTheTakeAlone) {
   }
 }
 
+// Calibration says how far it is (the progress callback, called in order to the end) and
+// whether Ceres converged: on noisy markers it does, in one iteration it cannot.
+TEST(Calibration, ReportsProgressAndConvergence) {
+  const Take& t = cmu();
+  const Skeleton& sk = t.scene.skeleton;
+  const MarkerSet truth_set = make_bone_marker_set(sk, 0.12);
+  const MarkerTrajectories m = synthesize_markers(sk, t.clip, truth_set, 120, issue5_noise(4, 120));
+  MarkerSet names = truth_set;
+  for (MarkerSpec& s : names.markers) s.offset.reset();
+  CalibrationOptions co;
+  co.robust_scale = 0.02 / kMetresPerUnit;
+  co.max_frames = 20;
+  std::vector<std::pair<int, int>> calls;
+  co.progress = [&](int done, int total) { calls.emplace_back(done, total); };
+  CalibrationReport rep;
+  calibrate_markers(sk, names, identity_columns(names), m, co, &rep);
+  ASSERT_GE(calls.size(), 3u);
+  for (size_t k = 0; k < calls.size(); ++k) {
+    EXPECT_EQ(calls[k].second, co.alternations + co.max_iterations);
+    if (k) EXPECT_GE(calls[k].first, calls[k - 1].first);
+  }
+  EXPECT_EQ(calls.back().first, calls.back().second);
+  EXPECT_TRUE(rep.converged) << rep.ceres_summary;
+  co.max_iterations = 1;
+  co.progress = nullptr;
+  calibrate_markers(sk, names, identity_columns(names), m, co, &rep);
+  EXPECT_FALSE(rep.converged) << rep.ceres_summary;
+}
+
 // Per-bone length scales: a subject whose thighs, shins, upper arms and clavicles are 5–10%
 // longer or shorter than the skeleton's, with the markers of a set placed on the skeleton moved
 // with their segments (as OpenSim scales a model's markers with its bodies); 2 s of hops

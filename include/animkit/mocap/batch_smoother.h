@@ -39,6 +39,8 @@ struct SmootherOptions {
 
 struct SmootherReport {
   int windows = 0;
+  int unconverged_windows = 0;  ///< stopped at the iteration limit (their frames still improved)
+  int rejected_windows = 0;     ///< refused (not finite): their frames keep the per-frame solve
   double seconds = 0;
   double rms_before = 0, rms_after = 0;  ///< mean over frames of the frame's marker RMS, skeleton units
 };

@@ -7,6 +7,7 @@
 // own: the functional joint centres (where a segment's markers turn about its parent's) and
 // the spread of known markers then set the segments' sizes.
 #include <Eigen/Geometry>
+#include <functional>
 #include <vector>
 
 #include "animkit/clips/clip.h"
@@ -59,6 +60,9 @@ struct CalibrationOptions {
   double cloud_sigma = 0;
   double centre_weight = 0.3;
   std::vector<JointFreedom> joints;  ///< what each joint may do, as TrackerOptions::joints
+  /// Called (from the calling thread) as the work goes: the alternation's rounds, then Ceres'
+  /// iterations, out of `alternations + max_iterations`.
+  std::function<void(int done, int total)> progress;
 };
 
 struct CalibrationReport {
@@ -66,6 +70,7 @@ struct CalibrationReport {
   double rms_before = 0, rms_after = 0;  ///< marker residual RMS over the calibration frames, skeleton units
   int ceres_iterations = 0;
   std::string ceres_summary;
+  bool converged = true;  ///< Ceres ended by convergence (not its iteration or time limit)
   struct Centre {
     std::string joint;
     double rms = 0, spread = 0;  ///< its sphere fit's residual (skeleton units) and directions' spread

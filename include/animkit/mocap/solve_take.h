@@ -61,6 +61,9 @@ struct CalibrationSummary {
   int frames = 0;
   double rms_before_m = 0, rms_after_m = 0;
   std::string ceres_summary;
+  bool converged = true;  ///< Ceres ended by convergence (else warned)
+  double seconds = 0;
+  std::vector<std::string> joint_centres;  ///< the functional joint centres it held (names-only sets)
   bool fitted_bone_scales = false;
   std::vector<std::pair<std::string, double>> bone_scales;  ///< the joints whose scale is not 1
   std::vector<std::string> scales_at_bound;                 ///< segments whose scale reached its bound
@@ -68,7 +71,7 @@ struct CalibrationSummary {
 
 struct SmoothingSummary {
   bool ran = false;
-  int windows = 0;
+  int windows = 0, unconverged_windows = 0, rejected_windows = 0;
   double seconds = 0, mean_rms_before_m = 0, mean_rms_after_m = 0;
 };
 
@@ -84,7 +87,9 @@ struct SolveReport {
   std::string markers_file, skeleton_file;
   int frames = 0;
   double rate = 0;
-  double solve_seconds = 0, frames_per_second = 0;
+  double solve_seconds = 0, frames_per_second = 0;  ///< the per-frame solve alone
+  /// The whole take: calibration, per-frame solve and smoothing.
+  double total_seconds = 0, total_frames_per_second = 0;
   double mean_rms_error_m = 0, max_error_m = 0;
   CalibrationSummary calibration;
   SmoothingSummary smoothing;
@@ -92,6 +97,8 @@ struct SolveReport {
   // Per frame.
   std::vector<double> rms_error_m, max_error_m_per_frame;
   std::vector<std::string> max_error_marker;
+  /// The frames with the largest marker error, worst first (at most 5).
+  std::vector<int> worst_frames;
 };
 
 struct SolveTakeResult {
@@ -102,12 +109,18 @@ struct SolveTakeResult {
   std::optional<MarkerTrajectories> filled;  ///< with fill_markers: metres, the input's axes, no gaps
 };
 
-/// `stage` is "solving" or "smoothing"; called from the calling thread only.
+/// `stage` is "calibrating" (steps: alternation rounds, then Ceres iterations), "solving" or
+/// "smoothing" (frames); called from the calling thread only.
 using SolveProgress = std::function<void(const char* stage, int frames_done, int frames)>;
 
 /// Solves the take. InputError for markers the set cannot bind, frames out of range, and what
 /// calibration or the tracker refuse; warnings (warn()) for bone scales at their bound.
 SolveTakeResult solve_take(SolveTakeInput input, const SolveTakeOptions& options, const SolveProgress& progress = {});
+
+/// One line for a person: frames, the whole take's wall time and rate (calibration and
+/// smoothing included) beside the per-frame solve's, the marker error, the worst frame and
+/// its marker, and the worst markers.
+std::string solve_summary(const SolveReport& report);
 
 /// The report as JSON text: the summary, and with `per_frame` the per-frame error arrays.
 /// InputError (naming the markers file and the JSON path) if a number is not finite.

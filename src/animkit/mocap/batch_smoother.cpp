@@ -73,6 +73,9 @@ struct WindowSetup {
   const std::vector<std::vector<int>>& chains;
   const SmootherOptions& o;
   double w_ang, w_lin, w_stay;
+  // Windows whose solve stopped at Ceres' iteration limit, and those whose result was refused
+  // (not finite: they keep the per-frame solve). Counted from every thread.
+  mutable std::atomic<int> unconverged{0}, rejected{0};
 };
 
 // Refines frames [begin, end) of `configurations` as one Ceres problem, holding the first
@@ -148,7 +151,11 @@ bool solve_window(const WindowSetup& w, int begin, int end, int held_front, int 
     for (const auto& q : p.quats)
       for (double v : q) finite &= std::isfinite(v);
   }
-  if (!finite) return false;
+  if (!finite) {
+    ++w.rejected;
+    return false;
+  }
+  if (summary.termination_type != ceres::CONVERGENCE) ++w.unconverged;
   for (int f = begin + held_front; f < end - held_back; ++f) pose[f - begin].to_q(model, configurations[f]);
   return true;
 }
@@ -231,6 +238,8 @@ void smooth_take(Tracker& tracker, const MarkerTrajectories& m, TakeResult& take
   }
   if (progress) progress(nf);
   refresh_take(tracker, m, take);
+  rep.unconverged_windows = w.unconverged;
+  rep.rejected_windows = w.rejected;
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   rep.rms_after = mean_frame_rms();
   if (report) *report = rep;

@@ -233,7 +233,9 @@ Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vec
   std::vector<Eigen::VectorXd> q(frames.size());
   ik::Workspace ws;
   ik::Problem empty;
+  const int work = o.alternations + o.max_iterations;
   for (int round = 0; round < o.alternations; ++round) {
+    if (o.progress) o.progress(round, work);
     Tracker tracker(sk, set, columns, to);
     for (size_t k = 0; k < frames.size(); ++k)
       tracker.solve_frame(m, frames[k], q[k], /*first=*/round == 0 && k == 0 ? true : q[k].size() == 0);
@@ -385,8 +387,20 @@ Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vec
   so.max_num_iterations = o.max_iterations;
   so.num_threads = 2;
   so.logging_type = ceres::SILENT;
+  // Progress through Ceres' iterations (its callbacks run on the calling thread).
+  struct Progress final : ceres::IterationCallback {
+    const CalibrationOptions& o;
+    int work;
+    explicit Progress(const CalibrationOptions& opt, int w) : o(opt), work(w) {}
+    ceres::CallbackReturnType operator()(const ceres::IterationSummary& it) override {
+      o.progress(o.alternations + std::min(it.iteration, o.max_iterations), work);
+      return ceres::SOLVER_CONTINUE;
+    }
+  } ceres_progress(o, work);
+  if (o.progress) so.callbacks.push_back(&ceres_progress);
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
+  if (o.progress) o.progress(work, work);
 
   // Offsets in the scaled segment's frame: the solve's offset times the segment's scale.
   for (int i = 0; i < nm; ++i)
@@ -403,6 +417,7 @@ Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vec
     report->rms_after = std::sqrt(sum_of_squares() / residuals);
     report->ceres_iterations = static_cast<int>(summary.iterations.size());
     report->ceres_summary = summary.BriefReport();
+    report->converged = summary.termination_type == ceres::CONVERGENCE;
   }
   Calibration out;
   out.bone_scales = scale;

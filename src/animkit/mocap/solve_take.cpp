@@ -1,6 +1,9 @@
 #include "animkit/mocap/solve_take.h"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -24,7 +27,9 @@ void require_markers(const MarkerTrajectories& m, const std::string& file) {
 
 /// Calibrates `set` (and with bone_scales the skeleton of `scene`) on the take or the trial.
 void calibrate_set(SolveTakeInput& in, const SolveTakeOptions& o, const MarkerTrajectories& take_markers,
-                   const std::vector<int>& take_columns, CalibrationSummary& summary) {
+                   const std::vector<int>& take_columns, CalibrationSummary& summary,
+                   const SolveProgress& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
   const double mpu = o.metres_per_unit;
   const bool trial = in.calibration_trial.has_value();
   MarkerTrajectories trial_markers;
@@ -48,6 +53,7 @@ void calibrate_set(SolveTakeInput& in, const SolveTakeOptions& o, const MarkerTr
   co.marker_sigma = 0.005 / mpu;  // a good optical system's noise
   co.bone_scales = o.bone_scales;
   co.joints = in.joints;
+  if (progress) co.progress = [&](int done, int total) { progress("calibrating", done, total); };
   co.scale_sigma = o.scale_sigma;
   if (o.calibrate_frames) {
     const auto [a, b] = *o.calibrate_frames;
@@ -72,6 +78,15 @@ void calibrate_set(SolveTakeInput& in, const SolveTakeOptions& o, const MarkerTr
   summary.rms_before_m = cr.rms_before * mpu;
   summary.rms_after_m = cr.rms_after * mpu;
   summary.ceres_summary = cr.ceres_summary;
+  summary.converged = cr.converged;
+  for (const auto& c : cr.joint_centres) summary.joint_centres.push_back(c.joint);
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // An offset from a solve that did not converge may be anywhere: say so where it shows —
+  // unless the markers already fit within a good system's noise (an exact synthetic take runs
+  // to the iteration limit gaining nothing that matters).
+  if (!cr.converged && summary.rms_after_m > 0.005)
+    warn(file + ": calibration stopped before converging (" + cr.ceres_summary +
+         "): the offsets may be off; --calibrate a range where the joints turn, or more of the take");
   if (!o.bone_scales) return;
   summary.fitted_bone_scales = true;
   for (int j = 0; j < sk.size(); ++j) {
@@ -111,6 +126,12 @@ void summarise(const SolveTakeInput& in, const SolveTakeOptions& o, const Marker
   r.rate = markers.rate;
   r.solve_seconds = take.seconds;
   r.frames_per_second = take.seconds > 0 ? nf / take.seconds : 0.0;
+  std::vector<int> order(take.frames.size());
+  for (size_t f = 0; f < order.size(); ++f) order[f] = static_cast<int>(f);
+  const size_t worst = std::min<size_t>(5, order.size());
+  std::partial_sort(order.begin(), order.begin() + worst, order.end(),
+                    [&](int a, int b) { return take.frames[a].max_error > take.frames[b].max_error; });
+  r.worst_frames.assign(order.begin(), order.begin() + worst);
   std::vector<int> over_4cm(set.markers.size(), 0);
   double rms_sum = 0;
   for (const FrameReport& fr : take.frames) {
@@ -150,6 +171,7 @@ void require_finite(const SolveReport& r) {
 }  // namespace
 
 SolveTakeResult solve_take(SolveTakeInput in, const SolveTakeOptions& o, const SolveProgress& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
   if (!(o.metres_per_unit > 0)) throw InputError("", "skeleton units", "metres per unit must be positive");
   require_markers(in.markers, in.markers_file);
   const double mpu = o.metres_per_unit;
@@ -160,7 +182,7 @@ SolveTakeResult solve_take(SolveTakeInput in, const SolveTakeOptions& o, const S
   SolveTakeResult out;
   bool need_calibration = o.calibrate_frames.has_value() || o.bone_scales || in.calibration_trial.has_value();
   for (const MarkerSpec& m : in.set.markers) need_calibration |= !m.offset;
-  if (need_calibration) calibrate_set(in, o, markers, columns, out.report.calibration);
+  if (need_calibration) calibrate_set(in, o, markers, columns, out.report.calibration, progress);
 
   TrackerOptions to;
   // 0 (no robust loss): a scale far beyond any residual, and iterations to converge without the
@@ -186,10 +208,17 @@ SolveTakeResult solve_take(SolveTakeInput in, const SolveTakeOptions& o, const S
     smooth_take(tracker, markers, out.take, so, &sr, [&](int done) {
       if (progress) progress("smoothing", done, nf);
     });
-    out.report.smoothing = {true, sr.windows, sr.seconds, sr.rms_before * mpu, sr.rms_after * mpu};
+    out.report.smoothing = {true,           sr.windows,         sr.unconverged_windows, sr.rejected_windows,
+                            sr.seconds,     sr.rms_before * mpu, sr.rms_after * mpu};
+    if (sr.unconverged_windows > 0 || sr.rejected_windows > 0)
+      warn(in.markers_file + ": --smooth: " + std::to_string(sr.unconverged_windows) + " of " +
+           std::to_string(sr.windows) + " windows stopped at the iteration limit, " +
+           std::to_string(sr.rejected_windows) + " were refused (not finite) and keep the per-frame solve");
   }
   if (o.fill_markers) out.filled = filled_markers(tracker, out.take, in.markers, in.set, mpu, up);
   summarise(in, o, markers, out.take, out.report);
+  out.report.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.report.total_frames_per_second = out.report.total_seconds > 0 ? nf / out.report.total_seconds : 0.0;
   require_finite(out.report);
 
   out.scene = std::move(in.scene);
@@ -207,6 +236,34 @@ SolveTakeResult solve_take(SolveTakeInput in, const SolveTakeOptions& o, const S
   return out;
 }
 
+std::string solve_summary(const SolveReport& r) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "solved %d frames in %.1f s (%.0f frames/s", r.frames, r.total_seconds,
+                r.total_frames_per_second);
+  std::string line = buf;
+  if (r.calibration.ran || r.smoothing.ran) {
+    std::snprintf(buf, sizeof buf, " with %s%s%s; the per-frame solve %.0f frames/s", r.calibration.ran ? "calibration" : "",
+                  r.calibration.ran && r.smoothing.ran ? " and " : "", r.smoothing.ran ? "smoothing" : "",
+                  r.frames_per_second);
+    line += buf;
+  }
+  std::snprintf(buf, sizeof buf, "): marker RMS %.1f mm mean, max %.1f mm", 1e3 * r.mean_rms_error_m, 1e3 * r.max_error_m);
+  line += buf;
+  if (!r.worst_frames.empty() && !r.max_error_marker[r.worst_frames[0]].empty())
+    line += " at frame " + std::to_string(r.worst_frames[0]) + " (" + r.max_error_marker[r.worst_frames[0]] + ")";
+  std::vector<const MarkerSummary*> markers;
+  for (const MarkerSummary& m : r.markers) markers.push_back(&m);
+  const size_t shown = std::min<size_t>(3, markers.size());
+  std::partial_sort(markers.begin(), markers.begin() + shown, markers.end(),
+                    [](const MarkerSummary* a, const MarkerSummary* b) { return a->mean_error_m > b->mean_error_m; });
+  for (size_t k = 0; k < shown; ++k) {
+    std::snprintf(buf, sizeof buf, "%s %s %.1f mm", k ? "," : "; worst markers", markers[k]->name.c_str(),
+                  1e3 * markers[k]->mean_error_m);
+    line += buf;
+  }
+  return line;
+}
+
 std::string solve_report_json(const SolveReport& r, bool per_frame, int indent) {
   nlohmann::ordered_json j;
   if (r.calibration.ran) {
@@ -215,7 +272,10 @@ std::string solve_report_json(const SolveReport& r, bool per_frame, int indent) 
                         {"frames", c.frames},
                         {"rms_before_m", c.rms_before_m},
                         {"rms_after_m", c.rms_after_m},
-                        {"ceres", c.ceres_summary}};
+                        {"ceres", c.ceres_summary},
+                        {"converged", c.converged},
+                        {"seconds", c.seconds},
+                        {"joint_centres", c.joint_centres}};
     if (c.fitted_bone_scales) {
       nlohmann::ordered_json scales = nlohmann::ordered_json::object();
       for (const auto& [name, s] : c.bone_scales) scales[name] = s;
@@ -224,6 +284,8 @@ std::string solve_report_json(const SolveReport& r, bool per_frame, int indent) 
   }
   if (r.smoothing.ran)
     j["smoothing"] = {{"windows", r.smoothing.windows},
+                      {"unconverged_windows", r.smoothing.unconverged_windows},
+                      {"rejected_windows", r.smoothing.rejected_windows},
                       {"seconds", r.smoothing.seconds},
                       {"mean_rms_before_m", r.smoothing.mean_rms_before_m},
                       {"mean_rms_after_m", r.smoothing.mean_rms_after_m}};
@@ -233,8 +295,14 @@ std::string solve_report_json(const SolveReport& r, bool per_frame, int indent) 
   j["rate"] = r.rate;
   j["solve_seconds"] = r.solve_seconds;
   j["solve_frames_per_second"] = r.frames_per_second;
+  j["total_seconds"] = r.total_seconds;
+  j["total_frames_per_second"] = r.total_frames_per_second;
   j["mean_rms_error_m"] = r.mean_rms_error_m;
   j["max_error_m_overall"] = r.max_error_m;
+  nlohmann::ordered_json worst = nlohmann::ordered_json::array();
+  for (int f : r.worst_frames)
+    worst.push_back({{"frame", f}, {"max_error_m", r.max_error_m_per_frame[f]}, {"marker", r.max_error_marker[f]}});
+  j["worst_frames"] = worst;
   nlohmann::ordered_json markers = nlohmann::ordered_json::array();
   for (const MarkerSummary& m : r.markers)
     markers.push_back({{"name", m.name},
