@@ -14,8 +14,9 @@
 namespace animkit::python {
 namespace {
 
-// The CLI's --skeleton-units: m, cm, mm, in or a number of metres per unit.
+// The CLI's --skeleton-units: m, cm, mm, in or a number of metres per unit; None: not given.
 double length_unit(const py::object& u) {
+  if (u.is_none()) return 0;  // the skeleton file's declared unit, else estimated
   if (py::isinstance<py::str>(u)) {
     const std::string s = u.cast<std::string>();
     if (const double v = metres_per_unit(s); v > 0) return v;
@@ -88,6 +89,7 @@ py::dict solve(const py::object& markers, const py::object& skeleton, const py::
       in.set = load_marker_set(py::str(markerset).cast<std::string>(), src.scene.skeleton);
     }
     in.joints = mocap::skeleton_joint_freedoms(src);
+    in.declared_metres_per_unit = src.metres_per_unit;
     in.scene = std::move(src.scene);
     bvh = std::move(src.bvh);
   }
@@ -226,7 +228,7 @@ void bind_mocap(py::module_& parent) {
 
   py::module_ mc = parent.def_submodule("mocap", "Motion capture: a skeleton's motion solved from markers");
   mc.def("solve", &solve, py::arg("markers"), py::arg("skeleton"), py::arg("markerset") = py::none(), py::kw_only(),
-         py::arg("skeleton_units") = py::str("m"), py::arg("marker_up") = "", py::arg("calibrate") = py::none(),
+         py::arg("skeleton_units") = py::none(), py::arg("marker_up") = "", py::arg("calibrate") = py::none(),
          py::arg("calibration_trial") = py::none(), py::arg("placement_prior") = 0.01,
          py::arg("refine_prior") = 0.004, py::arg("bone_scales") = false, py::arg("scale_prior") = 0.1,
          py::arg("robust_scale") = 0.02, py::arg("threads") = 0, py::arg("smooth") = false,

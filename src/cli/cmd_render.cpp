@@ -9,6 +9,7 @@
 #include "animkit/core/file_io.h"
 #include "animkit/core/markers.h"
 #include "animkit/io/load.h"
+#include "animkit/mocap/units.h"
 #include "animkit/render/camera.h"
 #include "animkit/render/clip_video.h"
 #include "animkit/render/renderer.h"
@@ -19,7 +20,7 @@ namespace animkit::cli {
 Runner add_render(CLI::App& app) {
   struct Opts {
     SkinningMethod skinning = SkinningMethod::Linear;
-    std::string file, clip, markers, solved_markers, marker_up, units = "m", size = "640x480", camera, out;
+    std::string file, clip, markers, solved_markers, marker_up, units, size = "640x480", camera, out;
     double time = 0, fps = 0, duration = -1;
     bool skeleton = false, cages = false, wireframe = false, no_ground = false, no_caption = false, no_mesh = false,
          labels = false;
@@ -51,8 +52,10 @@ Runner add_render(CLI::App& app) {
       "--solved-markers", o->solved_markers,
       "With --markers: draw a line from each marker to its solved position (a .trc from `solve --filled-markers`)");
   app.add_option("--skeleton-units", o->units,
-                 "Scene length unit for the markers: m, cm, mm, in or metres per unit (default m)");
-  app.add_option("--marker-up", o->marker_up, "Up axis of the marker files: y or z (default: from the C3D, else y)")
+                 "Scene length unit for the markers: m, cm, mm, in or metres per unit (default: what the scene's file "
+                 "declares, else estimated from the markers' height against the skeleton's, and said)");
+  app.add_option("--marker-up", o->marker_up,
+                 "Up axis of the marker files: y or z (default: from the C3D, else the axis they stand tallest along)")
       ->check(CLI::IsMember({"y", "z"}));
   app.add_option("--size", o->size, "Image size WIDTHxHEIGHT in pixels")->capture_default_str();
   auto* camera = app.add_option("--camera", o->camera,
@@ -106,13 +109,20 @@ Runner add_render(CLI::App& app) {
     const Scene scene = take ? empty : load_scene(o->file, o->load);
     const Clip* clip =
         o->clip.empty() ? (scene.clips.empty() ? nullptr : &scene.clips[0]) : &scene.clips[scene.find_clip(o->clip)];
-    // Markers in the scene's units and Y-up frame; the solved ones follow the measured ones' axes.
-    const double mpu = take ? 1.0 : parse_length_unit(o->units, "--skeleton-units");
+    // Markers in the scene's units and Y-up frame (given, declared by the scene's file, or
+    // estimated as solve does); the solved ones follow the measured ones' axes.
     MarkerTrajectories markers, solved;
     if (take) o->markers = o->file;
     if (!o->markers.empty()) {
       const MarkerTrajectories m = load_markers(o->markers, "--markers");
-      const char up = !o->marker_up.empty() ? o->marker_up[0] : m.up_axis ? m.up_axis : 'y';
+      const mocap::MarkerFrame frame =
+          take ? mocap::MarkerFrame{1.0, !o->marker_up.empty() ? o->marker_up[0] : mocap::estimate_up_axis(m), "", ""}
+               : mocap::resolve_marker_frame(scene.skeleton, m,
+                                             o->units.empty() ? 0.0 : parse_length_unit(o->units, "--skeleton-units"),
+                                             declared_metres_per_unit(o->file, o->load),
+                                             o->marker_up.empty() ? 0 : o->marker_up[0], o->markers);
+      const double mpu = frame.metres_per_unit;
+      const char up = frame.up;
       markers = to_scene_frame(m, mpu, up);
       if (!o->solved_markers.empty()) solved = to_scene_frame(load_markers(o->solved_markers, "--markers"), mpu, up);
       vo.markers = &markers;

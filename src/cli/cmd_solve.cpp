@@ -22,7 +22,7 @@ namespace animkit::cli {
 
 Runner add_solve(CLI::App& app) {
   struct Opts {
-    std::string markers, skeleton, markerset, ik_tasks, units = "m", up, calibrate, calibration_trial, out, report,
+    std::string markers, skeleton, markerset, ik_tasks, units, up, calibrate, calibration_trial, out, report,
                                                         filled, save_set;
     double placement_sigma = 0.01, refine_sigma = 0.004, robust_scale = 0.02, scale_sigma = 0.1;
     int threads = 0;
@@ -44,8 +44,11 @@ Runner add_solve(CLI::App& app) {
   app.add_option("--ik-tasks", o->ik_tasks,
                  "OpenSim IK task set (Tasks_IK.xml or Setup_IK.xml): its marker weights replace the marker set's (not "
                  "applied: 0)");
-  app.add_option("--skeleton-units", o->units, "Skeleton length unit: m, cm, mm, in, or metres per unit (default m)");
-  app.add_option("--marker-up", o->up, "Up axis of the markers (y or z; default from C3D POINT:Y_SCREEN, else y)")
+  app.add_option("--skeleton-units", o->units,
+                 "Skeleton length unit: m, cm, mm, in, or metres per unit (default: what the skeleton's file declares — "
+                 "an ASF's :units, glTF's and OpenSim's metres — else estimated from the markers' height, and said)");
+  app.add_option("--marker-up", o->up,
+                 "Up axis of the markers (y or z; default from C3D POINT:Y_SCREEN, else the axis they stand tallest along)")
       ->check(CLI::IsMember({"y", "z"}));
   app.add_option("--calibrate", o->calibrate, "Calibrate marker offsets on frames FIRST:LAST (0-based, inclusive)");
   app.add_option(
@@ -108,7 +111,7 @@ Runner add_solve(CLI::App& app) {
       if (!ok) throw InputError(*f, "output", "unsupported extension \"" + e + "\"");
     }
     mocap::SolveTakeOptions so;
-    so.metres_per_unit = parse_length_unit(o->units, "--skeleton-units");
+    so.metres_per_unit = o->units.empty() ? 0.0 : parse_length_unit(o->units, "--skeleton-units");
     so.marker_up = o->up.empty() ? 0 : o->up[0];
     if (!o->calibrate.empty()) so.calibrate_frames = parse_frame_range(o->calibrate, "--calibrate");
     so.placement_sigma = o->placement_sigma;
@@ -130,6 +133,7 @@ Runner add_solve(CLI::App& app) {
         warn(o->ik_tasks + ": task(s) for " + name_list(unknown) + ", which the marker set lacks, are ignored");
     }
     in.joints = mocap::skeleton_joint_freedoms(skeleton);
+    in.declared_metres_per_unit = skeleton.metres_per_unit;
     in.scene = std::move(skeleton.scene);
     in.skeleton_file = o->skeleton;
     in.markers = load_markers(o->markers);

@@ -17,6 +17,8 @@ using test::TempDir;
 namespace {
 
 // A 1 s synthetic take (TRC, metres, Y-up) of the fairmotion test skeleton with a marker set.
+// The skeleton is no person (the markers' height says nothing of its unit): the solves give
+// --skeleton-units m.
 struct Fixture {
   TempDir dir;
   std::string bvh = test::shared_path("data/bvh/fairmotion/sinusoidal.bvh");
@@ -32,7 +34,7 @@ struct Fixture {
     test::write_text(set_json, format_marker_set(set));
   }
   std::string base() const {
-    return "solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " + shell_quote(set_json);
+    return "solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --skeleton-units m" + " --markerset " + shell_quote(set_json);
   }
 };
 
@@ -65,7 +67,7 @@ TEST(SolveCli, SummaryGivesTheWholeTimeAndTheWorstFrames) {
   const std::string names_json = fx.dir.file("names.json"), report = fx.dir.file("r.json");
   test::write_text(names_json, format_marker_set(names));
   const test::CommandResult r =
-      test::run_cli("solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " +
+      test::run_cli("solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --skeleton-units m" + " --markerset " +
                     shell_quote(names_json) + " --smooth --report " + shell_quote(report));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = test::read_json(report);
@@ -112,7 +114,7 @@ TEST(SolveCli, CalibrateRefinesGivenOffsets) {
   const std::string moved = fx.dir.file("moved.json");
   test::write_text(moved, format_marker_set(set));
   const std::string base =
-      "solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " + shell_quote(moved);
+      "solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --skeleton-units m" + " --markerset " + shell_quote(moved);
   auto mean_rms = [](const nlohmann::json& j) {
     double sum = 0;
     for (const auto& e : j["rms_error_m"]) sum += e.get<double>();
@@ -144,7 +146,7 @@ TEST(SolveCli, CalibrationTrialCalibratesOnAnotherFile) {
   const std::string moved = fx.dir.file("moved.json"), report = fx.dir.file("r.json");
   test::write_text(moved, format_marker_set(set));
   const std::string base =
-      "solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " + shell_quote(moved);
+      "solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --skeleton-units m" + " --markerset " + shell_quote(moved);
   const test::CommandResult r = test::run_cli(base + " --calibration-trial " + shell_quote(trial_trc) +
                                               " --refine-prior 0 --report " + shell_quote(report));
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -159,7 +161,7 @@ TEST(SolveCli, CalibrationTrialCalibratesOnAnotherFile) {
                 .exit_code,
             0);
   const test::CommandResult again =
-      test::run_cli("solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " +
+      test::run_cli("solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --skeleton-units m" + " --markerset " +
                     shell_quote(saved) + " --report " + shell_quote(report2));
   ASSERT_EQ(again.exit_code, 0) << again.err;
   const nlohmann::json j2 = test::read_json(report2);
@@ -185,17 +187,19 @@ TEST(SolveCli, BadInputExitsOneNamingThePlaceAndWritesNothing) {
     EXPECT_EQ(r.exit_code, 1) << args << "\n" << r.err;
     EXPECT_NE(r.err.find(needle), std::string::npos) << args << "\n" << r.err;
   };
-  expect_error(fx.base() + " --skeleton-units furlong --out " + shell_quote(out), "--skeleton-units");
+  std::string furlong = fx.base();
+  furlong.replace(furlong.find("--skeleton-units m"), 18, "--skeleton-units furlong");
+  expect_error(furlong + " --out " + shell_quote(out), "--skeleton-units");
   expect_error(fx.base() + " --calibrate 5:2 --out " + shell_quote(out), "--calibrate");
   expect_error(fx.base() + " --out " + shell_quote(fx.dir.file("out.fbx")), "unsupported extension");
   expect_error(fx.base() + " --save-markerset " + shell_quote(fx.dir.file("set.txt")), "unsupported extension");
   test::write_text(fx.dir.file("badset.json"), R"({"markers": [{"name": "x", "joint": "NoSuchJoint"}]})");
-  expect_error("solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " +
+  expect_error("solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --skeleton-units m" + " --markerset " +
                    shell_quote(fx.dir.file("badset.json")),
                "markers[0].joint: the skeleton has no joint \"NoSuchJoint\"");
   test::write_text(fx.dir.file("noneset.json"),
                    R"({"markers": [{"name": "NotInTheFile", "joint": "base", "offset": [0, 0, 0]}]})");
-  expect_error("solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --markerset " +
+  expect_error("solve " + shell_quote(fx.trc) + " --skeleton " + shell_quote(fx.bvh) + " --skeleton-units m" + " --markerset " +
                    shell_quote(fx.dir.file("noneset.json")),
                "names none of the file's markers");
   EXPECT_FALSE(test::fs::exists(out));
@@ -278,7 +282,7 @@ struct ScaledTake {
     test::write_text(set_json, format_marker_set(set));
   }
   std::string base() const {
-    return "solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " + shell_quote(set_json);
+    return "solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --skeleton-units m" + " --markerset " + shell_quote(set_json);
   }
 };
 
@@ -295,7 +299,7 @@ TEST(SolveCli, BoneScalesFitALargerSubject) {
   const Scene& s = take.scene;
   const std::string &trc = take.trc, &set_json = take.set_json;
   const std::string out = dir.file("out.bvh"), report = dir.file("r.json");
-  const test::CommandResult r = test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) +
+  const test::CommandResult r = test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --skeleton-units m" +
                                               " --markerset " + shell_quote(set_json) + " --bone-scales --out " +
                                               shell_quote(out) + " --report " + shell_quote(report));
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -314,11 +318,11 @@ TEST(SolveCli, BoneScalesFitALargerSubject) {
   // The scaled skeleton (--out) and the set as solved (--save-markerset) solve the take again
   // without calibrating.
   const std::string saved = dir.file("saved.json"), report2 = dir.file("r2.json");
-  ASSERT_EQ(test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " +
+  ASSERT_EQ(test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --skeleton-units m" + " --markerset " +
                           shell_quote(set_json) + " --bone-scales --save-markerset " + shell_quote(saved))
                 .exit_code,
             0);
-  ASSERT_EQ(test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(out) + " --markerset " +
+  ASSERT_EQ(test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(out) + " --skeleton-units m" + " --markerset " +
                           shell_quote(saved) + " --report " + shell_quote(report2))
                 .exit_code,
             0);
@@ -326,7 +330,7 @@ TEST(SolveCli, BoneScalesFitALargerSubject) {
   for (const auto& e : report2_json["rms_error_m"]) EXPECT_LT(e.get<double>(), 1e-3);
   // A glTF output carries the scaled bones in its nodes.
   const std::string glb = dir.file("out.glb");
-  ASSERT_EQ(test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " +
+  ASSERT_EQ(test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --skeleton-units m" + " --markerset " +
                           shell_quote(set_json) + " --bone-scales --out " + shell_quote(glb))
                 .exit_code,
             0);
@@ -344,20 +348,25 @@ TEST(SolveCli, BoneScalesFitALargerSubject) {
       }
   // Without the scales the same markers do not fit the skeleton.
   const test::CommandResult plain =
-      test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --markerset " +
+      test::run_cli("solve " + shell_quote(trc) + " --skeleton " + shell_quote(bvh) + " --skeleton-units m" + " --markerset " +
                     shell_quote(set_json) + " --report " + shell_quote(report));
   ASSERT_EQ(plain.exit_code, 0) << plain.err;
   EXPECT_GT(test::read_json(report)["mean_rms_error_m"].get<double>(), 5e-3);
 }
 
 // A subject beyond the scales' bounds (2.5× the skeleton): the scales stop at 2 and the solve
-// says which segments reached the bound rather than pass the clipped sizes off as measured.
+// says which segments reached the bound rather than pass the clipped sizes off as measured;
+// the markers then miss by more than 5% of the skeleton's height, which is no fit: exit 1,
+// nothing written.
 TEST(SolveCli, BoneScalesAtTheirBoundAreReported) {
   const ScaledTake take(2.5);
-  const test::CommandResult r = test::run_cli(take.base() + " --bone-scales");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string out = take.dir.file("out.bvh");
+  const test::CommandResult r = test::run_cli(take.base() + " --bone-scales --out " + shell_quote(out));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("take.trc: --bone-scales: the scale of "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("reached its bound (0.5 or 2)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("take.trc: the markers do not fit the skeleton"), std::string::npos) << r.err;
+  EXPECT_FALSE(test::fs::exists(out));
 }
 
 // Solving onto a glTF character writes the character back whole: its material, texture and UVs,

@@ -37,11 +37,19 @@ struct SkeletonSource {
   std::optional<BvhData> bvh;
   std::optional<OsimModel> osim;
   std::optional<AsfData> asf;  ///< an Acclaim skeleton's bones (their dof say how each joint turns)
+  /// Metres per unit as the file declares it: an ASF's :units, glTF's and OpenSim's metres; 0
+  /// for a BVH, which does not say.
+  double metres_per_unit = 0;
 };
 /// By extension: .bvh, .glb/.gltf (its rest pose), .osim (an OpenSim 4 model, a ball joint per
 /// body), .asf/.amc (the Acclaim skeleton; lengths in the file's unit, 0.0254 / `:units length`
 /// metres). Errors as load_scene.
 SkeletonSource load_skeleton_source(const std::string& path, const LoadOptions& options = {});
+
+/// Metres per unit as a scene or skeleton file declares it (SkeletonSource::metres_per_unit):
+/// an ASF's :units (for an .amc, its skeleton's), 1 for glTF and OpenSim (metres by their
+/// specifications), 0 for a BVH, which does not say.
+double declared_metres_per_unit(const std::string& path, const LoadOptions& options = {});
 
 /// Loads marker trajectories by extension: .c3d or .trc (in metres, the file's own axes).
 /// `option` names the command-line option in the message for another extension.

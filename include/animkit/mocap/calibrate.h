@@ -46,6 +46,9 @@ struct CalibrationOptions {
   /// segment the frames cannot measure (a leaf whose markers are all calibrated, a joint that
   /// barely turns) keeps its size.
   bool bone_scales = false;
+  /// Without bone_scales: one length scale for the whole skeleton (its unit, when the markers'
+  /// frame was only estimated), bounded and pulled as a bone scale.
+  bool global_scale = false;
   double scale_sigma = 0.1;
   double min_scale = 0.5, max_scale = 2.0;
   /// For a set with markers that have neither offset nor guess (names and joints only): hold

@@ -20,8 +20,11 @@ namespace animkit::mocap {
 
 /// Lengths in metres unless said otherwise (converted to the skeleton's unit inside).
 struct SolveTakeOptions {
-  double metres_per_unit = 1;  ///< the skeleton's length unit
-  char marker_up = 0;          ///< the markers' up axis, 'y' or 'z'; 0: the file's (C3D POINT:Y_SCREEN), else y
+  /// The skeleton's length unit; 0: what its file declares (SolveTakeInput::declared_metres_per_unit),
+  /// else estimated from the markers' height (mocap/units.h), with a warning.
+  double metres_per_unit = 0;
+  /// The markers' up axis, 'y' or 'z'; 0: the file's (C3D POINT:Y_SCREEN), else estimated.
+  char marker_up = 0;
 
   /// Frames to calibrate on (0-based, inclusive; of the calibration trial when there is one).
   /// Unset: calibrate only when needed (a marker without an offset, bone scales, a trial) on
@@ -51,6 +54,9 @@ struct SolveTakeInput {
   /// A BVH skeleton's own layout (channels, offsets): its offsets follow fitted bone scales, so
   /// that a BVH written with it carries the scaled bones.
   BvhData* bvh_layout = nullptr;
+  /// Metres per unit as the skeleton's file declares it (SkeletonSource::metres_per_unit: an
+  /// ASF's :units, glTF's and OpenSim's metres); 0: it does not (BVH).
+  double declared_metres_per_unit = 0;
   /// What each joint may do (skeleton_joint_freedoms: an ASF's dof); empty: ball joints.
   std::vector<JointFreedom> joints;
 };
@@ -87,6 +93,10 @@ struct SolveReport {
   std::string markers_file, skeleton_file;
   int frames = 0;
   double rate = 0;
+  double metres_per_unit = 1;  ///< the skeleton's unit the solve used …
+  std::string units_from;      ///< … "given", "the skeleton's file" or "estimated"
+  std::string marker_up;       ///< the markers' up axis used …
+  std::string up_from;         ///< … "given", "the marker file" or "estimated"
   double solve_seconds = 0, frames_per_second = 0;  ///< the per-frame solve alone
   /// The whole take: calibration, per-frame solve and smoothing.
   double total_seconds = 0, total_frames_per_second = 0;

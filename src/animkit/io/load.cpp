@@ -87,8 +87,17 @@ SkeletonSource load_skeleton_source(const std::string& path, const LoadOptions& 
       out.scene = load_scene_unguarded(path, options);
     }
     out.scene.source = path;
+    out.metres_per_unit = out.asf ? out.asf->metres_per_unit() : declared_metres_per_unit(path, options);
     return out;
   });
+}
+
+double declared_metres_per_unit(const std::string& path, const LoadOptions& options) {
+  const std::string ext = file_extension(path);
+  if (ext == ".bvh") return 0;
+  if (ext == ".asf") return guarded(path, [&] { return load_asf(path).metres_per_unit(); });
+  if (ext == ".amc") return guarded(path, [&] { return load_asf(find_asf_for_amc(path, options.asf)).metres_per_unit(); });
+  return 1;
 }
 
 MarkerTrajectories load_markers(const std::string& path, const std::string& option) {

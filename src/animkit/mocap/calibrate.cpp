@@ -279,7 +279,9 @@ Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vec
   // neighbours' lengths along directions the frames barely see.
   std::vector<double> scale(nj, 1.0);
   std::vector<double*> scale_block;
-  if (o.bone_scales) {
+  if (o.global_scale && !o.bone_scales) {
+    scale_block.assign(nj, &scale[0]);  // one block: every segment, the skeleton's unit
+  } else if (o.bone_scales) {
     scale_block.assign(nj, nullptr);
     std::vector<double> reach(nj, 0.0);  // longest child translation of each segment
     double longest = 0;
@@ -373,7 +375,8 @@ Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vec
 
   // The scales' prior, λ = (σ_marker / σ_scale)² (one pseudo-observation, as for the
   // placement prior: the frames decide wherever they can), and their bounds.
-  for (int j = 0; j < nj && o.bone_scales; ++j)
+  const bool scaled = o.bone_scales || o.global_scale;
+  for (int j = 0; j < nj && scaled; ++j)
     if (scale_block[j] == &scale[j] && problem.HasParameterBlock(scale_block[j])) {
       problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<ScalePrior, 1, 1>(new ScalePrior{marker_sigma / o.scale_sigma}), nullptr,
@@ -405,7 +408,7 @@ Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vec
   // Offsets in the scaled segment's frame: the solve's offset times the segment's scale.
   for (int i = 0; i < nm; ++i)
     set.markers[i].offset =
-        (o.bone_scales && scale_block[set.markers[i].joint] ? *scale_block[set.markers[i].joint] : 1.0) *
+        (scaled && scale_block[set.markers[i].joint] ? *scale_block[set.markers[i].joint] : 1.0) *
         Eigen::Vector3d(offsets[i][0], offsets[i][1], offsets[i][2]);
   set.markers.resize(real_markers);  // the pseudo-markers of the joint centres served their purpose
   if (report) {
@@ -421,7 +424,7 @@ Calibration calibrate(const Skeleton& sk, const MarkerSet& input, const std::vec
   }
   Calibration out;
   out.bone_scales = scale;
-  for (int j = 0; j < nj && o.bone_scales; ++j)
+  for (int j = 0; j < nj && scaled; ++j)
     if (scale_block[j]) out.bone_scales[j] = *scale_block[j];  // a segment sharing its parent's scale
   out.set = std::move(set);
   out.skeleton = scale_bones(sk, out.bone_scales);

@@ -12,13 +12,15 @@
 #include "animkit/core/text.h"
 #include "animkit/mocap/batch_smoother.h"
 #include "animkit/mocap/calibrate.h"
+#include "animkit/mocap/units.h"
 
 namespace animkit::mocap {
 
 namespace {
 
-char up_axis(const SolveTakeOptions& o, const MarkerTrajectories& m) {
-  return o.marker_up ? o.marker_up : m.up_axis ? m.up_axis : 'y';
+// A calibration trial's up axis: given, its file's, or the take's.
+char trial_up_axis(char given, const MarkerTrajectories& trial, char take_up) {
+  return given ? given : trial.up_axis ? trial.up_axis : take_up;
 }
 
 void require_markers(const MarkerTrajectories& m, const std::string& file) {
@@ -26,9 +28,11 @@ void require_markers(const MarkerTrajectories& m, const std::string& file) {
 }
 
 /// Calibrates `set` (and with bone_scales the skeleton of `scene`) on the take or the trial.
-void calibrate_set(SolveTakeInput& in, const SolveTakeOptions& o, const MarkerTrajectories& take_markers,
-                   const std::vector<int>& take_columns, CalibrationSummary& summary,
-                   const SolveProgress& progress) {
+// With `refine_unit` (the skeleton's unit only estimated) also one length scale for the whole
+// skeleton: its value is returned and the offsets are given back in the skeleton's own frames.
+double calibrate_set(SolveTakeInput& in, const SolveTakeOptions& o, char given_up,
+                     const MarkerTrajectories& take_markers, const std::vector<int>& take_columns,
+                     CalibrationSummary& summary, const SolveProgress& progress, bool refine_unit) {
   const auto t0 = std::chrono::steady_clock::now();
   const double mpu = o.metres_per_unit;
   const bool trial = in.calibration_trial.has_value();
@@ -36,7 +40,8 @@ void calibrate_set(SolveTakeInput& in, const SolveTakeOptions& o, const MarkerTr
   std::vector<int> trial_columns;
   if (trial) {
     require_markers(*in.calibration_trial, in.calibration_file);
-    trial_markers = to_scene_frame(*in.calibration_trial, mpu, up_axis(o, *in.calibration_trial));
+    trial_markers =
+        to_scene_frame(*in.calibration_trial, mpu, trial_up_axis(given_up, *in.calibration_trial, o.marker_up));
     trial_columns = bind_markers(in.set, trial_markers, in.calibration_file);
   }
   const MarkerTrajectories& markers = trial ? trial_markers : take_markers;
@@ -52,6 +57,7 @@ void calibrate_set(SolveTakeInput& in, const SolveTakeOptions& o, const MarkerTr
   co.known_sigma = o.refine_sigma / mpu;
   co.marker_sigma = 0.005 / mpu;  // a good optical system's noise
   co.bone_scales = o.bone_scales;
+  co.global_scale = refine_unit && !o.bone_scales;
   co.joints = in.joints;
   if (progress) co.progress = [&](int done, int total) { progress("calibrating", done, total); };
   co.scale_sigma = o.scale_sigma;
@@ -72,6 +78,9 @@ void calibrate_set(SolveTakeInput& in, const SolveTakeOptions& o, const MarkerTr
   CalibrationReport cr;
   Calibration cal = calibrate(sk, in.set, columns, markers, co, &cr);
   in.set = std::move(cal.set);
+  const double unit_scale = co.global_scale ? cal.bone_scales[0] : 1.0;
+  if (co.global_scale)  // offsets in the unscaled skeleton's frames, for the refined unit
+    for (MarkerSpec& m : in.set.markers) *m.offset /= unit_scale;
   summary.ran = true;
   summary.file = file;
   summary.frames = cr.frames_used;
@@ -87,7 +96,7 @@ void calibrate_set(SolveTakeInput& in, const SolveTakeOptions& o, const MarkerTr
   if (!cr.converged && summary.rms_after_m > 0.005)
     warn(file + ": calibration stopped before converging (" + cr.ceres_summary +
          "): the offsets may be off; --calibrate a range where the joints turn, or more of the take");
-  if (!o.bone_scales) return;
+  if (!o.bone_scales) return unit_scale;
   summary.fitted_bone_scales = true;
   for (int j = 0; j < sk.size(); ++j) {
     if (cal.bone_scales[j] != 1.0) summary.bone_scales.emplace_back(sk.names[j], cal.bone_scales[j]);
@@ -113,6 +122,7 @@ void calibrate_set(SolveTakeInput& in, const SolveTakeOptions& o, const MarkerTr
     if (in.bvh_layout && j < static_cast<int>(in.bvh_layout->joints.size()))
       in.bvh_layout->joints[j].offset = sk.rest[j].translation.cast<double>();
   }
+  return 1.0;
 }
 
 void summarise(const SolveTakeInput& in, const SolveTakeOptions& o, const MarkerTrajectories& markers,
@@ -170,19 +180,44 @@ void require_finite(const SolveReport& r) {
 
 }  // namespace
 
-SolveTakeResult solve_take(SolveTakeInput in, const SolveTakeOptions& o, const SolveProgress& progress) {
+SolveTakeResult solve_take(SolveTakeInput in, const SolveTakeOptions& given, const SolveProgress& progress) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (!(o.metres_per_unit > 0)) throw InputError("", "skeleton units", "metres per unit must be positive");
+  if (!(given.metres_per_unit >= 0) || !std::isfinite(given.metres_per_unit))
+    throw InputError("", "skeleton units", "metres per unit must be positive");
   require_markers(in.markers, in.markers_file);
-  const double mpu = o.metres_per_unit;
-  const char up = up_axis(o, in.markers);
-  const MarkerTrajectories markers = to_scene_frame(in.markers, mpu, up);
+  // The markers' frame against the skeleton's: given, declared by the skeleton's file, or
+  // estimated (and said); from here on the options carry the values used.
+  MarkerFrame frame = resolve_marker_frame(in.scene.skeleton, in.markers, given.metres_per_unit,
+                                           in.declared_metres_per_unit, given.marker_up, in.markers_file);
+  SolveTakeOptions o = given;
+  o.metres_per_unit = frame.metres_per_unit;
+  o.marker_up = frame.up;
+  const char up = o.marker_up;
+  MarkerTrajectories markers = to_scene_frame(in.markers, o.metres_per_unit, up);
   const std::vector<int> columns = bind_markers(in.set, markers, in.markers_file);
 
   SolveTakeResult out;
-  bool need_calibration = o.calibrate_frames.has_value() || o.bone_scales || in.calibration_trial.has_value();
+  // An estimated unit is refined by the calibration's fit (one scale for the whole skeleton)
+  // when nothing in the set is placed in the skeleton's unit: offsets or guesses would hold
+  // the scale where the estimate put it (CMU 01_01 on its BVH: names only 0.0613 from the
+  // estimate's 0.0640, the true unit 0.0564; with the template's guesses 0.0708).
+  bool refine_unit = frame.units_from == "estimated";
+  for (const MarkerSpec& m : in.set.markers) refine_unit &= !m.offset && !m.guess;
+  bool need_calibration =
+      o.calibrate_frames.has_value() || o.bone_scales || in.calibration_trial.has_value() || refine_unit;
   for (const MarkerSpec& m : in.set.markers) need_calibration |= !m.offset;
-  if (need_calibration) calibrate_set(in, o, markers, columns, out.report.calibration, progress);
+  if (need_calibration) {
+    const double s =
+        calibrate_set(in, o, given.marker_up, markers, columns, out.report.calibration, progress, refine_unit);
+    if (s != 1.0) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "%.4g m per unit, estimated %.4g", o.metres_per_unit * s, o.metres_per_unit);
+      warn(in.markers_file + ": the calibration's fit refines the skeleton's unit to " + buf);
+      frame.metres_per_unit = o.metres_per_unit *= s;
+      markers = to_scene_frame(in.markers, o.metres_per_unit, up);
+    }
+  }
+  const double mpu = o.metres_per_unit;
 
   TrackerOptions to;
   // 0 (no robust loss): a scale far beyond any residual, and iterations to converge without the
@@ -217,6 +252,11 @@ SolveTakeResult solve_take(SolveTakeInput in, const SolveTakeOptions& o, const S
   }
   if (o.fill_markers) out.filled = filled_markers(tracker, out.take, in.markers, in.set, mpu, up);
   summarise(in, o, markers, out.take, out.report);
+  out.report.metres_per_unit = frame.metres_per_unit;
+  out.report.units_from = frame.units_from;
+  out.report.marker_up = std::string(1, frame.up);
+  out.report.up_from = frame.up_from;
+  require_plausible_fit(in.scene.skeleton, frame, out.report.mean_rms_error_m, in.markers_file);
   out.report.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.report.total_frames_per_second = out.report.total_seconds > 0 ? nf / out.report.total_seconds : 0.0;
   require_finite(out.report);
@@ -293,6 +333,10 @@ std::string solve_report_json(const SolveReport& r, bool per_frame, int indent) 
   j["skeleton"] = r.skeleton_file;
   j["frames"] = r.frames;
   j["rate"] = r.rate;
+  j["skeleton_metres_per_unit"] = r.metres_per_unit;
+  j["units_from"] = r.units_from;
+  j["marker_up"] = r.marker_up;
+  j["up_from"] = r.up_from;
   j["solve_seconds"] = r.solve_seconds;
   j["solve_frames_per_second"] = r.frames_per_second;
   j["total_seconds"] = r.total_seconds;
