@@ -1823,8 +1823,30 @@ def build_cases(data_dir):
     cmu_tmpl = rd(os.path.join(REPO, 'data/markersets/cmu41_template.json'))
     cmu_names = [m['name'] for m in json.loads(cmu_set)['markers']]
     cmu_bvh = bvh_seeds['cmu01_01_f20.bvh']
-    r0 = rng_for('cmu-markers')
-    base_pts = [(r0.uniform(-300, 300), r0.uniform(0, 1700), r0.uniform(-200, 200)) for _ in cmu_names]
+    # The markers where the subject set puts them on the skeleton at rest (joint frames are
+    # world-aligned there), swaying by 2 mm: a take the skeleton fits, as a solve must see one.
+    rest = {}
+    stack = []
+    for line in cmu_bvh.decode().split('\n'):
+        t = line.split()
+        if not t:
+            continue
+        if t[0] in ('ROOT', 'JOINT'):
+            stack.append([t[1], None])
+        elif t[0] == 'End':
+            stack.append([stack[-1][0] + '_end', None])
+        elif t[0] == 'OFFSET':
+            parent = next((j for j in reversed(stack[:-1]) if j[1] is not None), None)
+            o = [float(v) for v in t[1:4]]
+            stack[-1][1] = [a + b for a, b in zip(parent[1] if parent else [0, 0, 0], o)]
+            rest[stack[-1][0]] = stack[-1][1]
+        elif t[0] == '}':
+            stack.pop()
+        elif t[0] == 'MOTION':
+            break
+    cmu_unit_mm = 25.4 / 0.45
+    base_pts = [tuple(cmu_unit_mm * (a + b) for a, b in zip(rest[m['joint']], m['offset']))
+                for m in json.loads(cmu_set)['markers']]
     cmu_rows = [[c + 2 * math.sin(f / 10.0 + i) for i, p in enumerate(base_pts) for c in p] for f in range(30)]
     cmu_trc = trc_bytes(cmu_names, cmu_rows, units='mm')
     cmu_verbs = [verb('solve', ['solve', '{d}/cmu.trc', '--skeleton', '{d}/cmu.bvh', '--markerset', '{in}', '--skeleton-units',

@@ -53,7 +53,10 @@ TEST(MarkerSet, MistakesAreNamedByJsonPath) {
   test::expect_input_error([&] { parse(R"([{"name": "A", "joint": "Hips", "offset": [1, "x", 2]}])"); },
                            {"markers[0].offset", "three numbers"});
   test::expect_input_error([&] { parse(R"([{"name": "A", "joint": "Hips", "weight": -1}])"); },
-                           {"markers[0].weight", "non-negative"});
+                           {"markers[0].weight", "from 1e-9 to 1e9"});
+  // A weight so small (or so large) beside the others that theirs vanish.
+  test::expect_input_error([&] { parse(R"([{"name": "A", "joint": "Hips", "weight": 1e-320}])"); },
+                           {"markers[0].weight", "0 (left out)"});
   test::expect_input_error([&] { parse(R"([{"joint": "Hips"}])"); }, {"markers[0]", "\"name\""});
   test::expect_input_error([&] { parse("[]"); }, {"markers", "empty"});
 }

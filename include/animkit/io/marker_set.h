@@ -26,6 +26,10 @@ struct MarkerSpec {
   double weight = 1;
 };
 
+/// A marker's weight: 0 (left out of the fit) or from 1e-9 to 1e9 (beyond, it would make the
+/// others' vanish beside it).
+inline bool weight_in_range(double w) { return w == 0 || (w >= 1e-9 && w <= 1e9); }
+
 struct MarkerSet {
   std::vector<MarkerSpec> markers;
   int find(const std::string& name) const;

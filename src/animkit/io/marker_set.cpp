@@ -58,8 +58,9 @@ MarkerSet parse_marker_set(const std::string& text, const Skeleton& skeleton, co
       (std::string(key) == "offset" ? s.offset : s.guess) = v;
     }
     if (m.contains("weight")) {
-      if (!m["weight"].is_number() || !(m["weight"].get<double>() >= 0) || !(m["weight"].get<double>() <= 1e12))
-        throw InputError(file, where + ".weight", "must be a non-negative number");
+      // 0 leaves a marker out; beyond a factor of 1e9 either way a weight makes the others vanish.
+      if (!m["weight"].is_number() || !weight_in_range(m["weight"].get<double>()))
+        throw InputError(file, where + ".weight", "must be 0 (left out) or a number from 1e-9 to 1e9");
       s.weight = m["weight"].get<double>();
     }
     set.markers.push_back(std::move(s));

@@ -1,5 +1,7 @@
 #include "animkit/io/osim.h"
 
+#include "animkit/io/marker_set.h"
+
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
@@ -255,7 +257,8 @@ std::vector<std::pair<std::string, double>> parse_osim_marker_weights(const char
     double w = 1;
     if (const XmlNode* wn = n.child("weight")) {
       const std::vector<double> v = numbers(c, *wn);
-      if (v.size() != 1 || v[0] < 0) c.fail(*wn, "the weight must be one number, 0 or more");
+      if (v.size() != 1 || !weight_in_range(v[0]))
+        c.fail(*wn, "the weight must be one number: 0 (left out) or from 1e-9 to 1e9");
       w = v[0];
     }
     if (const XmlNode* a = n.child("apply")) {
