@@ -72,6 +72,8 @@ py::dict solve(const py::object& markers, const py::object& skeleton, const py::
     const Scene& s = skeleton.cast<const Scene&>();
     in.scene = s;
     in.skeleton_file = s.source;
+    // A scene read from a file has the unit the file declares (a BVH none: then estimated).
+    if (!s.source.empty()) in.declared_metres_per_unit = declared_metres_per_unit(s.source);
     if (markerset.is_none()) throw InputError(s.source, "markerset", "a marker set is needed (only an .osim model has its own)");
     in.set = load_marker_set(py::str(markerset).cast<std::string>(), in.scene.skeleton);
   } else {

@@ -92,6 +92,7 @@ int main(int argc, char** argv) {
     mocap::SolveTakeOptions so;
     so.threads = 1;
     so.marker_up = 'y';
+    so.metres_per_unit = 1;  // the procedural character is in metres (a Scene does not say, a file may)
     const mocap::SolveTakeResult solved = mocap::solve_take(std::move(in), so);
     expect(solved.report.frames > 10, "frames solved");
     expect(solved.report.mean_rms_error_m < 1e-3, "synthetic markers fit within 1 mm");

@@ -56,26 +56,34 @@ struct Cmu {
   std::vector<int> joints;     // the joints compared (not the finger and thumb stubs)
 };
 
+// CMU's solution of the take on `scene`'s skeleton: its clip from frame 1 on (sample k is C3D
+// frame k), the joint positions at the marker frames, and the joints compared — all but the
+// hands' stubs (`hand_stub` names them) and the tips.
+Cmu cmu_solution(Scene scene, MarkerTrajectories markers, bool (*hand_stub)(const std::string&)) {
+  Cmu x;
+  x.scene = std::move(scene);
+  x.markers = std::move(markers);
+  x.solution = x.scene.clips[0];
+  for (Track& tr : x.solution.tracks) {  // drop frame 0, the converter's rest frame
+    tr.times.erase(tr.times.begin());
+    tr.values.erase(tr.values.begin(), tr.values.begin() + tr.width);
+  }
+  const Skeleton& sk = x.scene.skeleton;
+  x.theirs = joint_positions_of(sk, x.solution, x.markers.frame_count(), 1.0 / x.scene.clips[0].sample_period);
+  for (int j = 0; j < sk.size(); ++j) {
+    const std::string& n = sk.names[j];
+    if (!hand_stub(n) && !(n.size() > 4 && n.substr(n.size() - 4) == "_end")) x.joints.push_back(j);
+  }
+  return x;
+}
+
 const Cmu& cmu() {
   static const Cmu c = [] {
-    Cmu x;
     const std::string dir = test::shared_path("data/");
-    x.scene = bvh_to_scene(load_bvh(dir + "bvh/cmu/01_01.bvh"), "01_01");
-    x.markers = to_scene_frame(load_c3d(dir + "markers/cmu_01_01/01_01.c3d").markers, kMetresPerUnit, 'z');
-    x.solution = x.scene.clips[0];
-    for (Track& tr : x.solution.tracks) {  // drop BVH frame 0, the converter's rest frame
-      tr.times.erase(tr.times.begin());
-      tr.values.erase(tr.values.begin(), tr.values.begin() + tr.width);
-    }
-    const Skeleton& sk = x.scene.skeleton;
-    x.theirs = joint_positions_of(sk, x.solution, x.markers.frame_count(), 1.0 / x.scene.clips[0].sample_period);
-    for (int j = 0; j < sk.size(); ++j) {
-      const std::string& n = sk.names[j];
-      if (n.find("Finger") == std::string::npos && n.find("Thumb") == std::string::npos &&
-          !(n.size() > 4 && n.substr(n.size() - 4) == "_end"))
-        x.joints.push_back(j);
-    }
-    return x;
+    return cmu_solution(
+        bvh_to_scene(load_bvh(dir + "bvh/cmu/01_01.bvh"), "01_01"),
+        to_scene_frame(load_c3d(dir + "markers/cmu_01_01/01_01.c3d").markers, kMetresPerUnit, 'z'),
+        [](const std::string& n) { return n.find("Finger") != std::string::npos || n.find("Thumb") != std::string::npos; });
   }();
   return c;
 }
@@ -86,24 +94,11 @@ const Cmu& cmu() {
 // whose the markers follow.
 const Cmu& cmu_asf() {
   static const Cmu c = [] {
-    Cmu x;
-    const std::string dir = test::shared_path("data/markers/cmu_01_01/");
-    x.scene = load_acclaim_scene(dir + "01_01.amc");
-    x.markers = cmu().markers;
-    x.solution = x.scene.clips[0];
-    for (Track& tr : x.solution.tracks) {
-      tr.times.erase(tr.times.begin());
-      tr.values.erase(tr.values.begin(), tr.values.begin() + tr.width);
-    }
-    const Skeleton& sk = x.scene.skeleton;
-    x.theirs = joint_positions_of(sk, x.solution, x.markers.frame_count(), 1.0 / x.scene.clips[0].sample_period);
-    for (int j = 0; j < sk.size(); ++j) {
-      const std::string& n = sk.names[j];
-      if (n.find("finger") == std::string::npos && n.find("thumb") == std::string::npos && n != "lhand" &&
-          n != "rhand" && !(n.size() > 4 && n.substr(n.size() - 4) == "_end"))
-        x.joints.push_back(j);
-    }
-    return x;
+    return cmu_solution(load_acclaim_scene(test::shared_path("data/markers/cmu_01_01/01_01.amc")), cmu().markers,
+                        [](const std::string& n) {
+                          return n.find("finger") != std::string::npos || n.find("thumb") != std::string::npos ||
+                                 n == "lhand" || n == "rhand";
+                        });
   }();
   return c;
 }
