@@ -102,7 +102,7 @@ animkit_module(clips DEPS animkit_core animkit_curves)
 animkit_module(deform DEPS animkit_core)
 animkit_module(scene DEPS animkit_clips animkit_core animkit_curves animkit_deform animkit_skeleton)
 animkit_module(ik DEPS animkit_core animkit_skeleton)
-animkit_module(io DEPS animkit_core animkit_curves animkit_deform animkit_ik animkit_scene animkit_skeleton
+animkit_module(io DEPS animkit_core animkit_deform animkit_ik animkit_scene animkit_skeleton
                PRIVATE nlohmann_json::nlohmann_json)
 target_include_directories(animkit_io PRIVATE ${TINYGLTF_INCLUDE_DIR} ${STB_INCLUDE_DIR})
 set(ANIMKIT_REQUIRES_PRIVATE "")

@@ -44,6 +44,9 @@ target_compile_definitions(amc_fuzz PRIVATE ANIMKIT_FUZZ_ASF="${ANIMKIT_SHARED_D
 # No OBJ files in the shared data: obj_seeds.cmake writes small cages and meshes instead.
 animkit_fuzz_target(obj GLOBS "data/*.obj" SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/obj_seeds.cmake)
 animkit_fuzz_target(iktasks GLOBS "data/markers/*.xml")
+# OpenSim motions (.mot, .sto) are read, then made into a clip on arm26 when their columns are its.
+animkit_fuzz_target(mot GLOBS "data/markers/*.mot" "data/markers/*.sto")
+target_compile_definitions(mot_fuzz PRIVATE ANIMKIT_FUZZ_OSIM="${ANIMKIT_SHARED_DIR}/data/markers/opensim/arm26/arm26.osim")
 # Marker sets are read against a skeleton: CMU 01_01's, whose joints the shipped sets name.
 animkit_fuzz_target(markerset SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/markerset_seeds.cmake)
 target_compile_definitions(markerset_fuzz PRIVATE ANIMKIT_FUZZ_SKELETON="${ANIMKIT_SHARED_DIR}/data/bvh/cmu/01_01.bvh")

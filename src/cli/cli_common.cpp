@@ -81,7 +81,7 @@ nlohmann::ordered_json matrix_json(const Mat4& m) {
   return a;
 }
 
-void add_load_options(CLI::App& app, LoadOptions* options) {
+void add_load_options(CLI::App& app, LoadOptions* options, bool motion) {
   app.add_flag("--allow-external-uris", options->gltf.allow_external_uris,
                "Let a glTF read buffers outside the folder that holds it (trusted files only; nothing is ever fetched "
                "from a network)");
@@ -89,6 +89,9 @@ void add_load_options(CLI::App& app, LoadOptions* options) {
                  "The Acclaim skeleton (.asf) of an .amc (default: beside it by CMU's naming, 01.asf for 01_01.amc)");
   app.add_option("--amc-fps", options->amc_fps, "Frame rate of an .amc, which holds none (default 120, CMU's)")
       ->check(CLI::Range(1e-3, 1e6));
+  if (motion)
+    app.add_option("--motion", options->motion,
+                   "An OpenSim motion (.mot or .sto, the model's coordinates over time) driving an .osim model: its clip");
 }
 
 namespace {

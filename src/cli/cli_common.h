@@ -48,8 +48,9 @@ void print_text(const std::string& text);
 /// (default linear blend).
 void add_skinning_option(CLI::App& app, SkinningMethod* method);
 
-/// `--allow-external-uris`, `--asf` and `--amc-fps` on every verb that loads a scene.
-void add_load_options(CLI::App& app, LoadOptions* options);
+/// `--allow-external-uris`, `--asf`, `--amc-fps` and (with `motion`) `--motion` on every verb
+/// that loads a scene.
+void add_load_options(CLI::App& app, LoadOptions* options, bool motion = true);
 
 /// The JSON text of a result, after checking that every number in it is finite (else InputError
 /// naming `source` and the JSON path: exit 0 means every number written is finite); strings

@@ -30,7 +30,7 @@ Runner add_solve(CLI::App& app) {
     LoadOptions load;
   };
   auto o = std::make_shared<Opts>();
-  add_load_options(app, &o->load);
+  add_load_options(app, &o->load, false);
   app.add_option("MARKERS", o->markers, "Marker trajectories (.c3d or .trc)")->required();
   app.add_option(
          "--skeleton", o->skeleton,

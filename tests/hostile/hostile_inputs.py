@@ -26,7 +26,7 @@ Usage: hostile_inputs.py --cli build/animkit --data ../shared/data [--only SUBST
        [--keep-failed DIR] (inputs of failing cases kept there; the printed command then runs as is)
        [--show] (every run's exit code and stderr) [--verbose] (passing cases and the slowest runs)
        hostile_inputs.py --data ../shared/data --emit-corpus READER OUTDIR: writes the main input
-       file of every case for READER (gltf, bvh, c3d, trc, osim, obj, iktasks, markerset, asf, amc) into
+       file of every case for READER (gltf, bvh, c3d, trc, osim, obj, iktasks, markerset, asf, amc, mot) into
        OUTDIR as a libFuzzer seed corpus (fuzz/make_corpus.cmake) and exits without the CLI
 """
 
@@ -1624,6 +1624,40 @@ def build_cases(data_dir):
     osim_variant('structure', 'small.osim', 'functions-nested',
                  lambda: arm_osim.replace(b'<Constant name="function">', b'<MultiplierFunction><scale>1</scale><function>' * 20 + b'<Constant name="function">', 1))
 
+    # ---------------- OpenSim motion (.mot) on arm26 ----------------
+    arm_mot = rd(os.path.join(OS, 'arm26/arm26_InverseKinematics.mot'))
+    mot_verbs = [verb('pose', ['pose', '{d}/arm26.osim', '--motion', '{in}', '--time', '0.5', '--json'], json_out=True),
+                 verb('convert.bvh', ['convert', '{d}/arm26.osim', '{d}/OUT.bvh', '--motion', '{in}'], ['OUT.bvh'])]
+
+    def mot_variant(cls, seed, label, make_bytes, kind='normal'):
+        add(Variant(cls, seed, label, lambda: {'in.mot': make_bytes(), 'arm26.osim': arm_osim}, 'in.mot', kind), mot_verbs)
+
+    mot_variant('seed', 'arm26_InverseKinematics.mot', '', lambda: arm_mot, kind='seed')
+    mnl = [m.start() for m in re.finditer(b'\n', arm_mot)]
+    for label, cut in truncations(arm_mot, [mnl[3], mnl[8], mnl[9] + 5, mnl[12] + 11]):
+        mot_variant('truncate', 'arm26_InverseKinematics.mot', label, lambda cut=cut: cut)
+    for k in range(3):
+        r = rng_for('motflip', k)
+        n = [1, 4, 16][k]
+        mot_variant('byteflip', 'arm26_InverseKinematics.mot', 'k%d.n%d' % (k, n), lambda r=r, n=n: flip_bytes(arm_mot, r, n))
+    for k in range(3):
+        r = rng_for('mottok', k)
+        out, used = token_flips(arm_mot, r, [1, 2, 6][k], mnl[8])
+        mot_variant('tokenflip', 'arm26_InverseKinematics.mot', 'k%d.%s' % (k, ','.join(used)), lambda out=out: out)
+    mot_head = arm_mot[:mnl[9] + 1]
+    for label, fn in [('value=1e300', lambda: arm_mot.replace(b'\t', b'\t1e300', 3)),
+                      ('value=nan', lambda: mot_head + b'0\tnan\t1\n'),
+                      ('value=1e39-degrees', lambda: mot_head + b'0\t1e39\t1\n'),
+                      ('time-repeats', lambda: mot_head + b'0\t1\t1\n0\t1\t1\n'),
+                      ('time-1e-30-apart', lambda: mot_head + b'0\t1\t1\n1e-30\t1\t1\n'),
+                      ('unknown-column', lambda: arm_mot.replace(b'r_elbow_flex', b'r_knee_flex', 1)),
+                      ('no-endheader', lambda: arm_mot.replace(b'endheader', b'endhead', 1)),
+                      ('no-time-column', lambda: arm_mot.replace(b'time', b'tiem', 1)),
+                      ('short-row', lambda: mot_head + b'0\t1\n'),
+                      ('rows10M-tabs', lambda: mot_head + b'0' + b'\t' * 10000000 + b'1\t1\n'),
+                      ('labels100000', lambda: arm_mot[:mnl[8] + 1] + b'time' + b''.join(b'\tc%d' % i for i in range(100000)) + b'\n0\t1\n')]:
+        mot_variant('structure', 'arm26_InverseKinematics.mot', label, fn)
+
     # ---------------- TRC ----------------
     arm_names, arm_rows = read_trc_table(os.path.join(OS, 'arm26/arm26_elbow_flex.trc'))
     trc_verbs = [verb('info', ['info', '{in}', '--json'], json_out=True),
@@ -2120,7 +2154,8 @@ def build_cases(data_dir):
 
 # fuzz target name -> extensions of the main input files its reader takes
 CORPUS_READERS = {'gltf': ('.gltf', '.glb'), 'bvh': ('.bvh',), 'c3d': ('.c3d',), 'trc': ('.trc',), 'osim': ('.osim',),
-                  'obj': ('.obj',), 'iktasks': ('.xml',), 'markerset': ('.json',), 'asf': ('.asf',), 'amc': ('.amc',)}
+                  'obj': ('.obj',), 'iktasks': ('.xml',), 'markerset': ('.json',), 'asf': ('.asf',), 'amc': ('.amc',),
+                  'mot': ('.mot', '.sto')}
 CORPUS_MAX_LEN = 400000  # libFuzzer's -max_len in fuzz/CMakeLists.txt
 
 

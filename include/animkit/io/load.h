@@ -18,10 +18,13 @@ struct LoadOptions {
   GltfReadOptions gltf;    ///< what a glTF may reference outside its own bytes
   std::string asf;         ///< the skeleton of an .amc; empty: beside it by CMU's naming (find_asf_for_amc)
   double amc_fps = 120;    ///< an .amc's frame rate (the file holds none; CMU captured at 120 Hz)
+  /// An OpenSim motion (.mot, .sto: the model's coordinates over time) for an .osim: the scene
+  /// gets it as a clip (osim_motion_clip). Empty: none; given with another format: an error.
+  std::string motion;
 };
 
 /// Loads a scene by extension: .gltf/.glb (glTF 2.0), .bvh (one clip named after the file),
-/// .osim (the body tree at its default pose), .asf (an Acclaim skeleton at rest) or .amc (its
+/// .osim (the body tree at its default pose; with options.motion, that motion as a clip), .asf (an Acclaim skeleton at rest) or .amc (its
 /// motion, one clip named after the file, with the skeleton `options.asf` or beside it).
 /// Throws InputError for an unknown format or a malformed file, also when memory runs out
 /// (naming the file, never std::bad_alloc). Cage rigs are bound

@@ -1,15 +1,41 @@
 #pragma once
-// OpenSim models (.osim, OpenSim 4 XML): the body tree, each joint's frames and its placement
-// at the default coordinate values, and the model's markers — what a marker-driven solve needs.
-// Muscles, geometry, constraints and the joints' own degrees of freedom are not read: animkit's
-// solver gives every body a ball joint (the root a free one) at the OpenSim joint's centre.
+// OpenSim models (.osim, OpenSim 4 XML): the body tree, each joint's frames, its coordinates
+// and transform axes (CustomJoint's SpatialTransform; Pin, Slider, Universal, Ball, Gimbal,
+// Free, Planar and Weld joints as the axes they stand for), the coordinate couplers, and the
+// model's markers. Muscles, geometry and other constraints are not read.
 #include <Eigen/Geometry>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "animkit/scene/scene.h"
+#include "animkit/skeleton/coordinate_model.h"
 
 namespace animkit {
+
+struct OsimCoordinate {
+  std::string name;
+  double default_value = 0;
+  double min = -std::numeric_limits<double>::infinity(), max = std::numeric_limits<double>::infinity();
+  bool clamped = false, locked = false;
+  int line = 0;
+};
+
+/// A transform axis as the file gives it: driven by the named coordinate ("" for a constant).
+struct OsimAxis {
+  bool rotation = true;
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< unit, in the joint frame F
+  std::string coordinate;
+  CoordinateFunction function;
+  int line = 0;
+};
+
+/// CoordinateCouplerConstraint: dependent = function(independent).
+struct OsimCoupler {
+  std::string name, dependent, independent;
+  CoordinateFunction function;
+  int line = 0;
+};
 
 struct OsimJoint {
   std::string name, type;                                            ///< e.g. "hip_r", "CustomJoint"
@@ -17,6 +43,8 @@ struct OsimJoint {
   Eigen::Isometry3d parent_offset = Eigen::Isometry3d::Identity();   ///< joint frame F in the parent body
   Eigen::Isometry3d child_offset = Eigen::Isometry3d::Identity();    ///< joint frame M in the child body
   Eigen::Isometry3d default_motion = Eigen::Isometry3d::Identity();  ///< M in F at the default coordinates
+  std::vector<OsimCoordinate> coordinates;
+  std::vector<OsimAxis> axes;  ///< translations add along theirs, rotations compose in order
   int line = 0;
 };
 
@@ -30,6 +58,7 @@ struct OsimModel {
   std::vector<std::string> bodies;
   std::vector<OsimJoint> joints;
   std::vector<OsimMarker> markers;
+  std::vector<OsimCoupler> couplers;
 };
 
 OsimModel parse_osim(const char* text, size_t size, const std::string& file);
@@ -54,5 +83,21 @@ struct OsimMarkerPlacement {
 };
 std::vector<OsimMarkerPlacement> osim_marker_placements(const OsimModel& model, const Skeleton& skeleton,
                                                         const std::string& file);
+
+/// The model in its own coordinates on osim_to_scene's skeleton: one coordinate per OpenSim
+/// coordinate (named as in the file; ranges, clamped and locked flags, couplers), each joint's
+/// axes with their functions. Throws InputError (file, the XML line) for a coordinate named
+/// twice, a range with min > max, a coupler naming an unknown coordinate, coupling one twice,
+/// or couplers that form a cycle.
+CoordinateModel osim_coordinate_model(const OsimModel& model, const Skeleton& skeleton, const std::string& file);
+
+struct StorageTable;
+/// A motion in the model's coordinates (a .mot: time and one column per coordinate, rotations
+/// in degrees when the table says inDegrees=yes, else radians; translations in metres) as a
+/// clip on osim_to_scene's skeleton: a LINEAR translation and rotation track per joint, keyed at
+/// the table's times. Throws InputError (motion_file) when a column is not one of the model's
+/// coordinates or a free coordinate has no column (both listed), or times do not increase.
+Clip osim_motion_clip(const OsimModel& model, const Skeleton& skeleton, const StorageTable& motion,
+                      const std::string& motion_file, const std::string& model_file);
 
 }  // namespace animkit

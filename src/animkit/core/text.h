@@ -35,6 +35,33 @@ std::vector<std::string> closest_names(std::string_view query, const std::vector
 std::string unknown_name_message(const std::string& what, const std::string& query,
                                  const std::vector<std::string>& names);
 
+/// The lines of a text one at a time, numbered from 1, as views into it: "\n", "\r\n" and a
+/// lone "\r" (old Mac exports) each end one; a UTF-8 byte order mark is skipped.
+class TextLines {
+ public:
+  TextLines(const char* text, size_t size) : p_(text), end_(text + size) {
+    if (size >= 3 && static_cast<unsigned char>(text[0]) == 0xEF && static_cast<unsigned char>(text[1]) == 0xBB &&
+        static_cast<unsigned char>(text[2]) == 0xBF)
+      p_ += 3;
+  }
+  bool next(std::string_view* line) {
+    if (p_ >= end_) return false;
+    const char* b = p_;
+    while (p_ < end_ && *p_ != '\n' && *p_ != '\r') ++p_;
+    *line = std::string_view(b, static_cast<size_t>(p_ - b));
+    if (p_ < end_) p_ += (*p_ == '\r' && p_ + 1 < end_ && p_[1] == '\n') ? 2 : 1;
+    ++number_;
+    return true;
+  }
+  int number() const { return number_; }  ///< of the line next() gave last
+  size_t remaining() const { return static_cast<size_t>(end_ - p_); }  ///< bytes not read yet
+
+ private:
+  const char* p_;
+  const char* end_;
+  int number_ = 0;
+};
+
 /// Collects the transcodings of one file's names and warns once, naming the file and the first
 /// place (e.g. "line 12"), when the reader is done.
 class LegacyTextReport {

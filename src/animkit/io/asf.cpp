@@ -20,29 +20,6 @@ namespace {
 // Animation data is kept in float: a number beyond float's range would become infinite.
 constexpr double kMaxValue = 3.4028234663852886e38;
 
-// Lines of a text. "\n", "\r\n" and a lone "\r" (old Mac exports) each end one; a UTF-8 byte
-// order mark is skipped. Lines are views into the text.
-class Lines {
- public:
-  Lines(const char* p, size_t n) : p_(p), end_(p + n) {
-    if (n >= 3 && std::memcmp(p, "\xEF\xBB\xBF", 3) == 0) p_ += 3;
-  }
-  bool next(std::string_view* line) {
-    if (p_ >= end_) return false;
-    const char* b = p_;
-    while (p_ < end_ && *p_ != '\n' && *p_ != '\r') ++p_;
-    *line = std::string_view(b, static_cast<size_t>(p_ - b));
-    if (p_ < end_) p_ += (*p_ == '\r' && p_ + 1 < end_ && p_[1] == '\n') ? 2 : 1;
-    ++number_;
-    return true;
-  }
-  int number() const { return number_; }
-
- private:
-  const char* p_;
-  const char* end_;
-  int number_ = 0;
-};
 
 // Splits a line into tokens at `space` characters; '#' starts a comment to the end of the line.
 template <class IsSpace>
@@ -173,7 +150,7 @@ class AsfParser {
   void hierarchy_line();
   void finish();
 
-  Lines lines_;
+  TextLines lines_;
   LegacyTextReport legacy_;
   AsfData asf_;
   std::vector<std::string_view> tok_;
@@ -553,7 +530,7 @@ AmcData parse_amc(const char* text, size_t size, const AsfData& asf, const std::
   for (int b = 0; b < nb; ++b) index.emplace(asf.bones[b].name, b);
   index.emplace("root", nb);
 
-  Lines lines(text, size);
+  TextLines lines(text, size);
   auto fail = [&](const std::string& what) -> void {
     throw InputError(name, "line " + std::to_string(lines.number()), what);
   };

@@ -11,6 +11,7 @@
 #include "animkit/io/c3d.h"
 #include "animkit/io/gltf.h"
 #include "animkit/io/osim.h"
+#include "animkit/io/storage.h"
 #include "animkit/io/trc.h"
 #include "animkit/scene/cage_rig.h"
 
@@ -23,28 +24,6 @@ Scene load_scene(const std::string& path, bool bind) {
 }
 
 namespace {
-Scene load_scene_unguarded(const std::string& path, const LoadOptions& options) {
-  const std::string ext = file_extension(path);
-  if (ext == ".gltf" || ext == ".glb") {
-    Scene s = load_gltf(path, options.gltf);
-    if (options.bind_cages) bind_cages(s);
-    return s;
-  }
-  if (ext == ".bvh") {
-    Scene s = bvh_to_scene(load_bvh(path), std::filesystem::path(path).stem().string());
-    s.source = path;
-    return s;
-  }
-  if (ext == ".osim") return osim_to_scene(load_osim(path), path);  // the body tree at its default pose
-  if (ext == ".asf" || ext == ".amc") {
-    Scene s = load_acclaim_scene(path, options.asf, options.amc_fps);
-    s.source = path;
-    return s;
-  }
-  throw InputError(path, "",
-                   "unknown file type \"" + ext + "\" (animkit reads .gltf, .glb, .bvh, .osim, .asf and .amc)");
-}
-
 // Every reader bounds what it allocates by what it reads; a file that is simply larger than the
 // machine still gets a message naming it.
 template <class F>
@@ -57,6 +36,39 @@ auto guarded(const std::string& path, F&& f) {
     throw InputError(path, "", "too large to load (a size beyond what can be allocated)");
   }
 }
+
+Scene load_scene_unguarded(const std::string& path, const LoadOptions& options) {
+  const std::string ext = file_extension(path);
+  if (!options.motion.empty() && ext != ".osim")
+    throw InputError(options.motion, "", "a motion (.mot) drives an OpenSim model (.osim), and " + path + " is not one");
+  if (ext == ".gltf" || ext == ".glb") {
+    Scene s = load_gltf(path, options.gltf);
+    if (options.bind_cages) bind_cages(s);
+    return s;
+  }
+  if (ext == ".bvh") {
+    Scene s = bvh_to_scene(load_bvh(path), std::filesystem::path(path).stem().string());
+    s.source = path;
+    return s;
+  }
+  if (ext == ".osim") {  // the body tree at its default pose, and a motion in its coordinates
+    const OsimModel model = load_osim(path);
+    Scene s = osim_to_scene(model, path);
+    if (!options.motion.empty())
+      s.clips.push_back(guarded(options.motion, [&] {
+        return osim_motion_clip(model, s.skeleton, load_storage(options.motion), options.motion, path);
+      }));
+    return s;
+  }
+  if (ext == ".asf" || ext == ".amc") {
+    Scene s = load_acclaim_scene(path, options.asf, options.amc_fps);
+    s.source = path;
+    return s;
+  }
+  throw InputError(path, "",
+                   "unknown file type \"" + ext + "\" (animkit reads .gltf, .glb, .bvh, .osim, .asf and .amc)");
+}
+
 }  // namespace
 
 Scene load_scene(const std::string& path, const LoadOptions& options) {

@@ -10,7 +10,6 @@
 #include "animkit/core/error.h"
 #include "animkit/core/euler.h"
 #include "animkit/core/file_io.h"
-#include "animkit/curves/cubic_spline.h"
 #include "animkit/io/xml.h"
 
 namespace animkit {
@@ -78,38 +77,50 @@ std::string body_of_path(const Context& c, const XmlNode& n) {
 // OpenSim's orientation: body-fixed X-Y-Z Euler angles, radians.
 Eigen::Quaterniond body_fixed_xyz(const Eigen::Vector3d& a) { return quaternion_from_euler(a, EulerAxes{0, 1, 2}); }
 
-// A TransformAxis function at x.
-double function_value(const Context& c, const XmlNode& f, double x, int depth = 0) {
+// A TransformAxis or coupler function.
+CoordinateFunction parse_function(const Context& c, const XmlNode& f, int depth = 0) {
   if (depth > 8) c.fail(f, "functions nest too deep");
+  auto knots = [&](std::vector<double>* xs, std::vector<double>* ys) {
+    *xs = numbers(c, required(c, f, "x"));
+    *ys = numbers(c, required(c, f, "y"));
+    if (xs->size() != ys->size() || xs->size() < 2) c.fail(f, "needs as many <y> as <x> values, at least 2");
+    for (size_t k = 1; k < xs->size(); ++k)
+      if (!((*xs)[k] > (*xs)[k - 1])) c.fail(f, "<x> must increase");
+  };
   if (f.name == "Constant") {
     const std::vector<double> v = numbers(c, required(c, f, "value"));
     if (v.size() != 1) c.fail(f, "<value> must hold one number");
-    return v[0];
+    return CoordinateFunction::constant(v[0]);
   }
   if (f.name == "LinearFunction") {
     const std::vector<double> v = numbers(c, required(c, f, "coefficients"));
     if (v.size() != 2) c.fail(f, "<coefficients> must hold 2 numbers (slope, intercept)");
-    return v[0] * x + v[1];
+    return CoordinateFunction::linear(v[0], v[1]);
+  }
+  if (f.name == "PolynomialFunction") {
+    std::vector<double> v = numbers(c, required(c, f, "coefficients"));
+    if (v.empty() || v.size() > 64) c.fail(f, "<coefficients> must hold 1 to 64 numbers");
+    return CoordinateFunction::polynomial(std::move(v));
   }
   if (f.name == "MultiplierFunction") {
     const std::vector<double> s = numbers(c, required(c, f, "scale"));
     if (s.size() != 1) c.fail(f, "<scale> must hold one number");
     const XmlNode& inner = required(c, f, "function");
     if (inner.children.size() != 1) c.fail(inner, "must hold exactly one function");
-    return s[0] * function_value(c, inner.children[0], x, depth + 1);
+    CoordinateFunction g = parse_function(c, inner.children[0], depth + 1);
+    g.scale *= s[0];
+    return g;
   }
-  if (f.name == "SimmSpline" || f.name == "NaturalCubicSpline") {
-    const std::vector<double> xs = numbers(c, required(c, f, "x")), ys = numbers(c, required(c, f, "y"));
-    if (xs.size() != ys.size() || xs.size() < 2) c.fail(f, "needs as many <y> as <x> values, at least 2");
-    for (size_t k = 1; k < xs.size(); ++k)
-      if (!(xs[k] > xs[k - 1])) c.fail(f, "<x> must increase");
-    // SIMM's spline and the natural one differ only in their end conditions, which matter
-    // little at the default coordinate values inside the range.
-    const Eigen::VectorXd t = Eigen::Map<const Eigen::VectorXd>(xs.data(), static_cast<Eigen::Index>(xs.size()));
-    const Eigen::MatrixXd v = Eigen::Map<const Eigen::VectorXd>(ys.data(), static_cast<Eigen::Index>(ys.size()));
-    return curves::natural_cubic_spline(t, v).value(x)[0];
+  if (f.name == "SimmSpline" || f.name == "NaturalCubicSpline" || f.name == "PiecewiseLinearFunction") {
+    std::vector<double> xs, ys;
+    knots(&xs, &ys);
+    if (f.name == "SimmSpline") return CoordinateFunction::simm_spline(xs, ys);
+    if (f.name == "NaturalCubicSpline") return CoordinateFunction::natural_spline(xs, ys);
+    return CoordinateFunction::piecewise_linear(xs, ys);
   }
-  c.fail(f, "function type " + f.name + " is not supported (Constant, LinearFunction, MultiplierFunction, SimmSpline)");
+  c.fail(f, "function type " + f.name +
+                " is not supported (Constant, LinearFunction, PolynomialFunction, MultiplierFunction, SimmSpline, "
+                "NaturalCubicSpline, PiecewiseLinearFunction)");
 }
 
 // The joint's frames: <frames> PhysicalOffsetFrame children, or the bodies themselves.
@@ -135,55 +146,171 @@ Frame resolve_frame(const Context& c, const XmlNode& joint, const char* socket) 
   return out;
 }
 
-// M in F at the coordinates' default values: CustomJoint's SpatialTransform (translations along
-// their axes in F, then the three rotations body-fixed in order); other joint types have no
-// offset at their default (zero) coordinates.
-Eigen::Isometry3d default_motion(const Context& c, const XmlNode& joint) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  const XmlNode* st = joint.child("SpatialTransform");
-  if (joint.name != "CustomJoint" || !st) return X;
-  std::map<std::string, double> defaults;
-  if (const XmlNode* coords = joint.child("coordinates"))
-    for (const XmlNode& k : coords->children)
-      if (k.name == "Coordinate" && k.attribute("name")) {
-        double v = 0;
-        if (const XmlNode* d = k.child("default_value")) {
-          const std::vector<double> n = numbers(c, *d);
-          if (n.size() != 1) c.fail(*d, "must hold one number");
-          v = n[0];
-        }
-        defaults[*k.attribute("name")] = v;
-      }
-  Eigen::Vector3d t = Eigen::Vector3d::Zero();
-  Eigen::Quaterniond r = Eigen::Quaterniond::Identity();
-  for (const XmlNode& ax : st->children) {
-    if (ax.name != "TransformAxis") continue;
-    const std::string* an = ax.attribute("name");
-    if (!an) c.fail(ax, "has no name");
-    const std::string coord = trimmed(ax.child("coordinates") ? ax.child("coordinates")->text : "");
-    if (coord.find(' ') != std::string::npos) c.fail(ax, "axes driven by several coordinates are not supported");
-    double x = 0;
-    if (!coord.empty()) {
-      const auto it = defaults.find(coord);
-      if (it == defaults.end()) c.fail(ax, "coordinate \"" + coord + "\" is not one of the joint's");
-      x = it->second;
+bool flag(const Context& c, const XmlNode& parent, const char* name) {
+  const XmlNode* n = parent.child(name);
+  if (!n) return false;
+  const std::string t = trimmed(n->text);
+  if (t != "true" && t != "false") c.fail(*n, "must be true or false, not \"" + t + "\"");
+  return t == "true";
+}
+
+std::vector<OsimCoordinate> parse_coordinates(const Context& c, const XmlNode& joint) {
+  std::vector<OsimCoordinate> out;
+  const XmlNode* coords = joint.child("coordinates");
+  if (!coords) return out;
+  for (const XmlNode& k : coords->children) {
+    if (k.name != "Coordinate") continue;
+    if (!k.attribute("name")) c.fail(k, "a coordinate has no name");
+    OsimCoordinate co;
+    co.name = *k.attribute("name");
+    co.line = k.line;
+    if (const XmlNode* d = k.child("default_value")) {
+      const std::vector<double> n = numbers(c, *d);
+      if (n.size() != 1) c.fail(*d, "must hold one number");
+      co.default_value = n[0];
     }
-    const Eigen::Vector3d axis = vec3(c, ax, "axis");
-    if (!(axis.norm() > 0)) c.fail(ax, "the axis is zero");
-    const XmlNode* fn = nullptr;
-    for (const XmlNode& k : ax.children)
-      if (k.name != "coordinates" && k.name != "axis") fn = &k;
-    const double value = fn ? function_value(c, *fn, x) : 0.0;
-    if (an->compare(0, 8, "rotation") == 0)
-      r = r * Eigen::AngleAxisd(value, axis.normalized());
-    else if (an->compare(0, 11, "translation") == 0)
-      t += value * axis.normalized();
-    else
-      c.fail(ax, "axis name \"" + *an + "\" is neither rotationN nor translationN");
+    if (const XmlNode* r = k.child("range")) {
+      const std::vector<double> n = numbers(c, *r);
+      if (n.size() != 2) c.fail(*r, "must hold two numbers (min max)");
+      if (n[0] > n[1]) c.fail(*r, "coordinate " + co.name + ": the range's min is above its max");
+      co.min = n[0], co.max = n[1];
+    }
+    co.clamped = flag(c, k, "clamped");
+    co.locked = flag(c, k, "locked");
+    out.push_back(std::move(co));
   }
-  X.translation() = t;
-  X.linear() = r.toRotationMatrix();
-  return X;
+  return out;
+}
+
+// The joint's axes: CustomJoint's SpatialTransform as written; the other joint types as the
+// axes they stand for, each driven by the joint's coordinates in order (OpenSim's definitions:
+// a PinJoint turns about F's Z, a SliderJoint slides along X, a Universal turns about X then Y,
+// Ball and Gimbal joints about X, Y, Z body-fixed, a FreeJoint as a Ball plus translations
+// along X, Y, Z, a PlanarJoint about Z and along X and Y; a WeldJoint has none).
+std::vector<OsimAxis> parse_axes(const Context& c, const XmlNode& joint, const std::vector<OsimCoordinate>& coords) {
+  std::vector<OsimAxis> out;
+  auto known = [&](const std::string& name) {
+    for (const OsimCoordinate& k : coords)
+      if (k.name == name) return true;
+    return false;
+  };
+  if (joint.name == "CustomJoint") {
+    const XmlNode* st = joint.child("SpatialTransform");
+    if (!st) return out;
+    for (const XmlNode& ax : st->children) {
+      if (ax.name != "TransformAxis") continue;
+      const std::string* an = ax.attribute("name");
+      if (!an) c.fail(ax, "has no name");
+      OsimAxis a;
+      a.line = ax.line;
+      if (an->compare(0, 8, "rotation") == 0)
+        a.rotation = true;
+      else if (an->compare(0, 11, "translation") == 0)
+        a.rotation = false;
+      else
+        c.fail(ax, "axis name \"" + *an + "\" is neither rotationN nor translationN");
+      a.coordinate = trimmed(ax.child("coordinates") ? ax.child("coordinates")->text : "");
+      if (a.coordinate.find_first_of(" \t\r\n") != std::string::npos)
+        c.fail(ax, "axes driven by several coordinates are not supported");
+      if (!a.coordinate.empty() && !known(a.coordinate))
+        c.fail(ax, "coordinate \"" + a.coordinate + "\" is not one of the joint's");
+      const Eigen::Vector3d axis = vec3(c, ax, "axis");
+      if (!(axis.norm() > 1e-12)) c.fail(ax, "the axis is zero");
+      a.axis = axis.normalized();
+      const XmlNode* fn = nullptr;
+      for (const XmlNode& k : ax.children)
+        if (k.name != "coordinates" && k.name != "axis") fn = &k;
+      if (fn && fn->name == "function") {  // OpenSim 4.x wraps it: <function><LinearFunction>
+        if (fn->children.size() != 1) c.fail(*fn, "must hold exactly one function");
+        fn = &fn->children[0];
+      }
+      // No function: OpenSim's default, the identity of the coordinate; 0 without one.
+      a.function = fn ? parse_function(c, *fn) : a.coordinate.empty() ? CoordinateFunction::constant(0)
+                                                                        : CoordinateFunction::identity();
+      out.push_back(std::move(a));
+    }
+    return out;
+  }
+  struct Axis {
+    bool rotation;
+    int dim;
+  };
+  std::vector<Axis> layout;
+  if (joint.name == "PinJoint") layout = {{true, 2}};
+  else if (joint.name == "SliderJoint") layout = {{false, 0}};
+  else if (joint.name == "UniversalJoint") layout = {{true, 0}, {true, 1}};
+  else if (joint.name == "BallJoint" || joint.name == "GimbalJoint") layout = {{true, 0}, {true, 1}, {true, 2}};
+  else if (joint.name == "FreeJoint")
+    layout = {{true, 0}, {true, 1}, {true, 2}, {false, 0}, {false, 1}, {false, 2}};
+  else if (joint.name == "PlanarJoint") layout = {{true, 2}, {false, 0}, {false, 1}};
+  else if (joint.name == "WeldJoint") layout = {};
+  else
+    c.fail(joint, "joint type " + joint.name +
+                      " is not supported (CustomJoint, PinJoint, SliderJoint, UniversalJoint, BallJoint, GimbalJoint, "
+                      "FreeJoint, PlanarJoint, WeldJoint)");
+  if (coords.empty() && !layout.empty()) {
+    // A joint that lists no coordinates gets OpenSim's own: JOINT_coord_0, _1, ...
+    const std::string name = joint.attribute("name") ? *joint.attribute("name") : joint.name;
+    for (size_t k = 0; k < layout.size(); ++k) {
+      OsimAxis a;
+      a.rotation = layout[k].rotation;
+      a.axis = Eigen::Vector3d::Unit(layout[k].dim);
+      a.coordinate = name + "_coord_" + std::to_string(k);
+      a.line = joint.line;
+      out.push_back(std::move(a));
+    }
+    return out;
+  }
+  if (coords.size() != layout.size())
+    c.fail(joint, "a " + joint.name + " has " + std::to_string(layout.size()) + " coordinates, this one " +
+                      std::to_string(coords.size()));
+  for (size_t k = 0; k < layout.size(); ++k) {
+    OsimAxis a;
+    a.rotation = layout[k].rotation;
+    a.axis = Eigen::Vector3d::Unit(layout[k].dim);
+    a.coordinate = coords[k].name;
+    a.line = joint.line;
+    out.push_back(std::move(a));
+  }
+  return out;
+}
+
+// M in F at the coordinates' default values.
+Eigen::Isometry3d default_motion(const std::vector<OsimCoordinate>& coords, const std::vector<OsimAxis>& axes) {
+  CoordinateJoint j;
+  Eigen::VectorXd q(coords.size());
+  for (size_t k = 0; k < coords.size(); ++k) q[k] = coords[k].default_value;
+  for (const OsimAxis& a : axes) {
+    int index = -1;
+    for (size_t k = 0; k < coords.size(); ++k)
+      if (coords[k].name == a.coordinate) index = static_cast<int>(k);
+    j.axes.push_back({a.rotation, a.axis, index, a.function});
+  }
+  return coordinate_joint_motion(j, q);
+}
+
+std::vector<OsimCoupler> parse_couplers(const Context& c, const XmlNode& model) {
+  std::vector<OsimCoupler> out;
+  const XmlNode* set = model.child("ConstraintSet");
+  const XmlNode* objects = set ? set->child("objects") : nullptr;
+  if (!objects) return out;
+  for (const XmlNode& k : objects->children) {
+    if (k.name != "CoordinateCouplerConstraint") continue;
+    if (k.child("isEnforced") && !flag(c, k, "isEnforced")) continue;
+    if (flag(c, k, "isDisabled")) continue;  // OpenSim 3's spelling
+    OsimCoupler cp;
+    cp.line = k.line;
+    if (const std::string* n = k.attribute("name")) cp.name = *n;
+    cp.independent = trimmed(required(c, k, "independent_coordinate_names").text);
+    if (cp.independent.empty() || cp.independent.find_first_of(" \t\r\n") != std::string::npos)
+      c.fail(k, "a coupler needs exactly one independent coordinate");
+    cp.dependent = trimmed(required(c, k, "dependent_coordinate_name").text);
+    const XmlNode& f = required(c, k, "coupled_coordinates_function");
+    if (f.children.size() != 1) c.fail(f, "must hold exactly one function");
+    cp.function = parse_function(c, f.children[0]);
+    out.push_back(std::move(cp));
+  }
+  return out;
 }
 
 const XmlNode* find_set(const XmlNode& model, const char* set) {
@@ -220,7 +347,12 @@ OsimModel parse_osim(const char* text, size_t size, const std::string& file) {
       jt.parent_offset = f.in_body;
       jt.child_body = mf.body;
       jt.child_offset = mf.in_body;
-      jt.default_motion = default_motion(c, j);
+      jt.coordinates = parse_coordinates(c, j);
+      jt.axes = parse_axes(c, j, jt.coordinates);
+      if (jt.coordinates.empty())
+        for (const OsimAxis& a : jt.axes)
+          if (!a.coordinate.empty()) jt.coordinates.push_back({a.coordinate, 0, -INFINITY, INFINITY, false, false, j.line});
+      jt.default_motion = default_motion(jt.coordinates, jt.axes);
       out.joints.push_back(std::move(jt));
     }
   if (const XmlNode* markers = find_set(m, "MarkerSet"))
@@ -233,6 +365,7 @@ OsimModel parse_osim(const char* text, size_t size, const std::string& file) {
         mk.location = vec3(c, k, "location");
         out.markers.push_back(std::move(mk));
       }
+  out.couplers = parse_couplers(c, m);
   if (out.bodies.empty()) c.fail(m, "the model has no bodies");
   return out;
 }

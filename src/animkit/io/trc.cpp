@@ -48,30 +48,10 @@ std::string format_count(double v) {
   return buf;
 }
 
-class Lines {
- public:
-  Lines(const char* t, size_t n) : p_(t), end_(t + n) {}
-  bool next(std::string_view* line) {
-    if (p_ >= end_) return false;
-    const char* b = p_;
-    while (p_ < end_ && *p_ != '\n') ++p_;
-    *line = std::string_view(b, static_cast<size_t>(p_ - b));
-    if (p_ < end_) ++p_;
-    ++number_;
-    return true;
-  }
-  int number() const { return number_; }
-
- private:
-  const char* p_;
-  const char* end_;
-  int number_ = 0;
-};
-
 }  // namespace
 
 MarkerTrajectories parse_trc(const char* text, size_t size, const std::string& name) {
-  Lines lines(text, size);
+  TextLines lines(text, size);
   auto fail = [&](int line, const std::string& what) -> void {
     throw InputError(name, "line " + std::to_string(line), what);
   };
