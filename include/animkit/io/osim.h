@@ -70,6 +70,18 @@ std::vector<std::pair<std::string, double>> parse_osim_marker_weights(const char
                                                                       const std::string& file);
 std::vector<std::pair<std::string, double>> load_osim_marker_weights(const std::string& path);
 
+/// The coordinate tasks of an OpenSim IK task set (IKCoordinateTask: a coordinate pulled towards
+/// its default value or a given one with a weight; not applied: weight 0). A task whose value
+/// comes from a file is an error naming it.
+struct OsimCoordinateTask {
+  std::string name;
+  double weight = 1;
+  bool default_value = true;  ///< the coordinate's default; else `value`
+  double value = 0;           ///< radians or metres, as the model's coordinates
+};
+std::vector<OsimCoordinateTask> parse_osim_coordinate_tasks(const char* text, size_t size, const std::string& file);
+std::vector<OsimCoordinateTask> load_osim_coordinate_tasks(const std::string& path);
+
 /// A skeleton with one joint per body (named after the body), its frame at the body's joint
 /// frame M (the OpenSim joint's centre), rest pose = the model at its default coordinates,
 /// metres. Bodies are ordered parents first.

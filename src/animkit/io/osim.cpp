@@ -405,6 +405,45 @@ std::vector<std::pair<std::string, double>> parse_osim_marker_weights(const char
   return out;
 }
 
+std::vector<OsimCoordinateTask> parse_osim_coordinate_tasks(const char* text, size_t size, const std::string& file) {
+  const Context c{file};
+  const XmlNode doc = parse_xml(text, size, file);
+  std::vector<OsimCoordinateTask> out;
+  std::vector<const XmlNode*> stack{&doc};
+  while (!stack.empty()) {  // every IKCoordinateTask, depth first
+    const XmlNode& n = *stack.back();
+    stack.pop_back();
+    for (auto it = n.children.rbegin(); it != n.children.rend(); ++it) stack.push_back(&*it);
+    if (n.name != "IKCoordinateTask") continue;
+    if (!n.attribute("name")) c.fail(n, "a task has no name");
+    OsimCoordinateTask t;
+    t.name = *n.attribute("name");
+    if (const XmlNode* wn = n.child("weight")) {
+      const std::vector<double> v = numbers(c, *wn);
+      if (v.size() != 1 || !weight_in_range(v[0]))
+        c.fail(*wn, "the weight must be one number: 0 (left out) or from 1e-9 to 1e9");
+      t.weight = v[0];
+    }
+    if (n.child("apply") && !flag(c, n, "apply")) t.weight = 0;
+    const std::string type = n.child("value_type") ? trimmed(n.child("value_type")->text) : "default_value";
+    if (type == "manual_value") {
+      const std::vector<double> v = numbers(c, required(c, n, "value"));
+      if (v.size() != 1) c.fail(n, "<value> must hold one number");
+      t.default_value = false;
+      t.value = v[0];
+    } else if (type != "default_value") {
+      c.fail(n, "value_type " + type + " is not supported (default_value, manual_value)");
+    }
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+
+std::vector<OsimCoordinateTask> load_osim_coordinate_tasks(const std::string& path) {
+  const std::vector<unsigned char> bytes = read_file_bytes(path);
+  return parse_osim_coordinate_tasks(reinterpret_cast<const char*>(bytes.data()), bytes.size(), path);
+}
+
 std::vector<std::pair<std::string, double>> load_osim_marker_weights(const std::string& path) {
   const std::vector<unsigned char> bytes = read_file_bytes(path);
   return parse_osim_marker_weights(reinterpret_cast<const char*>(bytes.data()), bytes.size(), path);
