@@ -3,7 +3,10 @@
 #include <benchmark/benchmark.h>
 
 #include "animkit/io/bvh.h"
+#include "animkit/io/osim.h"
+#include "animkit/io/trc.h"
 #include "animkit/mocap/batch_smoother.h"
+#include "animkit/mocap/coordinate_take.h"
 #include "animkit/mocap/synthetic.h"
 #include "animkit/mocap/tracker.h"
 
@@ -97,5 +100,28 @@ BENCHMARK(BM_SmoothTake)
     ->Iterations(2);
 
 }  // namespace
+
+// OpenSim's IK problem in the model's own coordinates (animkit solve --coordinates): the Hamner
+// running take (600 frames, 38 weighed markers) on subject02_registered.osim (37 coordinates,
+// 29 free) with Tasks_IK.xml's weights, the whole take through solve_coordinates_take
+// (model binding and report included), over `threads` consecutive chunks.
+void BM_CoordinateTake(benchmark::State& state) {
+  const std::string dir = std::string(ANIMKIT_BENCH_SHARED_DIR) + "/data/markers/opensim/hamner_running/";
+  CoordinateTakeInput in;
+  in.model = load_osim(dir + "subject02_registered.osim");
+  in.model_file = "subject02_registered.osim";
+  in.markers = load_trc(dir + "subject02_running.trc");
+  in.markers_file = "subject02_running.trc";
+  in.marker_weights = load_osim_marker_weights(dir + "Tasks_IK.xml");
+  CoordinateTakeOptions o;
+  o.marker_up = 'y';
+  o.threads = static_cast<int>(state.range(0));
+  double rms = 0;
+  for (auto _ : state) rms = solve_coordinates_take(in, o).report.mean_rms_error_m;
+  state.counters["frames_per_second"] = benchmark::Counter(static_cast<double>(state.iterations()) * in.markers.frame_count(),
+                                                           benchmark::Counter::kIsRate);
+  state.counters["marker_rms_mm"] = 1e3 * rms;
+}
+BENCHMARK(BM_CoordinateTake)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

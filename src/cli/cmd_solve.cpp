@@ -3,7 +3,7 @@
 //   TRIAL.(c3d|trc)]
 //   [--placement-prior METRES] [--refine-prior METRES] [--bone-scales [--scale-prior SIGMA]] [--threads N] [--smooth]
 //   [--ik-tasks TASKS.xml] [--robust-scale METRES]
-//   [--out MOTION.(bvh|glb)] [--report REPORT.json] [--save-markerset SET.json] [--filled-markers OUT.trc] [--json]
+//   [--coordinates] [--out MOTION.(bvh|glb|mot)] [--report REPORT.json] [--save-markerset SET.json] [--filled-markers OUT.trc] [--json]
 #include <cstdio>
 
 #include "animkit/core/error.h"
@@ -15,20 +15,67 @@
 #include "animkit/io/osim.h"
 #include "animkit/io/trc.h"
 #include "animkit/io/marker_set.h"
+#include "animkit/io/storage.h"
+#include "animkit/mocap/coordinate_take.h"
 #include "animkit/mocap/solve_take.h"
 #include "cli_common.h"
 
 namespace animkit::cli {
 
-Runner add_solve(CLI::App& app) {
-  struct Opts {
+namespace {
+
+struct SolveOpts {
     std::string markers, skeleton, markerset, ik_tasks, units, up, calibrate, calibration_trial, out, report,
                                                         filled, save_set;
     double placement_sigma = 0.01, refine_sigma = 0.004, robust_scale = 0.02, scale_sigma = 0.1;
     int threads = 0;
-    bool json = false, smooth = false, bone_scales = false;
+    bool json = false, smooth = false, bone_scales = false, coordinates = false;
     LoadOptions load;
-  };
+};
+
+// --coordinates: the take in an OpenSim model's own coordinates (mocap/coordinate_take.h).
+int solve_in_coordinates(const SolveOpts& o) {
+  mocap::CoordinateTakeInput in;
+  in.model = load_osim(o.skeleton);
+  in.model_file = o.skeleton;
+  if (!o.ik_tasks.empty()) {
+    in.marker_weights = load_osim_marker_weights(o.ik_tasks);
+    in.coordinate_tasks = load_osim_coordinate_tasks(o.ik_tasks);
+    in.tasks_file = o.ik_tasks;
+  }
+  in.markers = load_markers(o.markers);
+  in.markers_file = o.markers;
+  mocap::CoordinateTakeOptions co;
+  co.marker_up = o.up.empty() ? 0 : o.up[0];
+  co.threads = o.threads;
+  std::function<void(const char*, int, int)> bar = progress_bar("");
+  const mocap::CoordinateTakeResult result =
+      mocap::solve_coordinates_take(in, co, bar ? mocap::CoordinateProgress([&](int d, int n) { bar("solving", d, n); })
+                                                : mocap::CoordinateProgress());
+  if (!o.out.empty()) {
+    const std::string e = file_extension(o.out);
+    if (e == ".mot")
+      save_text(o.out, storage_text(result.motion));
+    else if (e == ".bvh") {
+      BvhExportOptions bo;
+      bo.fps = result.report.rate;
+      save_bvh(scene_to_bvh(result.scene, &result.scene.clips.back(), bo), o.out);
+    }
+    else
+      save_gltf(result.scene, o.out);
+  }
+  if (!o.report.empty()) save_text(o.report, mocap::coordinate_report_json(result.report, true, 1) + "\n");
+  if (o.json)
+    print_text(mocap::coordinate_report_json(result.report, false));
+  else
+    std::printf("%s%s\n", mocap::coordinate_summary(result.report).c_str(), o.out.empty() ? "" : ("; wrote " + o.out).c_str());
+  return 0;
+}
+
+}  // namespace
+
+Runner add_solve(CLI::App& app) {
+  using Opts = SolveOpts;
   auto o = std::make_shared<Opts>();
   add_load_options(app, &o->load, false);
   app.add_option("MARKERS", o->markers, "Marker trajectories (.c3d or .trc)")->required();
@@ -95,8 +142,24 @@ Runner add_solve(CLI::App& app) {
       "--smooth", o->smooth,
       "Batch solve after the per-frame one: windows of 120 frames refined at once with Ceres, joint accelerations "
       "penalised (smoother motion, about 270 frames/s per thread)");
+  app.add_flag("--coordinates", o->coordinates,
+               "With an OpenSim .osim skeleton: solve in the model's own coordinates (its joints' axes, ranges, locks "
+               "and couplers; OpenSim's IK problem, with --ik-tasks' marker and coordinate tasks) instead of a ball "
+               "joint per body; --out may then be a .mot");
   app.add_flag("--json", o->json, "Print the report summary as JSON");
-  app.parse_complete_callback([o] {
+  app.parse_complete_callback([o, &app] {
+    if (o->coordinates) {
+      if (file_extension(o->skeleton) != ".osim")
+        throw CLI::ValidationError("--coordinates", "needs an OpenSim model (.osim) as --skeleton");
+      for (const char* opt : {"--markerset", "--calibrate", "--calibration-trial", "--bone-scales", "--smooth",
+                              "--save-markerset", "--filled-markers", "--placement-prior", "--refine-prior",
+                              "--scale-prior", "--skeleton-units"})
+        if (app.count(opt))
+          throw CLI::ValidationError(opt, "not with --coordinates (the model's own markers, in metres; leave "
+                                          "--coordinates out for the ball-joint solve)");
+      if (app.count("--robust-scale") && o->robust_scale != 0)
+        throw CLI::ValidationError("--robust-scale", "--coordinates solves OpenSim's plain least squares (0 only)");
+    }
     if (o->markerset.empty() && file_extension(o->skeleton) != ".osim")
       throw CLI::RequiredError(
           "--markerset (needed unless --skeleton is an OpenSim .osim model, whose markers are used)");
@@ -105,11 +168,12 @@ Runner add_solve(CLI::App& app) {
     for (const std::string* f : {&o->out, &o->report, &o->filled, &o->save_set}) {
       if (f->empty()) continue;
       const std::string e = file_extension(*f);
-      const bool ok = f == &o->out      ? (e == ".bvh" || e == ".glb" || e == ".gltf")
+      const bool ok = f == &o->out      ? (e == ".bvh" || e == ".glb" || e == ".gltf" || (o->coordinates && e == ".mot"))
                       : f == &o->filled ? e == ".trc"
                                         : e == ".json";
       if (!ok) throw InputError(*f, "output", "unsupported extension \"" + e + "\"");
     }
+    if (o->coordinates) return solve_in_coordinates(*o);
     mocap::SolveTakeOptions so;
     so.metres_per_unit = o->units.empty() ? 0.0 : parse_length_unit(o->units, "--skeleton-units");
     so.marker_up = o->up.empty() ? 0 : o->up[0];

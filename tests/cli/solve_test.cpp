@@ -2,10 +2,13 @@
 // messages naming the file and the place, nothing written on error).
 #include <gtest/gtest.h>
 
+#include "animkit/io/storage.h"
+
 #include "../test_support.h"
 #include "animkit/io/bvh.h"
 #include "animkit/io/load.h"
 #include "animkit/io/marker_set.h"
+#include "animkit/io/storage.h"
 #include "animkit/io/trc.h"
 #include "animkit/mocap/calibrate.h"
 #include "animkit/mocap/synthetic.h"
@@ -257,6 +260,51 @@ TEST(SolveCli, OpensimModelWithItsMarkersAndIkTasks) {
                     shell_quote(test::shared_path("data/bvh/cmu/01_01.bvh")));
   EXPECT_EQ(usage.exit_code, 2);
   EXPECT_NE(usage.err.find("--markerset"), std::string::npos) << usage.err;
+}
+
+// --coordinates: the take in the model's own coordinates, written as an OpenSim motion that
+// drives the model again (--motion), with a report per coordinate; options of the ball-joint
+// solve are usage errors there.
+TEST(SolveCli, OpensimModelInItsOwnCoordinatesWritesAMot) {
+  const std::string dir = test::shared_path("data/markers/opensim/gait2354_walk/");
+  TempDir tmp;
+  const std::string mot = tmp.file("walk.mot"), report = tmp.file("r.json");
+  const std::string base = "solve " + shell_quote(dir + "subject01_walk1.trc") + " --skeleton " +
+                           shell_quote(dir + "subject01_simbody.osim") + " --coordinates";
+  const test::CommandResult r = test::run_cli(base + " --ik-tasks " + shell_quote(dir + "subject01_Setup_IK.xml") +
+                                              " --out " + shell_quote(mot) + " --report " + shell_quote(report));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("in the model's 23 coordinates"), std::string::npos) << r.out;
+  const StorageTable t = load_storage(mot);
+  EXPECT_TRUE(t.in_degrees);
+  ASSERT_EQ(t.labels.size(), 23u);
+  EXPECT_EQ(t.times.size(), 151u);
+  const nlohmann::json j = test::read_json(report);
+  EXPECT_EQ(j["frames"].get<int>(), 151);
+  EXPECT_EQ(j["coordinates"].size(), 23u);
+  EXPECT_EQ(j["coordinates"][0]["name"].get<std::string>(), "pelvis_tilt");
+  EXPECT_EQ(j["coordinates"][3]["unit"].get<std::string>(), "m");  // pelvis_tx
+  EXPECT_LT(j["mean_rms_error_m"].get<double>(), 0.03);
+  // The held coordinates: subtalar and mtp pulled to 0 with weight 1000.
+  for (const auto& c : j["coordinates"])
+    if (c["name"] == "mtp_angle_r") EXPECT_LT(std::abs(c["max"].get<double>()), 0.5);
+  // The motion drives the model.
+  const test::CommandResult pose = test::run_cli("pose " + shell_quote(dir + "subject01_simbody.osim") + " --motion " +
+                                                 shell_quote(mot) + " --time 1.0 --json");
+  ASSERT_EQ(pose.exit_code, 0) << pose.err;
+  EXPECT_EQ(nlohmann::json::parse(pose.out)["clip"].get<std::string>(), "walk");
+  // Usage errors: an option of the ball-joint solve, a skeleton that is not a model, .mot without it.
+  for (const std::string& bad : {base + " --smooth", base + " --robust-scale 0.01",
+                                 "solve " + shell_quote(dir + "subject01_walk1.trc") + " --skeleton " +
+                                     shell_quote(test::shared_path("data/bvh/cmu/01_01.bvh")) + " --coordinates"}) {
+    const test::CommandResult u = test::run_cli(bad);
+    EXPECT_EQ(u.exit_code, 2) << bad << "\n" << u.err;
+  }
+  const test::CommandResult no_mot =
+      test::run_cli("solve " + shell_quote(dir + "subject01_walk1.trc") + " --skeleton " +
+                    shell_quote(dir + "subject01_simbody.osim") + " --out " + shell_quote(tmp.file("x.mot")));
+  EXPECT_EQ(no_mot.exit_code, 1);
+  EXPECT_FALSE(test::fs::exists(tmp.file("x.mot")));
 }
 
 namespace {

@@ -1523,6 +1523,8 @@ def build_cases(data_dir):
                   verb('pose', ['pose', '{in}', '--json', '--time', '0'], json_out=True)]
     arm_trc_bytes = rd(os.path.join(OS, 'arm26/arm26_elbow_flex.trc'))
     solve_osim = verb('solve', ['solve', '{d}/arm26.trc', '--skeleton', '{in}', '--threads', '1', '--json'], json_out=True)
+    solve_osim_coords = verb('solve.coordinates', ['solve', '{d}/arm26.trc', '--skeleton', '{in}', '--coordinates', '--threads', '1',
+                                                   '--out', '{d}/OUT.mot', '--json'], ['OUT.mot'], json_out=True)
 
     def osim_variant(cls, seed, label, make_bytes, verbs=None, kind='normal', with_trc=False):
         def make():
@@ -1532,10 +1534,10 @@ def build_cases(data_dir):
             return f
         add(Variant(cls, seed, label, make, 'in.osim', kind), verbs or osim_verbs)
 
-    osim_variant('seed', 'arm26.osim', '', lambda: arm_osim, osim_verbs + [solve_osim], kind='seed', with_trc=True)
+    osim_variant('seed', 'arm26.osim', '', lambda: arm_osim, osim_verbs + [solve_osim, solve_osim_coords], kind='seed', with_trc=True)
     osim_variant('seed', 'small.osim', '', lambda: small_osim, kind='seed')
     for s, b, solve in [('arm26.osim', arm_osim, True), ('small.osim', small_osim, False)]:
-        vs = osim_verbs + ([solve_osim] if solve else [])
+        vs = osim_verbs + ([solve_osim, solve_osim_coords] if solve else [])
         for label, cut in truncations(b, [b.index(b'<JointSet'), b.index(b'<MarkerSet') + 5]):
             osim_variant('truncate', s, label, lambda cut=cut: cut, osim_verbs)
         for k in range(3):
@@ -1604,7 +1606,7 @@ def build_cases(data_dir):
     for label, old, new in [('default_value=1e300', b'<default_value>0</default_value>', b'<default_value>1e300</default_value>'),
                             ('default_value=1e39', b'<default_value>0</default_value>', b'<default_value>1e39</default_value>'),
                             ('default_value=nan', b'<default_value>0</default_value>', b'<default_value>nan</default_value>')]:
-        osim_variant('nonfinite', 'arm26.osim', label, lambda old=old, new=new: arm_osim.replace(old, new, 1), osim_verbs + [solve_osim],
+        osim_variant('nonfinite', 'arm26.osim', label, lambda old=old, new=new: arm_osim.replace(old, new, 1), osim_verbs + [solve_osim, solve_osim_coords],
                      with_trc=True)
     # non-UTF-8 names and character references
     for label, nm in [('latin1', b'Gel\xe9nk'), ('ff-fe', b'\xff\xfe'), ('ref-surrogate', b'&#xD800;'), ('ref-fffe', b'&#xFFFE;'),
@@ -1614,7 +1616,7 @@ def build_cases(data_dir):
         if label in ('latin1', 'ref-surrogate'):
             osim_variant('utf8', 'small.osim', 'marker.name=' + label, lambda nm=nm: osim_small(marker_name=nm))
     osim_variant('utf8', 'arm26.osim', 'marker.name=latin1', lambda: arm_osim.replace(b'<Marker name="r_acromion">', b'<Marker name="r_acromi\xf3n">'),
-                 osim_verbs + [solve_osim], with_trc=True)
+                 osim_verbs + [solve_osim, solve_osim_coords], with_trc=True)
     osim_variant('structure', 'small.osim', 'doctype-entities',
                  lambda: small_osim.replace(b'<OpenSimDocument', b'<!DOCTYPE x [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;">]>\n<OpenSimDocument', 1))
     osim_variant('structure', 'small.osim', 'cdata-and-pi', lambda: small_osim.replace(b'<mass>1</mass>', b'<mass><![CDATA[1]]></mass><?pi x?>'))

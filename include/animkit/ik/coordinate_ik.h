@@ -38,8 +38,10 @@ struct CoordinateTask {
 
 struct CoordinateIkOptions {
   int max_iterations = 100;
-  /// Converged when no free coordinate moves more than this in a step (radians, model units).
+  /// Converged when no free coordinate moves more than this in a step (radians, model units) …
   double step_tolerance = 1e-9;
+  /// … or a step lowers the cost by less than this fraction of it.
+  double cost_tolerance = 1e-8;
 };
 
 struct CoordinateIkResult {

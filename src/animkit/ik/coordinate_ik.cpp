@@ -133,7 +133,7 @@ void CoordinateIk::solve(const MarkerTrajectories& take, int frame, Eigen::Vecto
     return c;
   };
   double cost = cost_at(q);
-  double lambda = 1e-3;
+  double lambda = 1e-6;  // warm starts sit near the answer: Gauss–Newton steps, damped when they fail
   const Eigen::Index rows = 3 * static_cast<Eigen::Index>(used.size());
   Eigen::MatrixXd Jr(rows, nf);
   Eigen::VectorXd r(rows);
@@ -157,7 +157,7 @@ void CoordinateIk::solve(const MarkerTrajectories& take, int frame, Eigen::Vecto
     }
     const double floor = 1e-12 * std::max(1.0, H.diagonal().maxCoeff());
     bool stepped = false;
-    double moved = 0;
+    double moved = 0, decrease = 0;
     while (lambda < 1e12) {
       // Coordinates at a bound whose step would leave the range stay there (an active set,
       // grown until the step respects every bound).
@@ -193,17 +193,18 @@ void CoordinateIk::solve(const MarkerTrajectories& take, int frame, Eigen::Vecto
       model_.complete(trial);
       const double trial_cost = cost_at(trial);
       if (std::isfinite(trial_cost) && trial_cost <= cost) {
+        decrease = cost - trial_cost;
         moved = 0;
         for (int f = 0; f < nf; ++f) moved = std::max(moved, std::abs(trial[free_[f]] - q[free_[f]]));
         q = trial;
         cost = trial_cost;
-        lambda = std::max(lambda / 3, 1e-9);
+        lambda = std::max(lambda / 10, 1e-12);
         stepped = true;
         break;
       }
       lambda *= 4;
     }
-    if (!stepped || moved < options_.step_tolerance) {
+    if (!stepped || moved < options_.step_tolerance || decrease <= options_.cost_tolerance * cost) {
       result.converged = true;  // no step lowers the cost, or the steps have become negligible
       break;
     }

@@ -146,6 +146,9 @@ Frame resolve_frame(const Context& c, const XmlNode& joint, const char* socket) 
   return out;
 }
 
+// Coordinates beyond this are no joint's (radians or metres; models write ±99999.9 for "free").
+constexpr double kMaxCoordinate = 1e6;
+
 bool flag(const Context& c, const XmlNode& parent, const char* name) {
   const XmlNode* n = parent.child(name);
   if (!n) return false;
@@ -167,12 +170,15 @@ std::vector<OsimCoordinate> parse_coordinates(const Context& c, const XmlNode& j
     if (const XmlNode* d = k.child("default_value")) {
       const std::vector<double> n = numbers(c, *d);
       if (n.size() != 1) c.fail(*d, "must hold one number");
+      if (std::abs(n[0]) > kMaxCoordinate) c.fail(*d, "a coordinate's default beyond ±1e6 (radians or metres)");
       co.default_value = n[0];
     }
     if (const XmlNode* r = k.child("range")) {
       const std::vector<double> n = numbers(c, *r);
       if (n.size() != 2) c.fail(*r, "must hold two numbers (min max)");
       if (n[0] > n[1]) c.fail(*r, "coordinate " + co.name + ": the range's min is above its max");
+      if (std::abs(n[0]) > kMaxCoordinate || std::abs(n[1]) > kMaxCoordinate)
+        c.fail(*r, "a coordinate's range beyond ±1e6 (radians or metres)");
       co.min = n[0], co.max = n[1];
     }
     co.clamped = flag(c, k, "clamped");
