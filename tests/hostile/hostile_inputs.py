@@ -1623,6 +1623,34 @@ def build_cases(data_dir):
     osim_variant('structure', 'small.osim', 'attr-no-quotes', lambda: small_osim.replace(b'name="pelvis"', b'name=pelvis', 1))
     osim_variant('structure', 'small.osim', 'unclosed-attr', lambda: small_osim.replace(b'name="pelvis"', b'name="pelvis', 1))
     osim_variant('structure', 'small.osim', 'mismatched-tags', lambda: small_osim.replace(b'</Model>', b'</Modle>'))
+    # the model's coordinates (issue 20): each an error naming in.osim, for every verb
+    couple = (b'<objects><CoordinateCouplerConstraint name="c1"><independent_coordinate_names>r_shoulder_elev'
+              b'</independent_coordinate_names><dependent_coordinate_name>r_elbow_flex</dependent_coordinate_name>'
+              b'<coupled_coordinates_function><LinearFunction><coefficients>1 0</coefficients></LinearFunction>'
+              b'</coupled_coordinates_function></CoordinateCouplerConstraint>%s</objects>')
+    back = (b'<CoordinateCouplerConstraint name="c2"><independent_coordinate_names>r_elbow_flex'
+            b'</independent_coordinate_names><dependent_coordinate_name>r_shoulder_elev</dependent_coordinate_name>'
+            b'<coupled_coordinates_function><Constant><value>0</value></Constant></coupled_coordinates_function>'
+            b'</CoordinateCouplerConstraint>')
+    cs = re.search(rb'<ConstraintSet name="constraintset">.*?</ConstraintSet>', arm_osim, re.S).group(0)
+    for label, fn, says in [
+            ('axis-unknown-coordinate', lambda: arm_osim.replace(b'<coordinates>r_shoulder_elev</coordinates>', b'<coordinates>r_wrist</coordinates>', 1),
+             'is not one of the joint'),
+            ('function-gcvspline', lambda: arm_osim.replace(b'<LinearFunction name="function">\n\t\t\t\t\t\t\t\t<coefficients> 1 0</coefficients>\n\t\t\t\t\t\t\t</LinearFunction>',
+                                                           b'<GCVSpline name="function"><x>0 1</x><y>0 1</y></GCVSpline>', 1),
+             'GCVSpline is not supported'),
+            ('range-min-above-max', lambda: arm_osim.replace(b'<range>-1.5707963300000001 3.1415926500000002</range>', b'<range>3.1 -1.5</range>', 1),
+             'min is above its max'),
+            ('range-1e300', lambda: arm_osim.replace(b'<range>-1.5707963300000001 3.1415926500000002</range>', b'<range>-1e300 1e300</range>', 1),
+             'beyond'),
+            ('coupler-cycle', lambda: arm_osim.replace(cs, b'<ConstraintSet name="constraintset">' + (couple % back) + b'</ConstraintSet>', 1),
+             'form a cycle'),
+            ('coupler-unknown', lambda: arm_osim.replace(cs, b'<ConstraintSet name="constraintset">' + (couple % b'').replace(b'>r_elbow_flex<', b'>nothing<') + b'</ConstraintSet>', 1),
+             'which the model lacks'),
+            ('joint-ellipsoid', lambda: arm_osim.replace(b'<CustomJoint name="r_elbow"', b'<EllipsoidJoint name="r_elbow"', 1).replace(b'</CustomJoint>\n\t\t\t</objects>', b'</EllipsoidJoint>\n\t\t\t</objects>', 1),
+             'EllipsoidJoint is not supported')]:
+        osim_variant('coordinates', 'arm26.osim', label, lambda fn=fn: fn(),
+                     [dict(v, expect_err=['in.osim', says]) for v in osim_verbs + [solve_osim, solve_osim_coords]], with_trc=True)
     osim_variant('structure', 'small.osim', 'functions-nested',
                  lambda: arm_osim.replace(b'<Constant name="function">', b'<MultiplierFunction><scale>1</scale><function>' * 20 + b'<Constant name="function">', 1))
 

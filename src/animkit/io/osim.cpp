@@ -507,6 +507,8 @@ Scene osim_to_scene(const OsimModel& model, const std::string& file) {
                          "joint " + j.name + " does not connect body " + j.child_body + " to the ground");
   if (scene.nodes.empty()) throw InputError(file, "JointSet", "no joint connects a body to the ground");
   scene.build_skeleton();  // parents first: joint i is node i
+  // Whatever a verb does with the model, its coordinates must make sense (names, couplers).
+  (void)osim_coordinate_model(model, scene.skeleton, file);
   return scene;
 }
 
