@@ -25,7 +25,7 @@ from ._cli import cli_path
 
 # verb -> (default output extension, allowed extensions); convert has no default.
 VERBS = {
-    "solve": ("glb", ("glb", "gltf", "bvh")),
+    "solve": ("glb", ("glb", "gltf", "bvh", "mot")),
     "convert": (None, ("glb", "gltf", "bvh")),
     "render": ("png", ("png", "gif", "mp4")),
     "pose": ("json", ("json", "obj")),
@@ -87,7 +87,7 @@ def _figures(verb, stdout):
     except ValueError:
         return {}
     keys = {"convert": ("nodes", "clips", "frames"),
-            "solve": ("frames", "rate", "mean_rms_error_m", "max_error_m_overall", "solve_seconds")}
+            "solve": ("frames", "rate", "mean_rms_error_m", "max_error_m_overall", "solve_seconds", "seconds")}
     return {k: report[k] for k in keys[verb] if k in report}
 
 

@@ -8,6 +8,8 @@
 #include "animkit/io/marker_set.h"
 #include "animkit/io/osim.h"
 #include "animkit/io/trc.h"
+#include "animkit/io/storage.h"
+#include "animkit/mocap/coordinate_take.h"
 #include "animkit/mocap/solve_take.h"
 #include "common.h"
 
@@ -37,11 +39,89 @@ MarkerTrajectories markers_arg(const py::object& o, std::string& file, const cha
   return load_markers(file, option);
 }
 
+// An .osim skeleton in its own coordinates (`animkit solve` on a model without --ball-joints).
+py::dict solve_coordinates(const py::object& markers, const std::string& model, const std::string& marker_up,
+                           int threads, const std::string& ik_tasks) {
+  mocap::CoordinateTakeInput in;
+  mocap::CoordinateTakeOptions co;
+  co.marker_up = marker_up.empty() ? 0 : marker_up[0];
+  co.threads = threads;
+  in.model_file = model;
+  {
+    py::gil_scoped_release release;
+    in.model = load_osim(model);
+    if (!ik_tasks.empty()) {
+      in.marker_weights = load_osim_marker_weights(ik_tasks);
+      in.coordinate_tasks = load_osim_coordinate_tasks(ik_tasks);
+      in.tasks_file = ik_tasks;
+    }
+  }
+  in.markers = markers_arg(markers, in.markers_file, "markers");
+  auto last = std::chrono::steady_clock::now();
+  const mocap::CoordinateProgress progress = [&last](int, int) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last < std::chrono::milliseconds(100)) return;
+    last = now;
+    py::gil_scoped_acquire acquire;
+    check_signals();
+  };
+  auto result = std::make_shared<mocap::CoordinateTakeResult>();
+  std::string report_json, mot;
+  {
+    py::gil_scoped_release release;
+    *result = mocap::solve_coordinates_take(in, co, progress);
+    report_json = mocap::coordinate_report_json(result->report, false);
+    mot = storage_text(result->motion);
+  }
+  flush_warnings();
+  const mocap::CoordinateTakeReport& rep = result->report;
+  const auto n = static_cast<py::ssize_t>(rep.rms_error_m.size());
+  py::array_t<double> rms(n), max(n);
+  std::copy(rep.rms_error_m.begin(), rep.rms_error_m.end(), rms.mutable_data());
+  std::copy(rep.max_error_m_per_frame.begin(), rep.max_error_m_per_frame.end(), max.mutable_data());
+  py::dict d;
+  auto scene = std::make_shared<Scene>(std::move(result->scene));
+  d["scene"] = scene;
+  d["clip"] = py::str(scene->clips.back().name);
+  d["rms_error"] = rms;
+  d["max_error"] = max;
+  d["max_error_marker"] = py::none();
+  d["report"] = py::module_::import("json").attr("loads")(report_json);
+  d["markerset"] = py::none();
+  d["filled"] = py::none();
+  const StorageTable& t = result->motion;
+  const auto nc = static_cast<py::ssize_t>(t.labels.size());
+  py::array_t<double> q({n, nc});
+  for (py::ssize_t f = 0; f < n; ++f)
+    for (py::ssize_t c = 0; c < nc; ++c) q.mutable_data()[f * nc + c] = t.values(f, c);
+  d["configurations"] = q;
+  d["coordinate_names"] = t.labels;
+  d["mot"] = mot;
+  return d;
+}
+
 py::dict solve(const py::object& markers, const py::object& skeleton, const py::object& markerset,
                const py::object& skeleton_units, const std::string& marker_up, const py::object& calibrate,
                const py::object& calibration_trial, double placement_prior, double refine_prior, bool bone_scales,
-               double scale_prior, double robust_scale, int threads, bool smooth, const std::string& ik_tasks,
-               bool fill_markers) {
+               double scale_prior, const py::object& robust_scale_arg, int threads, bool smooth,
+               const std::string& ik_tasks, bool fill_markers, bool ball_joints) {
+  if (!marker_up.empty() && marker_up != "y" && marker_up != "z")
+    throw InputError("", "marker_up", "must be \"y\" or \"z\"");
+  if (threads < 0) throw InputError("", "threads", "must be 0 (every core) or more");
+  const bool osim = py::isinstance<py::str>(skeleton) && file_extension(skeleton.cast<std::string>()) == ".osim";
+  if (ball_joints && !osim) throw InputError("", "ball_joints", "is for an OpenSim model (.osim) as the skeleton");
+  if (osim && !ball_joints) {
+    for (const auto& [given, name] : {std::pair{!markerset.is_none(), "markerset"}, {!skeleton_units.is_none(), "skeleton_units"},
+                                      {!calibrate.is_none(), "calibrate"}, {!calibration_trial.is_none(), "calibration_trial"},
+                                      {bone_scales, "bone_scales"}, {smooth, "smooth"}, {fill_markers, "fill_markers"}})
+      if (given)
+        throw InputError("", name, "solves on a ball joint per body: pass ball_joints=True (an .osim skeleton is solved "
+                                   "in the model's own coordinates, with its own markers)");
+    if (!robust_scale_arg.is_none() && robust_scale_arg.cast<double>() != 0)
+      throw InputError("", "robust_scale", "the model's coordinates are solved by plain least squares (0 only)");
+    return solve_coordinates(markers, skeleton.cast<std::string>(), marker_up, threads, ik_tasks);
+  }
+  const double robust_scale = robust_scale_arg.is_none() ? 0.02 : robust_scale_arg.cast<double>();
   mocap::SolveTakeOptions so;
   so.metres_per_unit = length_unit(skeleton_units);
   if (!marker_up.empty() && marker_up != "y" && marker_up != "z")
@@ -233,12 +313,14 @@ void bind_mocap(py::module_& parent) {
          py::arg("skeleton_units") = py::none(), py::arg("marker_up") = "", py::arg("calibrate") = py::none(),
          py::arg("calibration_trial") = py::none(), py::arg("placement_prior") = 0.01,
          py::arg("refine_prior") = 0.004, py::arg("bone_scales") = false, py::arg("scale_prior") = 0.1,
-         py::arg("robust_scale") = 0.02, py::arg("threads") = 0, py::arg("smooth") = false,
-         py::arg("ik_tasks") = "", py::arg("fill_markers") = false,
+         py::arg("robust_scale") = py::none(), py::arg("threads") = 0, py::arg("smooth") = false,
+         py::arg("ik_tasks") = "", py::arg("fill_markers") = false, py::arg("ball_joints") = false,
          "`animkit solve` as a call: markers (a path or Markers), skeleton (a path, or a Scene with a markerset), "
          "markerset (a path; None for an .osim model's own markers) and the CLI's options. Returns {scene (with "
          "the solved clip), clip, rms_error (F,) and max_error (F,) metres, max_error_marker, report (dict), "
-         "markerset (JSON text as solved), filled (Markers or None), configurations (F, nq)}.");
+         "markerset (JSON text as solved), filled (Markers or None), configurations (F, nq)}. An .osim path is "
+         "solved in the model's own coordinates unless ball_joints=True: then configurations is (F, coordinates) "
+         "in the .mot's units (degrees, metres), with coordinate_names and mot (the .mot text).");
 }
 
 }  // namespace animkit::python

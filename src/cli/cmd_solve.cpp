@@ -3,7 +3,7 @@
 //   TRIAL.(c3d|trc)]
 //   [--placement-prior METRES] [--refine-prior METRES] [--bone-scales [--scale-prior SIGMA]] [--threads N] [--smooth]
 //   [--ik-tasks TASKS.xml] [--robust-scale METRES]
-//   [--coordinates] [--out MOTION.(bvh|glb|mot)] [--report REPORT.json] [--save-markerset SET.json] [--filled-markers OUT.trc] [--json]
+//   [--coordinates | --ball-joints] [--out MOTION.(bvh|glb|mot)] [--report REPORT.json] [--save-markerset SET.json] [--filled-markers OUT.trc] [--json]
 #include <cstdio>
 
 #include "animkit/core/error.h"
@@ -29,7 +29,7 @@ struct SolveOpts {
                                                         filled, save_set;
     double placement_sigma = 0.01, refine_sigma = 0.004, robust_scale = 0.02, scale_sigma = 0.1;
     int threads = 0;
-    bool json = false, smooth = false, bone_scales = false, coordinates = false;
+    bool json = false, smooth = false, bone_scales = false, coordinates = false, ball_joints = false;
     LoadOptions load;
 };
 
@@ -81,7 +81,8 @@ Runner add_solve(CLI::App& app) {
   app.add_option("MARKERS", o->markers, "Marker trajectories (.c3d or .trc)")->required();
   app.add_option(
          "--skeleton", o->skeleton,
-         "Skeleton to solve (.bvh, .glb, .gltf: its rest pose; .osim: an OpenSim 4 model, a ball joint per body; "
+         "Skeleton to solve (.bvh, .glb, .gltf: its rest pose; .osim: an OpenSim 4 model, in its own coordinates "
+         "unless --ball-joints; "
          ".asf/.amc: an Acclaim skeleton whose bones turn about their dof only, in the file's unit — CMU: "
          "--skeleton-units 0.0564444 — an .amc's found by --asf or beside it)")
       ->required();
@@ -143,22 +144,29 @@ Runner add_solve(CLI::App& app) {
       "Batch solve after the per-frame one: windows of 120 frames refined at once with Ceres, joint accelerations "
       "penalised (smoother motion, about 270 frames/s per thread)");
   app.add_flag("--coordinates", o->coordinates,
-               "With an OpenSim .osim skeleton: solve in the model's own coordinates (its joints' axes, ranges, locks "
-               "and couplers; OpenSim's IK problem, with --ik-tasks' marker and coordinate tasks) instead of a ball "
-               "joint per body; --out may then be a .mot");
+               "With an OpenSim .osim skeleton (the default there): solve in the model's own coordinates — its joints' "
+               "axes, ranges, locks and couplers; OpenSim's IK problem, with --ik-tasks' marker and coordinate tasks; "
+               "--out may be a .mot");
+  app.add_flag("--ball-joints", o->ball_joints,
+               "With an OpenSim .osim skeleton: a ball joint per body instead of the model's coordinates (for marker "
+               "sets that are not the model's, calibration, --bone-scales and --smooth)");
   app.add_flag("--json", o->json, "Print the report summary as JSON");
   app.parse_complete_callback([o, &app] {
+    const bool osim = file_extension(o->skeleton) == ".osim";
+    if (o->coordinates && !osim) throw CLI::ValidationError("--coordinates", "needs an OpenSim model (.osim) as --skeleton");
+    if (o->ball_joints && !osim) throw CLI::ValidationError("--ball-joints", "is for an OpenSim model (.osim) as --skeleton");
+    if (o->coordinates && o->ball_joints) throw CLI::ValidationError("--ball-joints", "and --coordinates exclude each other");
+    o->coordinates = osim && !o->ball_joints;
     if (o->coordinates) {
-      if (file_extension(o->skeleton) != ".osim")
-        throw CLI::ValidationError("--coordinates", "needs an OpenSim model (.osim) as --skeleton");
       for (const char* opt : {"--markerset", "--calibrate", "--calibration-trial", "--bone-scales", "--smooth",
                               "--save-markerset", "--filled-markers", "--placement-prior", "--refine-prior",
                               "--scale-prior", "--skeleton-units"})
         if (app.count(opt))
-          throw CLI::ValidationError(opt, "not with --coordinates (the model's own markers, in metres; leave "
-                                          "--coordinates out for the ball-joint solve)");
+          throw CLI::ValidationError(opt, "solves on a ball joint per body: add --ball-joints (an .osim skeleton is "
+                                          "solved in the model's own coordinates, with its own markers, in metres)");
       if (app.count("--robust-scale") && o->robust_scale != 0)
-        throw CLI::ValidationError("--robust-scale", "--coordinates solves OpenSim's plain least squares (0 only)");
+        throw CLI::ValidationError("--robust-scale", "the model's coordinates are solved by OpenSim's plain least "
+                                                     "squares (0 only; add --ball-joints for a robust loss)");
     }
     if (o->markerset.empty() && file_extension(o->skeleton) != ".osim")
       throw CLI::RequiredError(

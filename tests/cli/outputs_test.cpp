@@ -31,7 +31,7 @@ TEST(Outputs, SolveWritesNothingWhenItsReportFails) {
   TempDir d;
   const std::string dir = shared_path("data/markers/opensim/arm26/");
   const std::string cmd = "solve " + shell_quote(dir + "arm26_elbow_flex.trc") + " --skeleton " +
-                          shell_quote(dir + "arm26.osim") + " --out " + shell_quote(d.file("motion.bvh")) +
+                          shell_quote(dir + "arm26.osim") + " --ball-joints --out " + shell_quote(d.file("motion.bvh")) +
                           " --save-markerset " + shell_quote(d.file("set.json"));
   const CommandResult bad = run_cli(cmd + " --report " + shell_quote(d.file("no/such/dir/report.json")));
   EXPECT_EQ(bad.exit_code, 1) << bad.err;

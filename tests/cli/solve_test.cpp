@@ -234,13 +234,14 @@ TEST(SolveCli, RenderShowsMarkersAndSolvedMarkers) {
   EXPECT_FALSE(test::fs::exists(fx.dir.file("n.png")));
 }
 
-// An OpenSim model as the skeleton: its own markers, OpenSim's IK weights, plain least squares.
+// An OpenSim model as a ball joint per body (--ball-joints): its own markers, OpenSim's IK
+// weights, plain least squares.
 TEST(SolveCli, OpensimModelWithItsMarkersAndIkTasks) {
   const std::string dir = test::shared_path("data/markers/opensim/hamner_running/");
   TempDir tmp;
   const std::string report = tmp.file("r.json"), out = tmp.file("run.glb");
   const std::string base = "solve " + shell_quote(dir + "subject02_running.trc") + " --skeleton " +
-                           shell_quote(dir + "subject02_registered.osim");
+                           shell_quote(dir + "subject02_registered.osim") + " --ball-joints";
   const test::CommandResult r =
       test::run_cli(base + " --ik-tasks " + shell_quote(dir + "Tasks_IK.xml") + " --robust-scale 0 --report " +
                     shell_quote(report) + " --out " + shell_quote(out));
@@ -300,11 +301,18 @@ TEST(SolveCli, OpensimModelInItsOwnCoordinatesWritesAMot) {
     const test::CommandResult u = test::run_cli(bad);
     EXPECT_EQ(u.exit_code, 2) << bad << "\n" << u.err;
   }
-  const test::CommandResult no_mot =
-      test::run_cli("solve " + shell_quote(dir + "subject01_walk1.trc") + " --skeleton " +
-                    shell_quote(dir + "subject01_simbody.osim") + " --out " + shell_quote(tmp.file("x.mot")));
+  const std::string plain = "solve " + shell_quote(dir + "subject01_walk1.trc") + " --skeleton " +
+                            shell_quote(dir + "subject01_simbody.osim");
+  const test::CommandResult no_mot = test::run_cli(plain + " --ball-joints --out " + shell_quote(tmp.file("x.mot")));
   EXPECT_EQ(no_mot.exit_code, 1);
   EXPECT_FALSE(test::fs::exists(tmp.file("x.mot")));
+  // The model's coordinates are the default for an .osim; a ball-joint option says to ask for them.
+  const test::CommandResult by_default = test::run_cli(plain + " --threads 1");
+  ASSERT_EQ(by_default.exit_code, 0) << by_default.err;
+  EXPECT_NE(by_default.out.find("in the model's 23 coordinates"), std::string::npos) << by_default.out;
+  const test::CommandResult smooth = test::run_cli(plain + " --smooth");
+  EXPECT_EQ(smooth.exit_code, 2);
+  EXPECT_NE(smooth.err.find("--ball-joints"), std::string::npos) << smooth.err;
 }
 
 namespace {

@@ -1522,7 +1522,7 @@ def build_cases(data_dir):
     osim_verbs = [verb('info', ['info', '{in}', '--json'], json_out=True),
                   verb('pose', ['pose', '{in}', '--json', '--time', '0'], json_out=True)]
     arm_trc_bytes = rd(os.path.join(OS, 'arm26/arm26_elbow_flex.trc'))
-    solve_osim = verb('solve', ['solve', '{d}/arm26.trc', '--skeleton', '{in}', '--threads', '1', '--json'], json_out=True)
+    solve_osim = verb('solve', ['solve', '{d}/arm26.trc', '--skeleton', '{in}', '--ball-joints', '--threads', '1', '--json'], json_out=True)
     solve_osim_coords = verb('solve.coordinates', ['solve', '{d}/arm26.trc', '--skeleton', '{in}', '--coordinates', '--threads', '1',
                                                    '--out', '{d}/OUT.mot', '--json'], ['OUT.mot'], json_out=True)
 
@@ -1874,7 +1874,7 @@ def build_cases(data_dir):
                            {'name': 'r_humerus_epicondyle', 'joint': 'r_humerus', 'offset': [0.005, -0.2904, 0.03]},
                            {'name': 'r_radius_styloid', 'joint': 'r_ulna_radius_hand', 'offset': [-0.0011, -0.23559, 0.0943]}]}
     arm_set_bytes = json.dumps(arm_set, indent=1).encode()
-    ms_verbs = [verb('solve', ['solve', '{d}/arm26.trc', '--skeleton', '{d}/arm26.osim', '--markerset', '{in}', '--threads', '1',
+    ms_verbs = [verb('solve', ['solve', '{d}/arm26.trc', '--skeleton', '{d}/arm26.osim', '--ball-joints', '--markerset', '{in}', '--threads', '1',
                                '--json'], json_out=True)]
 
     def ms_variant(cls, seed, label, make_bytes, kind='normal', verbs=None):
@@ -2149,11 +2149,11 @@ def build_cases(data_dir):
         ('cage--key=1e39', None, 'mesh.obj', ['cage', '{d}/mesh.obj', '--cage', '{d}/cage.obj', '--key', '1e39={d}/cage2.obj', '--out', '{d}/RIG.glb'], ['--key'], True),
         ('cage--key=nan', None, 'mesh.obj', ['cage', '{d}/mesh.obj', '--cage', '{d}/cage.obj', '--key', 'nan={d}/cage2.obj', '--out', '{d}/RIG.glb'], ['--key'], True),
         ('solve--threads=100000', 'arm', 'arm26.trc', ['solve', '{d}/arm26.trc', '--skeleton', '{d}/arm26.osim', '--threads', '100000', '--json'], ['--threads'], False),
-        ('solve--skeleton-units=1e-300', 'arm', 'arm26.trc', ['solve', '{d}/arm26.trc', '--skeleton', '{d}/arm26.osim', '--threads', '1', '--skeleton-units', '1e-300', '--json'], ['--skeleton-units'], False),
-        ('solve--skeleton-units=1e300', 'arm', 'arm26.trc', ['solve', '{d}/arm26.trc', '--skeleton', '{d}/arm26.osim', '--threads', '1', '--skeleton-units', '1e300', '--json'], ['--skeleton-units'], False),
-        ('solve--skeleton-units=nan', 'arm', 'arm26.trc', ['solve', '{d}/arm26.trc', '--skeleton', '{d}/arm26.osim', '--threads', '1', '--skeleton-units', 'nan', '--json'], ['--skeleton-units'], False),
-        ('solve--calibrate=0:2^31-1', 'arm', 'arm26.trc', ['solve', '{d}/arm26.trc', '--skeleton', '{d}/arm26.osim', '--threads', '1', '--calibrate', '0:2147483647', '--json'], ['--calibrate'], False),
-        ('solve--calibrate=0:2^40', 'arm', 'arm26.trc', ['solve', '{d}/arm26.trc', '--skeleton', '{d}/arm26.osim', '--threads', '1', '--calibrate', '0:1099511627776', '--json'], ['--calibrate'], False),
+        ('solve--skeleton-units=1e-300', 'arm', 'arm26.trc', ['solve', '{d}/arm26.trc', '--skeleton', '{d}/arm26.osim', '--ball-joints', '--threads', '1', '--skeleton-units', '1e-300', '--json'], ['--skeleton-units'], False),
+        ('solve--skeleton-units=1e300', 'arm', 'arm26.trc', ['solve', '{d}/arm26.trc', '--skeleton', '{d}/arm26.osim', '--ball-joints', '--threads', '1', '--skeleton-units', '1e300', '--json'], ['--skeleton-units'], False),
+        ('solve--skeleton-units=nan', 'arm', 'arm26.trc', ['solve', '{d}/arm26.trc', '--skeleton', '{d}/arm26.osim', '--ball-joints', '--threads', '1', '--skeleton-units', 'nan', '--json'], ['--skeleton-units'], False),
+        ('solve--calibrate=0:2^31-1', 'arm', 'arm26.trc', ['solve', '{d}/arm26.trc', '--skeleton', '{d}/arm26.osim', '--ball-joints', '--threads', '1', '--calibrate', '0:2147483647', '--json'], ['--calibrate'], False),
+        ('solve--calibrate=0:2^40', 'arm', 'arm26.trc', ['solve', '{d}/arm26.trc', '--skeleton', '{d}/arm26.osim', '--ball-joints', '--threads', '1', '--calibrate', '0:1099511627776', '--json'], ['--calibrate'], False),
         ('solve--robust-scale=1e300', 'arm', 'arm26.trc', ['solve', '{d}/arm26.trc', '--skeleton', '{d}/arm26.osim', '--threads', '1', '--robust-scale', '1e300', '--json'], ['--robust-scale'], True),
         ('solve--placement-prior=nan', 'arm', 'arm26.trc', ['solve', '{d}/arm26.trc', '--skeleton', '{d}/arm26.osim', '--threads', '1', '--placement-prior', 'nan', '--calibrate', '0:10', '--json'], ['--placement-prior'], True),
         ('solve--scale-prior=1e-300', 'arm', 'arm26.trc', ['solve', '{d}/arm26.trc', '--skeleton', '{d}/arm26.osim', '--threads', '1', '--bone-scales', '--scale-prior', '1e-300', '--json'], ['--scale-prior'], True),

@@ -30,8 +30,8 @@ struct Case {
   std::vector<std::string> names;  // per marker
 };
 
-// The model's markers on the take's columns, weighed by an OpenSim task file (markers without
-// a task left out, as OpenSim's IK tool does) or all 1, and its coordinate tasks.
+// The model's markers on the take's columns, weighed by an OpenSim task file (a marker without
+// a task weighs 1, OpenSim's default) or all 1, and its coordinate tasks.
 Case load_case(const std::string& model, const std::string& trc, const std::string& tasks = "") {
   Case c;
   c.osim = load_osim(opensim(model));
@@ -52,7 +52,7 @@ Case load_case(const std::string& model, const std::string& trc, const std::stri
     m.joint = p.joint;
     m.offset = p.offset;
     m.column = c.take.find(p.name);
-    m.weight = tasks.empty() ? 1.0 : (weight.count(p.name) ? weight[p.name] : 0.0);
+    m.weight = weight.count(p.name) ? weight[p.name] : 1.0;
     c.markers.push_back(m);
     c.names.push_back(p.name);
   }

@@ -231,7 +231,7 @@ TEST(OpensimReal, HamnerBoneScalesStayNearTheScaledModelAndTightenTheFit) {
   test::TempDir tmp;
   const std::string report = tmp.file("r.json");
   const std::string base = "solve " + test::shell_quote(dir + "subject02_running.trc") + " --skeleton " +
-                           test::shell_quote(dir + "subject02_registered.osim") + " --ik-tasks " +
+                           test::shell_quote(dir + "subject02_registered.osim") + " --ball-joints --ik-tasks " +
                            test::shell_quote(dir + "Tasks_IK.xml") + " --robust-scale 0 --threads 2 --report " +
                            test::shell_quote(report);
   const test::CommandResult plain = test::run_cli(base);

@@ -215,14 +215,26 @@ def test_markers_load_and_round_trip(tmp_path):
 
 def test_mocap_solve_agrees_with_the_cli(tmp_path):
     trc, osim = ARM26 / "arm26_elbow_flex.trc", ARM26 / "arm26.osim"
-    r = animkit.mocap.solve(str(trc), str(osim), threads=1)
+    r = animkit.mocap.solve(str(trc), str(osim), threads=1, ball_joints=True)
     frames = animkit.markers.load(str(trc)).positions.shape[0]
     assert r["rms_error"].shape == (frames,) and r["max_error"].shape == (frames,)
     assert np.all(r["rms_error"] <= r["max_error"] + 1e-12)
-    cli = cli_json("solve", trc, "--skeleton", osim, "--threads", 1, "--json")
+    cli = cli_json("solve", trc, "--skeleton", osim, "--ball-joints", "--threads", 1, "--json")
     for key in ("frames", "mean_rms_error_m", "max_error_m_overall", "markers"):
         assert r["report"][key] == cli[key], key
     assert r["report"]["mean_rms_error_m"] < 1e-4  # the markers were made from the model: they fit
+    # By default a model is solved in its own coordinates, as the CLI does: the same figures,
+    # the coordinates (degrees) and the .mot text.
+    c = animkit.mocap.solve(str(trc), str(osim), threads=1)
+    cli = cli_json("solve", trc, "--skeleton", osim, "--threads", 1, "--json")
+    for key in ("frames", "mean_rms_error_m", "max_error_m_overall", "markers"):
+        assert c["report"][key] == cli[key], key
+    assert c["coordinate_names"] == ["r_shoulder_elev", "r_elbow_flex"]
+    assert c["configurations"].shape == (frames, 2)
+    assert c["mot"].startswith("Coordinates\n") and "inDegrees=yes" in c["mot"]
+    assert c["report"]["mean_rms_error_m"] < 1e-3  # two hinges fit as OpenSim's solution does (0.6 mm)
+    with pytest.raises(animkit.InputError, match="ball_joints=True"):
+        animkit.mocap.solve(str(trc), str(osim), smooth=True)
     out = tmp_path / "arm.glb"
     r["scene"].save(str(out))
     assert animkit.load(str(out)).clips[0].duration == pytest.approx((frames - 1) / animkit.markers.load(str(trc)).rate,

@@ -21,8 +21,8 @@ struct CoordinateTakeInput {
   std::string model_file;
   MarkerTrajectories markers;  ///< metres, the file's axes (load_markers)
   std::string markers_file;
-  /// OpenSim's marker task weights (load_osim_marker_weights): markers without a task are left
-  /// out, as OpenSim's IK tool does; empty: every model marker the take has weighs 1.
+  /// OpenSim's marker task weights (load_osim_marker_weights; a task not applied weighs 0):
+  /// model markers the take has without a task weigh 1, OpenSim's default weight.
   std::vector<std::pair<std::string, double>> marker_weights;
   std::vector<OsimCoordinateTask> coordinate_tasks;
   std::string tasks_file;
@@ -64,8 +64,9 @@ struct CoordinateTakeResult {
 
 using CoordinateProgress = std::function<void(int frames_done, int frames)>;
 
-/// Throws InputError naming the files for a take that shares no weighed marker with the model,
-/// an unknown coordinate task (listed), or a fit no model could make (mocap/units.h).
+/// Throws InputError naming the files for a take that shares no weighed marker with the model or
+/// a fit no model could make (mocap/units.h); coordinate tasks the model lacks are warned about
+/// (listed) and ignored, as marker tasks are.
 CoordinateTakeResult solve_coordinates_take(const CoordinateTakeInput& input, const CoordinateTakeOptions& options,
                                             const CoordinateProgress& progress = {});
 

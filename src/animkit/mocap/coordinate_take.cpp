@@ -37,7 +37,7 @@ CoordinateTakeResult solve_coordinates_take(const CoordinateTakeInput& in, const
     cmk.joint = p.joint;
     cmk.offset = p.offset;
     cmk.column = m.find(p.name);
-    cmk.weight = in.marker_weights.empty() ? 1.0 : (weight.count(p.name) ? weight[p.name] : 0.0);
+    cmk.weight = weight.count(p.name) ? weight[p.name] : 1.0;
     if (cmk.column < 0 || cmk.weight <= 0) continue;
     markers.push_back(cmk);
     r.marker_names.push_back(p.name);
@@ -55,8 +55,8 @@ CoordinateTakeResult solve_coordinates_take(const CoordinateTakeInput& in, const
     if (t.weight > 0) tasks.push_back({c, t.default_value ? cm.coordinates[c].default_value : t.value, t.weight});
   }
   if (!unknown.empty())
-    throw InputError(in.tasks_file, "IKCoordinateTask",
-                     "task(s) for " + name_list(unknown) + ", which are not coordinates of " + in.model_file);
+    warn(in.tasks_file + ": coordinate task(s) for " + name_list(unknown) + ", which " + in.model_file +
+         " lacks, are ignored");
 
   const int nf = m.frame_count(), nc = static_cast<int>(cm.coordinates.size());
   Eigen::MatrixXd q_all(nf, nc);
