@@ -39,6 +39,22 @@ MarkerTrajectories markers_arg(const py::object& o, std::string& file, const cha
   return load_markers(file, option);
 }
 
+// What both solves return: the scene with its clip, the per-frame errors (metres), the report.
+py::dict solve_dict(const std::shared_ptr<Scene>& scene, const std::vector<double>& rms_m,
+                    const std::vector<double>& max_m, const std::string& report_json) {
+  const auto n = static_cast<py::ssize_t>(rms_m.size());
+  py::array_t<double> rms(n), max(n);
+  std::copy(rms_m.begin(), rms_m.end(), rms.mutable_data());
+  std::copy(max_m.begin(), max_m.end(), max.mutable_data());
+  py::dict d;
+  d["scene"] = scene;
+  d["clip"] = scene->clips.empty() ? py::object(py::none()) : py::object(py::str(scene->clips.back().name));
+  d["rms_error"] = rms;
+  d["max_error"] = max;
+  d["report"] = py::module_::import("json").attr("loads")(report_json);
+  return d;
+}
+
 // An .osim skeleton in its own coordinates (`animkit solve` on a model without --ball-joints).
 py::dict solve_coordinates(const py::object& markers, const std::string& model, const std::string& marker_up,
                            int threads, const std::string& ik_tasks) {
@@ -76,17 +92,9 @@ py::dict solve_coordinates(const py::object& markers, const std::string& model, 
   flush_warnings();
   const mocap::CoordinateTakeReport& rep = result->report;
   const auto n = static_cast<py::ssize_t>(rep.rms_error_m.size());
-  py::array_t<double> rms(n), max(n);
-  std::copy(rep.rms_error_m.begin(), rep.rms_error_m.end(), rms.mutable_data());
-  std::copy(rep.max_error_m_per_frame.begin(), rep.max_error_m_per_frame.end(), max.mutable_data());
-  py::dict d;
   auto scene = std::make_shared<Scene>(std::move(result->scene));
-  d["scene"] = scene;
-  d["clip"] = py::str(scene->clips.back().name);
-  d["rms_error"] = rms;
-  d["max_error"] = max;
+  py::dict d = solve_dict(scene, rep.rms_error_m, rep.max_error_m_per_frame, report_json);
   d["max_error_marker"] = py::none();
-  d["report"] = py::module_::import("json").attr("loads")(report_json);
   d["markerset"] = py::none();
   d["filled"] = py::none();
   const StorageTable& t = result->motion;
@@ -204,17 +212,9 @@ py::dict solve(const py::object& markers, const py::object& skeleton, const py::
   flush_warnings();
   const mocap::SolveReport& rep = result->report;
   const auto n = static_cast<py::ssize_t>(rep.rms_error_m.size());
-  py::array_t<double> rms(n), max(n);
-  std::copy(rep.rms_error_m.begin(), rep.rms_error_m.end(), rms.mutable_data());
-  std::copy(rep.max_error_m_per_frame.begin(), rep.max_error_m_per_frame.end(), max.mutable_data());
-  py::dict d;
   auto scene = std::make_shared<Scene>(std::move(result->scene));
-  d["scene"] = scene;
-  d["clip"] = scene->clips.empty() ? py::object(py::none()) : py::object(py::str(scene->clips.back().name));
-  d["rms_error"] = rms;
-  d["max_error"] = max;
+  py::dict d = solve_dict(scene, rep.rms_error_m, rep.max_error_m_per_frame, report_json);
   d["max_error_marker"] = rep.max_error_marker;
-  d["report"] = py::module_::import("json").attr("loads")(report_json);
   d["markerset"] = format_marker_set(result->set);
   d["filled"] = result->filled ? py::object(py::cast(std::make_shared<MarkerTrajectories>(std::move(*result->filled))))
                                : py::object(py::none());
