@@ -57,11 +57,12 @@ py::dict solve_dict(const std::shared_ptr<Scene>& scene, const std::vector<doubl
 
 // An .osim skeleton in its own coordinates (`animkit solve` on a model without --ball-joints).
 py::dict solve_coordinates(const py::object& markers, const std::string& model, const std::string& marker_up,
-                           int threads, const std::string& ik_tasks) {
+                           int threads, const std::string& ik_tasks, bool smooth) {
   mocap::CoordinateTakeInput in;
   mocap::CoordinateTakeOptions co;
   co.marker_up = marker_up.empty() ? 0 : marker_up[0];
   co.threads = threads;
+  co.smooth = smooth;
   in.model_file = model;
   {
     py::gil_scoped_release release;
@@ -121,13 +122,13 @@ py::dict solve(const py::object& markers, const py::object& skeleton, const py::
   if (osim && !ball_joints) {
     for (const auto& [given, name] : {std::pair{!markerset.is_none(), "markerset"}, {!skeleton_units.is_none(), "skeleton_units"},
                                       {!calibrate.is_none(), "calibrate"}, {!calibration_trial.is_none(), "calibration_trial"},
-                                      {bone_scales, "bone_scales"}, {smooth, "smooth"}, {fill_markers, "fill_markers"}})
+                                      {bone_scales, "bone_scales"}, {fill_markers, "fill_markers"}})
       if (given)
         throw InputError("", name, "solves on a ball joint per body: pass ball_joints=True (an .osim skeleton is solved "
                                    "in the model's own coordinates, with its own markers)");
     if (!robust_scale_arg.is_none() && robust_scale_arg.cast<double>() != 0)
       throw InputError("", "robust_scale", "the model's coordinates are solved by plain least squares (0 only)");
-    return solve_coordinates(markers, skeleton.cast<std::string>(), marker_up, threads, ik_tasks);
+    return solve_coordinates(markers, skeleton.cast<std::string>(), marker_up, threads, ik_tasks, smooth);
   }
   const double robust_scale = robust_scale_arg.is_none() ? 0.02 : robust_scale_arg.cast<double>();
   mocap::SolveTakeOptions so;

@@ -48,6 +48,7 @@ int solve_in_coordinates(const SolveOpts& o) {
   mocap::CoordinateTakeOptions co;
   co.marker_up = o.up.empty() ? 0 : o.up[0];
   co.threads = o.threads;
+  co.smooth = o.smooth;
   std::function<void(const char*, int, int)> bar = progress_bar("");
   const mocap::CoordinateTakeResult result =
       mocap::solve_coordinates_take(in, co, bar ? mocap::CoordinateProgress([&](int d, int n) { bar("solving", d, n); })
@@ -142,14 +143,15 @@ Runner add_solve(CLI::App& app) {
   app.add_flag(
       "--smooth", o->smooth,
       "Batch solve after the per-frame one: windows of 120 frames refined at once with Ceres, joint accelerations "
-      "penalised (smoother motion, about 270 frames/s per thread)");
+      "penalised (smoother motion, about 270 frames/s per thread; in an .osim model's coordinates, their "
+      "accelerations, one chain of windows)");
   app.add_flag("--coordinates", o->coordinates,
                "With an OpenSim .osim skeleton (the default there): solve in the model's own coordinates — its joints' "
                "axes, ranges, locks and couplers; OpenSim's IK problem, with --ik-tasks' marker and coordinate tasks; "
                "--out may be a .mot");
   app.add_flag("--ball-joints", o->ball_joints,
                "With an OpenSim .osim skeleton: a ball joint per body instead of the model's coordinates (for marker "
-               "sets that are not the model's, calibration, --bone-scales and --smooth)");
+               "sets that are not the model's, calibration and --bone-scales)");
   app.add_flag("--json", o->json, "Print the report summary as JSON");
   app.parse_complete_callback([o, &app] {
     const bool osim = file_extension(o->skeleton) == ".osim";
@@ -158,9 +160,9 @@ Runner add_solve(CLI::App& app) {
     if (o->coordinates && o->ball_joints) throw CLI::ValidationError("--ball-joints", "and --coordinates exclude each other");
     o->coordinates = osim && !o->ball_joints;
     if (o->coordinates) {
-      for (const char* opt : {"--markerset", "--calibrate", "--calibration-trial", "--bone-scales", "--smooth",
-                              "--save-markerset", "--filled-markers", "--placement-prior", "--refine-prior",
-                              "--scale-prior", "--skeleton-units"})
+      for (const char* opt : {"--markerset", "--calibrate", "--calibration-trial", "--bone-scales", "--save-markerset",
+                              "--filled-markers", "--placement-prior", "--refine-prior", "--scale-prior",
+                              "--skeleton-units"})
         if (app.count(opt))
           throw CLI::ValidationError(opt, "solves on a ball joint per body: add --ball-joints (an .osim skeleton is "
                                           "solved in the model's own coordinates, with its own markers, in metres)");

@@ -295,7 +295,7 @@ TEST(SolveCli, OpensimModelInItsOwnCoordinatesWritesAMot) {
   ASSERT_EQ(pose.exit_code, 0) << pose.err;
   EXPECT_EQ(nlohmann::json::parse(pose.out)["clip"].get<std::string>(), "walk");
   // Usage errors: an option of the ball-joint solve, a skeleton that is not a model, .mot without it.
-  for (const std::string& bad : {base + " --smooth", base + " --robust-scale 0.01",
+  for (const std::string& bad : {base + " --bone-scales", base + " --robust-scale 0.01",
                                  "solve " + shell_quote(dir + "subject01_walk1.trc") + " --skeleton " +
                                      shell_quote(test::shared_path("data/bvh/cmu/01_01.bvh")) + " --coordinates"}) {
     const test::CommandResult u = test::run_cli(bad);
@@ -310,9 +310,9 @@ TEST(SolveCli, OpensimModelInItsOwnCoordinatesWritesAMot) {
   const test::CommandResult by_default = test::run_cli(plain + " --threads 1");
   ASSERT_EQ(by_default.exit_code, 0) << by_default.err;
   EXPECT_NE(by_default.out.find("in the model's 23 coordinates"), std::string::npos) << by_default.out;
-  const test::CommandResult smooth = test::run_cli(plain + " --smooth");
-  EXPECT_EQ(smooth.exit_code, 2);
-  EXPECT_NE(smooth.err.find("--ball-joints"), std::string::npos) << smooth.err;
+  const test::CommandResult scales = test::run_cli(plain + " --bone-scales");
+  EXPECT_EQ(scales.exit_code, 2);
+  EXPECT_NE(scales.err.find("--ball-joints"), std::string::npos) << scales.err;
 }
 
 namespace {

@@ -65,6 +65,8 @@ struct Comparison {
   double model_markers_rms = 0;  // ours against OpenSim's solved marker positions (.sto), metres
   double from_theirs_deg = 0;    // largest coordinate difference between our answers from the defaults and from OpenSim's
   int frames = 0, frames_we_fit_better = 0;
+  std::map<std::string, double> mean_difference;      // ours − OpenSim's, mean over frames (degrees or metres)
+  std::map<std::string, double> ours_rough, theirs_rough;  // RMS second difference frame to frame
 };
 
 // Solves the take's frames at the .mot's times (warm-started from the defaults) and compares
@@ -76,6 +78,7 @@ Comparison compare(Case& c, const std::string& mot_file, const std::string& sto_
   if (!sto_file.empty()) sto = load_storage(opensim(sto_file));
   Comparison out;
   std::map<std::string, double> sq;
+  std::map<std::string, std::vector<double>> series_ours, series_theirs;
   Eigen::VectorXd q = c.model.defaults();
   double model_sq = 0;
   int model_n = 0;
@@ -92,6 +95,9 @@ Comparison compare(Case& c, const std::string& mot_file, const std::string& sto_
       theirs[k] = mot.values(r, l) * (co.rotational && mot.in_degrees ? M_PI / 180 : 1.0);
       const double d = (q[k] - theirs[k]) * (co.rotational ? 180 / M_PI : 1.0);
       sq[co.name] += d * d;
+      out.mean_difference[co.name] += d;
+      series_ours[co.name].push_back(q[k] * (co.rotational ? 180 / M_PI : 1.0));
+      series_theirs[co.name].push_back(theirs[k] * (co.rotational ? 180 / M_PI : 1.0));
     }
     c.model.complete(theirs);
     // Started from OpenSim's answer instead of the frame before, the solve lands on the same
@@ -136,6 +142,14 @@ Comparison compare(Case& c, const std::string& mot_file, const std::string& sto_
     ++out.frames;
   }
   for (auto& [name, v] : sq) out.rms[name] = std::sqrt(v / out.frames);
+  for (auto& [name, v] : out.mean_difference) v /= out.frames;
+  auto roughness = [](const std::vector<double>& x) {
+    double s2 = 0;
+    for (size_t f = 1; f + 1 < x.size(); ++f) s2 += std::pow(x[f - 1] - 2 * x[f] + x[f + 1], 2);
+    return x.size() > 2 ? std::sqrt(s2 / (x.size() - 2)) : 0.0;
+  };
+  for (auto& [name, x] : series_ours) out.ours_rough[name] = roughness(x);
+  for (auto& [name, x] : series_theirs) out.theirs_rough[name] = roughness(x);
   out.our_marker_rms /= out.frames;
   out.their_marker_rms /= out.frames;
   out.model_markers_rms = model_n ? std::sqrt(model_sq / model_n) : 0;
@@ -203,11 +217,15 @@ TEST(CoordinateIk, Gait2354FollowsOpenSimsSolution) {
 // on the shipped model and markers: started from OpenSim's coordinates the solve descends, in
 // every frame, to the answer it reaches from the frame before (within 0.01°), 7% lower in cost
 // (24.5 mm marker RMS against OpenSim's 25.2 mm), the gain at the wrist markers (pro_sup 7–9°
-// apart) and spread over the chain (hip flexion, lumbar extension ≈ 2°). The model is the same
+// apart: the optimum is at its range's end, 0, where OpenSim stays 9° inside) and spread over
+// the chain. The differences elsewhere are OpenSim's frame-to-frame jitter, not an offset: its
+// coordinates are rougher (RMS second difference of pelvis tilt 1.52° against 0.27° here,
+// lumbar extension 2.35° against 0.33°) while the mean differences stay under 0.4° on the legs,
+// pelvis and trunk (1.2° at the right elbow) — an
+// optimizer stopped early (its Setup_IK.xml asks an accuracy of 1e-4). The model is the same
 // (its markers follow OpenSim's solved positions to 1 µm from OpenSim's coordinates,
-// tests/io/osim_coordinates_test.cpp): what differs is OpenSim's run (its Setup_IK.xml names
-// subject01_registered.osim and an accuracy of 1e-4). The 2° and 2 mm are not met;
-// this guards the measured figures.
+// tests/io/osim_coordinates_test.cpp). The 2° RMS and 2 mm are therefore not met; this
+// guards the measured figures (2026-12-18).
 TEST(CoordinateIk, HamnerFitsBetterThanOpenSimsSolution) {
   Case c = load_case("hamner_running/subject02_registered.osim", "hamner_running/subject02_running.trc",
                      "hamner_running/Tasks_IK.xml");
@@ -221,4 +239,8 @@ TEST(CoordinateIk, HamnerFitsBetterThanOpenSimsSolution) {
     EXPECT_LT(r.rms.at(leg), 1.0) << leg;
   for (const char* leg : {"hip_flexion_r", "hip_flexion_l", "pelvis_tilt", "lumbar_extension"}) EXPECT_LT(r.rms.at(leg), 2.5) << leg;
   EXPECT_LT(r.model_markers_rms, 0.0035);
+  for (const char* name : {"pelvis_tilt", "lumbar_extension", "hip_flexion_r", "hip_flexion_l", "arm_flex_r", "elbow_flex_r"}) {
+    EXPECT_LT(r.ours_rough.at(name), 0.6 * r.theirs_rough.at(name)) << name;  // OpenSim's answer jitters
+    EXPECT_LT(std::abs(r.mean_difference.at(name)), 1.5) << name;              // around ours
+  }
 }

@@ -234,7 +234,7 @@ def test_mocap_solve_agrees_with_the_cli(tmp_path):
     assert c["mot"].startswith("Coordinates\n") and "inDegrees=yes" in c["mot"]
     assert c["report"]["mean_rms_error_m"] < 1e-3  # two hinges fit as OpenSim's solution does (0.6 mm)
     with pytest.raises(animkit.InputError, match="ball_joints=True"):
-        animkit.mocap.solve(str(trc), str(osim), smooth=True)
+        animkit.mocap.solve(str(trc), str(osim), bone_scales=True)
     out = tmp_path / "arm.glb"
     r["scene"].save(str(out))
     assert animkit.load(str(out)).clips[0].duration == pytest.approx((frames - 1) / animkit.markers.load(str(trc)).rate,

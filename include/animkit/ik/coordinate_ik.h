@@ -73,6 +73,7 @@ class CoordinateIk {
 
   const std::vector<int>& free() const { return free_; }  ///< the model coordinates solved for
   const std::vector<CoordinateMarker>& markers() const { return markers_; }
+  const std::vector<CoordinateTask>& tasks() const { return tasks_; }
   const CoordinateModel& model() const { return model_; }
 
  private:

@@ -12,6 +12,7 @@
 #include "animkit/core/markers.h"
 #include "animkit/io/osim.h"
 #include "animkit/io/storage.h"
+#include "animkit/mocap/coordinate_smoother.h"
 #include "animkit/scene/scene.h"
 
 namespace animkit::mocap {
@@ -31,6 +32,8 @@ struct CoordinateTakeInput {
 struct CoordinateTakeOptions {
   char marker_up = 0;  ///< 'y' or 'z'; 0: the file's, else estimated (OpenSim models are Y-up)
   int threads = 0;     ///< over consecutive chunks of the take; 0: every core
+  bool smooth = false;  ///< then the batch solve over windows (coordinate_smoother.h), one chain
+  CoordinateSmootherOptions smoother;
 };
 
 /// Per coordinate over the take, in the .mot's units (degrees or metres).
@@ -54,6 +57,8 @@ struct CoordinateTakeReport {
   std::vector<std::string> marker_names;  ///< the markers solved for
   std::vector<double> marker_rms_m;       ///< per marker over the frames it was seen
   std::vector<CoordinateStats> coordinates;
+  bool smoothed = false;
+  CoordinateSmootherReport smoothing;
 };
 
 struct CoordinateTakeResult {

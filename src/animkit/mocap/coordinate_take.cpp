@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "animkit/core/error.h"
+#include "animkit/mocap/coordinate_smoother.h"
 #include "animkit/core/text.h"
 #include "animkit/ik/coordinate_ik.h"
 #include "animkit/mocap/units.h"
@@ -75,6 +76,18 @@ CoordinateTakeResult solve_coordinates_take(const CoordinateTakeInput& in, const
     }
   });
   if (progress) progress(nf, nf);
+  if (o.smooth) {
+    CoordinateTakeReport& r0 = out.report;
+    ik::CoordinateIk solver(sk, cm, markers, tasks);
+    smooth_coordinates(solver, m, q_all, results, o.smoother, &r0.smoothing);
+    r0.smoothed = true;
+    if (r0.smoothing.unconverged_windows)
+      warn(in.markers_file + ": " + std::to_string(r0.smoothing.unconverged_windows) + " of " +
+           std::to_string(r0.smoothing.windows) + " smoothing windows stopped at the iteration limit");
+    if (r0.smoothing.rejected_windows)
+      warn(in.markers_file + ": " + std::to_string(r0.smoothing.rejected_windows) +
+           " smoothing windows were refused (not finite); their frames keep the per-frame solve");
+  }
 
   // The motion: .mot's units (degrees for rotations).
   StorageTable& mot = out.motion;
@@ -106,7 +119,7 @@ CoordinateTakeResult solve_coordinates_take(const CoordinateTakeInput& in, const
     r.rms_error_m.push_back(res.rms);
     r.max_error_m_per_frame.push_back(res.max_error);
     r.mean_rms_error_m += res.rms / std::max(1, nf);
-    r.unconverged_frames += !res.converged;
+    r.unconverged_frames += !res.converged && !r.smoothed;
     if (res.max_error > r.max_error_m) {
       r.max_error_m = res.max_error, r.worst_frame = f;
       r.worst_marker = res.worst_marker >= 0 ? r.marker_names[res.worst_marker] : "";
@@ -175,6 +188,13 @@ std::string coordinate_report_json(const CoordinateTakeReport& r, bool per_frame
     cs.push_back(std::move(x));
   }
   j["coordinates"] = cs;
+  if (r.smoothed)
+    j["smoothing"] = {{"windows", r.smoothing.windows},
+                      {"unconverged_windows", r.smoothing.unconverged_windows},
+                      {"rejected_windows", r.smoothing.rejected_windows},
+                      {"seconds", r.smoothing.seconds},
+                      {"rms_before_m", r.smoothing.rms_before},
+                      {"rms_after_m", r.smoothing.rms_after}};
   if (per_frame) {
     j["rms_error_m"] = r.rms_error_m;
     j["max_error_m"] = r.max_error_m_per_frame;
