@@ -381,17 +381,18 @@ OsimModel load_osim(const std::string& path) {
   return parse_osim(reinterpret_cast<const char*>(bytes.data()), bytes.size(), path);
 }
 
-std::vector<std::pair<std::string, double>> parse_osim_marker_weights(const char* text, size_t size,
-                                                                      const std::string& file) {
-  const Context c{file};
-  const XmlNode doc = parse_xml(text, size, file);
-  std::vector<std::pair<std::string, double>> out;
+namespace {
+
+// Every element named `task` anywhere in the document, depth first, as (its name, its weight:
+// <weight> in 0 or 1e-9..1e9, 0 when <apply> is false), each handed to `each` with its node.
+template <class Each>
+void for_each_task(const Context& c, const XmlNode& doc, const char* task, Each&& each) {
   std::vector<const XmlNode*> stack{&doc};
-  while (!stack.empty()) {  // every IKMarkerTask, depth first
+  while (!stack.empty()) {
     const XmlNode& n = *stack.back();
     stack.pop_back();
     for (auto it = n.children.rbegin(); it != n.children.rend(); ++it) stack.push_back(&*it);
-    if (n.name != "IKMarkerTask") continue;
+    if (n.name != task) continue;
     if (!n.attribute("name")) c.fail(n, "a task has no name");
     double w = 1;
     if (const XmlNode* wn = n.child("weight")) {
@@ -400,13 +401,19 @@ std::vector<std::pair<std::string, double>> parse_osim_marker_weights(const char
         c.fail(*wn, "the weight must be one number: 0 (left out) or from 1e-9 to 1e9");
       w = v[0];
     }
-    if (const XmlNode* a = n.child("apply")) {
-      const std::string t = trimmed(a->text);
-      if (t != "true" && t != "false") c.fail(*a, "must be true or false, not \"" + t + "\"");
-      if (t == "false") w = 0;
-    }
-    out.emplace_back(*n.attribute("name"), w);
+    if (n.child("apply") && !flag(c, n, "apply")) w = 0;
+    each(n, *n.attribute("name"), w);
   }
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, double>> parse_osim_marker_weights(const char* text, size_t size,
+                                                                      const std::string& file) {
+  const Context c{file};
+  const XmlNode doc = parse_xml(text, size, file);
+  std::vector<std::pair<std::string, double>> out;
+  for_each_task(c, doc, "IKMarkerTask", [&](const XmlNode&, const std::string& name, double w) { out.emplace_back(name, w); });
   if (out.empty()) c.fail(doc, "no IKMarkerTask in the file");
   return out;
 }
@@ -415,22 +422,10 @@ std::vector<OsimCoordinateTask> parse_osim_coordinate_tasks(const char* text, si
   const Context c{file};
   const XmlNode doc = parse_xml(text, size, file);
   std::vector<OsimCoordinateTask> out;
-  std::vector<const XmlNode*> stack{&doc};
-  while (!stack.empty()) {  // every IKCoordinateTask, depth first
-    const XmlNode& n = *stack.back();
-    stack.pop_back();
-    for (auto it = n.children.rbegin(); it != n.children.rend(); ++it) stack.push_back(&*it);
-    if (n.name != "IKCoordinateTask") continue;
-    if (!n.attribute("name")) c.fail(n, "a task has no name");
+  for_each_task(c, doc, "IKCoordinateTask", [&](const XmlNode& n, const std::string& name, double w) {
     OsimCoordinateTask t;
-    t.name = *n.attribute("name");
-    if (const XmlNode* wn = n.child("weight")) {
-      const std::vector<double> v = numbers(c, *wn);
-      if (v.size() != 1 || !weight_in_range(v[0]))
-        c.fail(*wn, "the weight must be one number: 0 (left out) or from 1e-9 to 1e9");
-      t.weight = v[0];
-    }
-    if (n.child("apply") && !flag(c, n, "apply")) t.weight = 0;
+    t.name = name;
+    t.weight = w;
     const std::string type = n.child("value_type") ? trimmed(n.child("value_type")->text) : "default_value";
     if (type == "manual_value") {
       const std::vector<double> v = numbers(c, required(c, n, "value"));
@@ -441,7 +436,7 @@ std::vector<OsimCoordinateTask> parse_osim_coordinate_tasks(const char* text, si
       c.fail(n, "value_type " + type + " is not supported (default_value, manual_value)");
     }
     out.push_back(std::move(t));
-  }
+  });
   return out;
 }
 
