@@ -10,6 +10,7 @@
 //   CoordinateIk ik(skeleton, model, markers, tasks);
 //   Eigen::VectorXd q = model.defaults();
 //   for (int f = 0; f < take.frame_count(); ++f) ik.solve(take, f, q, result);  // warm-started
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <vector>
@@ -90,6 +91,10 @@ class CoordinateIk {
   std::vector<Eigen::Isometry3d> local_, world_;
   Eigen::Matrix3Xd positions_;
   Eigen::MatrixXd J_, sensitivity_;  // sensitivity_: ∂q_model/∂q_free
+  Eigen::MatrixXd ws_Jr_, ws_H_, ws_A_;
+  Eigen::VectorXd ws_r_, ws_g_, ws_b_, ws_delta_, ws_trial_;
+  Eigen::LDLT<Eigen::MatrixXd> ws_ldlt_;
+  std::vector<char> ws_fixed_;
 };
 
 }  // namespace animkit::ik

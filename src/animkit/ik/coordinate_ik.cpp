@@ -135,8 +135,11 @@ void CoordinateIk::solve(const MarkerTrajectories& take, int frame, Eigen::Vecto
   double cost = cost_at(q);
   double lambda = 1e-6;  // warm starts sit near the answer: Gauss–Newton steps, damped when they fail
   const Eigen::Index rows = 3 * static_cast<Eigen::Index>(used.size());
-  Eigen::MatrixXd Jr(rows, nf);
-  Eigen::VectorXd r(rows);
+  // The workspace: sized once per shape (the markers seen rarely change from frame to frame).
+  Eigen::MatrixXd& Jr = ws_Jr_;
+  Eigen::VectorXd& r = ws_r_;
+  Jr.resize(rows, nf);
+  r.resize(rows);
   for (int it = 0; it < options_.max_iterations && nf > 0; ++it) {
     result.iterations = it + 1;
     forward(q);
@@ -147,8 +150,10 @@ void CoordinateIk::solve(const MarkerTrajectories& take, int frame, Eigen::Vecto
       r.segment<3>(3 * u) = s * (positions_.col(k) - take.at(frame, markers_[k].column));
       Jr.middleRows<3>(3 * u) = s * J_.middleRows<3>(3 * k);
     }
-    Eigen::MatrixXd H = Jr.transpose() * Jr;
-    Eigen::VectorXd g = Jr.transpose() * r;
+    Eigen::MatrixXd& H = ws_H_;
+    Eigen::VectorXd& g = ws_g_;
+    H.noalias() = Jr.transpose() * Jr;
+    g.noalias() = Jr.transpose() * r;
     for (const CoordinateTask& t : tasks_) {
       const int f = free_index_[t.coordinate];
       if (f < 0) continue;
@@ -161,16 +166,20 @@ void CoordinateIk::solve(const MarkerTrajectories& take, int frame, Eigen::Vecto
     while (lambda < 1e12) {
       // Coordinates at a bound whose step would leave the range stay there (an active set,
       // grown until the step respects every bound).
-      std::vector<char> fixed(nf, 0);
-      Eigen::VectorXd delta;
+      std::vector<char>& fixed = ws_fixed_;
+      fixed.assign(nf, 0);
+      Eigen::VectorXd& delta = ws_delta_;
       for (int pass = 0; pass < nf + 1; ++pass) {
-        Eigen::MatrixXd A = H;
-        Eigen::VectorXd b = -g;
+        Eigen::MatrixXd& A = ws_A_;
+        Eigen::VectorXd& b = ws_b_;
+        A = H;
+        b = -g;
         for (int f = 0; f < nf; ++f) {
           A(f, f) += lambda * (H(f, f) + floor) + floor;
           if (fixed[f]) A.row(f).setZero(), A.col(f).setZero(), A(f, f) = 1, b[f] = 0;
         }
-        delta = A.ldlt().solve(b);
+        ws_ldlt_.compute(A);
+        delta = ws_ldlt_.solve(b);
         bool grew = false;
         for (int f = 0; f < nf; ++f) {
           const Coordinate& c = model_.coordinates[free_[f]];
@@ -184,7 +193,8 @@ void CoordinateIk::solve(const MarkerTrajectories& take, int frame, Eigen::Vecto
         lambda *= 10;
         continue;
       }
-      Eigen::VectorXd trial = q;
+      Eigen::VectorXd& trial = ws_trial_;
+      trial = q;
       for (int f = 0; f < nf; ++f) {
         const Coordinate& c = model_.coordinates[free_[f]];
         trial[free_[f]] += delta[f];
