@@ -33,6 +33,19 @@ struct SolveOpts {
     LoadOptions load;
 };
 
+// The solved scene's last clip as .bvh (at `rate`, in `layout`'s channels when the skeleton was
+// a BVH) or as .glb/.gltf.
+void save_motion(const Scene& scene, double rate, const BvhData* layout, const std::string& out) {
+  if (file_extension(out) == ".bvh") {
+    BvhExportOptions bo;
+    bo.fps = rate;
+    bo.layout = layout;
+    save_bvh(scene_to_bvh(scene, &scene.clips.back(), bo), out);
+  } else {
+    save_gltf(scene, out);
+  }
+}
+
 // --coordinates: the take in an OpenSim model's own coordinates (mocap/coordinate_take.h).
 int solve_in_coordinates(const SolveOpts& o) {
   mocap::CoordinateTakeInput in;
@@ -54,16 +67,10 @@ int solve_in_coordinates(const SolveOpts& o) {
       mocap::solve_coordinates_take(in, co, bar ? mocap::CoordinateProgress([&](int d, int n) { bar("solving", d, n); })
                                                 : mocap::CoordinateProgress());
   if (!o.out.empty()) {
-    const std::string e = file_extension(o.out);
-    if (e == ".mot")
+    if (file_extension(o.out) == ".mot")
       save_text(o.out, storage_text(result.motion));
-    else if (e == ".bvh") {
-      BvhExportOptions bo;
-      bo.fps = result.report.rate;
-      save_bvh(scene_to_bvh(result.scene, &result.scene.clips.back(), bo), o.out);
-    }
     else
-      save_gltf(result.scene, o.out);
+      save_motion(result.scene, result.report.rate, nullptr, o.out);
   }
   if (!o.report.empty()) save_text(o.report, mocap::coordinate_report_json(result.report, true, 1) + "\n");
   if (o.json)
@@ -219,16 +226,7 @@ Runner add_solve(CLI::App& app) {
     if (skeleton.bvh) in.bvh_layout = &*skeleton.bvh;
     const mocap::SolveTakeResult result = mocap::solve_take(std::move(in), so, progress_bar(""));
 
-    if (!o->out.empty()) {
-      if (file_extension(o->out) == ".bvh") {
-        BvhExportOptions bo;
-        bo.fps = result.report.rate;
-        if (skeleton.bvh) bo.layout = &*skeleton.bvh;
-        save_bvh(scene_to_bvh(result.scene, &result.scene.clips.back(), bo), o->out);
-      } else {
-        save_gltf(result.scene, o->out);
-      }
-    }
+    if (!o->out.empty()) save_motion(result.scene, result.report.rate, skeleton.bvh ? &*skeleton.bvh : nullptr, o->out);
     if (result.filled) save_trc(*result.filled, o->filled);
     if (!o->save_set.empty()) save_text(o->save_set, format_marker_set(result.set));
     if (!o->report.empty()) save_text(o->report, mocap::solve_report_json(result.report, true, 1) + "\n");

@@ -36,6 +36,7 @@ CoordinateModel osim_coordinate_model(const OsimModel& model, const Skeleton& sk
       out.coordinates.push_back(std::move(co));
     }
   }
+  std::vector<char> drives(out.coordinates.size(), 0);
   for (int s = 0; s < sk.size(); ++s) {
     const OsimJoint& j = *joint_of.at(sk.names[s]);
     CoordinateJoint& cj = out.joints[s];
@@ -50,6 +51,7 @@ CoordinateModel osim_coordinate_model(const OsimModel& model, const Skeleton& sk
       ax.function = a.function;
       if (!a.coordinate.empty()) {
         ax.coordinate = index.at(a.coordinate);  // the parser checked it is the joint's
+        drives[ax.coordinate] = 1;
         // A coordinate that turns an axis is an angle (degrees in a .mot); one that only
         // slides, a length.
         if (a.rotation) out.coordinates[ax.coordinate].rotational = true;
@@ -57,12 +59,8 @@ CoordinateModel osim_coordinate_model(const OsimModel& model, const Skeleton& sk
       cj.axes.push_back(std::move(ax));
     }
   }
-  for (Coordinate& c : out.coordinates) {  // one that drives nothing: an angle, OpenSim's default
-    bool drives = false;
-    for (const CoordinateJoint& cj : out.joints)
-      for (const CoordinateAxis& a : cj.axes) drives |= a.coordinate >= 0 && &out.coordinates[a.coordinate] == &c;
-    if (!drives) c.rotational = true;
-  }
+  for (size_t c = 0; c < out.coordinates.size(); ++c)  // one that drives nothing: an angle, OpenSim's default
+    if (!drives[c]) out.coordinates[c].rotational = true;
   // Couplers: each dependent coordinate driven by its independent one, in an order that
   // evaluates every independent coordinate first.
   for (const OsimCoupler& cp : model.couplers) {
