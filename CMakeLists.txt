@@ -105,6 +105,9 @@ animkit_module(ik DEPS animkit_core animkit_skeleton)
 animkit_module(io DEPS animkit_core animkit_deform animkit_ik animkit_scene animkit_skeleton
                PRIVATE nlohmann_json::nlohmann_json)
 target_include_directories(animkit_io PRIVATE ${TINYGLTF_INCLUDE_DIR} ${STB_INCLUDE_DIR})
+# Retargeting: bone maps (presets, JSON, a guess by names and topology) and the transfer.
+animkit_module(retarget DEPS animkit_clips animkit_core animkit_scene animkit_skeleton
+               PRIVATE nlohmann_json::nlohmann_json)
 set(ANIMKIT_REQUIRES_PRIVATE "")
 set(ANIMKIT_LIBS_PRIVATE "")
 # Motion capture: reuses the ik solvers per frame; the io readers give the markers.
@@ -172,7 +175,7 @@ install(FILES ${PROJECT_BINARY_DIR}/animkitConfig.cmake ${PROJECT_BINARY_DIR}/an
         DESTINATION ${ANIMKIT_CMAKE_DIR})
 # pkg-config: the modules in dependency order (static libraries: dependents first).
 set(ANIMKIT_PC_LIBS "")
-foreach(m render mocap io ik scene clips deform skeleton curves core)
+foreach(m render mocap retarget io ik scene clips deform skeleton curves core)
   if(m IN_LIST ANIMKIT_MODULES)
     string(APPEND ANIMKIT_PC_LIBS " -lanimkit_${m}")
   endif()

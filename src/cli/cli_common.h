@@ -26,6 +26,7 @@ Runner add_render(CLI::App& app);
 Runner add_plot(CLI::App& app);
 Runner add_solve(CLI::App& app);
 Runner add_batch(CLI::App& app);
+Runner add_retarget(CLI::App& app);
 
 /// Metres per unit from "m", "cm", "mm", "in" or a positive number; InputError naming
 /// `option` otherwise.

@@ -27,6 +27,8 @@ int main(int argc, char** argv) {
   add("ik", "Inverse kinematics: pose a file's skeleton so joints reach targets; print JSON, write BVH/glTF/OBJ",
       animkit::cli::add_ik);
   add("solve", "Motion capture: solve a skeleton's motion from marker trajectories (C3D/TRC)", animkit::cli::add_solve);
+  add("retarget", "Play one skeleton's motion on another character (BVH, glTF, ASF/AMC), bone directions carried over",
+      animkit::cli::add_retarget);
   add("demo", "Generate the built-in rigged, animated character (.glb + posed .obj)", animkit::cli::add_demo);
   add("render", "Draw a scene (one image, GIF or MP4) without a display", animkit::cli::add_render);
   add("plot", "Plot curves as SVG/PNG: interpolants through knots, or a clip's tracks of a joint",
