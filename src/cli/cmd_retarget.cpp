@@ -16,6 +16,7 @@ namespace animkit::cli {
 Runner add_retarget(CLI::App& app) {
   struct Opts {
     std::string source, onto, map = "auto", clip, name, out;
+    std::vector<std::string> ik;
     double scale = 0;
     bool json = false, no_mesh = false;
     LoadOptions load;
@@ -36,6 +37,12 @@ Runner add_retarget(CLI::App& app) {
   app.add_option("--scale", o->scale,
                  "Target length per source length for the root's path (default: the ratio of leg lengths)")
       ->check(CLI::Range(1e-9, 1e9));
+  app.add_option("--ik", o->ik,
+                 "Limbs to fix by IK after the transfer: feet (pinned where the source's feet stand still on the "
+                 "floor, so that they do not slide), hands (put where the source's hands are, scaled as the root's "
+                 "path); comma-separated")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"feet", "hands"}));
   app.add_option("--name", o->name, "The new clip's name (default: the source clip's)");
   app.add_option("--out", o->out, "Output: the target with the motion as a new clip (.glb, .gltf, .bvh)")->required();
   app.add_flag("--no-mesh", o->no_mesh, "glTF output of a bare skeleton target (BVH): without the stick figure");
@@ -57,9 +64,14 @@ Runner add_retarget(CLI::App& app) {
     retarget::RetargetOptions ro;
     ro.scale = o->scale;
     ro.clip_name = o->name;
+    for (const std::string& limb : o->ik) (limb == "feet" ? ro.ik_feet : ro.ik_hands) = true;
     retarget::RetargetResult r = retarget::retarget_clip(source, clip, target, map, ro);
     const retarget::DirectionQuality q =
         retarget::bone_direction_quality(source, clip, target, r.clip, map, r.times);
+    const std::vector<retarget::FootContacts> contacts =
+        ro.ik_feet ? r.contacts : retarget::detect_foot_contacts(source, clip, map, r.times);
+    const std::vector<retarget::FootSliding> sliding =
+        retarget::foot_sliding(source, clip, target, r.clip, map, r.times, contacts);
     const size_t frames = r.times.size();
     const std::string clip_name = r.clip.name;
     target.clips.push_back(std::move(r.clip));
@@ -89,6 +101,12 @@ Runner add_retarget(CLI::App& app) {
                          {"target", b.target + " > " + b.child_target},
                          {"median_deg", b.median_deg},
                          {"max_deg", b.max_deg}});
+      nlohmann::ordered_json slides = nlohmann::ordered_json::array();
+      for (const retarget::FootSliding& f : sliding)
+        slides.push_back({{"bone", f.bone},
+                          {"contact_frames", f.frames},
+                          {"source_leg_lengths_per_s", f.source},
+                          {"target_leg_lengths_per_s", f.target}});
       nlohmann::ordered_json j = {
           {"source", o->source},
           {"target", o->onto},
@@ -102,7 +120,9 @@ Runner add_retarget(CLI::App& app) {
             {"target_preset", map.target_preset},
             {"pairs", pairs},
             {"unmatched", map.unmatched}}},
-          {"bone_directions", {{"median_deg", q.median_deg}, {"max_deg", q.max_deg}, {"bones", bones}}}};
+          {"bone_directions", {{"median_deg", q.median_deg}, {"max_deg", q.max_deg}, {"bones", bones}}},
+          {"foot_sliding", slides},
+          {"ik", {{"frames", r.ik_frames}, {"unreached", r.ik_unreached}}}};
       print_json(j, 2, o->source);
     } else {
       std::printf("map: source %s, target %s, %zu joints paired", map.source_preset.c_str(),
@@ -117,6 +137,11 @@ Runner add_retarget(CLI::App& app) {
                     ts.names[p.target].c_str());
       std::printf("bone directions: median %.3g deg, worst %.3g deg over %zu bones; root path scaled by %.6g\n",
                   q.median_deg, q.max_deg, q.bones.size(), r.scale);
+      for (const retarget::FootSliding& f : sliding)
+        std::printf("%s sliding in contact (%d frames): source %.3g, target %.3g leg lengths/s\n", f.bone.c_str(),
+                    f.frames, f.source, f.target);
+      if (r.ik_frames > 0)
+        std::printf("IK on %d frames (%d not met to tolerance)\n", r.ik_frames, r.ik_unreached);
       std::printf("wrote %s (clip \"%s\", %zu frames%s)\n", o->out.c_str(), clip_name.c_str(), frames,
                   stick_figure ? ", with a stick figure" : "");
     }

@@ -240,6 +240,54 @@ TEST(Retarget, UnmappedTargetJointsKeepTheirRestPose) {
     EXPECT_EQ(driven[k], map.source_of(k) >= 0) << mixamo.skeleton.names[k];
 }
 
+TEST(Retarget, FootContactsOfARealWalkAlternate) {
+  // The Bandai-Namco walk: some foot is on the floor in nearly every frame, and each foot in
+  // between a third and four fifths of them.
+  const Scene walk = load(kBandai);
+  const BoneMap map = retarget::make_bone_map("auto", walk.skeleton, "a", walk.skeleton, "b");
+  const std::vector<float>& times = walk.clips[0].tracks[0].times;
+  const std::vector<retarget::FootContacts> feet = retarget::detect_foot_contacts(walk, walk.clips[0], map, times);
+  ASSERT_EQ(feet.size(), 2u);
+  size_t supported = 0;
+  for (size_t f = 0; f < times.size(); ++f) supported += feet[0].contact[f] || feet[1].contact[f];
+  EXPECT_GE(supported, 0.9 * times.size());
+  for (const auto& foot : feet) {
+    const size_t n = std::count(foot.contact.begin(), foot.contact.end(), 1);
+    EXPECT_GT(n, times.size() / 3) << foot.bone;
+    EXPECT_LT(n, times.size() * 4 / 5) << foot.bone;
+  }
+}
+
+TEST(Retarget, PinnedFeetSlideNoMoreThanTheSources) {
+  const std::vector<std::pair<std::string, std::string>> pairs = {
+      {kCmu, kMixamo}, {kCmu, "data/gltf/CesiumMan.glb"}, {kBandai, kCmu}, {kCmu, kBandai}};
+  for (const auto& [src, tgt] : pairs) {
+    const Scene source = load(src), target = load(tgt);
+    const BoneMap map = retarget::make_bone_map("auto", source.skeleton, src, target.skeleton, tgt);
+    retarget::RetargetOptions o;
+    const retarget::RetargetResult plain = retarget::retarget_clip(source, source.clips[0], target, map, o);
+    o.ik_feet = true;
+    const retarget::RetargetResult pinned = retarget::retarget_clip(source, source.clips[0], target, map, o);
+    const std::string what = src + " -> " + tgt;
+    ASSERT_EQ(pinned.contacts.size(), 2u) << what;
+    EXPECT_GT(pinned.ik_frames, 0) << what;
+    const auto slide = retarget::foot_sliding(source, source.clips[0], target, pinned.clip, map, pinned.times,
+                                              pinned.contacts);
+    for (const auto& f : slide) {
+      EXPECT_GT(f.frames, 20) << what << " " << f.bone;
+      EXPECT_LE(f.target, f.source) << what << " " << f.bone;
+    }
+    // The legs change, the rest of the body does not.
+    const auto a = joint_positions(target, plain.clip, plain.times[plain.times.size() / 2]);
+    const auto b = joint_positions(target, pinned.clip, plain.times[plain.times.size() / 2]);
+    for (const char* bone : {"head", "leftHand", "rightHand", "hips"}) {
+      const int k = retarget::detect_humanoid(target.skeleton).find(bone);
+      ASSERT_GE(k, 0) << bone;
+      EXPECT_LT((a[k] - b[k]).norm(), 1e-5 * size_of(a)) << what << " " << bone;
+    }
+  }
+}
+
 TEST(RetargetCli, WritesTheTargetWithTheNewClipAndReportsTheMap) {
   TempDir d;
   const std::string out = d.file("cesium.glb");
