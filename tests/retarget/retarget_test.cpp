@@ -288,6 +288,42 @@ TEST(Retarget, PinnedFeetSlideNoMoreThanTheSources) {
   }
 }
 
+TEST(RetargetReference, BoneDirectionsBeatThreeJsRetargetClipOnTheSamePairs) {
+  // tools/reference/retarget_compare.mjs runs three.js SkeletonUtils.retargetClip with the
+  // same map (options.names), hips and root scale, and measures both results with one measure
+  // of its own, posing animkit's BVH through three.js's BVHLoader.
+  ANIMKIT_REQUIRE_REFERENCE_TOOL();
+  TempDir d;
+  const std::vector<std::pair<std::string, std::string>> pairs = {
+      {kCmu, kMixamo}, {kCmu, kBandai}, {kBandai, kCmu}, {kMocapBank, kMixamo}};
+  for (const auto& [src, tgt] : pairs) {
+    const std::string what = src + " -> " + tgt;
+    const std::string out = d.file("out.bvh"), map = d.file("map.json");
+    const CommandResult r = run_cli("retarget " + shell_quote(shared_path(src)) + " --onto " +
+                                    shell_quote(shared_path(tgt)) + " --out " + shell_quote(out) + " --json");
+    ASSERT_EQ(r.exit_code, 0) << what << ": " << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    nlohmann::json m;
+    m["pairs"] = j["map"]["pairs"];
+    for (const auto& p : j["map"]["pairs"])
+      if (p["bone"] == "hips") m["hip"] = p["source"];
+    write_json(map, m);
+    char scale[64];
+    std::snprintf(scale, sizeof scale, "%.17g", j["scale"].get<double>());
+    const CommandResult c = run_command("node " + shell_quote(source_path("tools/reference/retarget_compare.mjs")) +
+                                        " " + shell_quote(shared_path(src)) + " " + shell_quote(shared_path(tgt)) +
+                                        " " + shell_quote(out) + " " + shell_quote(map) + " --scale " + scale);
+    ASSERT_EQ(c.exit_code, 0) << what << ": " << c.err;
+    const nlohmann::json q = nlohmann::json::parse(c.out);
+    EXPECT_GE(q["bones"].get<int>(), 15) << what;
+    const double ours = q["animkit"]["median_deg"], theirs = q["three"]["median_deg"];
+    EXPECT_LT(ours, 2.0) << what;
+    EXPECT_LT(ours, theirs) << what;
+    EXPECT_LE(q["animkit"]["p95_deg"].get<double>(), q["three"]["p95_deg"].get<double>()) << what;
+    EXPECT_EQ(q["frame_shift"]["animkit"], 0) << what;
+  }
+}
+
 TEST(RetargetCli, WritesTheTargetWithTheNewClipAndReportsTheMap) {
   TempDir d;
   const std::string out = d.file("cesium.glb");

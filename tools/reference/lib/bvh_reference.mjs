@@ -225,5 +225,24 @@ export function loadBvh(file, { float32Tracks = false } = {}) {
     return worst;
   }
 
-  return { file, nodes, frameCount, frameTime: scan.frameTime, headerFrames: scan.headerFrames, warnings, poseFrame, checkLocals };
+  // The motion as a three.js clip that plays what poseFrame() shows (CORRECTION 1 applied to the
+  // position tracks), on BVHLoader's skeleton: what three.js's own tools (AnimationMixer,
+  // SkeletonUtils) are given.
+  function correctedClip() {
+    const out = [];
+    for (const j of joints) {
+      if (j.end) continue;
+      const v = Float32Array.from(j.pos.values);
+      if (j.hasPosition)
+        for (let f = 0; f < frameCount; ++f) {
+          v[3 * f] -= j.offset.x; v[3 * f + 1] -= j.offset.y; v[3 * f + 2] -= j.offset.z;
+        }
+      out.push(new THREE.VectorKeyframeTrack(j.pos.name, Float32Array.from(j.pos.times), v));
+      out.push(new THREE.QuaternionKeyframeTrack(j.rot.name, Float32Array.from(j.rot.times), Float32Array.from(j.rot.values)));
+    }
+    return new THREE.AnimationClip(result.clip.name, -1, out);
+  }
+
+  return { file, nodes, frameCount, frameTime: scan.frameTime, headerFrames: scan.headerFrames, warnings, poseFrame, checkLocals,
+           skeleton: result.skeleton, bones, correctedClip };
 }
