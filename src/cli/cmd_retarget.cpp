@@ -44,13 +44,14 @@ Runner add_retarget(CLI::App& app) {
       ->delimiter(',')
       ->check(CLI::IsMember({"feet", "hands"}));
   app.add_option("--name", o->name, "The new clip's name (default: the source clip's)");
-  app.add_option("--out", o->out, "Output: the target with the motion as a new clip (.glb, .gltf, .bvh)")->required();
+  app.add_option("--out", o->out, "Output: the target with the motion as a new clip (.glb, .gltf, .vrm, .bvh)")->required();
   app.add_flag("--no-mesh", o->no_mesh, "glTF output of a bare skeleton target (BVH): without the stick figure");
   app.add_flag("--json", o->json, "Print a JSON summary (the map, the bone-direction errors)");
   return [o]() {
     const std::string out_ext = file_extension(o->out);
-    if (out_ext != ".bvh" && out_ext != ".gltf" && out_ext != ".glb")
-      throw InputError(o->out, "--out", "unknown output type \"" + out_ext + "\" (animkit writes .bvh, .gltf and .glb)");
+    if (out_ext != ".bvh" && out_ext != ".gltf" && out_ext != ".glb" && out_ext != ".vrm")
+      throw InputError(o->out, "--out",
+                       "unknown output type \"" + out_ext + "\" (animkit writes .bvh, .gltf, .glb and .vrm)");
     const Scene source = load_scene(o->source, o->load);
     LoadOptions tl = o->load;
     tl.asf.clear();
@@ -94,11 +95,11 @@ Runner add_retarget(CLI::App& app) {
     if (o->json) {
       nlohmann::ordered_json pairs = nlohmann::ordered_json::array();
       for (const retarget::BonePair& p : map.pairs)
-        pairs.push_back({{"bone", p.bone}, {"source", ss.names[p.source]}, {"target", ts.names[p.target]}});
+        pairs.push_back({{"bone", p.bone}, {"source_joint", ss.names[p.source]}, {"target_joint", ts.names[p.target]}});
       nlohmann::ordered_json bones = nlohmann::ordered_json::array();
       for (const retarget::BoneDirectionError& b : q.bones)
-        bones.push_back({{"source", b.source + " > " + b.child_source},
-                         {"target", b.target + " > " + b.child_target},
+        bones.push_back({{"source_bone", b.source + " > " + b.child_source},
+                         {"target_bone", b.target + " > " + b.child_target},
                          {"median_deg", b.median_deg},
                          {"max_deg", b.max_deg}});
       nlohmann::ordered_json slides = nlohmann::ordered_json::array();
@@ -109,7 +110,7 @@ Runner add_retarget(CLI::App& app) {
                           {"target_leg_lengths_per_s", f.target}});
       nlohmann::ordered_json j = {
           {"source", o->source},
-          {"target", o->onto},
+          {"onto", o->onto},
           {"out", o->out},
           {"clip", clip_name},
           {"frames", frames},

@@ -1869,6 +1869,30 @@ def build_cases(data_dir):
         c3d_variant('structure', 'arm26-float.c3d', what, lambda what=what: c3d_records(synth, what),
                     c3d_verbs if what.startswith('processor') else c3d_info)
 
+    # ---------------- bone-map JSON (retarget --map) ----------------
+    bm_bvh = bvh_seeds['cmu01_01_f20.bvh']
+    bm_names = [l.split()[1] for l in bm_bvh.decode().split('\n') if l.split()[:1] in (['ROOT'], ['JOINT'])]
+    bm_map = json.dumps({'map': {n: n for n in bm_names}}, indent=1).encode()
+    bm_verbs = [verb('retarget', ['retarget', '{d}/src.bvh', '--onto', '{d}/src.bvh', '--map', '{in}', '--out', '{d}/OUT.glb',
+                                  '--json'], ['OUT.glb'], json_out=True)]
+
+    def bm_variant(cls, seed, label, make_bytes, kind='normal'):
+        add(Variant(cls, seed, label, lambda: {'in.json': make_bytes(), 'src.bvh': bm_bvh}, 'in.json', kind), bm_verbs)
+
+    bm_variant('seed', 'cmu-self-map.json', '', lambda: bm_map, kind='seed')
+    for label, cut in truncations(bm_map, [1, 2]):
+        bm_variant('truncate', 'cmu-self-map.json', label, lambda cut=cut: cut)
+    for k in range(3):
+        r = rng_for('bmflip', k)
+        bm_variant('byteflip', 'cmu-self-map.json', 'k%d.n%d' % (k, [1, 3, 9][k]), lambda r=r, k=k: flip_bytes(bm_map, r, [1, 3, 9][k]))
+    bm_variant('structure', 'cmu-self-map.json', 'nested-deep', lambda: b'{"map": ' + nested(100000, 'array') + b'}')
+    bm_variant('structure', 'cmu-self-map.json', 'target-twice',
+               lambda: json.dumps({'map': {'LeftArm': 'Hips', 'RightArm': 'Hips'}}).encode())
+    bm_variant('structure', 'cmu-self-map.json', 'not-strings', lambda: json.dumps({'map': {'Hips': 3}}).encode())
+    bm_variant('structure', 'cmu-self-map.json', 'long-name',
+               lambda: json.dumps({'map': {'H' * 1000000: 'Hips'}}).encode())
+    bm_variant('structure', 'cmu-self-map.json', 'empty', lambda: b'{"map": {}}')
+
     # ---------------- marker-set JSON ----------------
     arm_set = {'markers': [{'name': 'r_acromion', 'joint': 'base', 'offset': [-0.01256, 0.04, 0.17]},
                            {'name': 'r_humerus_epicondyle', 'joint': 'r_humerus', 'offset': [0.005, -0.2904, 0.03]},

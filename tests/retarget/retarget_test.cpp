@@ -3,6 +3,8 @@
 // root's path scaled, and the CLI verb's outputs and errors.
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include "animkit/io/bvh.h"
 #include "animkit/io/load.h"
 #include "animkit/retarget/retarget.h"
@@ -304,9 +306,11 @@ TEST(RetargetReference, BoneDirectionsBeatThreeJsRetargetClipOnTheSamePairs) {
     ASSERT_EQ(r.exit_code, 0) << what << ": " << r.err;
     const nlohmann::json j = nlohmann::json::parse(r.out);
     nlohmann::json m;
-    m["pairs"] = j["map"]["pairs"];
-    for (const auto& p : j["map"]["pairs"])
-      if (p["bone"] == "hips") m["hip"] = p["source"];
+    m["pairs"] = nlohmann::json::array();
+    for (const auto& p : j["map"]["pairs"]) {
+      m["pairs"].push_back({{"source", p["source_joint"]}, {"target", p["target_joint"]}});
+      if (p["bone"] == "hips") m["hip"] = p["source_joint"];
+    }
     write_json(map, m);
     char scale[64];
     std::snprintf(scale, sizeof scale, "%.17g", j["scale"].get<double>());
@@ -358,6 +362,30 @@ TEST(RetargetCli, WritesTheTargetWithTheNewClipAndReportsTheMap) {
     EXPECT_EQ(b.joints[k].name, layout.joints[k].name);
     EXPECT_EQ(b.joints[k].channels, layout.joints[k].channels);
   }
+}
+
+TEST(RetargetCli, AVrmIsAGlbInAndOutAndStaysValid) {
+  // A .vrm is a GLB: read and written as one. The output passes the Khronos validator with no
+  // error and no warning the character did not already have.
+  ANIMKIT_REQUIRE_REFERENCE_TOOL();
+  TempDir d;
+  const std::string vrm = d.file("cesium.vrm"), out = d.file("out.vrm");
+  write_bytes(vrm, read_bytes(gltf_asset("CesiumMan.glb")));
+  ASSERT_EQ(run_cli("retarget " + shell_quote(shared_path(kBandai)) + " --onto " + shell_quote(vrm) +
+                    " --ik feet --out " + shell_quote(out))
+                .exit_code,
+            0);
+  EXPECT_EQ(load_scene(out).clips.size(), 2u);
+  auto codes = [](const std::string& file) {
+    const nlohmann::json v = nlohmann::json::parse(command_stdout(
+        "node " + shell_quote(source_path("tools/reference/validate.mjs")) + " " + shell_quote(file) + " 2>/dev/null"));
+    EXPECT_EQ(v["numErrors"], 0) << file << ": " << v.dump();
+    std::set<std::string> c;
+    for (const auto& m : v["messages"]) c.insert(m["code"].get<std::string>());
+    return c;
+  };
+  const std::set<std::string> before = codes(vrm), after = codes(out);
+  for (const std::string& c : after) EXPECT_TRUE(before.count(c)) << "new validator message " << c;
 }
 
 TEST(RetargetCli, BadInputIsExitOneAndWritesNothing) {

@@ -552,7 +552,8 @@ const GltfSource* usable_source(const Scene& scene, const std::string& path) {
 
 void save_gltf(const Scene& scene, const std::string& path) {
   const std::string ext = file_extension(path);
-  if (ext != ".glb" && ext != ".gltf") throw InputError(path, "", "glTF output must end in .glb or .gltf");
+  if (ext != ".glb" && ext != ".gltf" && ext != ".vrm")
+    throw InputError(path, "", "glTF output must end in .glb, .gltf or .vrm (a GLB)");
   Exporter(scene, usable_source(scene, path), path).run();
 }
 

@@ -335,7 +335,7 @@ void GltfLayout::drop_unreferenced() {
 }
 
 void GltfLayout::write() {
-  const bool glb = file_extension(path_) == ".glb";
+  const bool glb = file_extension(path_) == ".glb" || file_extension(path_) == ".vrm";
   std::vector<unsigned char> bin;
   for (size_t k = 0; k < views_.size(); ++k) {
     while (bin.size() % 4) bin.push_back(0);  // every component type is aligned within 4 bytes

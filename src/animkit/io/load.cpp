@@ -41,7 +41,7 @@ Scene load_scene_unguarded(const std::string& path, const LoadOptions& options) 
   const std::string ext = file_extension(path);
   if (!options.motion.empty() && ext != ".osim")
     throw InputError(options.motion, "", "a motion (.mot) drives an OpenSim model (.osim), and " + path + " is not one");
-  if (ext == ".gltf" || ext == ".glb") {
+  if (ext == ".gltf" || ext == ".glb" || ext == ".vrm") {  // a VRM is a GLB (with VRMC_vrm)
     Scene s = load_gltf(path, options.gltf);
     if (options.bind_cages) bind_cages(s);
     return s;
@@ -124,7 +124,7 @@ MarkerTrajectories load_markers(const std::string& path, const std::string& opti
 void save_scene(const Scene& scene, const Clip* clip, const std::string& path, const std::string& euler_order,
                 double fps) {
   const std::string ext = file_extension(path);
-  if (ext == ".gltf" || ext == ".glb") return save_gltf(scene, path);
+  if (ext == ".gltf" || ext == ".glb" || ext == ".vrm") return save_gltf(scene, path);
   if (ext == ".bvh") {
     BvhExportOptions o;
     o.euler_order = euler_order;
