@@ -105,6 +105,8 @@ animkit_module(ik DEPS animkit_core animkit_skeleton)
 animkit_module(io DEPS animkit_core animkit_deform animkit_ik animkit_scene animkit_skeleton
                PRIVATE nlohmann_json::nlohmann_json)
 target_include_directories(animkit_io PRIVATE ${TINYGLTF_INCLUDE_DIR} ${STB_INCLUDE_DIR})
+# Run-time blending: layers, masks, additive clips, crossfades, root motion (ozz's job style).
+animkit_module(blend DEPS animkit_clips animkit_core animkit_skeleton)
 # Retargeting: bone maps (presets, JSON, a guess by names and topology) and the transfer.
 animkit_module(retarget DEPS animkit_clips animkit_core animkit_ik animkit_scene animkit_skeleton
                PRIVATE nlohmann_json::nlohmann_json)
@@ -175,7 +177,7 @@ install(FILES ${PROJECT_BINARY_DIR}/animkitConfig.cmake ${PROJECT_BINARY_DIR}/an
         DESTINATION ${ANIMKIT_CMAKE_DIR})
 # pkg-config: the modules in dependency order (static libraries: dependents first).
 set(ANIMKIT_PC_LIBS "")
-foreach(m render mocap retarget io ik scene clips deform skeleton curves core)
+foreach(m render mocap retarget blend io ik scene clips deform skeleton curves core)
   if(m IN_LIST ANIMKIT_MODULES)
     string(APPEND ANIMKIT_PC_LIBS " -lanimkit_${m}")
   endif()

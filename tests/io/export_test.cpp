@@ -97,7 +97,7 @@ INSTANTIATE_TEST_SUITE_P(Assets, ExportRoundTrip,
 TEST(GltfExport, RejectsOtherExtensionsAndUnwritableDirectories) {
   const Scene s = make_procedural_character();
   TempDir dir;
-  test::expect_input_error([&] { save_gltf(s, dir.file("x.fbx")); }, {"x.fbx", ".glb or .gltf"});
+  test::expect_input_error([&] { save_gltf(s, dir.file("x.fbx")); }, {"x.fbx", ".glb, .gltf or .vrm"});
   const std::string missing = dir.file("no/such/dir/x.glb");
   test::expect_input_error([&] { save_gltf(s, missing); }, {missing, "cannot write"});
   EXPECT_TRUE(dir.list().empty());

@@ -27,7 +27,7 @@ Scene load(const std::string& rel) { return load_scene(shared_path(rel)); }
 // World positions of every joint at time t (the reference sampler, FK by matrices).
 std::vector<Eigen::Vector3f> joint_positions(const Scene& s, const Clip& clip, float t) {
   std::vector<Transform> locals(s.skeleton.rest);
-  std::vector<std::vector<float>> weights;
+  std::vector<std::vector<float>> weights(s.skeleton.size());
   SamplingCursor cursor;
   sample_clip_reference(clip, t, Extrapolation::Clamp, cursor, locals, weights);
   std::vector<Mat4> lm(locals.size()), wm(locals.size());
@@ -240,6 +240,26 @@ TEST(Retarget, UnmappedTargetJointsKeepTheirRestPose) {
   for (const Track& tr : r.clip.tracks) driven[tr.target] = true;
   for (int k = 0; k < mixamo.skeleton.size(); ++k)
     EXPECT_EQ(driven[k], map.source_of(k) >= 0) << mixamo.skeleton.names[k];
+}
+
+TEST(Retarget, ASourceClipWithMorphWeightsRetargets) {
+  // Morph-weight tracks are sampled beside the joints' (into their own buffers) and ignored.
+  Scene cmu = load(kCmu);
+  Track w;
+  w.target = 0;
+  w.path = TrackPath::Weights;
+  w.width = 2;
+  w.times = {0.0f, 1.0f};
+  w.values = {0, 1, 1, 0};
+  cmu.clips[0].tracks.push_back(w);
+  const Scene mixamo = load(kMixamo);
+  const BoneMap map = retarget::make_bone_map("auto", cmu.skeleton, "a", mixamo.skeleton, "b");
+  retarget::RetargetOptions o;
+  o.ik_feet = true;
+  const retarget::RetargetResult r = retarget::retarget_clip(cmu, cmu.clips[0], mixamo, map, o);
+  EXPECT_EQ(r.times.size(), 2752u);
+  const retarget::DirectionQuality q = retarget::bone_direction_quality(cmu, cmu.clips[0], mixamo, r.clip, map, {0.5f});
+  EXPECT_LT(q.median_deg, 2.0);
 }
 
 TEST(Retarget, FootContactsOfARealWalkAlternate) {

@@ -127,7 +127,7 @@ std::vector<FootContacts> detect_foot_contacts(const Scene& source, const Clip& 
   std::vector<std::array<std::vector<V3>, 2>> path(feet.size());
   for (auto& p : path) p[0].resize(n), p[1].resize(n);
   std::vector<Transform> locals(ss.rest);
-  std::vector<std::vector<float>> weights;
+  std::vector<std::vector<float>> weights(ss.size());  // morph weights sampled, unused
   SamplingCursor cursor;
   for (size_t f = 0; f < n; ++f) {
     std::copy(ss.rest.begin(), ss.rest.end(), locals.begin());
@@ -197,7 +197,7 @@ std::vector<FootSliding> foot_sliding(const Scene& source, const Clip& source_cl
     out.push_back({c.bone, 0, 0, 0});
     if (!(ls > 0 && lt > 0) || c.target < 0) continue;
     std::vector<Transform> sl(ss.rest), tl(ts.rest);
-    std::vector<std::vector<float>> weights;
+    std::vector<std::vector<float>> weights(std::max(ss.size(), ts.size()));  // morph weights sampled, unused
     SamplingCursor cs, ct;
     std::vector<Mat4> lm, sw, tw;
     Eigen::Vector3f prev_s = Eigen::Vector3f::Zero(), prev_t = Eigen::Vector3f::Zero();
@@ -529,7 +529,7 @@ RetargetResult retarget_clip(const Scene& source, const Clip& clip, const Scene&
   }
 
   std::vector<Transform> src_locals(ss.rest);
-  std::vector<std::vector<float>> weights;
+  std::vector<std::vector<float>> weights(ss.size());  // morph weights sampled, unused
   SamplingCursor cursor;
   WorldPose src;
   std::vector<Qd> tgt_rot(ts.size());
@@ -637,7 +637,7 @@ DirectionQuality bone_direction_quality(const Scene& source, const Clip& source_
     }
   std::vector<std::vector<double>> angles(bones.size());
   std::vector<Transform> sl(ss.rest), tl(ts.rest);
-  std::vector<std::vector<float>> weights;
+  std::vector<std::vector<float>> weights(std::max(ss.size(), ts.size()));  // morph weights sampled, unused
   SamplingCursor cs, ct;
   for (float t : times) {
     std::copy(ss.rest.begin(), ss.rest.end(), sl.begin());
