@@ -3,11 +3,13 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <functional>
+#include <memory>
 #include <string>
 #include <utility>
 
 #include "animkit/deform/skinning.h"
 #include "animkit/io/load.h"
+#include "animkit/blend/layers.h"
 #include "animkit/scene/scene.h"
 
 namespace animkit::cli {
@@ -27,6 +29,17 @@ Runner add_plot(CLI::App& app);
 Runner add_solve(CLI::App& app);
 Runner add_batch(CLI::App& app);
 Runner add_retarget(CLI::App& app);
+Runner add_blend(CLI::App& app);
+
+/// `--layer`, `--rotation` and `--threshold` (blend, pose, render): clips blended as layers.
+struct LayerOptions {
+  std::vector<std::string> layers;
+  std::string rotation = "nlerp";
+  double threshold = 0.1;
+};
+void add_layer_options(CLI::App& app, LayerOptions* options);
+/// The layers parsed against `scene` and prepared (InputError naming --layer otherwise).
+std::unique_ptr<blend::LayerBlend> make_layer_blend(const Scene& scene, const LayerOptions& options);
 
 /// Metres per unit from "m", "cm", "mm", "in" or a positive number; InputError naming
 /// `option` otherwise.

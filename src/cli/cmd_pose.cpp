@@ -20,6 +20,7 @@ Runner add_pose(CLI::App& app) {
     int frame = -1;
     bool json = false, loop = false, rest = false, bind = false;
     LoadOptions load;
+    LayerOptions layers;
   };
   auto o = std::make_shared<Opts>();
   add_load_options(app, &o->load);
@@ -46,6 +47,7 @@ Runner add_pose(CLI::App& app) {
   app.add_flag("--json", o->json, "Print the posed nodes and meshes as one JSON object");
   app.add_option("--out", o->out, "Write the posed geometry as OBJ");
   add_skinning_option(app, &o->skinning);
+  add_layer_options(app, &o->layers);
   return [o]() {
     // Times are compared in single precision: beyond its range a time would be infinite.
     if (!std::isfinite(o->time) || std::abs(o->time) > 3.4028234663852886e38)
@@ -63,6 +65,14 @@ Runner add_pose(CLI::App& app) {
         clip = &s.clips[s.find_clip(o->clip)];
       else if (!s.clips.empty())
         clip = &s.clips[0];
+    }
+    Clip blended;
+    if (!o->layers.layers.empty()) {
+      if (o->rest || o->bind || !o->clip.empty())
+        throw InputError("", "--layer", "the layers are the motion: --clip, --rest and --bind do not apply");
+      if (o->frame >= 0) throw InputError("", "--layer", "layers are posed by --time (each clip loops on its own)");
+      blended = make_layer_blend(s, o->layers)->snapshot(static_cast<float>(o->time), "blend");
+      clip = &blended;
     }
     if (o->frame >= 0) {
       if (!clip || !(clip->sample_period > 0))

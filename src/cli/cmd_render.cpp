@@ -26,6 +26,7 @@ Runner add_render(CLI::App& app) {
          labels = false;
     std::string view, follow;
     LoadOptions load;
+    LayerOptions layers;
   };
   auto o = std::make_shared<Opts>();
   add_load_options(app, &o->load);
@@ -70,6 +71,7 @@ Runner add_render(CLI::App& app) {
       ->excludes(camera);
   app.add_flag("--labels", o->labels, "Write each marker's name beside it (--markers, or a marker take)");
   app.add_option("--out", o->out, "Output: .png (one image), .gif or .mp4 (animation)")->required();
+  add_layer_options(app, &o->layers);
   return [o, time, fps, duration]() {
     render::check_output(o->out);
     const bool still = file_extension(o->out) == ".png";
@@ -109,6 +111,16 @@ Runner add_render(CLI::App& app) {
     const Scene scene = take ? empty : load_scene(o->file, o->load);
     const Clip* clip =
         o->clip.empty() ? (scene.clips.empty() ? nullptr : &scene.clips[0]) : &scene.clips[scene.find_clip(o->clip)];
+    // Layers: the blend baked at the video's rate (or taken at the still's time) is the clip.
+    Clip blended;
+    if (!o->layers.layers.empty()) {
+      if (take) throw InputError(o->file, "--layer", "a marker take has no clips to blend");
+      if (!o->clip.empty()) throw InputError("", "--layer", "the layers are the motion: --clip does not apply");
+      const auto blend = make_layer_blend(scene, o->layers);
+      blended = still ? blend->snapshot(vo.still_time.value_or(0.0f), "blend")
+                      : blend->bake(vo.fps, vo.duration.value_or(0.0), "blend");
+      clip = &blended;
+    }
     // Markers in the scene's units and Y-up frame (given, declared by the scene's file, or
     // estimated as solve does); the solved ones follow the measured ones' axes.
     MarkerTrajectories markers, solved;
