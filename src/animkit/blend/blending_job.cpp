@@ -382,30 +382,92 @@ void run_slerp(const BlendingJob& job, std::vector<float>& acc) {
   }
 }
 
+// 4×4 transpose (rows ↔ columns of four v4).
+inline void transpose4(v4& a, v4& b, v4& c, v4& d) {
+  const v4 t0 = __builtin_shuffle(a, b, i4{0, 4, 1, 5}), t1 = __builtin_shuffle(a, b, i4{2, 6, 3, 7});
+  const v4 t2 = __builtin_shuffle(c, d, i4{0, 4, 1, 5}), t3 = __builtin_shuffle(c, d, i4{2, 6, 3, 7});
+  a = __builtin_shuffle(t0, t2, i4{0, 1, 4, 5});
+  b = __builtin_shuffle(t0, t2, i4{2, 3, 6, 7});
+  c = __builtin_shuffle(t1, t3, i4{0, 1, 4, 5});
+  d = __builtin_shuffle(t1, t3, i4{2, 3, 6, 7});
+}
+
+// 1/√x for four lanes (estimate + Newton step), and whether each lane is usable.
+inline v4 inverse_sqrt4(v4 x) {
+#if defined(__SSE__) || defined(__x86_64__)
+  const v4 y = reinterpret_cast<v4>(_mm_rsqrt_ps(reinterpret_cast<__m128>(x)));
+  return y * (1.5f - 0.5f * x * y * y);
+#else
+  v4 r;
+  for (int k = 0; k < 4; ++k) r[k] = 1 / std::sqrt(x[k]);
+  return r;
+#endif
+}
+
+// An additive layer, nlerp flavour: t += w·Δt, s ⊙= 1 + w·(Δs − 1), q ← q·nlerp(1, Δq, w). Four
+// joints at a time with their quaternions transposed (x, y, z, w lanes), so the products and
+// normalisations run across joints; a joint of weight 0 comes out unchanged (normalised).
+ANIMKIT_CLONES void add_layer_nlerp(float* __restrict out, const float* __restrict in, size_t n, float weight,
+                                    const float* __restrict mask) {
+  const v4 one = {1, 1, 1, 1}, zero = {0, 0, 0, 0};
+  for (size_t j = 0; j < n; j += 4) {
+    const size_t m = std::min<size_t>(4, n - j);
+    float* o = out + 12 * j;
+    const float* d = in + 12 * j;
+    v4 w = zero;
+    for (size_t k = 0; k < m; ++k) w[k] = mask ? weight * mask[j + k] : weight;
+    w = w > 0 ? w : zero;
+    // Quaternions of the block (missing joints of a short block: identities).
+    v4 q[4], p[4];
+    for (size_t k = 0; k < 4; ++k) {
+      q[k] = k < m ? load4(o + 12 * k + 4) : v4{0, 0, 0, 1};
+      p[k] = k < m ? load4(d + 12 * k + 4) : v4{0, 0, 0, 1};
+    }
+    transpose4(q[0], q[1], q[2], q[3]);  // now q[0] = x lanes, ..., q[3] = w lanes
+    transpose4(p[0], p[1], p[2], p[3]);
+    // nlerp(1, Δq, w) on the identity's hemisphere.
+    const v4 sign = p[3] < 0 ? -one : one;
+    for (int c = 0; c < 4; ++c) p[c] = w * sign * p[c];
+    p[3] += one - w;
+    const v4 pn = p[0] * p[0] + p[1] * p[1] + p[2] * p[2] + p[3] * p[3];
+    const v4 pi = inverse_sqrt4(pn);
+    for (int c = 0; c < 4; ++c) p[c] *= pi;
+    // r = q ⊗ p.
+    v4 r[4];
+    r[0] = q[3] * p[0] + q[0] * p[3] + q[1] * p[2] - q[2] * p[1];
+    r[1] = q[3] * p[1] - q[0] * p[2] + q[1] * p[3] + q[2] * p[0];
+    r[2] = q[3] * p[2] + q[0] * p[1] - q[1] * p[0] + q[2] * p[3];
+    r[3] = q[3] * p[3] - q[0] * p[0] - q[1] * p[1] - q[2] * p[2];
+    const v4 rn = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3];
+    const v4 ri = inverse_sqrt4(rn);
+    const i4 ok = (rn > 1e-30f) & (rn < 1e30f) & (pn > 1e-30f);
+    for (int c = 0; c < 4; ++c) r[c] = ok ? r[c] * ri : (c == 3 ? one : zero);
+    transpose4(r[0], r[1], r[2], r[3]);
+    for (size_t k = 0; k < m; ++k) {
+      store4(o + 12 * k, load4(o + 12 * k) + w[k] * load4(d + 12 * k));
+      store4(o + 12 * k + 4, r[k]);
+      store4(o + 12 * k + 8, load4(o + 12 * k + 8) * (one + w[k] * (load4(d + 12 * k + 8) - one)));
+    }
+  }
+}
+
 void run_additive(const BlendingJob& job) {
   const size_t n = job.rest.size();
   Transform* out = job.output.data();
-  const bool slerp = job.rotation == RotationBlend::Slerp;
   for (const BlendingLayer& l : job.additive_layers) {
     if (l.weight <= 0) continue;
+    if (job.rotation == RotationBlend::Nlerp) {
+      add_layer_nlerp(reinterpret_cast<float*>(out), reinterpret_cast<const float*>(l.pose.data()), n, l.weight,
+                      l.joint_weights.empty() ? nullptr : l.joint_weights.data());
+      continue;
+    }
     for (size_t j = 0; j < n; ++j) {
       const float w = joint_weight(l, j);
       if (!(w > 0)) continue;
       const Transform& d = l.pose[j];
       out[j].translation += w * d.translation;
       out[j].scale = out[j].scale.cwiseProduct(Vec3::Ones() + w * (d.scale - Vec3::Ones()));
-      Quat part;
-      if (slerp) {
-        part = slerp_short(Quat::Identity(), d.rotation, w);
-      } else {
-        // nlerp(1, Δq, w) on the identity's hemisphere.
-        Quat q = d.rotation;
-        if (q.w() < 0) q.coeffs() = -q.coeffs();
-        part.coeffs() = w * q.coeffs();
-        part.w() += 1 - w;
-        part = normalized_or_identity(part);
-      }
-      out[j].rotation = normalized_or_identity(out[j].rotation * part);
+      out[j].rotation = normalized_or_identity(out[j].rotation * slerp_short(Quat::Identity(), d.rotation, w));
     }
   }
 }
