@@ -1,12 +1,14 @@
 // Consumer of the installed package: load a glTF character, sample its clip, skin its mesh,
 // solve one IK target, and (full package) render a still and solve a synthetic marker take.
 // Exits 1 with a message when an expectation fails. Usage: consumer SHARED_DATA_DIR OUT_DIR
+#include <animkit/blend/blending_job.h>
 #include <animkit/core/error.h>
 #include <animkit/core/version.h>
 #include <animkit/ik/kinematics.h>
 #include <animkit/ik/skeleton_ik.h>
 #include <animkit/ik/solve.h>
 #include <animkit/io/load.h>
+#include <animkit/retarget/retarget.h>
 #include <animkit/scene/pose.h>
 
 #include <cmath>
@@ -70,6 +72,22 @@ int main(int argc, char** argv) {
     const ik::Result r = ik::solve(model, problem, {}, iws, q);
     expect(q.allFinite(), "IK configuration finite");
     expect(r.status == ik::Status::Converged && r.errors[0].position < 1e-4, "IK reaches the target");
+    // Retargeting onto the character itself by its preset, and a blend of the mid-clip pose
+    // half with the rest pose.
+    const retarget::BoneMap map =
+        retarget::make_bone_map("auto", scene.skeleton, "CesiumMan", scene.skeleton, "CesiumMan");
+    const retarget::RetargetResult rr = retarget::retarget_clip(scene, clip, scene, map);
+    expect(map.source_preset == "cesium" && rr.clip.tracks.size() > 10, "retargeted through the cesium preset");
+    blend::BlendingContext bctx;
+    std::vector<Transform> blended(scene.skeleton.size());
+    const blend::BlendingLayer layer{ws.locals, 0.5f, {}};
+    blend::BlendingJob job;
+    job.layers = {&layer, 1};
+    job.rest = scene.skeleton.rest;
+    job.threshold = 1;
+    job.context = &bctx;
+    job.output = blended;
+    expect(job.run() && std::abs(blended.back().rotation.norm() - 1) < 1e-5f, "a blend runs");
     std::printf("consumer: animkit %s: %d joints, %lld vertices, IK %s (error %.2e)\n", version_string,
                 scene.skeleton.size(), static_cast<long long>(p1.rows()), ik::to_string(r.status),
                 r.errors[0].position);
