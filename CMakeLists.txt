@@ -107,8 +107,9 @@ animkit_module(io DEPS animkit_core animkit_deform animkit_ik animkit_scene anim
 target_include_directories(animkit_io PRIVATE ${TINYGLTF_INCLUDE_DIR} ${STB_INCLUDE_DIR})
 # Run-time blending: layers, masks, additive clips, crossfades, root motion (ozz's job style).
 animkit_module(blend DEPS animkit_clips animkit_core animkit_scene animkit_skeleton)
-# sqrt without errno (nothing reads it) lets the normalisation of rotations run as vectors.
-target_compile_options(animkit_blend PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
+# sqrt without errno (nothing reads it) lets the normalisation of rotations run as vectors;
+# the SoA kernels pass 64-byte vectors between inline helpers (no ABI crosses the module).
+target_compile_options(animkit_blend PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno -Wno-psabi>)
 # Retargeting: bone maps (presets, JSON, a guess by names and topology) and the transfer.
 animkit_module(retarget DEPS animkit_clips animkit_core animkit_ik animkit_scene animkit_skeleton
                PRIVATE nlohmann_json::nlohmann_json)
