@@ -79,6 +79,19 @@ inline v4 load4(const float* p) {
 inline void store4(float* p, v4 v) { std::memcpy(p, &v, sizeof v); }
 inline float hsum(v4 v) { return (v[0] + v[1]) + (v[2] + v[3]); }
 
+// 1/√x for four lanes (estimate + Newton step).
+inline v4 inverse_sqrt4(v4 x) {
+#if defined(__SSE__) || defined(__x86_64__)
+  const v4 y = reinterpret_cast<v4>(_mm_rsqrt_ps(reinterpret_cast<__m128>(x)));
+  return y * (1.5f - 0.5f * x * y * y);
+#else
+  v4 r;
+  for (int k = 0; k < 4; ++k) r[k] = 1 / std::sqrt(x[k]);
+  return r;
+#endif
+}
+
+
 typedef int i4 __attribute__((vector_size(16)));
 // Whether four squared norms are all usable (neither ~0 nor huge nor NaN), in one test.
 inline bool all_normal(v4 n2) {
@@ -93,9 +106,9 @@ inline bool all_normal(v4 n2) {
 // The four dot products a[k]·b[k] as one vector (a 4×4 transpose folded into the sums).
 inline v4 dot4x4(const v4* a, const v4* b) {
   const v4 p0 = a[0] * b[0], p1 = a[1] * b[1], p2 = a[2] * b[2], p3 = a[3] * b[3];
-  const v4 s01 = __builtin_shuffle(p0, p1, i4{0, 1, 4, 5}) + __builtin_shuffle(p0, p1, i4{2, 3, 6, 7});
-  const v4 s23 = __builtin_shuffle(p2, p3, i4{0, 1, 4, 5}) + __builtin_shuffle(p2, p3, i4{2, 3, 6, 7});
-  return __builtin_shuffle(s01, s23, i4{0, 2, 4, 6}) + __builtin_shuffle(s01, s23, i4{1, 3, 5, 7});
+  const v4 s01 = __builtin_shufflevector(p0, p1, 0, 1, 4, 5) + __builtin_shufflevector(p0, p1, 2, 3, 6, 7);
+  const v4 s23 = __builtin_shufflevector(p2, p3, 0, 1, 4, 5) + __builtin_shufflevector(p2, p3, 2, 3, 6, 7);
+  return __builtin_shufflevector(s01, s23, 0, 2, 4, 6) + __builtin_shufflevector(s01, s23, 1, 3, 5, 7);
 }
 
 // out = w · in (the first layer), or out += w · in with the rotation on out's hemisphere; with
@@ -153,13 +166,7 @@ ANIMKIT_CLONES size_t accumulate_and_finish(float* __restrict out, const float* 
     const v4 n2 = dot4x4(q, q);
     if (!all_normal(n2))
       break;
-#if defined(__SSE__) || defined(__x86_64__)
-    const v4 y = reinterpret_cast<v4>(_mm_rsqrt_ps(reinterpret_cast<__m128>(n2)));
-    const v4 inv = y * (1.5f - 0.5f * n2 * y * y);
-#else
-    v4 inv;
-    for (int k = 0; k < 4; ++k) inv[k] = 1 / std::sqrt(n2[k]);
-#endif
+    const v4 inv = inverse_sqrt4(n2);
     for (int k = 0; k < 4; ++k) {
       store4(out + 12 * k, inv_total * (load4(out + 12 * k) + weight * load4(in + 12 * k)));
       store4(out + 12 * k + 4, inv[k] * q[k]);
@@ -190,13 +197,7 @@ ANIMKIT_CLONES size_t finish_full(float* __restrict out, size_t n, float inv_tot
     const v4 n2 = dot4x4(q, q);
     if (!all_normal(n2))
       break;  // a degenerate one: the general loop takes these four on
-#if defined(__SSE__) || defined(__x86_64__)
-    const v4 y = reinterpret_cast<v4>(_mm_rsqrt_ps(reinterpret_cast<__m128>(n2)));
-    const v4 inv = y * (1.5f - 0.5f * n2 * y * y);
-#else
-    v4 inv;
-    for (int k = 0; k < 4; ++k) inv[k] = 1 / std::sqrt(n2[k]);
-#endif
+    const v4 inv = inverse_sqrt4(n2);
     for (int k = 0; k < 4; ++k) {
       store4(out + 12 * k, inv_total * load4(out + 12 * k));
       store4(out + 12 * k + 4, inv[k] * q[k]);
@@ -259,12 +260,7 @@ ANIMKIT_CLONES void blend_pair(float* __restrict out, const float* __restrict a,
       const v4 n2 = dot4x4(q, q);
       if (!all_normal(n2))
         break;
-#if defined(__SSE__) || defined(__x86_64__)
-      const v4 y = reinterpret_cast<v4>(_mm_rsqrt_ps(reinterpret_cast<__m128>(n2)));
-      inv = y * (1.5f - 0.5f * n2 * y * y);
-#else
-      for (int k = 0; k < 4; ++k) inv[k] = 1 / std::sqrt(n2[k]);
-#endif
+      inv = inverse_sqrt4(n2);
     }
     for (int k = 0; k < 4; ++k) {
       store4(out + 12 * k, wa * load4(a + 12 * k) + wb * load4(b + 12 * k));
@@ -384,24 +380,12 @@ void run_slerp(const BlendingJob& job, std::vector<float>& acc) {
 
 // 4×4 transpose (rows ↔ columns of four v4).
 inline void transpose4(v4& a, v4& b, v4& c, v4& d) {
-  const v4 t0 = __builtin_shuffle(a, b, i4{0, 4, 1, 5}), t1 = __builtin_shuffle(a, b, i4{2, 6, 3, 7});
-  const v4 t2 = __builtin_shuffle(c, d, i4{0, 4, 1, 5}), t3 = __builtin_shuffle(c, d, i4{2, 6, 3, 7});
-  a = __builtin_shuffle(t0, t2, i4{0, 1, 4, 5});
-  b = __builtin_shuffle(t0, t2, i4{2, 3, 6, 7});
-  c = __builtin_shuffle(t1, t3, i4{0, 1, 4, 5});
-  d = __builtin_shuffle(t1, t3, i4{2, 3, 6, 7});
-}
-
-// 1/√x for four lanes (estimate + Newton step), and whether each lane is usable.
-inline v4 inverse_sqrt4(v4 x) {
-#if defined(__SSE__) || defined(__x86_64__)
-  const v4 y = reinterpret_cast<v4>(_mm_rsqrt_ps(reinterpret_cast<__m128>(x)));
-  return y * (1.5f - 0.5f * x * y * y);
-#else
-  v4 r;
-  for (int k = 0; k < 4; ++k) r[k] = 1 / std::sqrt(x[k]);
-  return r;
-#endif
+  const v4 t0 = __builtin_shufflevector(a, b, 0, 4, 1, 5), t1 = __builtin_shufflevector(a, b, 2, 6, 3, 7);
+  const v4 t2 = __builtin_shufflevector(c, d, 0, 4, 1, 5), t3 = __builtin_shufflevector(c, d, 2, 6, 3, 7);
+  a = __builtin_shufflevector(t0, t2, 0, 1, 4, 5);
+  b = __builtin_shufflevector(t0, t2, 2, 3, 6, 7);
+  c = __builtin_shufflevector(t1, t3, 0, 1, 4, 5);
+  d = __builtin_shufflevector(t1, t3, 2, 3, 6, 7);
 }
 
 // An additive layer, nlerp flavour: t += w·Δt, s ⊙= 1 + w·(Δs − 1), q ← q·nlerp(1, Δq, w). Four
