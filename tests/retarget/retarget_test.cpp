@@ -21,6 +21,8 @@ const char* kMixamo = "data/bvh/bvh-python/test_freebvh.bvh";
 const char* kBandai = "data/bvh/bandai-namco/dataset-1_walk_normal_001.bvh";
 const char* kMocapBank = "data/bvh/bvh-python/test_mocapbank.bvh";
 const char* kBoxing = "data/bvh/assimp/Boxing_Toes.bvh";
+const char* kAsf = "data/markers/cmu_01_01/01.asf";  // CMU's own skeleton; 01_01.amc beside it
+const char* kAmc = "data/markers/cmu_01_01/01_01.amc";
 
 Scene load(const std::string& rel) { return load_scene(shared_path(rel)); }
 
@@ -48,6 +50,7 @@ TEST(BoneMaps, EachSharedSkeletonIsFoundByItsPreset) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {kCmu, "cmu"},         {kMixamo, "mixamo"},          {kBandai, "bandai-namco"},
       {kMocapBank, "biovision"}, {kBoxing, "biovision"},   {"data/gltf/CesiumMan.glb", "cesium"},
+      {kAsf, "acclaim"},
       {"data/gltf/RiggedFigure.glb", "cesium"}};
   for (const auto& [file, preset] : cases) {
     const Scene s = load(file);
@@ -68,8 +71,9 @@ TEST(BoneMaps, EachSharedSkeletonIsFoundByItsPreset) {
 TEST(BoneMaps, TheGuessByNamesAndTopologyAgreesWithThePresets) {
   // Limbs and the head as the presets name them; the torso's split into spine, chest and upper
   // chest is a convention, so only the hips are compared there.
+  // Acclaim's names carry their side glued on ("lfemur", "rhumerus").
   for (const char* file : {kCmu, kMixamo, kBandai, kMocapBank, kBoxing, "data/gltf/CesiumMan.glb",
-                           "data/gltf/RiggedFigure.glb"}) {
+                           "data/gltf/RiggedFigure.glb", kAsf}) {
     const Scene s = load(file);
     const retarget::HumanoidJoints preset = retarget::detect_humanoid(s.skeleton);
     const retarget::HumanoidJoints guess = retarget::guess_humanoid(s.skeleton);
@@ -141,7 +145,7 @@ void expect_exact_chains(const retarget::DirectionQuality& q, const std::string&
 TEST(Retarget, BoneDirectionsCarryOverBetweenTheSharedSkeletons) {
   const std::vector<std::pair<std::string, std::string>> pairs = {
       {kCmu, kMixamo}, {kCmu, kBandai}, {kBandai, kCmu}, {kCmu, "data/gltf/CesiumMan.glb"},
-      {kBandai, "data/gltf/RiggedFigure.glb"}, {kMocapBank, kMixamo}};
+      {kBandai, "data/gltf/RiggedFigure.glb"}, {kMocapBank, kMixamo}, {kAmc, kMixamo}};
   for (const auto& [src, tgt] : pairs) {
     const Scene source = load(src), target = load(tgt);
     const BoneMap map = retarget::make_bone_map("auto", source.skeleton, src, target.skeleton, tgt);

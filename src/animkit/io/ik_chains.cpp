@@ -6,6 +6,7 @@
 
 #include "animkit/core/error.h"
 #include "animkit/core/file_io.h"
+#include "animkit/core/json_input.h"
 #include "animkit/core/limits.h"
 #include "animkit/core/text.h"
 
@@ -58,15 +59,7 @@ struct JsonReader {
 
 std::vector<ik::ChainDescription> load_ik_chains(const std::string& path) {
   const std::vector<unsigned char> bytes = read_file_bytes(path);
-  limits::check_json_structure(bytes.data(), bytes.size(), path);
-  json doc;
-  try {
-    doc = json::parse(bytes.begin(), bytes.end());
-  } catch (const json::parse_error& e) {
-    throw InputError(path, "byte " + std::to_string(e.byte), "not valid JSON: " + user_message(e.what()));
-  } catch (const json::exception& e) {
-    throw InputError(path, "JSON", user_message(e.what()));
-  }
+  const json doc = detail::parse_json_document(bytes.data(), bytes.size(), path);
   JsonReader r{path};
   const json& chains = r.member(doc, "chains", "");
   if (!chains.is_array()) r.fail("chains", "expected an array");

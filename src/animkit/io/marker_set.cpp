@@ -7,6 +7,7 @@
 
 #include "animkit/core/error.h"
 #include "animkit/core/file_io.h"
+#include "animkit/core/json_input.h"
 #include "animkit/core/limits.h"
 #include "animkit/core/text.h"
 
@@ -19,15 +20,7 @@ int MarkerSet::find(const std::string& name) const {
 }
 
 MarkerSet parse_marker_set(const std::string& text, const Skeleton& skeleton, const std::string& file) {
-  limits::check_json_structure(reinterpret_cast<const unsigned char*>(text.data()), text.size(), file);
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(file, "byte " + std::to_string(e.byte), "not valid JSON: " + user_message(e.what()));
-  } catch (const nlohmann::json::exception& e) {  // e.g. a number beyond double's range
-    throw InputError(file, "JSON", user_message(e.what()));
-  }
+  const nlohmann::json j = detail::parse_json_document(text, file);
   if (!j.is_object() || !j.contains("markers") || !j["markers"].is_array())
     throw InputError(file, "markers", "expected an object with a \"markers\" array");
   MarkerSet set;

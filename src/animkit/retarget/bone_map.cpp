@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstring>
 #include <nlohmann/json.hpp>
+#include <tuple>
 #include <unordered_map>
 
 #include "animkit/core/error.h"
 #include "animkit/core/file_io.h"
-#include "animkit/core/limits.h"
+#include "animkit/core/json_input.h"
 #include "animkit/core/text.h"
 
 namespace animkit::retarget {
@@ -38,23 +40,23 @@ BonePreset make(std::string name, std::string description, Bones torso,
 }
 }  // namespace
 
+// CMU's BVH conversion and Mixamo name the limbs alike (they differ in the spine).
+const std::vector<std::tuple<const char*, std::string, std::string>> kMixamoStyleLimbs = {
+    {"Shoulder", "LeftShoulder", "RightShoulder"}, {"UpperArm", "LeftArm", "RightArm"},
+    {"LowerArm", "LeftForeArm", "RightForeArm"},   {"Hand", "LeftHand", "RightHand"},
+    {"UpperLeg", "LeftUpLeg", "RightUpLeg"},       {"LowerLeg", "LeftLeg", "RightLeg"},
+    {"Foot", "LeftFoot", "RightFoot"},             {"Toes", "LeftToeBase", "RightToeBase"}};
+
 const std::vector<BonePreset>& bone_presets() {
   static const std::vector<BonePreset> presets = {
       make("cmu", "CMU mocap as converted to BVH by cgspeed (and the ASF/AMC bone names mapped alike)",
-           {{"hips", {"Hips", "root"}},
-            {"spine", {"LowerBack", "lowerback"}},
-            {"chest", {"Spine", "upperback"}},
-            {"upperChest", {"Spine1", "thorax"}},
-            {"neck", {"Neck", "lowerneck"}},
-            {"head", {"Head", "head"}}},
-           {{"Shoulder", "LeftShoulder", "RightShoulder"},
-            {"UpperArm", "LeftArm", "RightArm"},
-            {"LowerArm", "LeftForeArm", "RightForeArm"},
-            {"Hand", "LeftHand", "RightHand"},
-            {"UpperLeg", "LeftUpLeg", "RightUpLeg"},
-            {"LowerLeg", "LeftLeg", "RightLeg"},
-            {"Foot", "LeftFoot", "RightFoot"},
-            {"Toes", "LeftToeBase", "RightToeBase"}}),
+           {{"hips", {"Hips"}},
+            {"spine", {"LowerBack"}},
+            {"chest", {"Spine"}},
+            {"upperChest", {"Spine1"}},
+            {"neck", {"Neck"}},
+            {"head", {"Head"}}},
+           kMixamoStyleLimbs),
       make("mixamo", "Adobe Mixamo characters and motions (mixamorig:*, with or without the prefix)",
            {{"hips", {"Hips"}},
             {"spine", {"Spine"}},
@@ -62,14 +64,7 @@ const std::vector<BonePreset>& bone_presets() {
             {"upperChest", {"Spine2"}},
             {"neck", {"Neck"}},
             {"head", {"Head"}}},
-           {{"Shoulder", "LeftShoulder", "RightShoulder"},
-            {"UpperArm", "LeftArm", "RightArm"},
-            {"LowerArm", "LeftForeArm", "RightForeArm"},
-            {"Hand", "LeftHand", "RightHand"},
-            {"UpperLeg", "LeftUpLeg", "RightUpLeg"},
-            {"LowerLeg", "LeftLeg", "RightLeg"},
-            {"Foot", "LeftFoot", "RightFoot"},
-            {"Toes", "LeftToeBase", "RightToeBase"}}),
+           kMixamoStyleLimbs),
       make("bandai-namco", "Bandai Namco Research Motiondataset (bones along +X)",
            {{"hips", {"Hips"}}, {"spine", {"Spine"}}, {"chest", {"Chest"}}, {"neck", {"Neck"}}, {"head", {"Head"}}},
            {{"Shoulder", "Shoulder_L", "Shoulder_R"},
@@ -95,6 +90,21 @@ const std::vector<BonePreset>& bone_presets() {
             {"LowerLeg", "LeftKnee", "RightKnee"},
             {"Foot", "LeftAnkle", "RightAnkle"},
             {"Toes", "LeftToes", "RightToes"}}),
+      make("acclaim", "Acclaim ASF skeletons as CMU's mocap database names their bones (lfemur, rhumerus, ...)",
+           {{"hips", {"root"}},
+            {"spine", {"lowerback"}},
+            {"chest", {"upperback"}},
+            {"upperChest", {"thorax"}},
+            {"neck", {"lowerneck"}},
+            {"head", {"head"}}},
+           {{"Shoulder", "lclavicle", "rclavicle"},
+            {"UpperArm", "lhumerus", "rhumerus"},
+            {"LowerArm", "lradius", "rradius"},
+            {"Hand", "lwrist", "rwrist"},
+            {"UpperLeg", "lfemur", "rfemur"},
+            {"LowerLeg", "ltibia", "rtibia"},
+            {"Foot", "lfoot", "rfoot"},
+            {"Toes", "ltoes", "rtoes"}}),
       make("cesium", "the Khronos sample characters CesiumMan and RiggedFigure",
            {{"hips", {"torso_joint_1", "Skeleton_torso_joint_1"}},
             {"spine", {"torso_joint_2", "Skeleton_torso_joint_2"}},
@@ -208,10 +218,25 @@ std::vector<std::string> words(std::string_view name) {
   return out;
 }
 
+// Limb words that an 'l' or 'r' may be glued to, as Acclaim's bones are named ("lfemur",
+// "rhumerus").
+bool limb_word(std::string_view w) {
+  for (const char* k : {"femur", "tibia", "foot", "toe", "toes", "clavicle", "humerus", "radius", "wrist", "hand",
+                        "fingers", "thumb", "hip", "knee", "ankle", "shoulder", "elbow", "arm", "leg", "collar",
+                        "thigh", "shin", "calf", "forearm", "upleg", "uparm", "heel", "ball"})
+    if (w == k) return true;
+  return false;
+}
+
 Side side_of(std::string_view name) {
   for (const std::string& w : words(unprefixed(name))) {
     if (w == "left" || w == "l" || w == "lft") return Side::Left;
     if (w == "right" || w == "r" || w == "rt" || w == "rgt") return Side::Right;
+    // Glued prefixes: "leftarm", "lfemur".
+    for (const auto& [prefix, side] : {std::pair{"left", Side::Left}, std::pair{"right", Side::Right}})
+      if (w.size() > std::strlen(prefix) && w.starts_with(prefix)) return side;
+    if (w.size() > 1 && (w[0] == 'l' || w[0] == 'r') && limb_word(std::string_view(w).substr(1)))
+      return w[0] == 'l' ? Side::Left : Side::Right;
   }
   return Side::None;
 }
@@ -261,14 +286,33 @@ struct Topology {
   }
 };
 
-// Left/right of two limbs: by their names, else by which lies at +X (glTF's characters face +Z).
-std::pair<int, int> left_right(const Topology& t, int a, int b) {
+// Left/right of two limbs: by their names, else by the character's left (up × forward, with
+// forward where its feet point), else by which lies at +X (glTF's characters face +Z).
+std::pair<int, int> left_right(const Topology& t, int a, int b, const Eigen::Vector3d& forward) {
   const Side sa = side_of(t.s.names[a]), sb = side_of(t.s.names[b]);
   if (sa == Side::Left && sb != Side::Left) return {a, b};
   if (sb == Side::Left && sa != Side::Left) return {b, a};
   if (sa == Side::Right && sb != Side::Right) return {b, a};
   if (sb == Side::Right && sa != Side::Right) return {a, b};
-  return t.rest_world[a].x() >= t.rest_world[b].x() ? std::pair{a, b} : std::pair{b, a};
+  const Eigen::Vector3d left = forward.squaredNorm() > 0 ? Eigen::Vector3d::UnitY().cross(forward) : Eigen::Vector3d::UnitX();
+  // Compared where the limbs end (their roots may coincide, as Acclaim's hip joints do).
+  const Eigen::Vector3d ea = t.rest_world[t.chain(a, true).back()], eb = t.rest_world[t.chain(b, true).back()];
+  return (ea - eb).dot(left) >= 0 ? std::pair{a, b} : std::pair{b, a};
+}
+
+// A leg's chain and where its thigh starts in it: the two longest consecutive bones.
+struct Leg {
+  std::vector<int> chain;
+  size_t thigh = 0;
+};
+Leg leg_of(const Topology& t, int root) {
+  Leg l{t.chain(root, true), 0};
+  double best = -1;
+  for (size_t i = 0; i + 2 < l.chain.size(); ++i) {
+    const double len = t.length(l.chain[i], l.chain[i + 1]) + t.length(l.chain[i + 1], l.chain[i + 2]);
+    if (len > best) best = len, l.thigh = i;
+  }
+  return l;
 }
 }  // namespace
 
@@ -298,16 +342,22 @@ HumanoidJoints guess_humanoid(const Skeleton& skeleton) {
   });
   if (legs.size() < 2) return h;
   h.bones.push_back({"hips", hips});
-  const auto [left_leg, right_leg] = left_right(t, legs[0], legs[1]);
-  auto add_leg = [&](int root, const char* side) {
-    const std::vector<int> c = t.chain(root, true);
-    // Thigh and shin are the two longest consecutive bones.
-    size_t best = 0;
-    double best_len = -1;
-    for (size_t i = 0; i + 2 < c.size(); ++i) {
-      const double len = t.length(c[i], c[i + 1]) + t.length(c[i + 1], c[i + 2]);
-      if (len > best_len) best_len = len, best = i;
+  // Forward: where the feet point (ankle → toe, horizontally), for sides the names do not give.
+  Eigen::Vector3d forward = Eigen::Vector3d::Zero();
+  for (int root : {legs[0], legs[1]}) {
+    const Leg l = leg_of(t, root);
+    if (l.thigh + 3 < l.chain.size()) {
+      Eigen::Vector3d d = t.rest_world[l.chain[l.thigh + 3]] - t.rest_world[l.chain[l.thigh + 2]];
+      d.y() = 0;
+      forward += d;
     }
+  }
+  if (forward.norm() < 1e-9) forward.setZero();
+  const auto [left_leg, right_leg] = left_right(t, legs[0], legs[1], forward);
+  auto add_leg = [&](int root, const char* side) {
+    const Leg l = leg_of(t, root);
+    const std::vector<int>& c = l.chain;
+    const size_t best = l.thigh;
     const std::string s = side;
     if (c.size() < 3) return;
     h.bones.push_back({s + "UpperLeg", c[best]});
@@ -346,7 +396,7 @@ HumanoidJoints guess_humanoid(const Skeleton& skeleton) {
     const std::vector<int> neck = t.chain(neck_root, false);
     if (neck.size() >= 2) h.bones.push_back({"neck", neck.front()});
     h.bones.push_back({"head", neck.back()});
-    const auto [left_arm, right_arm] = left_right(t, arms[0], arms[1]);
+    const auto [left_arm, right_arm] = left_right(t, arms[0], arms[1], forward);
     auto add_arm = [&](int root, const char* side) {
       const std::vector<int> c = t.chain(root, false);
       if (c.size() < 3) return;
@@ -414,15 +464,7 @@ BoneMap compose(const HumanoidJoints& source, const HumanoidJoints& target) {
 
 BoneMap parse_bone_map(const std::string& text, const std::string& file, const Skeleton& source,
                        const Skeleton& target) {
-  limits::check_json_structure(reinterpret_cast<const unsigned char*>(text.data()), text.size(), file);
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(file, "byte " + std::to_string(e.byte), "not valid JSON: " + user_message(e.what()));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(file, "JSON", user_message(e.what()));
-  }
+  const nlohmann::json j = detail::parse_json_document(text, file);
   if (!j.is_object() || !j.contains("map") || !j["map"].is_object())
     throw InputError(file, "map", "expected an object {\"map\": {\"SourceJoint\": \"TargetJoint\", ...}}");
   BoneMap m;
