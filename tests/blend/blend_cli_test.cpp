@@ -108,6 +108,25 @@ TEST(BlendCli, BvhOutKeepsTheLayoutAndBadLayersWriteNothing) {
   const CommandResult r = run_cli("blend " + cmu + " --layer 0:mask=LeftArmm --out " + shell_quote(glb));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_TRUE(contains(r.err, "LeftArm")) << r.err;
+  // A bake too large for memory is refused before anything is allocated.
+  const CommandResult big = run_cli("blend " + cmu + " --layer 0 --fps 10000 --duration 1000000 --out " + shell_quote(glb));
+  EXPECT_EQ(big.exit_code, 1) << big.err;
+  EXPECT_TRUE(contains(big.err, "million keys")) << big.err;
+  EXPECT_FALSE(fs::exists(glb));
+  // pose and render: the same layer errors, and layers with options they exclude.
+  const std::string fox = shell_quote(gltf_asset("Fox.glb")), png = d.file("out.png");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"pose " + fox + " --layer Wlak --time 0.5 --json", "Walk"},
+      {"pose " + fox + " --layer Walk --clip Run --time 0.5", "--clip"},
+      {"pose " + fox + " --layer Walk --rest", "--rest"},
+      {"render " + fox + " --layer Walk:mask=b_Nekc_04 --out " + shell_quote(png), "b_Neck_04"},
+      {"render " + fox + " --layer Walk --clip Run --out " + shell_quote(png), "--clip"}};
+  for (const auto& [args, fragment] : cases) {
+    const CommandResult c = run_cli(args);
+    EXPECT_EQ(c.exit_code, 1) << args << "\n" << c.err;
+    EXPECT_TRUE(contains(c.err, fragment)) << args << ": " << c.err;
+  }
+  EXPECT_FALSE(fs::exists(png));
 }
 
 }  // namespace

@@ -114,13 +114,19 @@ Clip LayerBlend::bake(double fps, double duration, const std::string& name) {
       if (!l.additive) duration = std::max<double>(duration, scene_->clips[l.clip].duration());
   }
   const long frames = std::max(1L, std::lround(duration * fps) + 1);
-  if (frames > 10'000'000) throw InputError(scene_->source, "layers", "more than 10 million frames to bake");
   // Which joint paths any layer animates.
   std::vector<std::array<char, 3>> driven(s.size(), {0, 0, 0});
   for (const Layer& l : layers_)
     for (const Track& tr : scene_->clips[l.clip].tracks)
       if (tr.path != TrackPath::Weights && tr.target >= 0 && tr.target < s.size())
         driven[tr.target][static_cast<int>(tr.path)] = 1;
+  size_t paths = 0;
+  for (const auto& d : driven) paths += d[0] + d[1] + d[2];
+  // The baked keys in memory: at most 64 million (a quarter of a GiB of floats per component).
+  if (static_cast<double>(frames) * std::max<size_t>(paths, 1) > 64e6)
+    throw InputError(scene_->source, "layers",
+                     std::to_string(frames) + " frames of " + std::to_string(paths) +
+                         " tracks is more than 64 million keys to bake: lower --fps or --duration");
   Clip out;
   out.name = name;
   out.sample_period = 1 / fps;
