@@ -286,7 +286,8 @@ TEST(Retarget, FootContactsOfARealWalkAlternate) {
 
 TEST(Retarget, PinnedFeetSlideNoMoreThanTheSources) {
   const std::vector<std::pair<std::string, std::string>> pairs = {
-      {kCmu, kMixamo}, {kCmu, "data/gltf/CesiumMan.glb"}, {kBandai, kCmu}, {kCmu, kBandai}};
+      {kCmu, kMixamo}, {kCmu, "data/gltf/CesiumMan.glb"}, {kBandai, kCmu}, {kCmu, kBandai},
+      {kMocapBank, kMixamo}};  // a source with far fewer joints than its target
   for (const auto& [src, tgt] : pairs) {
     const Scene source = load(src), target = load(tgt);
     const BoneMap map = retarget::make_bone_map("auto", source.skeleton, src, target.skeleton, tgt);

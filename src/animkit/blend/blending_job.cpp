@@ -111,6 +111,13 @@ inline v4 dot4x4(const v4* a, const v4* b) {
   return __builtin_shufflevector(s01, s23, 0, 2, 4, 6) + __builtin_shufflevector(s01, s23, 1, 3, 5, 7);
 }
 
+// `weight` for each of four joints, negated where q[k] lies in the other hemisphere from
+// ref[k] (so that adding weight · q[k] turns ref[k] the short way).
+inline v4 hemisphere_weights(const v4* ref, const v4* q, float weight) {
+  const v4 w = {weight, weight, weight, weight};
+  return dot4x4(ref, q) < 0 ? -w : w;
+}
+
 // out = w · in (the first layer), or out += w · in with the rotation on out's hemisphere; with
 // a mask, w is per joint and added into acc. Four joints at a time (their hemisphere tests as
 // one vector), the rest one by one.
@@ -121,9 +128,7 @@ ANIMKIT_CLONES void accumulate(float* __restrict out, const float* __restrict in
     for (; j + 4 <= n; j += 4, out += 48, in += 48) {
       v4 oq[4], q[4];
       for (int k = 0; k < 4; ++k) oq[k] = load4(out + 12 * k + 4), q[k] = load4(in + 12 * k + 4);
-      const v4 d = dot4x4(oq, q);
-      const v4 w = {weight, weight, weight, weight};
-      const v4 sw = d < 0 ? -w : w;
+      const v4 sw = hemisphere_weights(oq, q, weight);
       for (int k = 0; k < 4; ++k) {
         store4(out + 12 * k, load4(out + 12 * k) + weight * load4(in + 12 * k));
         store4(out + 12 * k + 4, oq[k] + sw[k] * q[k]);
@@ -159,9 +164,7 @@ ANIMKIT_CLONES size_t accumulate_and_finish(float* __restrict out, const float* 
   for (; j + 4 <= n; j += 4, out += 48, in += 48) {
     v4 oq[4], q[4];
     for (int k = 0; k < 4; ++k) oq[k] = load4(out + 12 * k + 4), q[k] = load4(in + 12 * k + 4);
-    const v4 d = dot4x4(oq, q);
-    const v4 w = {weight, weight, weight, weight};
-    const v4 sw = d < 0 ? -w : w;
+    const v4 sw = hemisphere_weights(oq, q, weight);
     for (int k = 0; k < 4; ++k) q[k] = oq[k] + sw[k] * q[k];
     const v4 n2 = dot4x4(q, q);
     if (!all_normal(n2))
@@ -251,9 +254,7 @@ ANIMKIT_CLONES void blend_pair(float* __restrict out, const float* __restrict a,
   for (; j + 4 <= n; j += 4, out += 48, a += 48, b += 48) {
     v4 qa[4], qb[4], q[4];
     for (int k = 0; k < 4; ++k) qa[k] = load4(a + 12 * k + 4), qb[k] = load4(b + 12 * k + 4);
-    const v4 d = dot4x4(qa, qb);
-    const v4 w = {wb, wb, wb, wb};
-    const v4 sw = d < 0 ? -w : w;
+    const v4 sw = hemisphere_weights(qa, qb, wb);
     for (int k = 0; k < 4; ++k) q[k] = wa * qa[k] + sw[k] * qb[k];
     v4 inv = {1, 1, 1, 1};
     if (normalize) {

@@ -25,7 +25,7 @@ std::vector<FootContacts> detect_foot_contacts(const Scene& source, const Clip& 
   for (const char* side : {"left", "right"}) {
     const auto [s, t] = bone_pair(map, std::string(side) + "Foot");
     const auto [st, tt] = bone_pair(map, std::string(side) + "Toes");
-    const double leg = leg_lengths(map, side, rest, rest).first;
+    const double leg = detail::leg_length(map, side, rest, true);
     if (s < 0 || !(leg > 0)) continue;
     feet.push_back({std::string(side) + "Foot", s, t, st, tt, std::vector<unsigned char>(times.size(), 0)});
     legs.push_back(leg);

@@ -11,7 +11,6 @@
 namespace animkit::retarget {
 
 using detail::bone_pair;
-using detail::chain_length;
 using detail::Qd;
 using detail::V3;
 using detail::WorldPose;
@@ -133,11 +132,8 @@ RetargetResult retarget_clip(const Scene& source, const Clip& clip, const Scene&
   if (!(scale > 0)) {
     double ls = 0, lt = 0;
     for (const char* side : {"left", "right"}) {
-      std::vector<int> sj, tj;
-      for (const char* part : {"UpperLeg", "LowerLeg", "Foot"})
-        for (const BonePair& p : map.pairs)
-          if (p.bone == std::string(side) + part) sj.push_back(p.source), tj.push_back(p.target);
-      if (sj.size() == 3) ls += chain_length(src_rest.pos, sj), lt += chain_length(tgt_rest.pos, tj);
+      const auto [s, t] = detail::leg_lengths(map, side, src_rest, tgt_rest);
+      ls += s, lt += t;
     }
     if (!(ls > src_eps && lt > tgt_eps)) {  // no legs named: every mapped bone
       ls = lt = 0;

@@ -55,15 +55,20 @@ inline std::pair<int, int> bone_pair(const BoneMap& map, const std::string& bone
   return {-1, -1};
 }
 
-// Thigh + shin of one side ("left"/"right") on the source (first) and the target (second); 0
-// when the map lacks the leg.
+// Thigh + shin of one side ("left"/"right") of the map's source skeleton (`source`) or its
+// target, in `pose` (a pose of that skeleton); 0 when the map lacks the leg.
+inline double leg_length(const BoneMap& map, const std::string& side, const WorldPose& pose, bool source) {
+  const std::pair<int, int> a = bone_pair(map, side + "UpperLeg"), b = bone_pair(map, side + "LowerLeg"),
+                            c = bone_pair(map, side + "Foot");
+  if (a.first < 0 || b.first < 0 || c.first < 0) return 0;
+  return source ? chain_length(pose.pos, {a.first, b.first, c.first})
+                : chain_length(pose.pos, {a.second, b.second, c.second});
+}
+
+// Both: the source's leg (first) and the target's (second).
 inline std::pair<double, double> leg_lengths(const BoneMap& map, const std::string& side, const WorldPose& src_rest,
-                                      const WorldPose& tgt_rest) {
-  const auto [s0, t0] = bone_pair(map, side + "UpperLeg");
-  const auto [s1, t1] = bone_pair(map, side + "LowerLeg");
-  const auto [s2, t2] = bone_pair(map, side + "Foot");
-  if (s0 < 0 || s1 < 0 || s2 < 0) return {0, 0};
-  return {chain_length(src_rest.pos, {s0, s1, s2}), chain_length(tgt_rest.pos, {t0, t1, t2})};
+                                             const WorldPose& tgt_rest) {
+  return {leg_length(map, side, src_rest, true), leg_length(map, side, tgt_rest, false)};
 }
 
 /// Feet pinned at their contacts, hands put where the source's are (RetargetOptions::ik_feet,
