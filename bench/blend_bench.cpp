@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "animkit/blend/blending_job.h"
-#include "animkit/blend/soa_pose.h"
+#include "animkit/blend/soa_blending_job.h"
 
 namespace {
 using namespace animkit;

@@ -1,7 +1,7 @@
 // Clip sampling and forward kinematics: a 64-joint, 5 s clip with keys at 30 Hz (LINEAR
 // translations, LINEAR quaternion rotations, random smooth motion), played forward at 60 Hz
 // with a SamplingCursor (looping). Reports ns per joint (counter `ns_per_joint`) for
-// sample_clip alone, for local_matrices + local_to_model (and each of the two alone), and for
+// sample_clip alone (into Transforms and into a SoaPose), for local_matrices + local_to_model (and each of the two alone), and for
 // both together. The cursor is prepared (SoA copy of the keys) before the timed loop.
 //
 // Before timing, one full playback loop is checked against an exact reference (double
@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "animkit/blend/blending_job.h"
+#include "animkit/blend/soa_blending_job.h"
 #include "animkit/clips/clip.h"
 #include "animkit/io/load.h"
 #include "animkit/scene/pose.h"
@@ -113,6 +115,86 @@ void BM_SampleClip(benchmark::State& state) {
       benchmark::Counter(joints * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_SampleClip);
+
+// The same playback into a structure-of-arrays pose (what SoaBlendingJob reads).
+void BM_SampleClipSoa(benchmark::State& state) {
+  const Data& d = data();
+  SamplingCursor cursor;
+  cursor.reset(d.clip);
+  SoaPose locals;
+  to_soa(d.skeleton.rest, locals);
+  std::vector<std::vector<float>> weights;
+  const float dt = 1.0f / kPlayRate;
+  float t = 0;
+  for (auto _ : state) {
+    sample_clip(d.clip, t, Extrapolation::Loop, cursor, locals, weights);
+    benchmark::DoNotOptimize(locals[SoaPose::Qw]);
+    benchmark::ClobberMemory();
+    t += dt;
+    if (t > kDuration) t -= kDuration;
+  }
+  const double joints = double(kJoints) * state.iterations();
+  state.counters["ns_per_joint"] =
+      benchmark::Counter(joints * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_SampleClipSoa);
+
+// What a runtime (and LayerBlend) does each frame: four layers sampled from the clip at
+// different phases, then blended (nlerp, weights 1/4): into SoA poses and SoaBlendingJob, or into
+// Transform arrays and BlendingJob. ns per joint per layer, sampling included.
+template <bool Soa>
+void sample_and_blend(benchmark::State& state) {
+  const Data& d = data();
+  constexpr int kLayers = 4;
+  std::vector<SamplingCursor> cursors(kLayers);
+  std::vector<std::vector<float>> weights;
+  std::vector<SoaPose> soa(kLayers);
+  SoaPose soa_rest, soa_out(kJoints);
+  to_soa(d.skeleton.rest, soa_rest);
+  std::vector<std::vector<Transform>> aos(kLayers, d.skeleton.rest);
+  std::vector<Transform> out(kJoints);
+  std::vector<blend::SoaBlendingLayer> soa_layers;
+  std::vector<blend::BlendingLayer> aos_layers;
+  for (int i = 0; i < kLayers; ++i) {
+    to_soa(d.skeleton.rest, soa[i]);
+    soa_layers.push_back({&soa[i], 1.0f / kLayers, {}});
+    aos_layers.push_back({aos[i], 1.0f / kLayers, {}});
+  }
+  blend::BlendingContext ctx;
+  blend::SoaBlendingJob soa_job;
+  soa_job.layers = soa_layers;
+  soa_job.rest = &soa_rest;
+  soa_job.context = &ctx;
+  soa_job.output = &soa_out;
+  blend::BlendingJob aos_job;
+  aos_job.layers = aos_layers;
+  aos_job.rest = d.skeleton.rest;
+  aos_job.context = &ctx;
+  aos_job.output = out;
+  const float dt = 1.0f / kPlayRate;
+  float t = 0;
+  for (auto _ : state) {
+    for (int i = 0; i < kLayers; ++i) {
+      const float ti = t + 1.2f * i;
+      if constexpr (Soa)
+        sample_clip(d.clip, ti, Extrapolation::Loop, cursors[i], soa[i], weights);
+      else
+        sample_clip(d.clip, ti, Extrapolation::Loop, cursors[i], aos[i], weights);
+    }
+    if (!(Soa ? soa_job.run() : aos_job.run())) state.SkipWithError("blend failed");
+    benchmark::DoNotOptimize(soa_out[SoaPose::Qw]);
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+    t += dt;
+    if (t > kDuration) t -= kDuration;
+  }
+  state.counters["ns_per_joint_layer"] = benchmark::Counter(double(kJoints) * kLayers * state.iterations() * 1e-9,
+                                                            benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+void BM_SampleAndBlend4Soa(benchmark::State& s) { sample_and_blend<true>(s); }
+void BM_SampleAndBlend4Aos(benchmark::State& s) { sample_and_blend<false>(s); }
+BENCHMARK(BM_SampleAndBlend4Soa);
+BENCHMARK(BM_SampleAndBlend4Aos);
 
 // Local-to-model for the poses the clip produces (a 300-frame loop of sampled poses, so the
 // matrices are realistic and not one constant input).

@@ -1,6 +1,7 @@
 // animkit blend, pose --layer and render --layer: layers parsed, baked, posed; errors.
 #include <gtest/gtest.h>
 
+#include "animkit/blend/additive.h"
 #include "animkit/blend/layers.h"
 #include "animkit/io/bvh.h"
 #include "animkit/io/load.h"
@@ -38,6 +39,50 @@ TEST(Layers, ParsedWithWeightsMasksAndAdditiveFlags) {
   expect_input_error([&] { blend::parse_layer("Walk:-1", fox); }, {"weight"});
   expect_input_error([&] { blend::parse_layer("Walk:mask=", fox); }, {"mask"});
   expect_input_error([&] { blend::LayerBlend(fox, {blend::parse_layer("Walk:additive", fox)}); }, {"additive"});
+}
+
+// With nlerp, LayerBlend samples into SoA poses and blends them with SoaBlendingJob: the same
+// pose, to float rounding, as sampling Transforms and running BlendingJob by hand — a crossfade,
+// a masked layer and an additive one on the Fox, over its clips' whole range.
+TEST(Layers, NlerpOnSoaPosesGivesTheTransformJobsPose) {
+  const Scene fox = load_scene(gltf_asset("Fox.glb"));
+  const std::vector<std::string> specs{"Walk:0.6", "Run:0.4:mask=b_Spine01_02", "Survey:0.5:additive"};
+  std::vector<blend::Layer> layers;
+  for (const std::string& t : specs) layers.push_back(blend::parse_layer(t, fox));
+  blend::LayerBlend soa(fox, layers);
+  const size_t n = fox.skeleton.size();
+  const Clip additive = blend::make_additive(fox.clips[layers[2].clip],
+                                             blend::reference_pose(fox.skeleton, fox.clips[layers[2].clip],
+                                                                   fox.clips[layers[2].clip].start_time()));
+  std::vector<SamplingCursor> cursors(3);
+  std::vector<std::vector<float>> weights(n);
+  double worst = 0;
+  for (int f = 0; f <= 90; ++f) {
+    const float t = f / 30.0f;
+    std::vector<std::vector<Transform>> poses(3, fox.skeleton.rest);
+    std::fill(poses[2].begin(), poses[2].end(), Transform{});
+    for (int i = 0; i < 3; ++i)
+      sample_clip(i == 2 ? additive : fox.clips[layers[i].clip], t, Extrapolation::Loop, cursors[i], poses[i], weights);
+    const std::vector<blend::BlendingLayer> normal{{poses[0], 0.6f, {}}, {poses[1], 0.4f, layers[1].mask}};
+    const std::vector<blend::BlendingLayer> add{{poses[2], 0.5f, {}}};
+    std::vector<Transform> expected(n), got(n);
+    blend::BlendingContext ctx;
+    blend::BlendingJob job;
+    job.layers = normal;
+    job.additive_layers = add;
+    job.rest = fox.skeleton.rest;
+    job.context = &ctx;
+    job.output = expected;
+    ASSERT_TRUE(job.run());
+    soa.pose_at(t, got);
+    for (size_t j = 0; j < n; ++j) {
+      worst = std::max<double>(worst, (got[j].translation - expected[j].translation).norm() /
+                                          std::max(1.0f, expected[j].translation.norm()));
+      worst = std::max<double>(worst, (got[j].scale - expected[j].scale).cwiseAbs().maxCoeff());
+      worst = std::max<double>(worst, std::abs(std::abs(got[j].rotation.dot(expected[j].rotation)) - 1));
+    }
+  }
+  EXPECT_LT(worst, 1e-5);
 }
 
 TEST(BlendCli, PoseWithLayersAgreesWithThreeJsAndWithTheBakedClip) {

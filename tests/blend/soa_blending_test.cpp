@@ -4,7 +4,7 @@
 
 #include <random>
 
-#include "animkit/blend/soa_pose.h"
+#include "animkit/blend/soa_blending_job.h"
 #include "test_support.h"
 
 namespace animkit::test {

@@ -221,7 +221,9 @@ TEST_P(SoaSampler, TimesFarOutsideAndNonFiniteMatchReference) {
   expect_matches_reference(c, 12, {0.5f, -1e6f, 1e6f, 0.1f}, Extrapolation::Loop, GetParam());
 }
 
-TEST_P(SoaSampler, RealisticClipLikeTheBenchmark) {  // 30 Hz keys, small steps, 60 Hz playback
+// 30 Hz keys, small steps, like the benchmark: a translation and a rotation on each of 64
+// joints (every `skip`-th joint's rotation left out when skip > 0).
+Clip realistic_clip(int skip = 0) {
   std::mt19937 rng(8);
   std::uniform_real_distribution<float> ph(0, 6.28f);
   Clip c;
@@ -245,11 +247,64 @@ TEST_P(SoaSampler, RealisticClipLikeTheBenchmark) {  // 30 Hz keys, small steps,
       tr.values.insert(tr.values.end(), {q.x(), q.y(), q.z(), q.w()});
     }
     c.tracks.push_back(tt);
-    c.tracks.push_back(tr);
+    if (skip == 0 || j % skip != 0) c.tracks.push_back(tr);
   }
+  return c;
+}
+
+TEST_P(SoaSampler, RealisticClipLikeTheBenchmark) {  // 30 Hz keys, small steps, 60 Hz playback
+  const Clip c = realistic_clip();
   std::vector<float> times;
   for (int f = 0; f <= 3 * 300; ++f) times.push_back(f / 60.0f);
   expect_matches_reference(c, 64, times, Extrapolation::Loop, GetParam());
+}
+
+// Sampling into a SoaPose gives the Transform overload's results bit for bit, leaves what no
+// track drives as given and the padding as identities: dense clips (16 consecutive joints a
+// block: whole-vector stores), clips with gaps (lane by lane), CUBICSPLINE and weights tracks
+// (track by track), a pose too short for the clip (the reference sampler), and seeks.
+TEST_P(SoaSampler, SoaPoseGetsTheTransformResultsBitForBit) {
+  struct Case {
+    Clip clip;
+    int joints;
+  };
+  const std::vector<Case> cases{{realistic_clip(), 64}, {realistic_clip(), 80}, {realistic_clip(5), 64},
+                                {mixed_clip(3, 40), 40}, {mixed_clip(4, 40), 33}};
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<float> u(-1, 1);
+  for (const Case& k : cases) {
+    std::vector<Transform> given(k.joints);
+    for (Transform& t : given) {
+      t.translation = Vec3(u(rng), u(rng), u(rng));
+      t.rotation = random_quat(rng);
+      t.scale = Vec3(1 + u(rng), 1 + u(rng), 1 + u(rng));
+    }
+    std::vector<float> times;
+    for (int f = -5; f <= static_cast<int>(k.clip.end_time() * 60) + 5; ++f) times.push_back(f / 60.0f);
+    for (int i = 0; i < 40; ++i) times.push_back(2.0f * u(rng) + 1.0f);
+    SamplingCursor ca, cb;
+    for (float t : times) {
+      std::vector<Transform> a = given;
+      SoaPose b;
+      to_soa(given, b);
+      std::vector<std::vector<float>> wa(k.joints), wb(k.joints);
+      detail::sample_prepared(k.clip, t, Extrapolation::Loop, ca, a, wa, GetParam());
+      detail::sample_prepared(k.clip, t, Extrapolation::Loop, cb, b, wb, GetParam());
+      std::vector<Transform> got(k.joints);
+      from_soa(b, got);
+      for (int j = 0; j < k.joints; ++j) {
+        ASSERT_EQ(got[j].translation, a[j].translation) << "joint " << j << ", t = " << t;
+        ASSERT_EQ(got[j].rotation.coeffs(), a[j].rotation.coeffs()) << "joint " << j << ", t = " << t;
+        ASSERT_EQ(got[j].scale, a[j].scale) << "joint " << j << ", t = " << t;
+        ASSERT_EQ(wa[j], wb[j]);
+      }
+      for (size_t j = k.joints; j < b.stride(); ++j) {
+        for (auto c : {SoaPose::Tx, SoaPose::Ty, SoaPose::Tz, SoaPose::Qx, SoaPose::Qy, SoaPose::Qz})
+          ASSERT_EQ(b[c][j], 0.0f);
+        for (auto c : {SoaPose::Qw, SoaPose::Sx, SoaPose::Sy, SoaPose::Sz}) ASSERT_EQ(b[c][j], 1.0f);
+      }
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Kernels, SoaSampler, ::testing::Values(true, false),

@@ -71,7 +71,21 @@ TEST(TrackValidate, WrongValueCount) {
   t = good_track();
   t.width = 0;
   t.values.clear();
+  expect_input_error([&] { t.validate("b.glb", "s"); }, {"translation track has 0 components, not 3"});
+  t = good_track();
+  t.path = TrackPath::Weights;
+  t.width = 0;
+  t.values.clear();
   expect_input_error([&] { t.validate("b.glb", "s"); }, {"output values"});
+  // A rotation needs four numbers a key, a translation or scale three (the samplers rely on it).
+  t = good_track();
+  t.path = TrackPath::Rotation;
+  expect_input_error([&] { t.validate("b.glb", "s"); }, {"rotation track has 3 components, not 4"});
+  t = good_track();
+  t.path = TrackPath::Scale;
+  t.width = 5;
+  t.values.assign(15, 1.0f);
+  expect_input_error([&] { t.validate("b.glb", "s"); }, {"scale track has 5 components, not 3"});
 }
 
 TEST(TrackValidate, NoKeysAndTooFewCubicKeys) {

@@ -2,12 +2,15 @@
 // Layers of a scene's clips blended over time, as `animkit blend`, `pose --layer` and
 // `render --layer` describe them: each layer a clip (looped) with a weight, an optional mask
 // (joints and everything below them) and an additive flag (made additive against its own first
-// frame). Built once (LayerBlend), posed at any time or baked into a clip.
+// frame). Built once (LayerBlend), posed at any time or baked into a clip. With nlerp (the
+// default) each layer is sampled into a structure-of-arrays pose and blended by SoaBlendingJob;
+// with slerp (three.js's rule) through Transform arrays and BlendingJob.
 #include <span>
 #include <string>
 #include <vector>
 
 #include "animkit/blend/blending_job.h"
+#include "animkit/blend/soa_blending_job.h"
 #include "animkit/scene/scene.h"
 
 namespace animkit::blend {
@@ -45,9 +48,14 @@ class LayerBlend {
   std::vector<Layer> layers_;
   std::vector<Clip> additive_clips_;  // per layer (empty for normal ones)
   std::vector<SamplingCursor> cursors_;
-  std::vector<std::vector<Transform>> poses_;
   std::vector<std::vector<float>> weights_;
+  // Slerp: Transform arrays and BlendingJob.
+  std::vector<std::vector<Transform>> poses_;
   std::vector<BlendingLayer> normal_, additive_;
+  // Nlerp: SoA poses and SoaBlendingJob.
+  std::vector<SoaPose> soa_poses_;
+  SoaPose soa_rest_, soa_identity_, soa_out_;
+  std::vector<SoaBlendingLayer> soa_normal_, soa_additive_;
   BlendingContext context_;
   RotationBlend rotation_;
   float threshold_;

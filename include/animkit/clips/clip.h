@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "animkit/core/soa_pose.h"
 #include "animkit/core/transform.h"
 
 namespace animkit {
@@ -58,6 +59,8 @@ namespace detail {
 struct PreparedClip;  // clips/clip_sampler.cpp
 void sample_prepared(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor, std::span<Transform> locals,
                      std::span<std::vector<float>> weights, bool avx512);
+void sample_prepared(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor, SoaPose& locals,
+                     std::span<std::vector<float>> weights, bool avx512);
 }  // namespace detail
 
 /// Playback state of one clip instance (one cursor per playing instance; it belongs to one
@@ -81,6 +84,8 @@ class SamplingCursor {
   friend void sample_clip_reference(const Clip&, float, Extrapolation, SamplingCursor&, std::span<Transform>,
                                     std::span<std::vector<float>>);
   friend void detail::sample_prepared(const Clip&, float, Extrapolation, SamplingCursor&, std::span<Transform>,
+                                      std::span<std::vector<float>>, bool);
+  friend void detail::sample_prepared(const Clip&, float, Extrapolation, SamplingCursor&, SoaPose&,
                                       std::span<std::vector<float>>, bool);
   std::vector<int> keys_;  // per-track key hints of the tracks sampled track by track
   // The prepared clip (immutable, shared by copies of this cursor) and the per-instance SoA
@@ -109,9 +114,17 @@ float clip_local_time(const Clip& clip, float t, Extrapolation mode);
 /// Samples every track of `clip` at time `t` into `locals` (indexed by joint; tracks overwrite
 /// the components they drive, the rest are left as given) and `weights` (indexed by joint;
 /// each entry resized to the track's width when a weights track drives it; may be empty if the
-/// clip has no weights tracks). `cursor` is prepared for `clip` on first use (see
+/// clip has no weights tracks); a track driving a joint beyond either is skipped. `cursor` is prepared for `clip` on first use (see
 /// SamplingCursor); a warm cursor makes sampling allocate nothing.
 void sample_clip(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor, std::span<Transform> locals,
+                 std::span<std::vector<float>> weights);
+
+/// The same into a structure-of-arrays pose (core/soa_pose.h), which must have a joint for
+/// every track's target: the blocks of 16 tracks that drive 16 consecutive joints' same property
+/// (a clip animating every joint, the usual case) are written with one vector store per number,
+/// so that the pose goes on to blend::SoaBlendingJob with no conversion. Same results as the
+/// Transform overload, bit for bit.
+void sample_clip(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor, SoaPose& locals,
                  std::span<std::vector<float>> weights);
 
 /// The reference sampler: samples `clip` track by track with sample_track (same contract and
@@ -125,6 +138,8 @@ namespace detail {
 /// Test hooks: sample_clip with the kernels chosen explicitly (avx512 = false: the portable
 /// ones, which non-AVX-512 CPUs run), and whether sample_clip runs the AVX-512 ones here.
 void sample_prepared(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor, std::span<Transform> locals,
+                     std::span<std::vector<float>> weights, bool avx512);
+void sample_prepared(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor, SoaPose& locals,
                      std::span<std::vector<float>> weights, bool avx512);
 bool sampler_uses_avx512();
 }  // namespace detail

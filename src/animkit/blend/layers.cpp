@@ -65,7 +65,6 @@ LayerBlend::LayerBlend(const Scene& scene, std::vector<Layer> layers, RotationBl
     throw InputError(scene.source, "layers", "every layer is additive: an additive layer needs a layer under it");
   additive_clips_.resize(layers_.size());
   cursors_.resize(layers_.size());
-  poses_.resize(layers_.size());
   weights_.resize(n);
   for (size_t i = 0; i < layers_.size(); ++i) {
     const Layer& l = layers_[i];
@@ -74,9 +73,22 @@ LayerBlend::LayerBlend(const Scene& scene, std::vector<Layer> layers, RotationBl
     if (!l.mask.empty() && l.mask.size() != n) throw InputError(scene.source, "layers", "a mask of the wrong size");
     const Clip& clip = scene.clips[l.clip];
     if (l.additive) additive_clips_[i] = make_additive(clip, reference_pose(scene.skeleton, clip, clip.start_time()));
-    poses_[i].resize(n);
   }
+  if (rotation_ == RotationBlend::Nlerp) {
+    soa_poses_.resize(layers_.size());
+    to_soa(scene.skeleton.rest, soa_rest_);
+    soa_identity_.resize(n);
+    soa_out_.resize(n);
+    for (size_t i = 0; i < layers_.size(); ++i) {
+      soa_poses_[i].resize(n);
+      const SoaBlendingLayer b{&soa_poses_[i], layers_[i].weight, layers_[i].mask};
+      (layers_[i].additive ? soa_additive_ : soa_normal_).push_back(b);
+    }
+    return;
+  }
+  poses_.resize(layers_.size());
   for (size_t i = 0; i < layers_.size(); ++i) {
+    poses_[i].resize(n);
     const BlendingLayer b{poses_[i], layers_[i].weight, layers_[i].mask};
     (layers_[i].additive ? additive_ : normal_).push_back(b);
   }
@@ -84,14 +96,32 @@ LayerBlend::LayerBlend(const Scene& scene, std::vector<Layer> layers, RotationBl
 
 void LayerBlend::pose_at(float t, std::span<Transform> out) {
   const Skeleton& s = scene_->skeleton;
+  const auto clip_of = [&](size_t i) -> const Clip& {
+    return layers_[i].additive ? additive_clips_[i] : scene_->clips[layers_[i].clip];
+  };
+  if (rotation_ == RotationBlend::Nlerp) {
+    for (size_t i = 0; i < layers_.size(); ++i) {
+      copy_pose(layers_[i].additive ? soa_identity_ : soa_rest_, soa_poses_[i]);
+      sample_clip(clip_of(i), t, Extrapolation::Loop, cursors_[i], soa_poses_[i], weights_);
+    }
+    SoaBlendingJob job;
+    job.layers = soa_normal_;
+    job.additive_layers = soa_additive_;
+    job.rest = &soa_rest_;
+    job.threshold = threshold_;
+    job.context = &context_;
+    job.output = &soa_out_;
+    if (!job.run() || out.size() != s.rest.size())
+      throw InputError(scene_->source, "layers", "the layers do not fit the skeleton");
+    from_soa(soa_out_, out);
+    return;
+  }
   for (size_t i = 0; i < layers_.size(); ++i) {
-    const Layer& l = layers_[i];
-    const Clip& clip = l.additive ? additive_clips_[i] : scene_->clips[l.clip];
-    if (l.additive)
+    if (layers_[i].additive)
       std::fill(poses_[i].begin(), poses_[i].end(), Transform{});
     else
       std::copy(s.rest.begin(), s.rest.end(), poses_[i].begin());
-    sample_clip(clip, t, Extrapolation::Loop, cursors_[i], poses_[i], weights_);
+    sample_clip(clip_of(i), t, Extrapolation::Loop, cursors_[i], poses_[i], weights_);
   }
   BlendingJob job;
   job.layers = normal_;

@@ -42,6 +42,10 @@ void Track::validate(const std::string& file, const std::string& where) const {
                        "key times are not strictly increasing at key " + std::to_string(k) + " (" +
                            std::to_string(times[k - 1]) + " then " + std::to_string(times[k]) + ")");
   }
+  if (path != TrackPath::Weights && width != (path == TrackPath::Rotation ? 4 : 3))
+    throw InputError(file, where,
+                     std::string("a ") + to_string(path) + " track has " + std::to_string(width) + " components, not " +
+                         (path == TrackPath::Rotation ? "4" : "3"));
   const size_t per_key = static_cast<size_t>(width) * (interpolation == Interpolation::CubicSpline ? 3 : 1);
   if (width <= 0 || values.size() != times.size() * per_key)
     throw InputError(file, where,
@@ -199,14 +203,16 @@ namespace detail {
 
 void apply_track(const Track& tr, float u, int& hint, std::span<Transform> locals,
                  std::span<std::vector<float>> weights) {
+  // A track driving a joint the pose does not have is skipped (a short pose, a clip from elsewhere).
   if (tr.path == TrackPath::Weights) {
-    assert(tr.target >= 0 && static_cast<size_t>(tr.target) < weights.size());
+    if (tr.target < 0 || static_cast<size_t>(tr.target) >= weights.size()) return;
     std::vector<float>& wv = weights[tr.target];
     wv.resize(tr.width);
     sample_track(tr, u, hint, wv.data());
     return;
   }
-  assert(tr.target >= 0 && static_cast<size_t>(tr.target) < locals.size());
+  if (tr.target < 0 || static_cast<size_t>(tr.target) >= locals.size()) return;
+  if (tr.width != (tr.path == TrackPath::Rotation ? 4 : 3)) return;  // not a valid track: Track::validate refuses it
   Transform& x = locals[tr.target];
   float buf[4];
   sample_track(tr, u, hint, buf);

@@ -22,7 +22,9 @@
 // * The interpolation of a block of 16 lanes is pure vertical SIMD: branch-free slerp (the
 //   power series of sin(t·a)/sin(a) in cos(a), with arcs wider than 45.6° split at their
 //   midpoint so the series stays in its accurate range), lerp for vectors, then a transpose and
-//   16 stores into the caller's Transform array. An AVX-512 kernel (intrinsics) runs when the CPU
+//   16 stores into the caller's Transform array — or, for a SoaPose, one vector store per
+//   number where a block's 16 lanes drive 16 consecutive joints (lanes are sorted by property
+//   and joint so that a clip animating every joint gives such blocks), 16 scalar stores elsewhere. An AVX-512 kernel (intrinsics) runs when the CPU
 //   has it; otherwise the same arithmetic as plain loops, built for x86-64-v3 and baseline.
 //
 // CUBICSPLINE and morph-weight tracks are sampled track by track with sample_track.
@@ -64,6 +66,9 @@ struct Group {
   int lanes = 0;
   int padded = 0;                  // lanes rounded up to a multiple of kBlock
   std::vector<size_t> out;         // per lane: byte offset of the field it writes from locals.data()
+  std::vector<uint32_t> joint;     // per lane: the joint it drives
+  std::vector<uint8_t> component;  // per lane: the SoaPose component of its first number
+  std::vector<char> run;           // per block: its 16 lanes drive consecutive joints, one property
   std::vector<float> interpolate;  // per padded lane: 1 for LINEAR, 0 for STEP (multiplies s)
   std::vector<uint32_t> first;     // per lane: its first key in times (× width in values)
   std::vector<uint32_t> count;     // per lane: key count
@@ -131,6 +136,7 @@ std::shared_ptr<const PreparedClip> prepare_clip(const Clip& clip) {
   Group& vec = P->groups[1];
   rot.width = 4;
   vec.width = 3;
+  std::vector<size_t> fast;  // the tracks of the groups, to be sorted by property and joint
   for (size_t i = 0; i < nt; ++i) {
     if (!take[i]) continue;
     const Track& tr = clip.tracks[i];
@@ -144,13 +150,24 @@ std::shared_ptr<const PreparedClip> prepare_clip(const Clip& clip) {
       return P;
     }
     const bool rotation = tr.path == TrackPath::Rotation;
-    const bool fast = !cubic && tr.path != TrackPath::Weights && tr.width == (rotation ? 4 : 3);
+    const bool fast_track = !cubic && tr.path != TrackPath::Weights && tr.width == (rotation ? 4 : 3);
     if (tr.path != TrackPath::Weights) P->max_target = std::max(P->max_target, static_cast<long>(tr.target));
-    if (!fast) {
+    if (!fast_track) {
       P->general.push_back(i);
       continue;
     }
+    fast.push_back(i);
+  }
+  std::stable_sort(fast.begin(), fast.end(), [&](size_t a, size_t b) {
+    const Track &x = clip.tracks[a], &y = clip.tracks[b];
+    return std::pair(static_cast<int>(x.path), x.target) < std::pair(static_cast<int>(y.path), y.target);
+  });
+  for (size_t i : fast) {
+    const Track& tr = clip.tracks[i];
+    const bool rotation = tr.path == TrackPath::Rotation;
     Group& g = rotation ? rot : vec;
+    g.joint.push_back(static_cast<uint32_t>(tr.target));
+    g.component.push_back(rotation ? SoaPose::Qx : tr.path == TrackPath::Scale ? SoaPose::Sx : SoaPose::Tx);
     g.out.push_back(static_cast<size_t>(tr.target) * sizeof(Transform) + field_offset(tr.path));
     g.interpolate.push_back(tr.interpolation == Interpolation::Linear ? 1.0f : 0.0f);
     g.first.push_back(static_cast<uint32_t>(g.times.size()));
@@ -166,6 +183,10 @@ std::shared_ptr<const PreparedClip> prepare_clip(const Clip& clip) {
   for (Group& g : P->groups) {
     g.padded = (g.lanes + kBlock - 1) / kBlock * kBlock;
     g.interpolate.resize(g.padded, 0.0f);
+    for (int b = 0; b + kBlock <= g.lanes; b += kBlock)
+      g.run.push_back(g.component[b] == g.component[b + kBlock - 1] &&
+                      g.joint[b + kBlock - 1] == g.joint[b] + kBlock - 1);
+    g.run.resize(g.padded / kBlock, 0);
     for (int l = 0; l < g.lanes; ++l) {
       const long n = g.count[l];
       for (long m = 2; m <= n + 1; ++m) {
@@ -253,15 +274,44 @@ constexpr Series make_series() {
 constexpr Series kSeries = make_series();
 constexpr float kWideArc = 0.7f;  // |q0·q1| below this: split the arc at its midpoint
 
+// Where the kernels write: a Transform array (aos) or a SoaPose's arrays (soa, `stride` floats
+// each).
+struct Output {
+  char* aos = nullptr;
+  float* soa = nullptr;
+  size_t stride = 0;
+};
+
+// Stores the results of the block of lanes starting at b0 (o[c][l]: number c of lane l).
+template <int W>
+inline void store_block(const Group& g, size_t b0, const float (*o)[kBlock], const Output& out) {
+  const int n = std::min<int>(kBlock, g.lanes - static_cast<int>(b0));
+  if (out.aos) {
+    for (int l = 0; l < n; ++l) {
+      float* v = reinterpret_cast<float*>(out.aos + g.out[b0 + l]);
+      for (int c = 0; c < W; ++c) v[c] = o[c][l];
+    }
+  } else if (g.run[b0 / kBlock]) {
+    float* d = out.soa + g.component[b0] * out.stride + g.joint[b0];
+    for (int c = 0; c < W; ++c) std::memcpy(d + c * out.stride, o[c], sizeof(float) * kBlock);
+  } else {
+    for (int l = 0; l < n; ++l) {
+      float* d = out.soa + g.component[b0 + l] * out.stride + g.joint[b0 + l];
+      for (int c = 0; c < W; ++c) d[c * out.stride] = o[c][l];
+    }
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Portable kernels (plain loops over 16 lanes; GCC vectorises them in the x86-64-v3 clone).
 
 using Lanes = Eigen::Array<float, kBlock, 1>;
 
 ANIMKIT_CLONES
-void rotations_portable(const Group& g, const float* st, float u, char* base) {
+void rotations_portable(const Group& g, const float* st, float u, const Output& out) {
   const size_t P = g.padded, P2 = 2 * P;
-  alignas(64) float ox[kBlock], oy[kBlock], oz[kBlock], ow[kBlock];
+  alignas(64) float o[4][kBlock];
+  float *ox = o[0], *oy = o[1], *oz = o[2], *ow = o[3];
   for (size_t b0 = 0; b0 < P; b0 += kBlock) {
     alignas(64) float a[4][kBlock], b[4][kBlock], s[kBlock], n2[kBlock];
     for (int l = 0; l < kBlock; ++l) {
@@ -324,19 +374,14 @@ void rotations_portable(const Group& g, const float* st, float u, char* base) {
       n2[l] = ox[l] * ox[l] + oy[l] * oy[l] + oz[l] * oz[l] + ow[l] * ow[l];
     }
     n2v = n2v.sqrt().inverse();
-    const int n = std::min<int>(kBlock, g.lanes - static_cast<int>(b0));
-    for (int l = 0; l < n; ++l) {
-      float* q = reinterpret_cast<float*>(base + g.out[b0 + l]);
-      q[0] = ox[l] * n2[l];
-      q[1] = oy[l] * n2[l];
-      q[2] = oz[l] * n2[l];
-      q[3] = ow[l] * n2[l];
-    }
+    for (int c = 0; c < 4; ++c)
+      for (int l = 0; l < kBlock; ++l) o[c][l] *= n2[l];
+    store_block<4>(g, b0, o, out);
   }
 }
 
 ANIMKIT_CLONES
-void vectors_portable(const Group& g, const float* st, float u, char* base) {
+void vectors_portable(const Group& g, const float* st, float u, const Output& out) {
   const size_t P = g.padded, P2 = 2 * P;
   for (size_t b0 = 0; b0 < P; b0 += kBlock) {
     alignas(64) float o[3][kBlock];
@@ -352,13 +397,7 @@ void vectors_portable(const Group& g, const float* st, float u, char* base) {
         o[c][l] = a + s * (b - a);
       }
     }
-    const int n = std::min<int>(kBlock, g.lanes - static_cast<int>(b0));
-    for (int l = 0; l < n; ++l) {
-      float* v = reinterpret_cast<float*>(base + g.out[b0 + l]);
-      v[0] = o[0][l];
-      v[1] = o[1][l];
-      v[2] = o[2][l];
-    }
+    store_block<3>(g, b0, o, out);
   }
 }
 
@@ -403,6 +442,24 @@ ANIMKIT_AVX512_INLINE void store_lanes(const __m512 r[4], char* base, const size
   }
 }
 
+// The results of a block (o[c]: number c of 16 lanes) into the output: transposed into a
+// Transform array, stored whole into a SoaPose where the lanes are consecutive joints.
+template <int W>
+ANIMKIT_AVX512_INLINE void store_block_avx512(const Group& g, size_t i, __m512* o, const Output& out) {
+  if (out.aos) {
+    __m512 q[4];
+    transpose4x16(o[0], o[1], o[2], W == 4 ? o[3] : _mm512_setzero_ps(), q);
+    store_lanes<W>(q, out.aos, g.out.data() + i, std::min<int>(kBlock, g.lanes - static_cast<int>(i)));
+  } else if (g.run[i / kBlock]) {
+    float* d = out.soa + g.component[i] * out.stride + g.joint[i];
+    for (int c = 0; c < W; ++c) _mm512_storeu_ps(d + c * out.stride, o[c]);
+  } else {
+    alignas(64) float r[W][kBlock];
+    for (int c = 0; c < W; ++c) _mm512_store_ps(r[c], o[c]);
+    store_block<W>(g, i, r, out);
+  }
+}
+
 // Left/right key times of 16 lanes and the interpolation parameter.
 ANIMKIT_AVX512_INLINE __mmask16 pair_params(const float* st, size_t P, size_t i, const float* interp, __m512 U,
                                             __m512& s) {
@@ -414,7 +471,7 @@ ANIMKIT_AVX512_INLINE __mmask16 pair_params(const float* st, size_t P, size_t i,
 }
 
 ANIMKIT_TARGET_AVX512
-void rotations_avx512(const Group& g, const float* st, float u, char* base) {
+void rotations_avx512(const Group& g, const float* st, float u, const Output& out) {
   const size_t P = g.padded, P2 = 2 * P;
   const __m512 U = _mm512_set1_ps(u), one = _mm512_set1_ps(1.0f), half = _mm512_set1_ps(0.5f);
   const __m512 sign_bit = _mm512_set1_ps(-0.0f);
@@ -478,14 +535,12 @@ void rotations_avx512(const Group& g, const float* st, float u, char* base) {
     n2 = _mm512_fmadd_ps(o[3], o[3], n2);
     const __m512 r = _mm512_div_ps(one, _mm512_sqrt_ps(n2));
     for (int c = 0; c < 4; ++c) o[c] = _mm512_mul_ps(o[c], r);
-    __m512 q[4];
-    transpose4x16(o[0], o[1], o[2], o[3], q);
-    store_lanes<4>(q, base, g.out.data() + i, std::min<int>(kBlock, g.lanes - static_cast<int>(i)));
+    store_block_avx512<4>(g, i, o, out);
   }
 }
 
 ANIMKIT_TARGET_AVX512
-void vectors_avx512(const Group& g, const float* st, float u, char* base) {
+void vectors_avx512(const Group& g, const float* st, float u, const Output& out) {
   const size_t P = g.padded, P2 = 2 * P;
   const __m512 U = _mm512_set1_ps(u);
   for (size_t i = 0; i < P; i += kBlock) {
@@ -497,9 +552,7 @@ void vectors_avx512(const Group& g, const float* st, float u, char* base) {
       const __m512 a = _mm512_mask_blend_ps(left0, v1, v0), b = _mm512_mask_blend_ps(left0, v0, v1);
       o[c] = _mm512_fmadd_ps(s, _mm512_sub_ps(b, a), a);
     }
-    __m512 q[4];
-    transpose4x16(o[0], o[1], o[2], _mm512_setzero_ps(), q);
-    store_lanes<3>(q, base, g.out.data() + i, std::min<int>(kBlock, g.lanes - static_cast<int>(i)));
+    store_block_avx512<3>(g, i, o, out);
   }
 }
 
@@ -519,7 +572,7 @@ bool use_avx512() {
 
 // The interpolation of the groups: the AVX-512 kernels when asked for and the CPU has them, else
 // the portable ones.
-void interpolate_groups(const PreparedClip& P, const float* state, float u, char* base, bool avx512) {
+void interpolate_groups(const PreparedClip& P, const float* state, float u, const Output& base, bool avx512) {
   const Group& rot = P.groups[0];
   const Group& vec = P.groups[1];
 #ifdef ANIMKIT_HAVE_AVX512_KERNELS
@@ -537,29 +590,76 @@ void interpolate_groups(const PreparedClip& P, const float* state, float u, char
 
 bool sampler_uses_avx512() { return use_avx512(); }
 
+namespace {
+// Brings both groups of a cursor's state to local time u.
+void advance_groups(const PreparedClip& P, float* st, size_t* stream_pos, bool& positioned, float& last_time, float u) {
+  for (int gi = 0; gi < 2; ++gi) {
+    const Group& g = P.groups[gi];
+    advance(g, st + g.state_offset, stream_pos[gi], u, positioned, last_time);
+  }
+  positioned = true;
+  last_time = u;
+}
+
+bool prepared_for(const PreparedClip* P, const Clip& clip) {
+  return P && P->clip == &clip && P->tracks == clip.tracks.data() && P->track_count == clip.tracks.size();
+}
+
+float local_time(const PreparedClip& P, float t, Extrapolation mode) {
+  return mode == Extrapolation::Loop && P.track_count > 0 ? wrap_time(P.start, P.end - P.start, t) : t;
+}
+
+// A track of `general` into a SoaPose (apply_track's rule).
+void apply_track_soa(const Track& tr, float u, int& hint, SoaPose& locals, std::span<std::vector<float>> weights) {
+  if (tr.path == TrackPath::Weights) {
+    apply_track(tr, u, hint, {}, weights);
+    return;
+  }
+  if (tr.width != (tr.path == TrackPath::Rotation ? 4 : 3)) return;  // not a valid track: Track::validate refuses it
+  float buf[4];
+  sample_track(tr, u, hint, buf);
+  const auto first = tr.path == TrackPath::Rotation ? SoaPose::Qx : tr.path == TrackPath::Scale ? SoaPose::Sx : SoaPose::Tx;
+  const int n = tr.path == TrackPath::Rotation ? 4 : 3;
+  for (int c = 0; c < n; ++c) locals[static_cast<SoaPose::Component>(first + c)][tr.target] = buf[c];
+}
+}  // namespace
+
 void sample_prepared(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor, std::span<Transform> locals,
                      std::span<std::vector<float>> weights, bool avx512) {
+  if (!prepared_for(cursor.prepared_.get(), clip)) cursor.reset(clip);
   const PreparedClip* P = cursor.prepared_.get();
-  if (!P || P->clip != &clip || P->tracks != clip.tracks.data() || P->track_count != clip.tracks.size()) {
-    cursor.reset(clip);
-    P = cursor.prepared_.get();
-  }
-  const float u = mode == Extrapolation::Loop && P->track_count > 0 ? wrap_time(P->start, P->end - P->start, t) : t;
+  const float u = local_time(*P, t, mode);
   if (!P->usable || !(std::abs(u) <= kMaxTime) || P->max_target >= static_cast<long>(locals.size())) {
     sample_clip_reference(clip, t, mode, cursor, locals, weights);
     return;
   }
   float* st = cursor.state_.data();
-  for (int gi = 0; gi < 2; ++gi) {
-    const Group& g = P->groups[gi];
-    advance(g, st + g.state_offset, cursor.stream_pos_[gi], u, cursor.positioned_, cursor.last_time_);
-  }
-  cursor.positioned_ = true;
-  cursor.last_time_ = u;
-  interpolate_groups(*P, st, u, reinterpret_cast<char*>(locals.data()), avx512);
+  advance_groups(*P, st, cursor.stream_pos_, cursor.positioned_, cursor.last_time_, u);
+  interpolate_groups(*P, st, u, Output{reinterpret_cast<char*>(locals.data())}, avx512);
 
   if (cursor.keys_.size() != clip.tracks.size()) cursor.keys_.assign(clip.tracks.size(), 0);
   for (size_t i : P->general) apply_track(clip.tracks[i], u, cursor.keys_[i], locals, weights);
+}
+
+void sample_prepared(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor, SoaPose& locals,
+                     std::span<std::vector<float>> weights, bool avx512) {
+  if (!prepared_for(cursor.prepared_.get(), clip)) cursor.reset(clip);
+  const PreparedClip* P = cursor.prepared_.get();
+  const float u = local_time(*P, t, mode);
+  if (!P->usable || !(std::abs(u) <= kMaxTime) || P->max_target >= static_cast<long>(locals.joints())) {
+    // Rare (a clip Track::validate refuses, times beyond 1e30, a pose too short): through Transforms.
+    std::vector<Transform> aos(locals.joints());
+    from_soa(locals, aos);
+    sample_clip_reference(clip, t, mode, cursor, aos, weights);
+    to_soa(aos, locals);
+    return;
+  }
+  float* st = cursor.state_.data();
+  advance_groups(*P, st, cursor.stream_pos_, cursor.positioned_, cursor.last_time_, u);
+  interpolate_groups(*P, st, u, Output{nullptr, locals[SoaPose::Tx], locals.stride()}, avx512);
+
+  if (cursor.keys_.size() != clip.tracks.size()) cursor.keys_.assign(clip.tracks.size(), 0);
+  for (size_t i : P->general) apply_track_soa(clip.tracks[i], u, cursor.keys_[i], locals, weights);
 }
 
 }  // namespace detail
@@ -584,6 +684,11 @@ void SamplingCursor::reset(const Clip& clip) {
 }
 
 void sample_clip(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor, std::span<Transform> locals,
+                 std::span<std::vector<float>> weights) {
+  detail::sample_prepared(clip, t, mode, cursor, locals, weights, true);
+}
+
+void sample_clip(const Clip& clip, float t, Extrapolation mode, SamplingCursor& cursor, SoaPose& locals,
                  std::span<std::vector<float>> weights) {
   detail::sample_prepared(clip, t, mode, cursor, locals, weights, true);
 }
