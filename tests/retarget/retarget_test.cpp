@@ -321,13 +321,18 @@ TEST(RetargetReference, BoneDirectionsBeatThreeJsRetargetClipOnTheSamePairs) {
   // of its own, posing animkit's BVH through three.js's BVHLoader.
   ANIMKIT_REQUIRE_REFERENCE_TOOL();
   TempDir d;
+  // The pairs (a BVH onto a glTF character among them) and MocapBank onto Mixamo.
   const std::vector<std::pair<std::string, std::string>> pairs = {
-      {kCmu, kMixamo}, {kCmu, kBandai}, {kBandai, kCmu}, {kMocapBank, kMixamo}};
+      {shared_path(kCmu), shared_path(kMixamo)},
+      {shared_path(kCmu), shared_path(kBandai)},
+      {shared_path(kBandai), shared_path(kCmu)},
+      {shared_path(kMocapBank), shared_path(kMixamo)},
+      {shared_path(kCmu), gltf_asset("CesiumMan.glb")}};
   for (const auto& [src, tgt] : pairs) {
     const std::string what = src + " -> " + tgt;
-    const std::string out = d.file("out.bvh"), map = d.file("map.json");
-    const CommandResult r = run_cli("retarget " + shell_quote(shared_path(src)) + " --onto " +
-                                    shell_quote(shared_path(tgt)) + " --out " + shell_quote(out) + " --json");
+    const std::string out = d.file(tgt.ends_with(".glb") ? "out.glb" : "out.bvh"), map = d.file("map.json");
+    const CommandResult r = run_cli("retarget " + shell_quote(src) + " --onto " + shell_quote(tgt) + " --out " +
+                                    shell_quote(out) + " --json");
     ASSERT_EQ(r.exit_code, 0) << what << ": " << r.err;
     const nlohmann::json j = nlohmann::json::parse(r.out);
     nlohmann::json m;
@@ -340,7 +345,7 @@ TEST(RetargetReference, BoneDirectionsBeatThreeJsRetargetClipOnTheSamePairs) {
     char scale[64];
     std::snprintf(scale, sizeof scale, "%.17g", j["scale"].get<double>());
     const CommandResult c = run_command("node " + shell_quote(source_path("tools/reference/retarget_compare.mjs")) +
-                                        " " + shell_quote(shared_path(src)) + " " + shell_quote(shared_path(tgt)) +
+                                        " " + shell_quote(src) + " " + shell_quote(tgt) +
                                         " " + shell_quote(out) + " " + shell_quote(map) + " --scale " + scale);
     ASSERT_EQ(c.exit_code, 0) << what << ": " << c.err;
     const nlohmann::json q = nlohmann::json::parse(c.out);

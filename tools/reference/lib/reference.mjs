@@ -259,7 +259,7 @@ function restPose(asset) {
   for (const m of asset.mixers) m.stopAllAction();
 }
 
-function applyClip(asset, clipIndex, t) {
+export function applyClip(asset, clipIndex, t) {
   restPose(asset);
   if (clipIndex === null) return;
   const clip = asset.gltf.animations[clipIndex];
