@@ -60,6 +60,10 @@ Runner add_retarget(CLI::App& app) {
       throw InputError(o->source, "animations", "the source has no clip: there is no motion to retarget");
     const Clip& clip = source.clips[o->clip.empty() ? 0 : source.find_clip(o->clip)];
     if (target.skeleton.size() == 0) throw InputError(o->onto, "nodes", "the target has no skeleton");
+    if (target.gltf_source && target.skins.empty() && o->map == "auto")
+      throw InputError(o->onto, "skins",
+                       "the target has no skin, so no skeleton to retarget onto (a node hierarchy can still be "
+                       "driven with --map MAP.json)");
     const retarget::BoneMap map =
         retarget::make_bone_map(o->map, source.skeleton, o->source, target.skeleton, o->onto);
     retarget::RetargetOptions ro;

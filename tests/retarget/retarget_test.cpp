@@ -435,6 +435,7 @@ TEST(RetargetCli, BadInputIsExitOneAndWritesNothing) {
       {cmu + " --onto " + shell_quote(shared_path("data/bvh/fairmotion/sinusoidal.bvh")),
        {"sinusoidal.bvh", "no humanoid"}},
       {cmu + " --onto " + shell_quote(shared_path(kMixamo)) + " --map nosuch", {"--map", "presets"}},
+      {cmu + " --onto " + shell_quote(gltf_asset("BoxAnimated.gltf")), {"BoxAnimated.gltf", "no skin"}},
       {cmu + " --onto " + shell_quote(shared_path(kMixamo)) + " --clip 7", {"clip"}},
       {shell_quote(gltf_asset("RiggedFigure.glb")) + " --onto " + shell_quote(shared_path(kMixamo)) + " --clip 9",
        {"clip"}},
