@@ -110,6 +110,8 @@ animkit_module(blend DEPS animkit_clips animkit_core animkit_scene animkit_skele
 # sqrt without errno (nothing reads it) lets the normalisation of rotations run as vectors;
 # the SoA kernels pass 64-byte vectors between inline helpers (no ABI crosses the module).
 target_compile_options(animkit_blend PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno -Wno-psabi>)
+# Procedural motion: spring bones (VRMC_springBone) stepped after the animation, and baked.
+animkit_module(procedural DEPS animkit_clips animkit_core animkit_scene animkit_skeleton)
 # Retargeting: bone maps (presets, JSON, a guess by names and topology) and the transfer.
 animkit_module(retarget DEPS animkit_clips animkit_core animkit_ik animkit_scene animkit_skeleton
                PRIVATE nlohmann_json::nlohmann_json)
@@ -180,7 +182,7 @@ install(FILES ${PROJECT_BINARY_DIR}/animkitConfig.cmake ${PROJECT_BINARY_DIR}/an
         DESTINATION ${ANIMKIT_CMAKE_DIR})
 # pkg-config: the modules in dependency order (static libraries: dependents first).
 set(ANIMKIT_PC_LIBS "")
-foreach(m render mocap retarget blend io ik scene clips deform skeleton curves core)
+foreach(m render mocap retarget blend procedural io ik scene clips deform skeleton curves core)
   if(m IN_LIST ANIMKIT_MODULES)
     string(APPEND ANIMKIT_PC_LIBS " -lanimkit_${m}")
   endif()

@@ -37,7 +37,7 @@ function(animkit_module_tests module)
   gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
 endfunction()
 
-foreach(m core curves clips skeleton deform scene io ik mocap retarget blend cli render)
+foreach(m core curves clips skeleton deform scene io ik mocap retarget blend procedural cli render)
   animkit_module_tests(${m})
 endforeach()
 

@@ -30,6 +30,8 @@ Runner add_solve(CLI::App& app);
 Runner add_batch(CLI::App& app);
 Runner add_retarget(CLI::App& app);
 Runner add_blend(CLI::App& app);
+Runner add_simulate(CLI::App& app);
+Runner add_springs(CLI::App& app);
 
 /// `--layer`, `--rotation` and `--threshold` (blend, pose, render): clips blended as layers.
 struct LayerOptions {

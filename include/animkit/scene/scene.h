@@ -11,6 +11,7 @@
 #include "animkit/clips/clip.h"
 #include "animkit/core/transform.h"
 #include "animkit/deform/mesh_data.h"
+#include "animkit/scene/spring_bones.h"
 #include "animkit/skeleton/skeleton.h"
 
 namespace animkit {
@@ -113,6 +114,7 @@ struct Scene {
   std::vector<Skin> skins;
   std::vector<Clip> clips;         ///< track targets are skeleton joint indices (see below)
   std::vector<CageBinding> cages;  ///< cage-deformed mesh instances
+  SpringBones springs;             ///< VRMC_springBone: node indices (procedural/spring_bone.h runs them)
   /// Set by the glTF reader: what save_gltf() needs to write back everything the file held
   /// (materials, textures, cameras, extras, ...) beside what animkit changed. Shared by copies.
   std::shared_ptr<const GltfSource> gltf_source;

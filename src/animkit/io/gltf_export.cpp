@@ -15,6 +15,7 @@
 #include "animkit/io/gltf.h"
 #include "animkit/io/gltf_layout.h"
 #include "animkit/io/gltf_source.h"
+#include "animkit/io/gltf_spring_bones.h"
 
 namespace animkit {
 namespace {
@@ -63,6 +64,7 @@ class Exporter {
     meshes();
     skins();
     animations();
+    springs();
     images();
     layout_.check_source_floats();
     layout_.drop_unreferenced();
@@ -490,6 +492,24 @@ class Exporter {
       doc_.erase("animations");
     else
       doc_["animations"] = std::move(out);
+  }
+
+  // ---- spring bones (VRMC_springBone) ---------------------------------------------------------
+  // Unchanged since reading: the file's extension stays as it was, byte for byte in its JSON.
+  void springs() {
+    if (src_ ? s_.springs == src_->springs : s_.springs.empty()) return;
+    json& exts = object_member(doc_, "extensions");
+    json& used = array_member(doc_, "extensionsUsed");
+    const auto listed = std::find(used.begin(), used.end(), json("VRMC_springBone"));
+    if (s_.springs.empty()) {
+      exts.erase("VRMC_springBone");
+      if (listed != used.end()) used.erase(listed);
+    } else {
+      exts["VRMC_springBone"] = detail::spring_bones_json(s_.springs);
+      if (listed == used.end()) used.push_back("VRMC_springBone");
+    }
+    if (exts.empty()) doc_.erase("extensions");
+    if (used.empty()) doc_.erase("extensionsUsed");
   }
 
   // ---- images --------------------------------------------------------------------------------

@@ -20,6 +20,7 @@
 #include "animkit/io/gltf_container.h"
 #include "animkit/io/gltf_reader.h"
 #include "animkit/io/gltf_source.h"
+#include "animkit/io/gltf_spring_bones.h"
 
 namespace animkit {
 namespace {
@@ -502,6 +503,7 @@ Scene load_gltf_from_memory(const unsigned char* bytes, size_t size, const std::
   if (model.asset.version.rfind("2.", 0) != 0)
     throw InputError(name, "asset.version", "\"" + model.asset.version + "\" is not glTF 2.x");
   Scene scene = convert(model, name, glb ? "glTF 2.0 binary (.glb)" : "glTF 2.0 (.gltf)", size + files.bytes);
+  scene.springs = detail::read_spring_bones(files.json, name, scene);
   std::vector<std::vector<unsigned char>> buffers;
   for (tinygltf::Buffer& b : model.buffers) buffers.push_back(std::move(b.data));
   scene.gltf_source =

@@ -120,7 +120,8 @@ bool references_known(const json& doc) {
     static const std::set<std::string> known = {
         "KHR_texture_transform", "KHR_lights_punctual",     "KHR_mesh_quantization",      "KHR_texture_basisu",
         "EXT_texture_webp",      "EXT_texture_avif",        "KHR_xmp_json_ld",            "KHR_animation_pointer",
-        "EXT_mesh_gpu_instancing", "KHR_draco_mesh_compression", "EXT_lights_image_based"};
+        "EXT_mesh_gpu_instancing", "KHR_draco_mesh_compression", "EXT_lights_image_based",
+        "VRMC_springBone",       "VRMC_node_constraint"};  // node indices only
     if (!known.count(n)) return false;
   }
   return true;

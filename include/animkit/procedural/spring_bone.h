@@ -1,0 +1,77 @@
+#pragma once
+// Spring-bone secondary motion as VRMC_springBone 1.0 specifies it, in the job style: a
+// SpringBoneModel built once from a scene's springs (immutable), a SpringBoneState per playing
+// instance, and step() once a frame after the animation is posed. Each bone (a joint and the
+// next joint of its chain) keeps its tail's position; a step is the specification's Verlet
+// update — inertia (current − previous tail, in the center node's space, × (1 − drag)),
+// stiffness towards the rest direction under the parent's current orientation, gravity,
+// the bone's length kept, the colliders of the spring's groups pushed out of — then the bone
+// is turned from its rest rotation by the smallest rotation that points it at its tail.
+// Double precision throughout; no allocation in step().
+#include <span>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "animkit/core/transform.h"
+#include "animkit/scene/scene.h"
+
+namespace animkit::procedural {
+
+class SpringBoneModel {
+ public:
+  struct Bone {
+    int joint = -1, child = -1, parent = -1;  ///< skeleton joints (parent: -1 for a root)
+    int center = -1;                          ///< skeleton joint of the spring's center, or -1
+    double hit_radius = 0, stiffness = 1, gravity_power = 0, drag = 0.5;
+    Eigen::Vector3d gravity_dir{0, -1, 0};
+    Eigen::Vector3d axis;          ///< the child's rest position in the bone's space, normalised
+    Eigen::Vector3d child_offset;  ///< that position (the bone's rest length and direction)
+    Eigen::Quaterniond rest_rotation;
+    Eigen::Matrix4d rest_local;             ///< the bone's rest local matrix
+    unsigned first_collider = 0, colliders = 0;  ///< range in collider_list
+    unsigned first_refresh = 0, refreshes = 0;   ///< range in refresh_list
+    unsigned first_path = 0, path = 0;           ///< joints from the bone down to the child (in path_list)
+  };
+  struct Collider {
+    int joint = -1;
+    bool capsule = false;
+    Eigen::Vector3d offset, tail;
+    double radius = 0;
+  };
+
+  SpringBoneModel() = default;
+  /// The scene's springs (Scene::springs, as read and checked from VRMC_springBone).
+  /// InputError naming the scene's file for a spring node that is not a joint.
+  explicit SpringBoneModel(const Scene& scene);
+
+  bool empty() const { return bones.empty(); }
+  size_t joint_count() const { return joints; }
+
+  std::vector<Bone> bones;  ///< in evaluation order: parents before children
+  std::vector<Collider> colliders;
+  std::vector<unsigned> collider_list;  ///< per bone, its spring's colliders in group order
+  std::vector<int> refresh_list;        ///< per bone, the joints below it to re-pose after it turns
+  std::vector<int> path_list;
+  std::vector<int> parents;  ///< the skeleton's
+  size_t joints = 0;
+};
+
+struct SpringBoneState {
+  std::vector<Eigen::Vector3d> current_tail, previous_tail;  ///< per bone, in its center's space
+  bool ready() const { return !current_tail.empty(); }
+};
+
+/// Every chain at rest in the posed `world` (joint world matrices, as local_to_model gives
+/// them): the tails where the bones point now, no velocity. Also after a teleport, so that a
+/// jump of the character does not whip its chains.
+void reset(const SpringBoneModel& model, std::span<const Mat4> world, SpringBoneState& state);
+
+/// One step of `dt` seconds (dt ≤ 0 or not finite: nothing moves). `locals` and `world` are the
+/// posed frame (local TRS and joint world matrices); the spring bones' rotations in `locals`
+/// and the world matrices of the spring bones and everything below them are rewritten. The
+/// state must have been reset() for this model.
+void step(const SpringBoneModel& model, SpringBoneState& state, double dt, std::span<Transform> locals,
+          std::span<Mat4> world);
+
+}  // namespace animkit::procedural

@@ -1,0 +1,86 @@
+#include "animkit/procedural/simulate.h"
+
+#include <cmath>
+
+#include "animkit/clips/clip.h"
+#include "animkit/core/error.h"
+#include "animkit/skeleton/skeleton.h"
+
+namespace animkit::procedural {
+
+Clip bake_springs(const Scene& scene, const SpringBoneModel& model, const Clip* clip, const SimulateOptions& o) {
+  const Skeleton& s = scene.skeleton;
+  if (!(o.fps > 0) || !(o.fps <= 10000)) throw InputError("", "--fps", "must be a number above 0, at most 10000");
+  if (!(o.warmup >= 0) || !(o.warmup <= 3600)) throw InputError("", "--warmup", "must be from 0 to 3600 seconds");
+  double duration = o.duration > 0 ? o.duration : clip ? clip->duration() : 0;
+  if (!(o.duration >= 0) || !std::isfinite(o.duration) || !(duration > 0) || duration > 1e6)
+    throw InputError("", "--duration",
+                     clip ? "must be a positive number of seconds (at most 1e6)"
+                          : "the scene has no clip: give a positive --duration to simulate its rest pose");
+  const long frames = std::lround(duration * o.fps) + 1;
+  if (static_cast<double>(frames) * std::max<size_t>(model.bones.size(), 1) > 64e6)
+    throw InputError("", "--fps", std::to_string(frames) + " frames of " + std::to_string(model.bones.size()) +
+                                      " spring bones is more than 64 million keys: lower --fps or --duration");
+  const float start = clip ? clip->start_time() : 0;
+  Clip out;
+  out.name = !o.name.empty() ? o.name : clip ? clip->name : "springs";
+  std::vector<char> spring(s.size(), 0);
+  for (const SpringBoneModel::Bone& b : model.bones) spring[b.joint] = 1;
+  if (clip)
+    for (const Track& tr : clip->tracks)
+      if (!(tr.path == TrackPath::Rotation && tr.target >= 0 && tr.target < s.size() && spring[tr.target]))
+        out.tracks.push_back(tr);
+  const size_t first = out.tracks.size();
+  for (const SpringBoneModel::Bone& b : model.bones) {
+    Track tr;
+    tr.target = b.joint;
+    tr.path = TrackPath::Rotation;
+    tr.width = 4;
+    tr.times.reserve(frames);
+    tr.values.reserve(4 * frames);
+    out.tracks.push_back(std::move(tr));
+  }
+  std::vector<Transform> locals(s.rest), frame0;
+  std::vector<std::vector<float>> weights(s.size());
+  std::vector<Mat4> local_m(s.size()), world(s.size());
+  SamplingCursor cursor;
+  SpringBoneState state;
+  const double dt = 1 / o.fps;
+  auto pose = [&](float t) {
+    std::copy(s.rest.begin(), s.rest.end(), locals.begin());
+    if (clip) sample_clip(*clip, t, Extrapolation::Clamp, cursor, locals, weights);
+    local_matrices(locals, local_m);
+    local_to_model(s.parents, local_m, world);
+  };
+  for (long f = 0; f < frames; ++f) {
+    const float t = static_cast<float>(start + f / o.fps);
+    pose(t);
+    if (f == 0) {
+      reset(model, world, state);
+      for (long w = 0, n = std::lround(o.warmup * o.fps); w < n; ++w) {
+        step(model, state, dt, locals, world);
+        pose(t);
+      }
+    }
+    step(model, state, dt, locals, world);
+    for (size_t i = 0; i < model.bones.size(); ++i) {
+      Track& tr = out.tracks[first + i];
+      Quat q = locals[model.bones[i].joint].rotation;
+      if (f > 0) {  // the hemisphere of the key before, so that LINEAR takes the short way
+        const float* p = &tr.values[tr.values.size() - 4];
+        if (p[0] * q.x() + p[1] * q.y() + p[2] * q.z() + p[3] * q.w() < 0) q.coeffs() = -q.coeffs();
+      }
+      if (f > 0 && !(t > tr.times.back()))
+        throw InputError("", "--fps", "the frame rate is too high for the clip's times in single precision");
+      tr.times.push_back(t);
+      tr.values.insert(tr.values.end(), {q.x(), q.y(), q.z(), q.w()});
+    }
+  }
+  for (size_t i = first; i < out.tracks.size(); ++i)
+    for (float v : out.tracks[i].values)
+      if (!std::isfinite(v)) throw InputError(scene.source, "springs", "the simulation gave a non-finite rotation");
+  out.sample_period = dt;
+  return out;
+}
+
+}  // namespace animkit::procedural
