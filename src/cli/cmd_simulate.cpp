@@ -81,6 +81,7 @@ Runner add_simulate(CLI::App& app) {
   struct Opts {
     std::string file, out, clip, name;
     procedural::SimulateOptions sim;
+    int collision_passes = 1;
     bool json = false;
     LoadOptions load;
   };
@@ -93,6 +94,10 @@ Runner add_simulate(CLI::App& app) {
       ->check(CLI::Range(1e-6, 1e6));
   app.add_option("--warmup", o->sim.warmup, "Seconds simulated on the first frame first, so that chains settle")
       ->check(CLI::Range(0.0, 3600.0));
+  app.add_option("--collision-passes", o->collision_passes,
+                 "Rounds of collision per bone and step (default 1, the specification's: a tail may stay a little "
+                 "inside a collider near its bone; more rounds push it out fully)")
+      ->check(CLI::Range(1, 64));
   app.add_option("--name", o->name, "Name of the baked clip (default: the driving clip's)");
   app.add_option("--out", o->out, "Output (.glb, .gltf, .vrm): the character with the clip baked")->required();
   app.add_flag("--json", o->json, "Print a JSON summary");
@@ -101,7 +106,8 @@ Runner add_simulate(CLI::App& app) {
     Scene s = load_scene(o->file, o->load);
     if (s.springs.springs.empty())
       throw InputError(o->file, "extensions.VRMC_springBone", "the file has no springs to simulate (springs add makes some)");
-    const procedural::SpringBoneModel model(s);
+    procedural::SpringBoneModel model(s);
+    model.collision_passes = o->collision_passes;
     int clip = -1;
     if (!s.clips.empty()) clip = o->clip.empty() ? 0 : s.find_clip(o->clip);
     o->sim.name = o->name;

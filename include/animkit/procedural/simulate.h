@@ -18,7 +18,8 @@ struct SimulateOptions {
 
 /// `clip` (nullptr: the rest pose, which then needs a duration) with a LINEAR rotation track for
 /// every spring bone, one key per frame from the clip's start to start + duration (both ends),
-/// in place of any rotation track the clip had for them; its other tracks as they were. The
+/// in place of any rotation track the clip had for them; its other tracks as they were — or,
+/// when the duration runs past the clip's end (the clip loops), baked at the same keys too. The
 /// chains start at rest in the first frame (reset), are stepped by 1/fps at every frame, the
 /// first included. InputError for a bad rate, duration or warm-up, or more than 64 million keys.
 Clip bake_springs(const Scene& scene, const SpringBoneModel& model, const Clip* clip, const SimulateOptions& options);

@@ -46,6 +46,13 @@ class SpringBoneModel {
   explicit SpringBoneModel(const Scene& scene);
 
   bool empty() const { return bones.empty(); }
+
+  /// Rounds of collision per bone and step. 1 is the specification's (and three-vrm's): each
+  /// collider pushes the tail out once and the bone's length is restored after each push, which
+  /// can leave the tail a little inside a collider it was pushed out of (a few percent of the
+  /// radius where a collider sits close to the bone). More rounds repeat push and length until
+  /// no collider holds the tail (or the rounds run out).
+  int collision_passes = 1;
   size_t joint_count() const { return joints; }
 
   std::vector<Bone> bones;  ///< in evaluation order: parents before children
@@ -62,10 +69,12 @@ struct SpringBoneState {
   bool ready() const { return !current_tail.empty(); }
 };
 
-/// Every chain at rest in the posed `world` (joint world matrices, as local_to_model gives
-/// them): the tails where the bones point now, no velocity. Also after a teleport, so that a
-/// jump of the character does not whip its chains.
-void reset(const SpringBoneModel& model, std::span<const Mat4> world, SpringBoneState& state);
+/// Every chain at rest on the posed frame (`locals` and the joint world matrices `world`, as
+/// local_to_model gives them): each spring bone turned to its rest rotation (in `locals`, and
+/// `world` re-posed below it), its tail where the bone then points, no velocity — as
+/// three-vrm's reset(). Also after a teleport, so that a jump of the character does not whip
+/// its chains.
+void reset(const SpringBoneModel& model, SpringBoneState& state, std::span<Transform> locals, std::span<Mat4> world);
 
 /// One step of `dt` seconds (dt ≤ 0 or not finite: nothing moves). `locals` and `world` are the
 /// posed frame (local TRS and joint world matrices); the spring bones' rotations in `locals`

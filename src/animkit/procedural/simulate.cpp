@@ -26,10 +26,28 @@ Clip bake_springs(const Scene& scene, const SpringBoneModel& model, const Clip* 
   out.name = !o.name.empty() ? o.name : clip ? clip->name : "springs";
   std::vector<char> spring(s.size(), 0);
   for (const SpringBoneModel::Bone& b : model.bones) spring[b.joint] = 1;
+  // Past the clip's end (it loops) the body is baked too, at the same keys: the clip's own
+  // tracks would stop where it ends.
+  const bool bake_body = clip && duration > clip->duration() + 0.5 / o.fps;
+  std::vector<std::pair<int, int>> body;  // (joint, path) of the body tracks baked
+  std::vector<size_t> baked_body;         // their indices in out.tracks
   if (clip)
-    for (const Track& tr : clip->tracks)
-      if (!(tr.path == TrackPath::Rotation && tr.target >= 0 && tr.target < s.size() && spring[tr.target]))
+    for (const Track& tr : clip->tracks) {
+      if (tr.path == TrackPath::Rotation && tr.target >= 0 && tr.target < s.size() && spring[tr.target]) continue;
+      if (!bake_body || tr.path == TrackPath::Weights || tr.target < 0 || tr.target >= s.size()) {
         out.tracks.push_back(tr);
+        continue;
+      }
+      const std::pair<int, int> key{tr.target, static_cast<int>(tr.path)};
+      if (std::find(body.begin(), body.end(), key) != body.end()) continue;
+      body.push_back(key);
+      Track baked;
+      baked.target = tr.target;
+      baked.path = tr.path;
+      baked.width = tr.path == TrackPath::Rotation ? 4 : 3;
+      baked_body.push_back(out.tracks.size());
+      out.tracks.push_back(std::move(baked));
+    }
   const size_t first = out.tracks.size();
   for (const SpringBoneModel::Bone& b : model.bones) {
     Track tr;
@@ -40,7 +58,7 @@ Clip bake_springs(const Scene& scene, const SpringBoneModel& model, const Clip* 
     tr.values.reserve(4 * frames);
     out.tracks.push_back(std::move(tr));
   }
-  std::vector<Transform> locals(s.rest), frame0;
+  std::vector<Transform> locals(s.rest);
   std::vector<std::vector<float>> weights(s.size());
   std::vector<Mat4> local_m(s.size()), world(s.size());
   SamplingCursor cursor;
@@ -48,7 +66,7 @@ Clip bake_springs(const Scene& scene, const SpringBoneModel& model, const Clip* 
   const double dt = 1 / o.fps;
   auto pose = [&](float t) {
     std::copy(s.rest.begin(), s.rest.end(), locals.begin());
-    if (clip) sample_clip(*clip, t, Extrapolation::Clamp, cursor, locals, weights);
+    if (clip) sample_clip(*clip, t, Extrapolation::Loop, cursor, locals, weights);
     local_matrices(locals, local_m);
     local_to_model(s.parents, local_m, world);
   };
@@ -56,12 +74,27 @@ Clip bake_springs(const Scene& scene, const SpringBoneModel& model, const Clip* 
     const float t = static_cast<float>(start + f / o.fps);
     pose(t);
     if (f == 0) {
-      reset(model, world, state);
+      reset(model, state, locals, world);
       for (long w = 0, n = std::lround(o.warmup * o.fps); w < n; ++w) {
         step(model, state, dt, locals, world);
         pose(t);
       }
     }
+    for (size_t k : baked_body) {
+        Track& tr = out.tracks[k];
+        const Transform& x = locals[tr.target];
+        tr.times.push_back(t);
+        if (tr.path == TrackPath::Translation) tr.values.insert(tr.values.end(), {x.translation.x(), x.translation.y(), x.translation.z()});
+        if (tr.path == TrackPath::Scale) tr.values.insert(tr.values.end(), {x.scale.x(), x.scale.y(), x.scale.z()});
+        if (tr.path == TrackPath::Rotation) {
+          Quat q = x.rotation;
+          if (tr.values.size() >= 4) {
+            const float* p = &tr.values[tr.values.size() - 4];
+            if (p[0] * q.x() + p[1] * q.y() + p[2] * q.z() + p[3] * q.w() < 0) q.coeffs() = -q.coeffs();
+          }
+          tr.values.insert(tr.values.end(), {q.x(), q.y(), q.z(), q.w()});
+        }
+      }
     step(model, state, dt, locals, world);
     for (size_t i = 0; i < model.bones.size(); ++i) {
       Track& tr = out.tracks[first + i];

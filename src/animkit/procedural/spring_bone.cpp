@@ -149,15 +149,28 @@ namespace {
 Matrix4d world_of(std::span<const Mat4> world, int joint) {
   return joint >= 0 ? Matrix4d(world[joint].cast<double>()) : Matrix4d::Identity();
 }
+
+// A bone's new rotation into the pose, and everything below it re-posed (not entering other
+// bones: they are posed at their own turn).
+void set_rotation(const SpringBoneModel& model, const SpringBoneModel::Bone& b, const Matrix4d& P, const Quaterniond& q,
+                  std::span<Transform> locals, std::span<Mat4> world) {
+  Transform& local = locals[b.joint];
+  local.rotation = q.cast<float>();
+  world[b.joint] = (P * trs(local)).cast<float>();
+  for (unsigned k = 0; k < b.refreshes; ++k) {
+    const int j = model.refresh_list[b.first_refresh + k];
+    world[j] = world[model.parents[j]] * locals[j].matrix();
+  }
+}
 }  // namespace
 
-void reset(const SpringBoneModel& model, std::span<const Mat4> world, SpringBoneState& state) {
+void reset(const SpringBoneModel& model, SpringBoneState& state, std::span<Transform> locals, std::span<Mat4> world) {
   state.current_tail.resize(model.bones.size());
   state.previous_tail.resize(model.bones.size());
   for (size_t i = 0; i < model.bones.size(); ++i) {
     const SpringBoneModel::Bone& b = model.bones[i];
-    const Matrix4d W = world_of(world, b.joint);
-    const Vector3d tail = point(W, b.child_offset);
+    set_rotation(model, b, world_of(world, b.parent), b.rest_rotation, locals, world);
+    const Vector3d tail = point(world_of(world, b.joint), b.child_offset);
     const Vector3d t = b.center >= 0 ? point(affine_inverse(world_of(world, b.center)), tail) : tail;
     state.current_tail[i] = state.previous_tail[i] = t;
   }
@@ -187,6 +200,8 @@ void step(const SpringBoneModel& model, SpringBoneState& state, double dt, std::
     next += b.gravity_dir * (b.gravity_power * dt);
     next = head + normalized_or_zero(next - head) * length;
     // Out of the colliders, the length kept after each push.
+    for (int pass = 0, pushed = 1; pass < model.collision_passes && pushed; ++pass) {
+    pushed = 0;
     for (unsigned k = 0; k < b.colliders; ++k) {
       const SpringBoneModel::Collider& c = model.colliders[model.collider_list[b.first_collider + k]];
       const Matrix4d M = world_of(world, c.joint);
@@ -203,21 +218,15 @@ void step(const SpringBoneModel& model, SpringBoneState& state, double dt, std::
         next += d / dn * (-dist);
         const Vector3d r = next - head;
         if (r.norm() > 0) next = head + r * (length / r.norm());
+        pushed = 1;
       }
+    }
     }
     state.previous_tail[i] = cur;
     state.current_tail[i] = b.center >= 0 ? point(affine_inverse(C), next) : next;
     // The bone from its rest rotation towards the tail.
     const Vector3d to = normalized_or_zero(point(affine_inverse(P * b.rest_local), next));
-    Quaterniond q = b.rest_rotation * from_to(b.axis, to);
-    q.normalize();
-    Transform& local = locals[b.joint];
-    local.rotation = q.cast<float>();
-    world[b.joint] = (P * trs(local)).cast<float>();
-    for (unsigned k = 0; k < b.refreshes; ++k) {
-      const int j = model.refresh_list[b.first_refresh + k];
-      world[j] = world[model.parents[j]] * locals[j].matrix();
-    }
+    set_rotation(model, b, P, (b.rest_rotation * from_to(b.axis, to)).normalized(), locals, world);
   }
 }
 

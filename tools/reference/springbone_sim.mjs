@@ -1,0 +1,107 @@
+#!/usr/bin/env node
+// Spring-bone reference: @pixiv/three-vrm-springbone 3.5.5 (the VRM consortium's reference
+// implementation of VRMC_springBone 1.0, on three.js 0.187) simulates a glTF's springs while one
+// of its clips drives the body, and prints the world matrices of every spring node per frame.
+//
+// Usage: node tools/reference/springbone_sim.mjs FILE.glb SPEC.json
+//   SPEC: {"clip": INDEX or null (the rest pose), "fps": 60, "frames": N}
+//   Frame f is the clip (looped) at start + f/fps; the chains are reset at frame 0 and stepped by 1/fps
+//   at every frame, the first included (animkit's bake_springs does the same).
+// Prints {"nodes": [spring node indices], "frames": [[16 numbers per node, column-major], ...]}.
+//
+// Who computes what:
+//   * GLTFLoader (through lib/reference.mjs) reads the file; AnimationMixer plays the clip.
+//   * THIS FILE reads extensions.VRMC_springBone from the JSON and builds three-vrm's objects
+//     from it as three-vrm's VRMSpringBoneLoaderPlugin does (a VRMSpringBoneJoint per pair of
+//     consecutive joints with the first's parameters, colliders added as children of their
+//     nodes, the spring's collider groups and center), with the specification's defaults where
+//     the file leaves a parameter out (animkit writes every one).
+//   * three-vrm's VRMSpringBoneManager does the simulation (setInitState at rest, reset at
+//     frame 0, update(1/fps) each frame).
+//   * SPEC CORRECTION: three-vrm 3.5.5 measures a bone's length from its child's world matrix
+//     as the previous frame left it, so a moving character's bones are off by a frame's
+//     travel; the specification's length is the bone's own. Before each joint's update the
+//     child's world matrix is brought up to date (its parent is the bone, just posed).
+import fs from 'node:fs';
+import * as THREE from 'three';
+import {
+  VRMSpringBoneCollider, VRMSpringBoneColliderShapeCapsule, VRMSpringBoneColliderShapeSphere,
+  VRMSpringBoneJoint, VRMSpringBoneManager,
+} from '@pixiv/three-vrm-springbone';
+import { applyClip, loadAsset } from './lib/reference.mjs';
+
+const [file, specFile] = process.argv.slice(2);
+if (!file || !specFile) {
+  process.stderr.write('usage: node springbone_sim.mjs FILE.glb SPEC.json\n');
+  process.exit(2);
+}
+const spec = JSON.parse(fs.readFileSync(specFile, 'utf8'));
+const asset = await loadAsset(file);
+const scene = asset.gltf.scenes[0];
+const ext = asset.json.extensions?.VRMC_springBone;
+if (!ext) throw new Error(`${file}: no VRMC_springBone`);
+
+const update = VRMSpringBoneJoint.prototype.update;
+VRMSpringBoneJoint.prototype.update = function (delta) {  // SPEC CORRECTION (above)
+  if (this.child) {
+    this.child.updateMatrix();
+    this.child.matrixWorld.multiplyMatrices(this.child.parent.matrixWorld, this.child.matrix);
+  }
+  return update.call(this, delta);
+};
+
+const node = (i) => asset.nodeObjects[i];
+const vec = (a, d) => (a ? new THREE.Vector3().fromArray(a) : d.clone());
+applyClip(asset, null, 0);
+scene.updateMatrixWorld(true);
+const colliders = (ext.colliders || []).map((c) => {
+  const s = c.shape.sphere, k = c.shape.capsule;
+  const shape = s
+    ? new VRMSpringBoneColliderShapeSphere({ offset: vec(s.offset, new THREE.Vector3()), radius: s.radius ?? 0 })
+    : new VRMSpringBoneColliderShapeCapsule({ offset: vec(k.offset, new THREE.Vector3()), tail: vec(k.tail, new THREE.Vector3()), radius: k.radius ?? 0 });
+  const collider = new VRMSpringBoneCollider(shape);
+  node(c.node).add(collider);
+  return collider;
+});
+const groups = (ext.colliderGroups || []).map((g) => ({ colliders: g.colliders.map((i) => colliders[i]), name: g.name }));
+scene.updateMatrixWorld(true);
+const manager = new VRMSpringBoneManager();
+const springNodes = new Set();
+for (const s of ext.springs || []) {
+  const springGroups = (s.colliderGroups || []).map((i) => groups[i]);
+  for (const j of s.joints) springNodes.add(j.node);
+  for (let k = 1; k < s.joints.length; k++) {
+    const j = s.joints[k - 1];
+    const joint = new VRMSpringBoneJoint(node(j.node), node(s.joints[k].node), {
+      hitRadius: j.hitRadius ?? 0, stiffness: j.stiffness ?? 1, gravityPower: j.gravityPower ?? 0,
+      gravityDir: vec(j.gravityDir, new THREE.Vector3(0, -1, 0)), dragForce: j.dragForce ?? 0.5,
+    }, springGroups);
+    if (s.center !== undefined) joint.center = node(s.center);
+    manager.addJoint(joint);
+  }
+}
+scene.updateMatrixWorld(true);
+manager.setInitState();
+
+const clip = spec.clip === null || spec.clip === undefined ? null : spec.clip;
+const start = clip === null ? 0 : Math.min(...asset.gltf.animations[clip].tracks.map((t) => t.times[0]));
+const nodes = [...springNodes].sort((a, b) => a - b);
+const frames = [];
+for (let f = 0; f < spec.frames; f++) {
+  const t = start + f / spec.fps;
+  if (clip === null) applyClip(asset, null, 0);
+  else {
+    const mixer = asset.mixers[0];
+    mixer.stopAllAction();
+    const action = mixer.clipAction(asset.gltf.animations[clip]);
+    action.reset();
+    action.setLoop(THREE.LoopRepeat, Infinity);
+    action.play();
+    mixer.setTime(t);
+  }
+  scene.updateMatrixWorld(true);
+  if (f === 0) manager.reset();
+  manager.update(1 / spec.fps);
+  frames.push(nodes.map((i) => Array.from(node(i).matrixWorld.elements)));
+}
+process.stdout.write(JSON.stringify({ nodes, frames }) + '\n');
