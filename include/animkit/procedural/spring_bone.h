@@ -27,8 +27,11 @@ class SpringBoneModel {
     Eigen::Vector3d gravity_dir{0, -1, 0};
     Eigen::Vector3d axis;          ///< the child's rest position in the bone's space, normalised
     Eigen::Vector3d child_offset;  ///< that position (the bone's rest length and direction)
+    Eigen::Vector3d rest_axis;     ///< the axis through the rest local matrix, normalised (in the parent's space)
     Eigen::Quaterniond rest_rotation;
     Eigen::Matrix4d rest_local;             ///< the bone's rest local matrix
+    Eigen::Matrix3d rest_inverse_linear;    ///< its inverse: linear part and translation
+    Eigen::Vector3d rest_inverse_translation;
     unsigned first_collider = 0, colliders = 0;  ///< range in collider_list
     unsigned first_refresh = 0, refreshes = 0;   ///< range in refresh_list
     unsigned first_path = 0, path = 0;           ///< joints from the bone down to the child (in path_list)
@@ -36,6 +39,7 @@ class SpringBoneModel {
   struct Collider {
     int joint = -1;
     bool capsule = false;
+    bool moving = false;  ///< on a spring bone or below one: placed anew at each bone's turn
     Eigen::Vector3d offset, tail;
     double radius = 0;
   };
@@ -66,6 +70,7 @@ class SpringBoneModel {
 
 struct SpringBoneState {
   std::vector<Eigen::Vector3d> current_tail, previous_tail;  ///< per bone, in its center's space
+  std::vector<Eigen::Vector3d> collider_head, collider_tail;  ///< scratch: colliders in world space
   bool ready() const { return !current_tail.empty(); }
 };
 

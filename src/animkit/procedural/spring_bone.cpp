@@ -102,6 +102,9 @@ SpringBoneModel::SpringBoneModel(const Scene& scene) {
       b.drag = jp.drag_force;
       b.rest_rotation = s.rest[b.joint].rotation.cast<double>().normalized();
       b.rest_local = trs(s.rest[b.joint]);
+      const Matrix4d rest_inverse = affine_inverse(b.rest_local);
+      b.rest_inverse_linear = rest_inverse.topLeftCorner<3, 3>();
+      b.rest_inverse_translation = rest_inverse.col(3).head<3>();
       // The child's rest position in the bone's space, through any joints between them.
       std::vector<int> path;
       for (int a = b.child; a != b.joint; a = parents[a]) path.push_back(a);
@@ -110,6 +113,7 @@ SpringBoneModel::SpringBoneModel(const Scene& scene) {
       for (int a : path) m = m * trs(s.rest[a]);
       b.child_offset = origin(m);
       b.axis = normalized_or_zero(b.child_offset);
+      b.rest_axis = normalized_or_zero(b.rest_local.topLeftCorner<3, 3>() * b.axis);
       b.first_path = static_cast<unsigned>(path_list.size());
       b.path = static_cast<unsigned>(path.size());
       path_list.insert(path_list.end(), path.begin(), path.end());
@@ -143,6 +147,11 @@ SpringBoneModel::SpringBoneModel(const Scene& scene) {
     sorted.push_back(b);
   }
   bones = std::move(sorted);
+  std::vector<char> moves(joints, 0);  // spring bones and what hangs below them
+  for (const Bone& b : bones) moves[b.joint] = 1;
+  for (size_t j = 0; j < joints; ++j)
+    if (parents[j] >= 0 && moves[parents[j]]) moves[j] = 1;
+  for (Collider& c : colliders) c.moving = moves[c.joint];
 }
 
 namespace {
@@ -167,6 +176,8 @@ void set_rotation(const SpringBoneModel& model, const SpringBoneModel::Bone& b, 
 void reset(const SpringBoneModel& model, SpringBoneState& state, std::span<Transform> locals, std::span<Mat4> world) {
   state.current_tail.resize(model.bones.size());
   state.previous_tail.resize(model.bones.size());
+  state.collider_head.resize(model.colliders.size());
+  state.collider_tail.resize(model.colliders.size());
   for (size_t i = 0; i < model.bones.size(); ++i) {
     const SpringBoneModel::Bone& b = model.bones[i];
     set_rotation(model, b, world_of(world, b.parent), b.rest_rotation, locals, world);
@@ -176,57 +187,116 @@ void reset(const SpringBoneModel& model, SpringBoneState& state, std::span<Trans
   }
 }
 
+namespace {
+// A joint's world matrix as its linear part and translation, in double.
+struct Affine {
+  Matrix3d linear = Matrix3d::Identity();
+  Vector3d translation = Vector3d::Zero();
+  Vector3d operator*(const Vector3d& p) const { return linear * p + translation; }
+};
+Affine affine_of(std::span<const Mat4> world, int joint) {
+  Affine a;
+  if (joint >= 0) {
+    a.linear = world[joint].topLeftCorner<3, 3>().cast<double>();
+    a.translation = world[joint].col(3).head<3>().cast<double>();
+  }
+  return a;
+}
+void place_collider(const SpringBoneModel::Collider& c, std::span<const Mat4> world, Vector3d& head, Vector3d& tail) {
+  const Affine M = affine_of(world, c.joint);
+  head = M * c.offset;
+  if (c.capsule) tail = M * c.tail;
+}
+}  // namespace
+
 void step(const SpringBoneModel& model, SpringBoneState& state, double dt, std::span<Transform> locals,
           std::span<Mat4> world) {
-  if (!(dt > 0) || !std::isfinite(dt) || state.current_tail.size() != model.bones.size()) return;
+  if (!(dt > 0) || !std::isfinite(dt) || state.current_tail.size() != model.bones.size() ||
+      state.collider_head.size() != model.colliders.size())
+    return;
+  // Colliders that no spring moves, placed once for the step.
+  for (size_t c = 0; c < model.colliders.size(); ++c)
+    if (!model.colliders[c].moving) place_collider(model.colliders[c], world, state.collider_head[c], state.collider_tail[c]);
   for (size_t i = 0; i < model.bones.size(); ++i) {
     const SpringBoneModel::Bone& b = model.bones[i];
-    const Matrix4d P = world_of(world, b.parent);
-    const Matrix4d Wb = P * trs(locals[b.joint]);
-    const Vector3d head = origin(Wb);
+    const Affine P = affine_of(world, b.parent);
+    const Transform& local = locals[b.joint];
+    const Vector3d head = P * local.translation.cast<double>();
     // The bone's length now: to the child as posed (through any joints between them).
-    Matrix4d Wc = Wb;
-    for (unsigned k = 0; k < b.path; ++k) Wc = Wc * trs(locals[model.path_list[b.first_path + k]]);
-    const double length = (origin(Wc) - head).norm();
+    Vector3d child;
+    if (b.path == 1) {
+      const Transform& c = locals[model.path_list[b.first_path]];
+      child = head + P.linear * (local.rotation.cast<double>() *
+                                 local.scale.cast<double>().cwiseProduct(c.translation.cast<double>()));
+    } else {
+      Matrix4d W = Matrix4d::Identity();
+      W.topLeftCorner<3, 3>() = P.linear;
+      W.col(3).head<3>() = P.translation;
+      W = W * trs(local);
+      for (unsigned k = 0; k < b.path; ++k) W = W * trs(locals[model.path_list[b.first_path + k]]);
+      child = origin(W);
+    }
+    const double length = (child - head).norm();
     // Verlet: inertia in the center's space, stiffness towards the rest direction under the
     // parent's current orientation, gravity in world space.
-    const Matrix4d C = b.center >= 0 ? world_of(world, b.center) : Matrix4d::Identity();
+    const Affine C = affine_of(world, b.center);
     const Vector3d& cur = state.current_tail[i];
     const Vector3d& prev = state.previous_tail[i];
-    const Vector3d rest_dir =
-        normalized_or_zero(P.topLeftCorner<3, 3>() * normalized_or_zero(b.rest_local.topLeftCorner<3, 3>() * b.axis));
-    Vector3d next = point(C, cur + (cur - prev) * (1 - b.drag));
+    const Vector3d rest_dir = normalized_or_zero(P.linear * b.rest_axis);
+    Vector3d next = C * (cur + (cur - prev) * (1 - b.drag));
     next += rest_dir * (b.stiffness * dt);
     next += b.gravity_dir * (b.gravity_power * dt);
     next = head + normalized_or_zero(next - head) * length;
     // Out of the colliders, the length kept after each push.
     for (int pass = 0, pushed = 1; pass < model.collision_passes && pushed; ++pass) {
-    pushed = 0;
-    for (unsigned k = 0; k < b.colliders; ++k) {
-      const SpringBoneModel::Collider& c = model.colliders[model.collider_list[b.first_collider + k]];
-      const Matrix4d M = world_of(world, c.joint);
-      const Vector3d h = point(M, c.offset);
-      Vector3d d = next - h;
-      if (c.capsule) {
-        const Vector3d seg = point(M, c.tail) - h;
-        const double t = seg.dot(d), len2 = seg.squaredNorm();
-        if (t > 0) d -= len2 <= t ? seg : Vector3d(seg * (t / len2));
+      pushed = 0;
+      for (unsigned k = 0; k < b.colliders; ++k) {
+        const unsigned ci = model.collider_list[b.first_collider + k];
+        const SpringBoneModel::Collider& c = model.colliders[ci];
+        if (c.moving) place_collider(c, world, state.collider_head[ci], state.collider_tail[ci]);
+        const Vector3d& h = state.collider_head[ci];
+        Vector3d d = next - h;
+        if (c.capsule) {
+          const Vector3d seg = state.collider_tail[ci] - h;
+          const double t = seg.dot(d), len2 = seg.squaredNorm();
+          if (t > 0) d -= len2 <= t ? seg : Vector3d(seg * (t / len2));
+        }
+        const double reach = c.radius + b.hit_radius, d2 = d.squaredNorm();
+        if (!(d2 < reach * reach)) continue;  // clear of it (the usual case: no square root)
+        const double dn = std::sqrt(d2);
+        const double dist = dn - reach;
+        if (dist < 0 && dn > 0) {
+          next += d * (-dist / dn);
+          const Vector3d r = next - head;
+          const double rn = r.norm();
+          if (rn > 0) next = head + r * (length / rn);
+          pushed = 1;
+        }
       }
-      const double dn = d.norm();
-      const double dist = dn - c.radius - b.hit_radius;
-      if (dist < 0 && dn > 0) {
-        next += d / dn * (-dist);
-        const Vector3d r = next - head;
-        if (r.norm() > 0) next = head + r * (length / r.norm());
-        pushed = 1;
-      }
-    }
     }
     state.previous_tail[i] = cur;
-    state.current_tail[i] = b.center >= 0 ? point(affine_inverse(C), next) : next;
-    // The bone from its rest rotation towards the tail.
-    const Vector3d to = normalized_or_zero(point(affine_inverse(P * b.rest_local), next));
-    set_rotation(model, b, P, (b.rest_rotation * from_to(b.axis, to)).normalized(), locals, world);
+    if (b.center >= 0) {
+      const Matrix3d inverse = C.linear.inverse();
+      state.current_tail[i] = inverse * (next - C.translation);
+    } else {
+      state.current_tail[i] = next;
+    }
+    // The bone from its rest rotation towards the tail: the tail in the rest frame under the
+    // parent (the inverse of parent × rest local).
+    const Vector3d in_parent = P.linear.inverse() * (next - P.translation);
+    const Vector3d to = normalized_or_zero(b.rest_inverse_linear * in_parent + b.rest_inverse_translation);
+    const Quaterniond q = (b.rest_rotation * from_to(b.axis, to)).normalized();
+    Transform& out = locals[b.joint];
+    out.rotation = q.cast<float>();
+    const Matrix3d linear = P.linear * (q.toRotationMatrix() * local.scale.cast<double>().asDiagonal());
+    Mat4& w = world[b.joint];
+    w.topLeftCorner<3, 3>() = linear.cast<float>();
+    w.col(3).head<3>() = head.cast<float>();
+    w.row(3) = Eigen::RowVector4f(0, 0, 0, 1);
+    for (unsigned k = 0; k < b.refreshes; ++k) {
+      const int j = model.refresh_list[b.first_refresh + k];
+      world[j] = world[model.parents[j]] * locals[j].matrix();
+    }
   }
 }
 
