@@ -43,6 +43,11 @@ void add_layer_options(CLI::App& app, LayerOptions* options);
 /// The layers parsed against `scene` and prepared (InputError naming --layer otherwise).
 std::unique_ptr<blend::LayerBlend> make_layer_blend(const Scene& scene, const LayerOptions& options);
 
+/// What pose and render show of a scene with springs (unless --no-springs): `clip` (or the
+/// rest pose) with the springs simulated from its start for `duration` seconds at `fps`, baked
+/// into `storage`; `clip` itself when the scene has no springs or `off` is set.
+const Clip* simulated_clip(const Scene& scene, const Clip* clip, double duration, double fps, bool off, Clip& storage);
+
 /// Metres per unit from "m", "cm", "mm", "in" or a positive number; InputError naming
 /// `option` otherwise.
 double parse_length_unit(const std::string& text, const std::string& option);

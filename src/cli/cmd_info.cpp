@@ -114,6 +114,22 @@ static nlohmann::ordered_json describe(const Scene& s) {
          {"cage_mesh", b.cage_node >= 0 && b.cage_node < int(s.nodes.size()) ? s.nodes[b.cage_node].mesh : -1},
          {"method", to_string(b.method)}});
   j["cages"] = cages;
+  json springs = json::array();
+  for (const Spring& sp : s.springs.springs) {
+    json joints = json::array();
+    for (const SpringJoint& jt : sp.joints) joints.push_back(s.nodes[jt.node].name);
+    springs.push_back({{"name", sp.name},
+                       {"joints", joints},
+                       {"collider_groups", sp.collider_groups},
+                       {"center", sp.center >= 0 ? json(s.nodes[sp.center].name) : json(nullptr)}});
+  }
+  json colliders = json::array();
+  for (const SpringCollider& c : s.springs.colliders)
+    colliders.push_back({{"node", s.nodes[c.node].name},
+                         {"shape", c.shape == SpringCollider::Shape::Capsule ? "capsule" : "sphere"},
+                         {"radius", c.radius}});
+  j["springs"] = springs;
+  j["spring_colliders"] = colliders;
   return j;
 }
 
@@ -314,6 +330,14 @@ Runner add_info(CLI::App& app) {
                   m["name"].get<std::string>().c_str(), m["primitives"].get<size_t>(), m["vertices"].get<size_t>(),
                   m["triangles"].get<size_t>(), m["morph_targets"].get<size_t>(),
                   m["skinned"].get<bool>() ? "skinned" : "not skinned");
+    for (const auto& sp : j["springs"]) {
+      std::string chain;
+      for (const auto& n : sp["joints"]) chain += (chain.empty() ? "" : " > ") + n.get<std::string>();
+      std::printf("spring \"%s\": %s (%zu collider groups%s)\n", sp["name"].get<std::string>().c_str(), chain.c_str(),
+                  sp["collider_groups"].size(),
+                  sp["center"].is_null() ? "" : (", center " + sp["center"].get<std::string>()).c_str());
+    }
+    if (!j["spring_colliders"].empty()) std::printf("spring colliders: %zu\n", j["spring_colliders"].size());
     for (const auto& c : j["cages"])
       std::printf("cage rig: node %d (mesh %d) follows the cage node %d (mesh %d), %s coordinates\n",
                   c["node"].get<int>(), c["mesh"].get<int>(), c["cage_node"].get<int>(), c["cage_mesh"].get<int>(),

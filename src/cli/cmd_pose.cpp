@@ -18,7 +18,7 @@ Runner add_pose(CLI::App& app) {
     SkinningMethod skinning = SkinningMethod::Linear;
     double time = 0;
     int frame = -1;
-    bool json = false, loop = false, rest = false, bind = false;
+    bool json = false, loop = false, rest = false, bind = false, no_springs = false;
     LoadOptions load;
     LayerOptions layers;
   };
@@ -48,6 +48,9 @@ Runner add_pose(CLI::App& app) {
   app.add_option("--out", o->out, "Write the posed geometry as OBJ");
   add_skinning_option(app, &o->skinning);
   add_layer_options(app, &o->layers);
+  app.add_flag("--no-springs", o->no_springs,
+               "Pose the clip as it is: no spring-bone simulation (by default a file with VRMC_springBone is simulated "
+               "at 60 Hz from the clip's start to --time)");
   return [o]() {
     // Times are compared in single precision: beyond its range a time would be infinite.
     if (!std::isfinite(o->time) || std::abs(o->time) > 3.4028234663852886e38)
@@ -82,6 +85,13 @@ Runner add_pose(CLI::App& app) {
     }
     PoseOptions opt;
     opt.extrapolation = o->loop ? Extrapolation::Loop : Extrapolation::Clamp;
+    Clip simulated;
+    if (!o->rest && !o->bind) {
+      const double start = clip ? clip->start_time() : 0;
+      const Clip* sim = simulated_clip(s, clip, o->time - start, 60, o->no_springs, simulated);
+      if (sim != clip) opt.extrapolation = Extrapolation::Clamp;  // the simulation runs (looping the clip) to the time
+      clip = sim;
+    }
     opt.skinning = o->skinning;
     PoseWorkspace ws;
     PosedScene posed;

@@ -23,7 +23,7 @@ Runner add_render(CLI::App& app) {
     std::string file, clip, markers, solved_markers, marker_up, units, size = "640x480", camera, out;
     double time = 0, fps = 0, duration = -1;
     bool skeleton = false, cages = false, wireframe = false, no_ground = false, no_caption = false, no_mesh = false,
-         labels = false;
+         labels = false, no_springs = false;
     std::string view, follow;
     LoadOptions load;
     LayerOptions layers;
@@ -72,6 +72,9 @@ Runner add_render(CLI::App& app) {
   app.add_flag("--labels", o->labels, "Write each marker's name beside it (--markers, or a marker take)");
   app.add_option("--out", o->out, "Output: .png (one image), .gif or .mp4 (animation)")->required();
   add_layer_options(app, &o->layers);
+  app.add_flag("--no-springs", o->no_springs,
+               "Draw the clip as it is: no spring-bone simulation (by default a file with VRMC_springBone is simulated "
+               "at the video's rate, or at 60 Hz up to a still's --time)");
   return [o, time, fps, duration]() {
     render::check_output(o->out);
     const bool still = file_extension(o->out) == ".png";
@@ -120,6 +123,14 @@ Runner add_render(CLI::App& app) {
       blended = still ? blend->snapshot(vo.still_time.value_or(0.0f), "blend")
                       : blend->bake(vo.fps, vo.duration.value_or(0.0), "blend");
       clip = &blended;
+    }
+    // Springs: simulated from the clip's start over what is drawn, baked into the clip drawn.
+    Clip simulated;
+    if (!take) {
+      const double start = clip ? clip->start_time() : 0;
+      const double length = still ? vo.still_time.value_or(0.0f) - start
+                                  : vo.duration.value_or(clip ? clip->duration() : 0.0);
+      clip = simulated_clip(scene, clip, length, still ? 60 : vo.fps, o->no_springs, simulated);
     }
     // Markers in the scene's units and Y-up frame (given, declared by the scene's file, or
     // estimated as solve does); the solved ones follow the measured ones' axes.

@@ -77,6 +77,17 @@ SpringCollider parse_collider(const Scene& s, const std::string& text, bool caps
 
 }  // namespace
 
+const Clip* simulated_clip(const Scene& scene, const Clip* clip, double duration, double fps, bool off, Clip& storage) {
+  if (off || scene.springs.springs.empty()) return clip;
+  const procedural::SpringBoneModel model(scene);
+  if (model.empty()) return clip;
+  procedural::SimulateOptions o;
+  o.fps = fps;
+  o.duration = std::max(duration, 1 / fps);
+  storage = procedural::bake_springs(scene, model, clip, o);
+  return &storage;
+}
+
 Runner add_simulate(CLI::App& app) {
   struct Opts {
     std::string file, out, clip, name;

@@ -104,6 +104,39 @@ TEST(SpringBoneFile, WrittenBackAsItWasAndWrittenWhenChanged) {
   EXPECT_EQ(load_scene(baked).springs, fox.springs);  // the springs stay in the file
 }
 
+TEST(SpringBoneFile, PoseAndRenderSimulateOnTheFly) {
+  TempDir d;
+  const std::string sprung = d.file("sprung.glb"), baked = d.file("baked.glb");
+  ASSERT_EQ(run_cli("springs add " + shell_quote(gltf_asset("Fox.glb")) +
+                    " --chain b_Tail01_012 b_Tail02_013 b_Tail03_014 --gravity-power 20 --out " + shell_quote(sprung))
+                .exit_code,
+            0);
+  ASSERT_EQ(run_cli("simulate " + shell_quote(sprung) + " --clip Run --out " + shell_quote(baked)).exit_code, 0);
+  auto tip = [&](const std::string& file, const std::string& extra) {
+    const CommandResult r = run_cli("pose " + shell_quote(file) + " --clip Run --time 0.5 --json " + extra);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    for (const auto& n : j["nodes"])
+      if (n["name"] == "b_Tail03_014") return Vec3(n["world"][12], n["world"][13], n["world"][14]);
+    return Vec3(NAN, NAN, NAN);
+  };
+  const double size = bbox_diagonal(rest_pose(load_scene(sprung)));
+  // pose simulates (60 Hz from the clip's start): what simulate baked, at one of its keys.
+  EXPECT_LT((tip(sprung, "") - tip(baked, "--no-springs")).norm(), 1e-4 * size);
+  // --no-springs: the clip as it is, the tail elsewhere.
+  EXPECT_GT((tip(sprung, "") - tip(sprung, "--no-springs")).norm(), 0.05 * size);
+  // A render of the file runs the simulation too (and --no-springs skips it).
+  for (const std::string flag : {"", " --no-springs"})
+    EXPECT_EQ(run_cli("render " + shell_quote(sprung) + " --clip Run --time 0.5 --size 64x48 --out " +
+                      shell_quote(d.file("f.png")) + flag)
+                  .exit_code,
+              0);
+  // info lists the spring.
+  const nlohmann::json info = nlohmann::json::parse(run_cli("info " + shell_quote(sprung) + " --json").out);
+  ASSERT_EQ(info["springs"].size(), 1u);
+  EXPECT_EQ(info["springs"][0]["joints"], nlohmann::json({"b_Tail01_012", "b_Tail02_013", "b_Tail03_014"}));
+}
+
 TEST(SpringBoneFile, MalformedSpringsAreErrorsNamingTheJsonPath) {
   struct Case {
     std::function<void(nlohmann::json&)> edit;
