@@ -32,6 +32,7 @@ Runner add_retarget(CLI::App& app);
 Runner add_blend(CLI::App& app);
 Runner add_simulate(CLI::App& app);
 Runner add_springs(CLI::App& app);
+Runner add_constrain(CLI::App& app);
 
 /// `--layer`, `--rotation` and `--threshold` (blend, pose, render): clips blended as layers.
 struct LayerOptions {

@@ -3,6 +3,7 @@
 // animkit springs add IN --chain JOINT JOINT... [--stiffness K] [--drag D] [--gravity-power G]
 //                  [--gravity-dir X,Y,Z] [--hit-radius R] [--center NODE] [--sphere NODE:R[:X,Y,Z]]
 //                  [--capsule NODE:R:X,Y,Z:X,Y,Z] [--name N] --out OUT [--json]
+#include <algorithm>
 #include <cstdio>
 
 #include "animkit/core/error.h"
@@ -78,9 +79,8 @@ SpringCollider parse_collider(const Scene& s, const std::string& text, bool caps
 }  // namespace
 
 const Clip* simulated_clip(const Scene& scene, const Clip* clip, double duration, double fps, bool off, Clip& storage) {
-  if (off || scene.springs.springs.empty()) return clip;
+  if (off || (scene.springs.springs.empty() && scene.constraints.empty())) return clip;
   const procedural::SpringBoneModel model(scene);
-  if (model.empty()) return clip;
   procedural::SimulateOptions o;
   o.fps = fps;
   o.duration = std::max(duration, 1 / fps);
@@ -115,15 +115,16 @@ Runner add_simulate(CLI::App& app) {
   return [o]() {
     require_gltf_out(o->out);
     Scene s = load_scene(o->file, o->load);
-    if (s.springs.springs.empty())
-      throw InputError(o->file, "extensions.VRMC_springBone", "the file has no springs to simulate (springs add makes some)");
+    if (s.springs.springs.empty() && s.constraints.empty())
+      throw InputError(o->file, "extensions.VRMC_springBone",
+                       "the file has no springs or node constraints to simulate (springs add and constrain make them)");
     procedural::SpringBoneModel model(s);
     model.collision_passes = o->collision_passes;
     int clip = -1;
     if (!s.clips.empty()) clip = o->clip.empty() ? 0 : s.find_clip(o->clip);
     o->sim.name = o->name;
     Clip baked = procedural::bake_springs(s, model, clip >= 0 ? &s.clips[clip] : nullptr, o->sim);
-    const size_t frames = model.bones.empty() ? 0 : baked.tracks.back().times.size();
+    const size_t frames = baked.tracks.empty() ? 0 : baked.tracks.back().times.size();
     const std::string name = baked.name;
     if (clip >= 0)
       s.clips[clip] = std::move(baked);
@@ -133,7 +134,8 @@ Runner add_simulate(CLI::App& app) {
     if (o->json) {
       nlohmann::ordered_json j = {{"file", o->file},   {"out", o->out},     {"clip", name},
                                   {"springs", s.springs.springs.size()},    {"bones", model.bones.size()},
-                                  {"colliders", s.springs.colliders.size()}, {"frames", frames},
+                                  {"colliders", s.springs.colliders.size()}, {"constraints", s.constraints.size()},
+                                  {"frames", frames},
                                   {"fps", o->sim.fps}};
       print_json(j, 2, o->file);
     } else {
@@ -213,6 +215,82 @@ Runner add_springs(CLI::App& app) {
     } else {
       std::printf("wrote %s (spring %zu: %zu joints, %zu colliders)\n", o->out.c_str(), index, o->chain.size(),
                   o->spheres.size() + o->capsules.size());
+    }
+    return 0;
+  };
+}
+
+Runner add_constrain(CLI::App& app) {
+  struct Opts {
+    std::string file, out;
+    std::vector<std::string> aim, roll, rotation;
+    bool json = false;
+    LoadOptions load;
+  };
+  auto o = std::make_shared<Opts>();
+  add_load_options(app, &o->load, false);
+  app.add_option("FILE", o->file, "The character (.glb, .gltf, .vrm)")->required();
+  app.add_option("--aim", o->aim,
+                 "NODE,SOURCE,AXIS[,WEIGHT]: NODE turns its AXIS (+X, -X, +Y, -Y, +Z, -Z) towards SOURCE")
+      ->take_all();
+  app.add_option("--roll", o->roll, "NODE,SOURCE,AXIS[,WEIGHT]: NODE rolls about its AXIS (X, Y, Z) as SOURCE does")
+      ->take_all();
+  app.add_option("--rotation", o->rotation, "NODE,SOURCE[,WEIGHT]: NODE turns from its rest as SOURCE does")->take_all();
+  app.add_option("--out", o->out, "Output (.glb, .gltf, .vrm)")->required();
+  app.add_flag("--json", o->json, "Print a JSON summary");
+  return [o]() {
+    require_gltf_out(o->out);
+    Scene s = load_scene(o->file, o->load);
+    auto parse = [&](const std::string& text, NodeConstraint::Kind kind, const std::string& option) {
+      std::vector<std::string> parts;
+      size_t start = 0;
+      while (true) {
+        const size_t comma = text.find(',', start);
+        parts.push_back(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+        if (comma == std::string::npos) break;
+        start = comma + 1;
+      }
+      const size_t axes = kind == NodeConstraint::Kind::Rotation ? 0 : 1;
+      if (parts.size() < 2 + axes || parts.size() > 3 + axes)
+        throw InputError("", option, quoted_token(text) + (axes ? " is not NODE,SOURCE,AXIS[,WEIGHT]" : " is not NODE,SOURCE[,WEIGHT]"));
+      NodeConstraint c;
+      c.kind = kind;
+      c.node = node_named(s, parts[0], option);
+      c.source = node_named(s, parts[1], option);
+      if (axes) {
+        const std::vector<std::string> names = kind == NodeConstraint::Kind::Roll
+                                                   ? std::vector<std::string>{"X", "Y", "Z"}
+                                                   : std::vector<std::string>{"+X", "-X", "+Y", "-Y", "+Z", "-Z"};
+        const auto it = std::find(names.begin(), names.end(), parts[2]);
+        if (it == names.end())
+          throw InputError("", option, quoted_token(parts[2]) + " is not an axis (" + name_list(names) + ")");
+        c.axis = static_cast<int>(it - names.begin());
+      }
+      if (parts.size() == 3 + axes) {
+        const std::string& w = parts.back();
+        char* end = nullptr;
+        const double v = std::strtod(w.c_str(), &end);
+        if (w.empty() || end != w.c_str() + w.size() || !(v >= 0 && v <= 1))
+          throw InputError("", option, quoted_token(w) + ": the weight must be a number from 0 to 1");
+        c.weight = static_cast<float>(v);
+      }
+      // One constraint a node: a new one replaces the node's old one.
+      std::erase_if(s.constraints, [&](const NodeConstraint& k) { return k.node == c.node; });
+      s.constraints.push_back(c);
+    };
+    for (const std::string& t : o->aim) parse(t, NodeConstraint::Kind::Aim, "--aim");
+    for (const std::string& t : o->roll) parse(t, NodeConstraint::Kind::Roll, "--roll");
+    for (const std::string& t : o->rotation) parse(t, NodeConstraint::Kind::Rotation, "--rotation");
+    if (o->aim.empty() && o->roll.empty() && o->rotation.empty())
+      throw InputError("", "--aim", "give at least one constraint (--aim, --roll or --rotation)");
+    std::sort(s.constraints.begin(), s.constraints.end(),
+              [](const NodeConstraint& a, const NodeConstraint& b) { return a.node < b.node; });
+    check_spring_bones(s, o->file);
+    save_gltf(s, o->out);
+    if (o->json) {
+      print_json({{"file", o->file}, {"out", o->out}, {"constraints", s.constraints.size()}}, 2, o->file);
+    } else {
+      std::printf("wrote %s (%zu node constraints)\n", o->out.c_str(), s.constraints.size());
     }
     return 0;
   };

@@ -32,6 +32,8 @@ int main(int argc, char** argv) {
   add("blend", "Bake clips blended as layers (weights, masks, additive) into a new clip", animkit::cli::add_blend);
   add("simulate", "Bake a character's spring bones (VRMC_springBone: hair, tails) into a clip", animkit::cli::add_simulate);
   add("springs", "Edit a character's spring bones (add a chain with its colliders)", animkit::cli::add_springs);
+  add("constrain", "Give a character's nodes aim, roll or rotation constraints (VRMC_node_constraint)",
+      animkit::cli::add_constrain);
   add("demo", "Generate the built-in rigged, animated character (.glb + posed .obj)", animkit::cli::add_demo);
   add("render", "Draw a scene (one image, GIF or MP4) without a display", animkit::cli::add_render);
   add("plot", "Plot curves as SVG/PNG: interpolants through knots, or a clip's tracks of a joint",

@@ -9,12 +9,12 @@ option(CONSUMER_CORE_ONLY "Use only the core modules (an animkit built without r
 
 if(CONSUMER_CORE_ONLY)
   # The core package must not need Ceres or OSMesa: neither is looked for.
-  find_package(animkit 0.1 REQUIRED COMPONENTS core curves clips skeleton deform scene io ik blend retarget)
+  find_package(animkit 0.1 REQUIRED COMPONENTS core curves clips skeleton deform scene io ik blend retarget procedural)
   if(TARGET animkit::mocap OR TARGET animkit::render)
     message(FATAL_ERROR "a core-only animkit exports mocap or render")
   endif()
   add_executable(consumer main.cpp)
-  target_link_libraries(consumer PRIVATE animkit::io animkit::ik animkit::blend animkit::retarget)
+  target_link_libraries(consumer PRIVATE animkit::io animkit::ik animkit::blend animkit::retarget animkit::procedural)
 else()
   find_package(animkit 0.1 REQUIRED COMPONENTS mocap render)
   add_executable(consumer main.cpp)

@@ -8,6 +8,7 @@
 #include <animkit/ik/skeleton_ik.h>
 #include <animkit/ik/solve.h>
 #include <animkit/io/load.h>
+#include <animkit/procedural/simulate.h>
 #include <animkit/retarget/retarget.h>
 #include <animkit/scene/pose.h>
 
@@ -88,6 +89,20 @@ int main(int argc, char** argv) {
     job.context = &bctx;
     job.output = blended;
     expect(job.run() && std::abs(blended.back().rotation.norm() - 1) < 1e-5f, "a blend runs");
+    // A spring on the character's last joint and its parent, baked over the clip.
+    Scene sprung = scene;
+    Spring spring;
+    const int last = scene.skeleton.size() - 1;
+    for (int j : {scene.skeleton.parents[last], last}) {
+      SpringJoint sj;
+      sj.node = scene.node_of_joint[j];
+      spring.joints.push_back(sj);
+    }
+    sprung.springs.springs.push_back(spring);
+    check_spring_bones(sprung, "consumer");
+    const procedural::SpringBoneModel springs(sprung);
+    const Clip baked = procedural::bake_springs(sprung, springs, &clip, {});
+    expect(springs.bones.size() == 1 && !baked.tracks.empty(), "a spring simulates");
     std::printf("consumer: animkit %s: %d joints, %lld vertices, IK %s (error %.2e)\n", version_string,
                 scene.skeleton.size(), static_cast<long long>(p1.rows()), ik::to_string(r.status),
                 r.errors[0].position);

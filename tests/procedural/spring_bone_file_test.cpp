@@ -202,6 +202,11 @@ TEST(SpringBoneFile, BadVerbInputIsExitOneAndWritesNothing) {
       {"springs add " + fox + " --chain b_Tail01_012 b_Tail02_013 --gravity-dir 0,1", {"--gravity-dir"}},
       {"springs add " + fox + " --chain b_Tail01_012 b_Tail02_013 --center b_Head_05", {"center"}},
       {"simulate " + fox, {"no springs"}},
+      {"constrain " + fox + " --rotation b_Head_05,b_Neck_04 --rotation b_Neck_04,b_Head_05", {"cycle"}},
+      {"constrain " + fox + " --aim b_Head_05,b_Neck_04,+W", {"axis"}},
+      {"constrain " + fox + " --rotation b_Head_05,b_Head_05", {"another node"}},
+      {"constrain " + fox + " --roll b_Head_05,b_Nekc_04,X", {"b_Nekc_04", "b_Neck_04"}},
+      {"constrain " + fox + " --rotation b_Head_05,b_Neck_04,2", {"weight"}},
   };
   for (const Case& c : cases) {
     const CommandResult r = run_cli(c.args + " --out " + shell_quote(out));

@@ -193,5 +193,60 @@ TEST(SpringBoneReference, CollidersACenterAndSidewaysGravityAgreeWithThreeVrm) {
   }
 }
 
+TEST(SpringBoneReference, NodeConstraintsOfEveryKindAgreeWithThreeVrm) {
+  // Aim, roll and rotation constraints (evaluated after the clip, before the springs) and a tail
+  // spring in one file, written by animkit; three-vrm's node-constraint and spring-bone managers
+  // on the same file.
+  ANIMKIT_REQUIRE_REFERENCE_TOOL();
+  const Scene base = load_scene(fox());
+  TempDir d;
+  const std::string constrained = d.file("constrained.glb");
+  const CommandResult r = run_cli("constrain " + shell_quote(fox()) +
+                                  " --aim b_Neck_04,b_LeftHand_011,+Y,0.8 --roll b_RightForeArm_07,b_LeftForeArm_010,X"
+                                  " --rotation b_RightUpperArm_06,b_LeftUpperArm_09,0.5 --out " +
+                                  shell_quote(constrained));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(load_scene(constrained).constraints.size(), 3u);
+  std::string sprung;
+  TempDir d2;
+  // springs add on the constrained file (simulate_fox starts from the Fox: do it by hand).
+  const std::string both = d2.file("both.glb"), baked = d2.file("baked.glb");
+  ASSERT_EQ(run_cli("springs add " + shell_quote(constrained) +
+                    " --chain b_Tail01_012 b_Tail02_013 b_Tail03_014 --gravity-power 10 --out " + shell_quote(both))
+                .exit_code,
+            0);
+  ASSERT_EQ(run_cli("simulate " + shell_quote(both) + " --clip Walk --fps 60 --duration 5 --out " + shell_quote(baked))
+                .exit_code,
+            0);
+  Simulated sim;
+  sim.scene = load_scene(baked);
+  sim.clip = sim.scene.find_clip("Walk");
+  for (const Track& tr : sim.scene.clips[sim.clip].tracks)
+    if (tr.path == TrackPath::Rotation && tr.target == sim.scene.joint_of_node[node_index(base, "b_Neck_04")])
+      sim.times = tr.times;
+  ASSERT_EQ(sim.times.size(), 301u);
+  const Agreement a = against_three_vrm(sim, both, base.find_clip("Walk"), d2);
+  EXPECT_EQ(a.frames, 301u);
+  EXPECT_LT(a.position, 1e-4);
+  EXPECT_LT(a.rotation, 1e-4);
+  // The constraints do turn their nodes away from what the clip alone gives.
+  PoseWorkspace wa, wb;
+  PosedScene pa, pb;
+  PoseOptions po;
+  po.meshes = false;
+  double turned = 0;
+  const int neck = node_index(base, "b_Neck_04");
+  for (float t : sim.times) {
+    pose_scene(sim.scene, &sim.scene.clips[sim.clip], t, po, wa, pa);
+    po.extrapolation = Extrapolation::Loop;
+    pose_scene(base, &base.clips[base.find_clip("Walk")], t, po, wb, pb);
+    po.extrapolation = Extrapolation::Clamp;
+    turned = std::max<double>(turned, (pa.node_world[neck].topLeftCorner<3, 3>() - pb.node_world[neck].topLeftCorner<3, 3>())
+                                          .cwiseAbs()
+                                          .maxCoeff());
+  }
+  EXPECT_GT(turned, 0.1);
+}
+
 }  // namespace
 }  // namespace animkit::test

@@ -1,7 +1,9 @@
 #!/usr/bin/env node
-// Spring-bone reference: @pixiv/three-vrm-springbone 3.5.5 (the VRM consortium's reference
-// implementation of VRMC_springBone 1.0, on three.js 0.187) simulates a glTF's springs while one
-// of its clips drives the body, and prints the world matrices of every spring node per frame.
+// Spring-bone and node-constraint reference: @pixiv/three-vrm-springbone and
+// @pixiv/three-vrm-node-constraint 3.5.5 (the VRM consortium's reference implementations of
+// VRMC_springBone 1.0 and VRMC_node_constraint 1.0, on three.js 0.187) evaluate a glTF's
+// constraints and simulate its springs while one of its clips drives the body, and print the
+// world matrices of every spring and constrained node per frame.
 //
 // Usage: node tools/reference/springbone_sim.mjs FILE.glb SPEC.json
 //   SPEC: {"clip": INDEX or null (the rest pose), "fps": 60, "frames": N}
@@ -28,6 +30,9 @@ import {
   VRMSpringBoneCollider, VRMSpringBoneColliderShapeCapsule, VRMSpringBoneColliderShapeSphere,
   VRMSpringBoneJoint, VRMSpringBoneManager,
 } from '@pixiv/three-vrm-springbone';
+import {
+  VRMAimConstraint, VRMNodeConstraintManager, VRMRollConstraint, VRMRotationConstraint,
+} from '@pixiv/three-vrm-node-constraint';
 import { applyClip, loadAsset } from './lib/reference.mjs';
 
 const [file, specFile] = process.argv.slice(2);
@@ -38,8 +43,7 @@ if (!file || !specFile) {
 const spec = JSON.parse(fs.readFileSync(specFile, 'utf8'));
 const asset = await loadAsset(file);
 const scene = asset.gltf.scenes[0];
-const ext = asset.json.extensions?.VRMC_springBone;
-if (!ext) throw new Error(`${file}: no VRMC_springBone`);
+const ext = asset.json.extensions?.VRMC_springBone || { springs: [] };
 
 const update = VRMSpringBoneJoint.prototype.update;
 VRMSpringBoneJoint.prototype.update = function (delta) {  // SPEC CORRECTION (above)
@@ -82,10 +86,35 @@ for (const s of ext.springs || []) {
 }
 scene.updateMatrixWorld(true);
 manager.setInitState();
+// Node constraints (VRMC_node_constraint on nodes), as three-vrm's VRMNodeConstraintLoaderPlugin
+// makes them: evaluated each frame after the clip and before the springs, as VRM.update does.
+const constraints = new VRMNodeConstraintManager();
+const constrainedNodes = [];
+asset.json.nodes.forEach((n, i) => {
+  const c = n.extensions?.VRMC_node_constraint?.constraint;
+  if (!c) return;
+  let k;
+  if (c.roll) {
+    k = new VRMRollConstraint(node(i), node(c.roll.source));
+    k.rollAxis = c.roll.rollAxis;
+    k.weight = c.roll.weight ?? 1;
+  } else if (c.aim) {
+    k = new VRMAimConstraint(node(i), node(c.aim.source));
+    k.aimAxis = c.aim.aimAxis;
+    k.weight = c.aim.weight ?? 1;
+  } else {
+    k = new VRMRotationConstraint(node(i), node(c.rotation.source));
+    k.weight = c.rotation.weight ?? 1;
+  }
+  constraints.addConstraint(k);
+  constrainedNodes.push(i);
+});
+scene.updateMatrixWorld(true);
+constraints.setInitState();
 
 const clip = spec.clip === null || spec.clip === undefined ? null : spec.clip;
 const start = clip === null ? 0 : Math.min(...asset.gltf.animations[clip].tracks.map((t) => t.times[0]));
-const nodes = [...springNodes].sort((a, b) => a - b);
+const nodes = [...new Set([...springNodes, ...constrainedNodes])].sort((a, b) => a - b);
 const frames = [];
 for (let f = 0; f < spec.frames; f++) {
   const t = start + f / spec.fps;
@@ -99,6 +128,8 @@ for (let f = 0; f < spec.frames; f++) {
     action.play();
     mixer.setTime(t);
   }
+  scene.updateMatrixWorld(true);
+  constraints.update();
   scene.updateMatrixWorld(true);
   if (f === 0) manager.reset();
   manager.update(1 / spec.fps);

@@ -31,9 +31,11 @@ Scene load_gltf_from_memory(const unsigned char* bytes, size_t size, const std::
 /// chosen by the extension. Written to a temporary file and renamed.
 void save_gltf(const Scene& scene, const std::string& path);
 
-/// Scene::springs against VRMC_springBone 1.0's rules as the reader applies them (nodes that
+/// Scene::springs and Scene::constraints against VRMC_springBone 1.0's and
+/// VRMC_node_constraint 1.0's rules as the reader applies them (nodes that
 /// exist, each joint below the one before it, a node in one spring at most, a center above the
-/// chain, radii above 0, finite parameters in range): InputError naming `file` and the JSON
+/// chain, radii above 0, finite parameters in range; constraint sources that are other nodes,
+/// weights from 0 to 1, no cycle): InputError naming `file` and the JSON
 /// path (extensions.VRMC_springBone.springs[i].joints[k].node, ...). Springs a verb builds are
 /// checked with it before they are written.
 void check_spring_bones(const Scene& scene, const std::string& file);

@@ -17,6 +17,7 @@ struct SimulateOptions {
 };
 
 /// `clip` (nullptr: the rest pose, which then needs a duration) with a LINEAR rotation track for
+/// every node constraint's node (Scene::constraints, evaluated after the clip each frame) and
 /// every spring bone, one key per frame from the clip's start to start + duration (both ends),
 /// in place of any rotation track the clip had for them; its other tracks as they were — or,
 /// when the duration runs past the clip's end (the clip loops), baked at the same keys too. The

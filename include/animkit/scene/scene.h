@@ -11,6 +11,7 @@
 #include "animkit/clips/clip.h"
 #include "animkit/core/transform.h"
 #include "animkit/deform/mesh_data.h"
+#include "animkit/scene/node_constraints.h"
 #include "animkit/scene/spring_bones.h"
 #include "animkit/skeleton/skeleton.h"
 
@@ -115,6 +116,7 @@ struct Scene {
   std::vector<Clip> clips;         ///< track targets are skeleton joint indices (see below)
   std::vector<CageBinding> cages;  ///< cage-deformed mesh instances
   SpringBones springs;             ///< VRMC_springBone: node indices (procedural/spring_bone.h runs them)
+  std::vector<NodeConstraint> constraints;  ///< VRMC_node_constraint, in node order (procedural/node_constraint.h)
   /// Set by the glTF reader: what save_gltf() needs to write back everything the file held
   /// (materials, textures, cameras, extras, ...) beside what animkit changed. Shared by copies.
   std::shared_ptr<const GltfSource> gltf_source;

@@ -65,6 +65,7 @@ class Exporter {
     skins();
     animations();
     springs();
+    constraints();
     images();
     layout_.check_source_floats();
     layout_.drop_unreferenced();
@@ -509,6 +510,25 @@ class Exporter {
       if (listed == used.end()) used.push_back("VRMC_springBone");
     }
     if (exts.empty()) doc_.erase("extensions");
+    if (used.empty()) doc_.erase("extensionsUsed");
+  }
+
+  // ---- node constraints (VRMC_node_constraint) -----------------------------------------------
+  void constraints() {
+    if (src_ ? s_.constraints == src_->constraints : s_.constraints.empty()) return;
+    json& nodes = array_member(doc_, "nodes");
+    for (json& n : nodes)
+      if (n.is_object() && n.contains("extensions") && n["extensions"].is_object()) {
+        n["extensions"].erase("VRMC_node_constraint");
+        if (n["extensions"].empty()) n.erase("extensions");
+      }
+    for (const NodeConstraint& c : s_.constraints)
+      if (c.node >= 0 && static_cast<size_t>(c.node) < nodes.size())
+        object_member(nodes[c.node], "extensions")["VRMC_node_constraint"] = detail::node_constraint_json(c);
+    json& used = array_member(doc_, "extensionsUsed");
+    const auto listed = std::find(used.begin(), used.end(), json("VRMC_node_constraint"));
+    if (s_.constraints.empty() && listed != used.end()) used.erase(listed);
+    if (!s_.constraints.empty() && listed == used.end()) used.push_back("VRMC_node_constraint");
     if (used.empty()) doc_.erase("extensionsUsed");
   }
 

@@ -144,6 +144,7 @@ std::shared_ptr<const GltfSource> make_gltf_source(const Scene& scene, nlohmann:
   s->material_count = scene.materials.size();
   s->clips = scene.clips;
   s->springs = scene.springs;
+  s->constraints = scene.constraints;
   s->node_of_joint = scene.node_of_joint;
   s->track_channels.resize(s->clips.size());
   const auto anims = s->json.find("animations");

@@ -23,6 +23,7 @@ struct GltfSource {
   std::vector<Skin> skins;
   std::vector<Clip> clips;
   SpringBones springs;  ///< as read: unchanged, the file's VRMC_springBone is written as it was
+  std::vector<NodeConstraint> constraints;  ///< likewise VRMC_node_constraint
   size_t material_count = 0;  ///< materials animkit never changes: those past it are new
   std::vector<int> node_of_joint;  ///< track targets are joints: the mapping they meant
   /// clips[k].tracks[t] came from animations[k].channels[track_channels[k][t]] (the reader

@@ -1,6 +1,8 @@
 #include "animkit/io/gltf_spring_bones.h"
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <set>
 
 #include "animkit/core/error.h"
@@ -275,8 +277,118 @@ json spring_bones_json(const SpringBones& springs) {
 
 }  // namespace animkit::detail
 
+namespace animkit::detail {
+namespace {
+const char* kind_name(NodeConstraint::Kind k) {
+  return k == NodeConstraint::Kind::Roll ? "roll" : k == NodeConstraint::Kind::Aim ? "aim" : "rotation";
+}
+const char* const kRollAxes[] = {"X", "Y", "Z"};
+const char* const kAimAxes[] = {"PositiveX", "NegativeX", "PositiveY", "NegativeY", "PositiveZ", "NegativeZ"};
+std::string constraint_path(const NodeConstraint& c) {
+  return "nodes[" + std::to_string(c.node) + "].extensions.VRMC_node_constraint.constraint." + kind_name(c.kind);
+}
+}  // namespace
+
+std::vector<NodeConstraint> read_node_constraints(const json& doc, const std::string& file, const Scene& scene) {
+  std::vector<NodeConstraint> out;
+  const auto nodes = doc.find("nodes");
+  if (nodes == doc.end() || !nodes->is_array()) return out;
+  const Reader r{file, scene};
+  for (size_t i = 0; i < nodes->size() && i < scene.nodes.size(); ++i) {
+    const json& n = (*nodes)[i];
+    if (!n.is_object()) continue;
+    const auto exts = n.find("extensions");
+    if (exts == n.end() || !exts->is_object()) continue;
+    const auto ext = exts->find("VRMC_node_constraint");
+    if (ext == exts->end()) continue;
+    const std::string base = "nodes[" + std::to_string(i) + "].extensions.VRMC_node_constraint";
+    r.object(*ext, base);
+    const auto version = ext->find("specVersion");
+    if (version == ext->end() || !version->is_string() || version->get<std::string>() != "1.0") {
+      warn(file + ": " + base + ".specVersion is not \"1.0\": the constraint is not evaluated (it is kept)");
+      continue;
+    }
+    const auto cj = ext->find("constraint");
+    if (cj == ext->end()) throw InputError(file, base + ".constraint", "is required");
+    r.object(*cj, base + ".constraint");
+    NodeConstraint c;
+    c.node = static_cast<int>(i);
+    int kinds = 0;
+    for (const auto kind : {NodeConstraint::Kind::Roll, NodeConstraint::Kind::Aim, NodeConstraint::Kind::Rotation})
+      if (cj->contains(kind_name(kind))) {
+        c.kind = kind;
+        ++kinds;
+      }
+    if (kinds != 1) throw InputError(file, base + ".constraint", "must hold exactly one of roll, aim and rotation");
+    const std::string p = base + ".constraint." + kind_name(c.kind);
+    const json& body = r.object((*cj)[kind_name(c.kind)], p);
+    const auto src = body.find("source");
+    if (src == body.end()) throw InputError(file, p + ".source", "is required");
+    c.source = r.index(*src, scene.nodes.size(), p + ".source", "node");
+    if (c.source == c.node) throw InputError(file, p + ".source", "is the node itself");
+    c.weight = r.number(body, "weight", 1, p, 0, 1);
+    if (c.kind != NodeConstraint::Kind::Rotation) {
+      const bool roll = c.kind == NodeConstraint::Kind::Roll;
+      const char* key = roll ? "rollAxis" : "aimAxis";
+      const auto axis = body.find(key);
+      if (axis == body.end()) throw InputError(file, p + "." + key, "is required");
+      const auto* names = roll ? kRollAxes : kAimAxes;
+      const int count = roll ? 3 : 6;
+      c.axis = -1;
+      for (int a = 0; a < count && axis->is_string(); ++a)
+        if (axis->get<std::string>() == names[a]) c.axis = a;
+      if (c.axis < 0)
+        throw InputError(file, p + "." + key,
+                         roll ? "must be \"X\", \"Y\" or \"Z\""
+                              : "must be PositiveX, NegativeX, PositiveY, NegativeY, PositiveZ or NegativeZ");
+    }
+    out.push_back(c);
+  }
+  check_node_constraints(out, scene, file);
+  return out;
+}
+
+void check_node_constraints(const std::vector<NodeConstraint>& constraints, const Scene& scene, const std::string& file) {
+  const int n = static_cast<int>(scene.nodes.size());
+  std::vector<int> of_node(n, -1);
+  for (size_t i = 0; i < constraints.size(); ++i) {
+    const NodeConstraint& c = constraints[i];
+    if (c.node < 0 || c.node >= n || c.source < 0 || c.source >= n || c.source == c.node)
+      throw InputError(file, constraint_path(c) + ".source", "must be another node of the scene");
+    if (of_node[c.node] >= 0) throw InputError(file, constraint_path(c), "a node has one constraint at most");
+    if (!(c.weight >= 0 && c.weight <= 1)) throw InputError(file, constraint_path(c) + ".weight", "must be from 0 to 1");
+    of_node[c.node] = static_cast<int>(i);
+  }
+  // What each constraint waits for (three-vrm's order): the constrained nodes on the way from
+  // the root to its source, and for an aim to its parent. A cycle can have no order.
+  std::vector<char> state(constraints.size(), 0);  // 0 new, 1 in progress, 2 done
+  std::function<void(size_t)> visit = [&](size_t i) {
+    if (state[i] == 2) return;
+    if (state[i] == 1) throw InputError(file, constraint_path(constraints[i]) + ".source", "the constraints form a cycle");
+    state[i] = 1;
+    const NodeConstraint& c = constraints[i];
+    std::vector<int> deps = {c.source};
+    if (c.kind == NodeConstraint::Kind::Aim && scene.nodes[c.node].parent >= 0) deps.push_back(scene.nodes[c.node].parent);
+    for (int d : deps)
+      for (int a = d, guard = 0; a >= 0 && guard <= n; a = scene.nodes[a].parent, ++guard)
+        if (of_node[a] >= 0) visit(static_cast<size_t>(of_node[a]));
+    state[i] = 2;
+  };
+  for (size_t i = 0; i < constraints.size(); ++i) visit(i);
+}
+
+json node_constraint_json(const NodeConstraint& c) {
+  json body = {{"source", c.source}, {"weight", c.weight}};
+  if (c.kind == NodeConstraint::Kind::Roll) body["rollAxis"] = kRollAxes[std::clamp(c.axis, 0, 2)];
+  if (c.kind == NodeConstraint::Kind::Aim) body["aimAxis"] = kAimAxes[std::clamp(c.axis, 0, 5)];
+  return {{"specVersion", "1.0"}, {"constraint", {{kind_name(c.kind), body}}}};
+}
+
+}  // namespace animkit::detail
+
 namespace animkit {
 void check_spring_bones(const Scene& scene, const std::string& file) {
   detail::check_spring_bones(scene.springs, scene, file);
+  detail::check_node_constraints(scene.constraints, scene, file);
 }
 }  // namespace animkit

@@ -1,6 +1,6 @@
 #pragma once
-// VRMC_springBone 1.0 in a glTF document (private to io): read into SpringBones with every
-// problem an InputError naming the JSON path, written back as the extension's JSON.
+// VRMC_springBone 1.0 and VRMC_node_constraint 1.0 in a glTF document (private to io): read
+// with every problem an InputError naming the JSON path, written back as the extensions' JSON.
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -14,6 +14,19 @@ SpringBones read_spring_bones(const nlohmann::json& doc, const std::string& file
 
 /// The extension object for `springs` (every joint parameter written, defaults included).
 nlohmann::json spring_bones_json(const SpringBones& springs);
+
+/// Every node's extensions.VRMC_node_constraint, in node order (none: empty; a specVersion
+/// other than "1.0" is a warning and that node's constraint is left alone).
+std::vector<NodeConstraint> read_node_constraints(const nlohmann::json& doc, const std::string& file, const Scene& scene);
+
+/// Constraints against VRMC_node_constraint's rules: nodes that exist, a source that is
+/// another node, a node constrained once at most, weights from 0 to 1, no cycle (in three-vrm's
+/// order: a constraint waits for the constrained nodes above its source, and an aim for those
+/// above its node). InputError naming the JSON path.
+void check_node_constraints(const std::vector<NodeConstraint>& constraints, const Scene& scene, const std::string& file);
+
+/// A node's VRMC_node_constraint extension object for `c`.
+nlohmann::json node_constraint_json(const NodeConstraint& c);
 
 /// The rules read_spring_bones checks, on springs built elsewhere (e.g. by `springs add`):
 /// InputError naming `file` and the JSON path under extensions.VRMC_springBone.

@@ -4,6 +4,7 @@
 
 #include "animkit/clips/clip.h"
 #include "animkit/core/error.h"
+#include "animkit/procedural/node_constraint.h"
 #include "animkit/skeleton/skeleton.h"
 
 namespace animkit::procedural {
@@ -18,14 +19,21 @@ Clip bake_springs(const Scene& scene, const SpringBoneModel& model, const Clip* 
                      clip ? "must be a positive number of seconds (at most 1e6)"
                           : "the scene has no clip: give a positive --duration to simulate its rest pose");
   const long frames = std::lround(duration * o.fps) + 1;
-  if (static_cast<double>(frames) * std::max<size_t>(model.bones.size(), 1) > 64e6)
+  if (static_cast<double>(frames) * std::max<size_t>(model.bones.size() + scene.constraints.size(), 1) > 64e6)
     throw InputError("", "--fps", std::to_string(frames) + " frames of " + std::to_string(model.bones.size()) +
                                       " spring bones is more than 64 million keys: lower --fps or --duration");
   const float start = clip ? clip->start_time() : 0;
   Clip out;
   out.name = !o.name.empty() ? o.name : clip ? clip->name : "springs";
+  // The joints whose rotations are baked: the constrained ones (evaluated first each frame) and
+  // the spring bones.
+  const NodeConstraintModel constraints(scene);
+  std::vector<int> baked;
   std::vector<char> spring(s.size(), 0);
-  for (const SpringBoneModel::Bone& b : model.bones) spring[b.joint] = 1;
+  for (const NodeConstraintModel::Constraint& c : constraints.constraints)
+    if (!spring[c.joint]) spring[c.joint] = 1, baked.push_back(c.joint);
+  for (const SpringBoneModel::Bone& b : model.bones)
+    if (!spring[b.joint]) spring[b.joint] = 1, baked.push_back(b.joint);
   // Past the clip's end (it loops) the body is baked too, at the same keys: the clip's own
   // tracks would stop where it ends.
   const bool bake_body = clip && duration > clip->duration() + 0.5 / o.fps;
@@ -49,9 +57,9 @@ Clip bake_springs(const Scene& scene, const SpringBoneModel& model, const Clip* 
       out.tracks.push_back(std::move(baked));
     }
   const size_t first = out.tracks.size();
-  for (const SpringBoneModel::Bone& b : model.bones) {
+  for (int joint : baked) {
     Track tr;
-    tr.target = b.joint;
+    tr.target = joint;
     tr.path = TrackPath::Rotation;
     tr.width = 4;
     tr.times.reserve(frames);
@@ -69,6 +77,7 @@ Clip bake_springs(const Scene& scene, const SpringBoneModel& model, const Clip* 
     if (clip) sample_clip(*clip, t, Extrapolation::Loop, cursor, locals, weights);
     local_matrices(locals, local_m);
     local_to_model(s.parents, local_m, world);
+    apply_constraints(constraints, locals, world);
   };
   for (long f = 0; f < frames; ++f) {
     const float t = static_cast<float>(start + f / o.fps);
@@ -96,9 +105,9 @@ Clip bake_springs(const Scene& scene, const SpringBoneModel& model, const Clip* 
         }
       }
     step(model, state, dt, locals, world);
-    for (size_t i = 0; i < model.bones.size(); ++i) {
+    for (size_t i = 0; i < baked.size(); ++i) {
       Track& tr = out.tracks[first + i];
-      Quat q = locals[model.bones[i].joint].rotation;
+      Quat q = locals[baked[i]].rotation;
       if (f > 0) {  // the hemisphere of the key before, so that LINEAR takes the short way
         const float* p = &tr.values[tr.values.size() - 4];
         if (p[0] * q.x() + p[1] * q.y() + p[2] * q.z() + p[3] * q.w() < 0) q.coeffs() = -q.coeffs();

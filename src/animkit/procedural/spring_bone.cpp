@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "animkit/core/error.h"
+#include "animkit/procedural/rotation.h"
 
 namespace animkit::procedural {
 namespace {
@@ -27,20 +28,6 @@ Matrix4d affine_inverse(const Matrix4d& m) {
   r.topLeftCorner<3, 3>() = inv;
   r.col(3).head<3>() = -inv * m.col(3).head<3>();
   return r;
-}
-// The smallest rotation taking unit vector a to unit vector b (opposite vectors: a half turn
-// about an axis perpendicular to a).
-Quaterniond from_to(const Vector3d& a, const Vector3d& b) {
-  double r = a.dot(b) + 1;
-  Quaterniond q;
-  if (r < 1e-8) {
-    r = 0;
-    q = std::abs(a.x()) > std::abs(a.z()) ? Quaterniond(r, -a.y(), a.x(), 0) : Quaterniond(r, 0, -a.z(), a.y());
-  } else {
-    const Vector3d c = a.cross(b);
-    q = Quaterniond(r, c.x(), c.y(), c.z());
-  }
-  return q.normalized();
 }
 bool is_below(const std::vector<int>& parents, int joint, int ancestor) {
   for (int a = parents[joint]; a >= 0; a = parents[a])
@@ -285,7 +272,7 @@ void step(const SpringBoneModel& model, SpringBoneState& state, double dt, std::
     // parent (the inverse of parent × rest local).
     const Vector3d in_parent = P.linear.inverse() * (next - P.translation);
     const Vector3d to = normalized_or_zero(b.rest_inverse_linear * in_parent + b.rest_inverse_translation);
-    const Quaterniond q = (b.rest_rotation * from_to(b.axis, to)).normalized();
+    const Quaterniond q = (b.rest_rotation * detail::from_to(b.axis, to)).normalized();
     Transform& out = locals[b.joint];
     out.rotation = q.cast<float>();
     const Matrix3d linear = P.linear * (q.toRotationMatrix() * local.scale.cast<double>().asDiagonal());
