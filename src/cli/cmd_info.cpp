@@ -1,6 +1,7 @@
 // animkit info FILE [--json]
 #include <charconv>
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
 
 #include "animkit/core/error.h"
@@ -130,6 +131,21 @@ static nlohmann::ordered_json describe(const Scene& s) {
                          {"radius", c.radius}});
   j["springs"] = springs;
   j["spring_colliders"] = colliders;
+  json constraints = json::array();
+  for (const NodeConstraint& c : s.constraints) {
+    static const char* const kAim[] = {"+X", "-X", "+Y", "-Y", "+Z", "-Z"};
+    static const char* const kRoll[] = {"X", "Y", "Z"};
+    json o = {{"node", s.nodes[c.node].name},
+              {"kind", c.kind == NodeConstraint::Kind::Aim    ? "aim"
+                       : c.kind == NodeConstraint::Kind::Roll ? "roll"
+                                                              : "rotation"},
+              {"source", s.nodes[c.source].name},
+              {"weight", c.weight}};
+    if (c.kind == NodeConstraint::Kind::Aim) o["axis"] = kAim[std::clamp(c.axis, 0, 5)];
+    if (c.kind == NodeConstraint::Kind::Roll) o["axis"] = kRoll[std::clamp(c.axis, 0, 2)];
+    constraints.push_back(o);
+  }
+  j["constraints"] = constraints;
   return j;
 }
 
@@ -338,6 +354,11 @@ Runner add_info(CLI::App& app) {
                   sp["center"].is_null() ? "" : (", center " + sp["center"].get<std::string>()).c_str());
     }
     if (!j["spring_colliders"].empty()) std::printf("spring colliders: %zu\n", j["spring_colliders"].size());
+    for (const auto& c : j["constraints"])
+      std::printf("constraint: %s follows %s (%s%s%s, weight %.3g)\n", c["node"].get<std::string>().c_str(),
+                  c["source"].get<std::string>().c_str(), c["kind"].get<std::string>().c_str(),
+                  c.contains("axis") ? " " : "", c.contains("axis") ? c["axis"].get<std::string>().c_str() : "",
+                  c["weight"].get<double>());
     for (const auto& c : j["cages"])
       std::printf("cage rig: node %d (mesh %d) follows the cage node %d (mesh %d), %s coordinates\n",
                   c["node"].get<int>(), c["mesh"].get<int>(), c["cage_node"].get<int>(), c["cage_mesh"].get<int>(),

@@ -207,6 +207,10 @@ TEST(SpringBoneReference, NodeConstraintsOfEveryKindAgreeWithThreeVrm) {
                                   shell_quote(constrained));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   ASSERT_EQ(load_scene(constrained).constraints.size(), 3u);
+  const nlohmann::json info = nlohmann::json::parse(run_cli("info " + shell_quote(constrained) + " --json").out);
+  ASSERT_EQ(info["constraints"].size(), 3u);
+  EXPECT_EQ(info["constraints"][0],
+            nlohmann::json({{"node", "b_Neck_04"}, {"kind", "aim"}, {"source", "b_LeftHand_011"}, {"weight", 0.8f}, {"axis", "+Y"}}));
   std::string sprung;
   TempDir d2;
   // springs add on the constrained file (simulate_fox starts from the Fox: do it by hand).
