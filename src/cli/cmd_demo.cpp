@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "animkit/procedural/simulate.h"
 #include "animkit/core/error.h"
 #include "animkit/io/gltf.h"
 #include "animkit/io/obj.h"
@@ -27,7 +28,14 @@ Runner add_demo(CLI::App& app) {
     std::error_code ec;
     std::filesystem::create_directories(o->out, ec);
     if (ec) throw InputError(o->out, "--out", "cannot create the directory: " + ec.message());
-    const Scene scene = make_procedural_character();
+    Scene scene = make_procedural_character();
+    // The tail's secondary motion baked into the walk (the file keeps the spring too), after a
+    // second of warm-up so that the first frame already swings.
+    {
+      procedural::SimulateOptions so;
+      so.warmup = 1;
+      scene.clips[0] = procedural::bake_springs(scene, procedural::SpringBoneModel(scene), &scene.clips[0], so);
+    }
     const std::string glb = (std::filesystem::path(o->out) / "character.glb").string();
     save_gltf(scene, glb);
     std::vector<std::string> objs;

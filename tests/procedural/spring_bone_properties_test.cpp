@@ -5,7 +5,9 @@
 
 #include <cmath>
 
+#include "animkit/io/load.h"
 #include "animkit/procedural/simulate.h"
+#include "animkit/scene/procedural_character.h"
 #include "animkit/skeleton/skeleton.h"
 #include "test_support.h"
 
@@ -192,6 +194,27 @@ TEST(SpringBoneProperties, AStepOfNoTimeMovesNothing) {
   for (size_t j = 0; j < locals.size(); ++j) EXPECT_EQ(locals[j].rotation.coeffs(), before[j].rotation.coeffs());
   procedural::step(m, state, 1 / 60.0, locals, world);  // sideways gravity: a real step moves it
   EXPECT_GT(locals[m.bones[0].joint].rotation.angularDistance(Quat::Identity()), 1e-3);
+}
+
+TEST(SpringBoneProperties, TheDemoCharactersTailSwingsAndDemoBakesIt) {
+  const Scene c = make_procedural_character();
+  ASSERT_EQ(c.springs.springs.size(), 1u);
+  const SpringBoneModel m(c);
+  ASSERT_EQ(m.bones.size(), 3u);  // Tail1, Tail2, Tail3 (TailTip ends the last bone)
+  procedural::SimulateOptions o;
+  o.warmup = 1;
+  const Clip baked = procedural::bake_springs(c, m, &c.clips[0], o);
+  EXPECT_GT(largest_turn(c, m, baked), 5 * 3.14159 / 180);  // the walk swings it
+  // `demo` writes the walk with the tail baked in, and keeps the spring in the file.
+  TempDir d;
+  const CommandResult r = run_cli("demo --out " + shell_quote(d.path().string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Scene written = load_scene(d.file("character.glb"));
+  EXPECT_EQ(written.springs, c.springs);
+  const int tail1 = written.skeleton.find("Tail1");
+  bool tail_track = false;
+  for (const Track& tr : written.clips[0].tracks) tail_track = tail_track || (tr.target == tail1 && tr.path == TrackPath::Rotation);
+  EXPECT_TRUE(tail_track);
 }
 
 }  // namespace

@@ -18,6 +18,7 @@ struct Rig {
   int hips, spine, chest, neck, head;
   int shoulder[2], upper_arm[2], forearm[2], hand[2];
   int thigh[2], shin[2], foot[2], toe[2];
+  int tail[4];  ///< from the hips backwards and down; a spring (VRMC_springBone) swings it
 };
 
 Rig build_rig() {
@@ -49,6 +50,10 @@ Rig build_rig() {
     r.foot[s] = r.sk.add_joint(p + "Foot", r.shin[s], T(0, -0.41f, 0));
     r.toe[s] = r.sk.add_joint(p + "Toe", r.foot[s], T(0, -0.05f, 0.12f));
   }
+  r.tail[0] = r.sk.add_joint("Tail1", r.hips, T(0, -0.03f, -0.12f));
+  r.tail[1] = r.sk.add_joint("Tail2", r.tail[0], T(0, -0.05f, -0.11f));
+  r.tail[2] = r.sk.add_joint("Tail3", r.tail[1], T(0, -0.05f, -0.1f));
+  r.tail[3] = r.sk.add_joint("TailTip", r.tail[2], T(0, -0.04f, -0.09f));
   return r;
 }
 
@@ -265,6 +270,11 @@ Scene make_procedural_character(const CharacterOptions& o) {
     arm.radii = {0.055f, 0.05f, 0.042f, 0.035f, 0.02f};
     chains.push_back(arm);
   }
+  Chain tail;
+  tail.points = {pos(r.tail[0]) + Eigen::Vector3f(0, 0.01f, 0.05f), pos(r.tail[0]), pos(r.tail[1]), pos(r.tail[2]),
+                 pos(r.tail[3]), pos(r.tail[3]) + Eigen::Vector3f(0, -0.02f, -0.05f)};
+  tail.radii = {0.035f, 0.04f, 0.035f, 0.03f, 0.022f, 0.008f};
+  chains.push_back(tail);
   // Bone segments (joint → its child, or a short stub for the leaves) that skin the tubes.
   std::vector<BoneSegment> bones;
   for (int j = 0; j < r.sk.size(); ++j) {
@@ -410,6 +420,33 @@ Scene make_procedural_character(const CharacterOptions& o) {
   }
   clip.tracks.push_back(std::move(w));
   scene.clips.push_back(std::move(clip));
+  // The tail is a spring (no clip moves it: it swings after the hips), kept out of the thighs
+  // by a capsule on each.
+  Spring tail_spring;
+  tail_spring.name = "Tail";
+  for (int t : r.tail) {
+    SpringJoint j;
+    j.node = t;  // rig joints are the first nodes, in order
+    j.stiffness = 1.2f;
+    j.drag_force = 0.35f;
+    j.gravity_power = 0.6f;
+    j.hit_radius = 0.03f;
+    tail_spring.joints.push_back(j);
+  }
+  SpringColliderGroup legs;
+  legs.name = "Legs";
+  for (int s = 0; s < 2; ++s) {
+    SpringCollider c;
+    c.node = r.thigh[s];
+    c.shape = SpringCollider::Shape::Capsule;
+    c.radius = 0.08f;
+    c.tail = r.sk.rest[r.shin[s]].translation;
+    legs.colliders.push_back(static_cast<int>(scene.springs.colliders.size()));
+    scene.springs.colliders.push_back(c);
+  }
+  scene.springs.groups.push_back(legs);
+  tail_spring.collider_groups = {0};
+  scene.springs.springs.push_back(tail_spring);
   return scene;
 }
 
