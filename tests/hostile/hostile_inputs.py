@@ -866,6 +866,72 @@ def build_cases(data_dir):
                     return {ph: nested(20000, kind)}
                 gl_variant('deepnest', s, '%s%s20000' % (where, kind), f, verbs=gl_verbs_fast)
 
+    # spring bones and node constraints (VRMC_springBone, VRMC_node_constraint): SimpleSkin's
+    # joints are nodes 1 -> 2; every malformed part is exit 1 naming the JSON path
+    def springs(doc, what):
+        good = {'specVersion': '1.0',
+                'colliders': [{'node': 0, 'shape': {'sphere': {'offset': [0, 0.5, 0], 'radius': 0.2}}}],
+                'colliderGroups': [{'colliders': [0]}],
+                'springs': [{'joints': [{'node': 1}, {'node': 2}], 'colliderGroups': [0]}]}
+        e = copy.deepcopy(good)
+        ph = None
+        if what == 'reversed-chain':
+            e['springs'][0]['joints'] = [{'node': 2}, {'node': 1}]
+        elif what == 'node=2^40':
+            e['springs'][0]['joints'][1]['node'] = 1 << 40
+        elif what == 'node=-1':
+            e['colliders'][0]['node'] = -1
+        elif what == 'radius=0':
+            e['colliders'][0]['shape']['sphere']['radius'] = 0
+        elif what == 'radius=1e39':
+            e['colliders'][0]['shape']['sphere']['radius'] = 1e39
+        elif what == 'drag=2':
+            e['springs'][0]['joints'][0]['dragForce'] = 2
+        elif what == 'stiffness-string':
+            e['springs'][0]['joints'][0]['stiffness'] = 'stiff'
+        elif what == 'gravity-dir-2':
+            e['springs'][0]['joints'][0]['gravityDir'] = [0, -1]
+        elif what == 'group=7':
+            e['springs'][0]['colliderGroups'] = [7]
+        elif what == 'center-below':
+            e['springs'][0]['center'] = 2
+        elif what == 'twice':
+            e['springs'].append(copy.deepcopy(e['springs'][0]))
+        elif what == 'both-shapes':
+            e['colliders'][0]['shape']['capsule'] = {'radius': 1}
+        elif what == 'springs-object':
+            e['springs'] = {'joints': []}
+        elif what == 'many-joints':  # a long list of the same node: refused at the second
+            e['springs'][0]['joints'] = [{'node': 1}] * 200000
+        elif what == 'deep':
+            ph = '"@@SPRINGDEEP@@"'
+            e['springs'][0]['joints'][0]['gravityDir'] = ph
+        elif what == 'constraint-cycle':
+            doc['nodes'][1].setdefault('extensions', {})['VRMC_node_constraint'] = {
+                'specVersion': '1.0', 'constraint': {'rotation': {'source': 0}}}
+            doc['nodes'][0].setdefault('extensions', {})['VRMC_node_constraint'] = {
+                'specVersion': '1.0', 'constraint': {'aim': {'source': 2, 'aimAxis': 'PositiveY'}}}
+        elif what == 'constraint-self':
+            doc['nodes'][2].setdefault('extensions', {})['VRMC_node_constraint'] = {
+                'specVersion': '1.0', 'constraint': {'roll': {'source': 2, 'rollAxis': 'X'}}}
+        elif what == 'constraint-axis':
+            doc['nodes'][2].setdefault('extensions', {})['VRMC_node_constraint'] = {
+                'specVersion': '1.0', 'constraint': {'aim': {'source': 1, 'aimAxis': 'Sideways'}}}
+        elif what == 'constraint-weight':
+            doc['nodes'][2].setdefault('extensions', {})['VRMC_node_constraint'] = {
+                'specVersion': '1.0', 'constraint': {'rotation': {'source': 1, 'weight': -0.5}}}
+        doc.setdefault('extensions', {})['VRMC_springBone'] = e
+        doc['extensionsUsed'] = ['VRMC_springBone', 'VRMC_node_constraint']
+        if ph:
+            return {ph: nested(20000, 'array')}
+        return None
+    for what in ['reversed-chain', 'node=2^40', 'node=-1', 'radius=0', 'radius=1e39', 'drag=2', 'stiffness-string',
+                 'gravity-dir-2', 'group=7', 'center-below', 'twice', 'both-shapes', 'springs-object', 'many-joints',
+                 'deep', 'constraint-cycle', 'constraint-self', 'constraint-axis', 'constraint-weight']:
+        gl_variant('springs', 'SimpleSkin.gltf', what, lambda doc, bufs, what=what: springs(doc, what), verbs=gl_load)
+    # a good spring survives every verb (simulated by pose and render)
+    gl_variant('springs', 'SimpleSkin.gltf', 'good', lambda doc, bufs: springs(doc, 'good'), kind='seed')
+
     # cycles and hostile hierarchies
     def cyc(doc, what):
         nodes = doc['nodes']
