@@ -1,5 +1,6 @@
 // animkit retarget SOURCE --onto TARGET [--map MAP.json|PRESET|SRC:TGT|auto] [--clip C] [--scale S]
 //                         [--name N] [--no-mesh] --out OUT [--json]
+#include <algorithm>
 #include <cstdio>
 
 #include "animkit/core/error.h"
@@ -64,8 +65,19 @@ Runner add_retarget(CLI::App& app) {
       throw InputError(o->onto, "skins",
                        "the target has no skin, so no skeleton to retarget onto (a node hierarchy can still be "
                        "driven with --map MAP.json)");
-    const retarget::BoneMap map =
-        retarget::make_bone_map(o->map, source.skeleton, o->source, target.skeleton, o->onto);
+    // A VRM's own humanoid (its file says which node plays which bone), as joints.
+    auto vrm_of = [](const Scene& s) {
+      retarget::HumanoidJoints h;
+      h.preset = "vrm";
+      const std::vector<std::string>& known = retarget::humanoid_bones();
+      for (const auto& [bone, node] : s.humanoid)
+        if (std::find(known.begin(), known.end(), bone) != known.end() && s.joint_of_node[node] >= 0)
+          h.bones.emplace_back(bone, s.joint_of_node[node]);
+      return h;
+    };
+    const retarget::HumanoidJoints source_vrm = vrm_of(source), target_vrm = vrm_of(target);
+    const retarget::BoneMap map = retarget::make_bone_map(o->map, source.skeleton, o->source, target.skeleton, o->onto,
+                                                          &source_vrm, &target_vrm);
     retarget::RetargetOptions ro;
     ro.scale = o->scale;
     ro.clip_name = o->name;

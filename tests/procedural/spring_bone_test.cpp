@@ -193,6 +193,29 @@ TEST(SpringBoneReference, CollidersACenterAndSidewaysGravityAgreeWithThreeVrm) {
   }
 }
 
+TEST(SpringBoneReference, TheDemoCharactersTailAgreesWithThreeVrm) {
+  // The procedural character as `demo` writes it (its tail a spring with capsules on the
+  // thighs), simulated again by `simulate` and by three-vrm over its walk.
+  ANIMKIT_REQUIRE_REFERENCE_TOOL();
+  TempDir d;
+  ASSERT_EQ(run_cli("demo --out " + shell_quote(d.path().string())).exit_code, 0);
+  const std::string character = d.file("character.glb"), baked = d.file("baked.glb");
+  ASSERT_EQ(run_cli("simulate " + shell_quote(character) + " --fps 60 --duration 5 --out " + shell_quote(baked)).exit_code,
+            0);
+  Simulated sim;
+  sim.scene = load_scene(baked);
+  sim.clip = 0;
+  const SpringBoneModel model(sim.scene);
+  ASSERT_EQ(model.bones.size(), 3u);
+  for (const Track& tr : sim.scene.clips[0].tracks)
+    if (tr.path == TrackPath::Rotation && tr.target == model.bones.front().joint) sim.times = tr.times;
+  ASSERT_EQ(sim.times.size(), 301u);
+  const Agreement a = against_three_vrm(sim, character, 0, d);
+  EXPECT_EQ(a.frames, 301u);
+  EXPECT_LT(a.position, 1e-4);
+  EXPECT_LT(a.rotation, 1e-4);
+}
+
 TEST(SpringBoneReference, NodeConstraintsOfEveryKindAgreeWithThreeVrm) {
   // Aim, roll and rotation constraints (evaluated after the clip, before the springs) and a tail
   // spring in one file, written by animkit; three-vrm's node-constraint and spring-bone managers

@@ -418,6 +418,50 @@ TEST(RetargetCli, AVrmIsAGlbInAndOutAndStaysValid) {
   for (const std::string& c : after) EXPECT_TRUE(before.count(c)) << "new validator message " << c;
 }
 
+TEST(RetargetCli, AVrmsOwnHumanoidIsItsPreset) {
+  // CesiumMan with its nodes renamed so that no preset knows them, and a VRMC_vrm humanoid
+  // saying which node plays which bone (the cesium preset's choice): `--map auto` takes the
+  // file's humanoid, and the motion carries over as well as through the preset.
+  TempDir d;
+  const std::string plain = d.file("cesium.gltf"), vrm = d.file("cesium_vrm.gltf"), out = d.file("out.glb");
+  ASSERT_EQ(run_cli("convert " + shell_quote(gltf_asset("CesiumMan.glb")) + " " + shell_quote(plain)).exit_code, 0);
+  const Scene scene = load_scene(plain);
+  const retarget::HumanoidJoints h = retarget::apply_preset(*retarget::find_bone_preset("cesium"), scene.skeleton);
+  nlohmann::json j = nlohmann::json::parse(read_text(plain));
+  for (size_t i = 0; i < j["nodes"].size(); ++i) j["nodes"][i]["name"] = "n" + std::to_string(i);
+  nlohmann::json bones = nlohmann::json::object();
+  for (const auto& [bone, joint] : h.bones) bones[bone] = {{"node", scene.node_of_joint[joint]}};
+  j["extensions"]["VRMC_vrm"] = {{"specVersion", "1.0"}, {"humanoid", {{"humanBones", bones}}}};
+  j["extensionsUsed"].push_back("VRMC_vrm");
+  write_json(vrm, j);
+  EXPECT_EQ(load_scene(vrm).humanoid.size(), h.bones.size());
+  const CommandResult r =
+      run_cli("retarget " + shell_quote(shared_path(kCmu)) + " --onto " + shell_quote(vrm) + " --out " + shell_quote(out) + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json q = nlohmann::json::parse(r.out);
+  EXPECT_EQ(q["map"]["target_preset"], "vrm");
+  EXPECT_EQ(q["map"]["pairs"].size(), h.bones.size());
+  EXPECT_LT(q["bone_directions"]["median_deg"].get<double>(), 2.0);
+  // The file's humanoid is kept (the extension is written back as it was).
+  EXPECT_EQ(load_scene(out).humanoid.size(), h.bones.size());
+  // "vrm" names it; a side without one is an error.
+  EXPECT_EQ(run_cli("retarget " + shell_quote(shared_path(kCmu)) + " --onto " + shell_quote(vrm) + " --map cmu:vrm --out " +
+                    shell_quote(out))
+                .exit_code,
+            0);
+  const CommandResult bad = run_cli("retarget " + shell_quote(shared_path(kCmu)) + " --onto " + shell_quote(vrm) +
+                                    " --map vrm --out " + shell_quote(d.file("no.glb")));
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_TRUE(contains(bad.err, "VRM humanoid")) << bad.err;
+  EXPECT_FALSE(fs::exists(d.file("no.glb")));
+  // A humanoid naming a node that does not exist: exit 1 with the JSON path.
+  j["extensions"]["VRMC_vrm"]["humanoid"]["humanBones"]["hips"]["node"] = 999;
+  write_json(vrm, j);
+  const CommandResult broken = run_cli("info " + shell_quote(vrm));
+  EXPECT_EQ(broken.exit_code, 1);
+  EXPECT_TRUE(contains(broken.err, "extensions.VRMC_vrm.humanoid.humanBones.hips.node")) << broken.err;
+}
+
 TEST(RetargetCli, BadInputIsExitOneAndWritesNothing) {
   TempDir d;
   const std::string out = d.file("out.glb");

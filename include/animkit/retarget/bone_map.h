@@ -65,8 +65,12 @@ BoneMap compose(const HumanoidJoints& source, const HumanoidJoints& target);
 /// "TargetJoint", ...}}`). Throws InputError naming the file (or "--map") for an unknown preset,
 /// a joint either skeleton lacks (with the closest names), a joint mapped twice, or a map that
 /// pairs nothing; and when "auto" finds no humanoid in a skeleton.
+/// `source_vrm` / `target_vrm`: a side's own humanoid when its file says which joint plays which
+/// bone (a VRM's humanoid, Scene::humanoid as joints): "auto" takes it before any preset, and the
+/// preset "vrm" names it (an error for a side without one).
 BoneMap make_bone_map(const std::string& spec, const Skeleton& source, const std::string& source_file,
-                      const Skeleton& target, const std::string& target_file);
+                      const Skeleton& target, const std::string& target_file, const HumanoidJoints* source_vrm = nullptr,
+                      const HumanoidJoints* target_vrm = nullptr);
 /// A JSON map's text (`file` names it in messages; JSON paths such as "map.LeftArm").
 BoneMap parse_bone_map(const std::string& text, const std::string& file, const Skeleton& source,
                        const Skeleton& target);

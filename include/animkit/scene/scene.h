@@ -117,6 +117,9 @@ struct Scene {
   std::vector<CageBinding> cages;  ///< cage-deformed mesh instances
   SpringBones springs;             ///< VRMC_springBone: node indices (procedural/spring_bone.h runs them)
   std::vector<NodeConstraint> constraints;  ///< VRMC_node_constraint, in node order (procedural/node_constraint.h)
+  /// A VRM's humanoid (VRMC_vrm 1.0's humanoid.humanBones, or VRM 0.x's): VRM bone name → node,
+  /// in the file's order; retargeting's "vrm" preset.
+  std::vector<std::pair<std::string, int>> humanoid;
   /// Set by the glTF reader: what save_gltf() needs to write back everything the file held
   /// (materials, textures, cameras, extras, ...) beside what animkit changed. Shared by copies.
   std::shared_ptr<const GltfSource> gltf_source;

@@ -505,6 +505,7 @@ Scene load_gltf_from_memory(const unsigned char* bytes, size_t size, const std::
   Scene scene = convert(model, name, glb ? "glTF 2.0 binary (.glb)" : "glTF 2.0 (.gltf)", size + files.bytes);
   scene.springs = detail::read_spring_bones(files.json, name, scene);
   scene.constraints = detail::read_node_constraints(files.json, name, scene);
+  scene.humanoid = detail::read_vrm_humanoid(files.json, name, scene);
   std::vector<std::vector<unsigned char>> buffers;
   for (tinygltf::Buffer& b : model.buffers) buffers.push_back(std::move(b.data));
   scene.gltf_source =

@@ -377,6 +377,46 @@ void check_node_constraints(const std::vector<NodeConstraint>& constraints, cons
   for (size_t i = 0; i < constraints.size(); ++i) visit(i);
 }
 
+std::vector<std::pair<std::string, int>> read_vrm_humanoid(const json& doc, const std::string& file, const Scene& scene) {
+  std::vector<std::pair<std::string, int>> out;
+  const auto exts = doc.find("extensions");
+  if (exts == doc.end() || !exts->is_object()) return out;
+  const Reader r{file, scene};
+  std::set<std::string> seen;
+  auto add = [&](const std::string& bone, const json& node, const std::string& path) {
+    if (bone.empty() || bone.size() > 64) throw InputError(file, path, "a bone name of 1 to 64 characters");
+    if (!seen.insert(bone).second) throw InputError(file, path, "the bone \"" + bone + "\" is given twice");
+    out.emplace_back(bone, r.index(node, scene.nodes.size(), path + ".node", "node"));
+  };
+  if (const auto vrm = exts->find("VRMC_vrm"); vrm != exts->end()) {
+    const std::string base = "extensions.VRMC_vrm.humanoid.humanBones";
+    if (!vrm->is_object() || !vrm->contains("humanoid")) return out;
+    const json& h = r.object((*vrm)["humanoid"], "extensions.VRMC_vrm.humanoid");
+    if (!h.contains("humanBones")) return out;
+    const json& bones = r.object(h["humanBones"], base);
+    for (auto it = bones.begin(); it != bones.end(); ++it) {
+      const std::string path = base + "." + it.key();
+      const json& b = r.object(it.value(), path);
+      if (!b.contains("node")) throw InputError(file, path + ".node", "is required");
+      add(it.key(), b["node"], path);
+    }
+  } else if (const auto vrm0 = exts->find("VRM"); vrm0 != exts->end()) {
+    const std::string base = "extensions.VRM.humanoid.humanBones";
+    if (!vrm0->is_object() || !vrm0->contains("humanoid")) return out;
+    const json& h = r.object((*vrm0)["humanoid"], "extensions.VRM.humanoid");
+    if (!h.contains("humanBones")) return out;
+    const json& bones = r.array(h["humanBones"], base);
+    for (size_t i = 0; i < bones.size(); ++i) {
+      const std::string path = base + "[" + std::to_string(i) + "]";
+      const json& b = r.object(bones[i], path);
+      if (!b.contains("bone") || !b["bone"].is_string()) throw InputError(file, path + ".bone", "must be a bone name");
+      if (!b.contains("node")) throw InputError(file, path + ".node", "is required");
+      add(b["bone"].get<std::string>(), b["node"], path);
+    }
+  }
+  return out;
+}
+
 json node_constraint_json(const NodeConstraint& c) {
   json body = {{"source", c.source}, {"weight", c.weight}};
   if (c.kind == NodeConstraint::Kind::Roll) body["rollAxis"] = kRollAxes[std::clamp(c.axis, 0, 2)];

@@ -25,6 +25,13 @@ std::vector<NodeConstraint> read_node_constraints(const nlohmann::json& doc, con
 /// above its node). InputError naming the JSON path.
 void check_node_constraints(const std::vector<NodeConstraint>& constraints, const Scene& scene, const std::string& file);
 
+/// A VRM's humanoid bones (extensions.VRMC_vrm.humanoid.humanBones: {"hips": {"node": 3}, ...},
+/// or VRM 0.x's extensions.VRM.humanoid.humanBones: [{"bone": "hips", "node": 3}, ...]); empty
+/// when the file has neither. InputError naming the JSON path for a node that does not exist or
+/// a bone given twice.
+std::vector<std::pair<std::string, int>> read_vrm_humanoid(const nlohmann::json& doc, const std::string& file,
+                                                           const Scene& scene);
+
 /// A node's VRMC_node_constraint extension object for `c`.
 nlohmann::json node_constraint_json(const NodeConstraint& c);
 

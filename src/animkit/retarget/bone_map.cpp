@@ -502,7 +502,8 @@ BoneMap parse_bone_map(const std::string& text, const std::string& file, const S
 }
 
 BoneMap make_bone_map(const std::string& spec, const Skeleton& source, const std::string& source_file,
-                      const Skeleton& target, const std::string& target_file) {
+                      const Skeleton& target, const std::string& target_file, const HumanoidJoints* source_vrm,
+                      const HumanoidJoints* target_vrm) {
   if (spec.size() > 5 && (spec.ends_with(".json") || spec.find('/') != std::string::npos)) {
     const std::vector<unsigned char> bytes = read_file_bytes(spec);
     return parse_bone_map(std::string(bytes.begin(), bytes.end()), spec, source, target);
@@ -512,7 +513,12 @@ BoneMap make_bone_map(const std::string& spec, const Skeleton& source, const std
     src = spec.substr(0, colon);
     tgt = spec.substr(colon + 1);
   }
-  auto side = [&](const std::string& name, const Skeleton& s, const std::string& file) {
+  auto side = [&](const std::string& name, const Skeleton& s, const std::string& file, const HumanoidJoints* vrm) {
+    if (name == "vrm" || (name == "auto" && vrm && !vrm->bones.empty())) {
+      if (!vrm || vrm->bones.empty())
+        throw InputError(file, "--map vrm", "the file has no VRM humanoid (extensions.VRMC_vrm.humanoid)");
+      return *vrm;
+    }
     if (name == "auto") {
       HumanoidJoints h = detect_humanoid(s);
       if (h.bones.empty())
@@ -526,14 +532,14 @@ BoneMap make_bone_map(const std::string& spec, const Skeleton& source, const std
       std::vector<std::string> names;
       for (const BonePreset& q : bone_presets()) names.push_back(q.name);
       throw InputError("", "--map",
-                       "\"" + name.substr(0, 200) + "\" is no preset, \"auto\" or .json file (presets: " +
+                       "\"" + name.substr(0, 200) + "\" is no preset, \"auto\", \"vrm\" or .json file (presets: " +
                            name_list(names) + ")");
     }
     HumanoidJoints h = apply_preset(*p, s);
     if (h.bones.empty()) throw InputError(file, "--map " + name, "the preset finds none of its joints");
     return h;
   };
-  const HumanoidJoints hs = side(src, source, source_file), ht = side(tgt, target, target_file);
+  const HumanoidJoints hs = side(src, source, source_file, source_vrm), ht = side(tgt, target, target_file, target_vrm);
   BoneMap m = compose(hs, ht);
   if (m.pairs.empty())
     throw InputError(target_file, "--map " + spec.substr(0, 200),
