@@ -50,7 +50,8 @@ Rig make_rig(int chains) {
     sp.collider_groups = {0};
     int parent = body;
     for (int k = 0; k <= 10; ++k) {
-      const Vec3 t = k == 0 ? Vec3(0.4f * (c % side) / side - 0.2f, 0, 0.4f * (c / side) / side - 0.2f) : Vec3(0, -0.05f, 0);
+      const Vec3 t =
+          k == 0 ? Vec3(0.4f * (c % side) / side - 0.2f, 0, 0.4f * (c / side) / side - 0.2f) : Vec3(0, -0.05f, 0);
       parent = add(parent, t);
       SpringJoint j;
       j.node = parent;

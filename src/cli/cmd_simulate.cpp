@@ -64,7 +64,8 @@ SpringCollider parse_collider(const Scene& s, const std::string& text, bool caps
   SpringCollider col;
   col.shape = capsule ? SpringCollider::Shape::Capsule : SpringCollider::Shape::Sphere;
   if (parts.empty() || (capsule && parts.size() != 3))
-    throw InputError("", option, quoted_token(text) + (capsule ? " is not NODE:R:X,Y,Z:X,Y,Z" : " is not NODE:R[:X,Y,Z]"));
+    throw InputError("", option,
+                     quoted_token(text) + (capsule ? " is not NODE:R:X,Y,Z:X,Y,Z" : " is not NODE:R[:X,Y,Z]"));
   col.node = node_named(s, rest, option);
   char* end = nullptr;
   const double r = std::strtod(parts[0].c_str(), &end);
@@ -99,8 +100,10 @@ Runner add_simulate(CLI::App& app) {
   auto o = std::make_shared<Opts>();
   add_load_options(app, &o->load, false);
   app.add_option("FILE", o->file, "A glTF character with springs (VRMC_springBone: .glb, .gltf, .vrm)")->required();
-  app.add_option("--clip", o->clip, "The clip that drives the body (name or index; default the first; none: the rest pose)");
-  app.add_option("--fps", o->sim.fps, "Simulation steps and keys per second (default 60)")->check(CLI::Range(1e-3, 1e4));
+  app.add_option("--clip", o->clip,
+                 "The clip that drives the body (name or index; default the first; none: the rest pose)");
+  app.add_option("--fps", o->sim.fps, "Simulation steps and keys per second (default 60)")
+      ->check(CLI::Range(1e-3, 1e4));
   app.add_option("--duration", o->sim.duration, "Seconds to simulate (default: the clip's duration)")
       ->check(CLI::Range(1e-6, 1e6));
   app.add_option("--warmup", o->sim.warmup, "Seconds simulated on the first frame first, so that chains settle")
@@ -132,9 +135,13 @@ Runner add_simulate(CLI::App& app) {
       s.clips.push_back(std::move(baked));
     save_gltf(s, o->out);
     if (o->json) {
-      nlohmann::ordered_json j = {{"file", o->file},   {"out", o->out},     {"clip", name},
-                                  {"springs", s.springs.springs.size()},    {"bones", model.bones.size()},
-                                  {"colliders", s.springs.colliders.size()}, {"constraints", s.constraints.size()},
+      nlohmann::ordered_json j = {{"file", o->file},
+                                  {"out", o->out},
+                                  {"clip", name},
+                                  {"springs", s.springs.springs.size()},
+                                  {"bones", model.bones.size()},
+                                  {"colliders", s.springs.colliders.size()},
+                                  {"constraints", s.constraints.size()},
                                   {"frames", frames},
                                   {"fps", o->sim.fps}};
       print_json(j, 2, o->file);
@@ -156,21 +163,26 @@ Runner add_springs(CLI::App& app) {
   };
   auto o = std::make_shared<Opts>();
   app.require_subcommand(1);
-  CLI::App* add = app.add_subcommand("add", "Add a spring (a chain of joints, its parameters and colliders) to a character");
+  CLI::App* add =
+      app.add_subcommand("add", "Add a spring (a chain of joints, its parameters and colliders) to a character");
   add_load_options(*add, &o->load, false);
   add->add_option("FILE", o->file, "The character (.glb, .gltf, .vrm)")->required();
-  add->add_option("--chain", o->chain, "The spring's joints from the top down, each below the one before (at least two)")
+  add->add_option("--chain", o->chain,
+                  "The spring's joints from the top down, each below the one before (at least two)")
       ->required()
       ->expected(2, 1 << 16);
   add->add_option("--stiffness", o->joint.stiffness, "Pull back towards the rest direction (default 1)")
       ->check(CLI::Range(0.0, 1e6));
-  add->add_option("--drag", o->joint.drag_force, "Damping of the motion, 0 to 1 (default 0.5)")->check(CLI::Range(0.0, 1.0));
-  add->add_option("--gravity-power", o->joint.gravity_power, "Strength of gravity (default 0)")->check(CLI::Range(0.0, 1e6));
+  add->add_option("--drag", o->joint.drag_force, "Damping of the motion, 0 to 1 (default 0.5)")
+      ->check(CLI::Range(0.0, 1.0));
+  add->add_option("--gravity-power", o->joint.gravity_power, "Strength of gravity (default 0)")
+      ->check(CLI::Range(0.0, 1e6));
   add->add_option("--gravity-dir", o->gravity_dir, "Direction of gravity X,Y,Z (default 0,-1,0)");
   add->add_option("--hit-radius", o->joint.hit_radius, "The joints' radius against colliders (default 0)")
       ->check(CLI::Range(0.0, 1e6));
   add->add_option("--center", o->center, "A node whose own motion the chain ignores (the first joint or above it)");
-  add->add_option("--sphere", o->spheres, "A sphere collider NODE:RADIUS[:X,Y,Z] (offset in the node's space)")->take_all();
+  add->add_option("--sphere", o->spheres, "A sphere collider NODE:RADIUS[:X,Y,Z] (offset in the node's space)")
+      ->take_all();
   add->add_option("--capsule", o->capsules, "A capsule collider NODE:RADIUS:X,Y,Z:X,Y,Z (its two ends)")->take_all();
   add->add_option("--name", o->name, "The spring's name");
   add->add_option("--out", o->out, "Output (.glb, .gltf, .vrm)")->required();
@@ -235,7 +247,8 @@ Runner add_constrain(CLI::App& app) {
       ->take_all();
   app.add_option("--roll", o->roll, "NODE,SOURCE,AXIS[,WEIGHT]: NODE rolls about its AXIS (X, Y, Z) as SOURCE does")
       ->take_all();
-  app.add_option("--rotation", o->rotation, "NODE,SOURCE[,WEIGHT]: NODE turns from its rest as SOURCE does")->take_all();
+  app.add_option("--rotation", o->rotation, "NODE,SOURCE[,WEIGHT]: NODE turns from its rest as SOURCE does")
+      ->take_all();
   app.add_option("--out", o->out, "Output (.glb, .gltf, .vrm)")->required();
   app.add_flag("--json", o->json, "Print a JSON summary");
   return [o]() {
@@ -252,7 +265,9 @@ Runner add_constrain(CLI::App& app) {
       }
       const size_t axes = kind == NodeConstraint::Kind::Rotation ? 0 : 1;
       if (parts.size() < 2 + axes || parts.size() > 3 + axes)
-        throw InputError("", option, quoted_token(text) + (axes ? " is not NODE,SOURCE,AXIS[,WEIGHT]" : " is not NODE,SOURCE[,WEIGHT]"));
+        throw InputError(
+            "", option,
+            quoted_token(text) + (axes ? " is not NODE,SOURCE,AXIS[,WEIGHT]" : " is not NODE,SOURCE[,WEIGHT]"));
       NodeConstraint c;
       c.kind = kind;
       c.node = node_named(s, parts[0], option);

@@ -20,14 +20,15 @@ std::string simple_skin_with(TempDir& d, const nlohmann::json& ext, const std::s
 }
 
 nlohmann::json good_extension() {
-  return {{"specVersion", "1.0"},
-          {"colliders", {{{"node", 0}, {"shape", {{"sphere", {{"offset", {0, 0.5, 0}}, {"radius", 0.2}}}}}}}},
-          {"colliderGroups", {{{"name", "body"}, {"colliders", {0}}}}},
-          {"springs",
-           {{{"name", "tail"},
-             {"joints", {{{"node", 1}, {"stiffness", 0.7}, {"dragForce", 0.3}, {"gravityDir", {1, 0, 0}}}, {{"node", 2}}}},
-             {"colliderGroups", {0}},
-             {"center", 1}}}}};
+  return {
+      {"specVersion", "1.0"},
+      {"colliders", {{{"node", 0}, {"shape", {{"sphere", {{"offset", {0, 0.5, 0}}, {"radius", 0.2}}}}}}}},
+      {"colliderGroups", {{{"name", "body"}, {"colliders", {0}}}}},
+      {"springs",
+       {{{"name", "tail"},
+         {"joints", {{{"node", 1}, {"stiffness", 0.7}, {"dragForce", 0.3}, {"gravityDir", {1, 0, 0}}}, {{"node", 2}}}},
+         {"colliderGroups", {0}},
+         {"center", 1}}}}};
 }
 
 TEST(SpringBoneFile, ReadWithTheSpecificationsDefaults) {
@@ -62,11 +63,12 @@ TEST(SpringBoneFile, WrittenBackAsItWasAndWrittenWhenChanged) {
   EXPECT_EQ(written["extensions"]["VRMC_springBone"], ext);
   // `springs add` writes every parameter of the new spring, and the file reads back the same.
   const std::string added = d.file("added.glb");
-  const CommandResult r = run_cli("springs add " + shell_quote(gltf_asset("Fox.glb")) +
-                                  " --chain b_Tail01_012 b_Tail02_013 b_Tail03_014 --stiffness 0.25 --drag 0.75"
-                                  " --gravity-power 2 --gravity-dir 0,0,-1 --hit-radius 1.5 --center b_Hip_01"
-                                  " --sphere b_Hip_01:4:0,1,2 --capsule b_LeftLeg01_015:3:0,0,0:0,10,0 --name tail --out " +
-                                  shell_quote(added));
+  const CommandResult r =
+      run_cli("springs add " + shell_quote(gltf_asset("Fox.glb")) +
+              " --chain b_Tail01_012 b_Tail02_013 b_Tail03_014 --stiffness 0.25 --drag 0.75"
+              " --gravity-power 2 --gravity-dir 0,0,-1 --hit-radius 1.5 --center b_Hip_01"
+              " --sphere b_Hip_01:4:0,1,2 --capsule b_LeftLeg01_015:3:0,0,0:0,10,0 --name tail --out " +
+              shell_quote(added));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const Scene fox = load_scene(added);
   ASSERT_EQ(fox.springs.springs.size(), 1u);
@@ -144,18 +146,25 @@ TEST(SpringBoneFile, MalformedSpringsAreErrorsNamingTheJsonPath) {
   };
   const std::string base = "extensions.VRMC_springBone.";
   const std::vector<Case> cases = {
-      {[](nlohmann::json& e) { e["springs"][0]["joints"] = {{{"node", 2}}, {{"node", 1}}}; },
+      {[](nlohmann::json& e) {
+         e["springs"][0]["joints"] = {{{"node", 2}}, {{"node", 1}}};
+       },
        {base + "springs[0].joints[1].node", "not below"}},
-      {[](nlohmann::json& e) { e["springs"][0]["joints"] = {{{"node", 0}}, {{"node", 2}}}; },
+      {[](nlohmann::json& e) {
+         e["springs"][0]["joints"] = {{{"node", 0}}, {{"node", 2}}};
+       },
        {base + "springs[0].joints[1].node", "not below"}},
-      {[](nlohmann::json& e) { e["springs"][0]["joints"][1]["node"] = 9; }, {base + "springs[0].joints[1].node", "index"}},
+      {[](nlohmann::json& e) { e["springs"][0]["joints"][1]["node"] = 9; },
+       {base + "springs[0].joints[1].node", "index"}},
       {[](nlohmann::json& e) { e["springs"][0]["joints"][0]["stiffness"] = -1; },
        {base + "springs[0].joints[0].stiffness", "range"}},
       {[](nlohmann::json& e) { e["springs"][0]["joints"][0]["dragForce"] = 1.5; },
        {base + "springs[0].joints[0].dragForce", "range"}},
       {[](nlohmann::json& e) { e["springs"][0]["joints"][0]["hitRadius"] = "big"; },
        {base + "springs[0].joints[0].hitRadius", "number"}},
-      {[](nlohmann::json& e) { e["springs"][0]["joints"][0]["gravityDir"] = {0, 1}; },
+      {[](nlohmann::json& e) {
+         e["springs"][0]["joints"][0]["gravityDir"] = {0, 1};
+       },
        {base + "springs[0].joints[0].gravityDir", "3 numbers"}},
       {[](nlohmann::json& e) { e["colliders"][0]["shape"]["sphere"]["radius"] = 0; },
        {base + "colliders[0].shape.sphere.radius", "greater than 0"}},
@@ -167,7 +176,8 @@ TEST(SpringBoneFile, MalformedSpringsAreErrorsNamingTheJsonPath) {
        {base + "colliderGroups[0].colliders[0]", "collider"}},
       {[](nlohmann::json& e) { e["springs"][0]["colliderGroups"] = {1}; }, {base + "springs[0].colliderGroups[0]"}},
       {[](nlohmann::json& e) { e["springs"][0]["center"] = 2; }, {base + "springs[0].center", "ancestors"}},
-      {[](nlohmann::json& e) { e["springs"][1] = e["springs"][0]; }, {base + "springs[1].joints[0].node", "earlier spring"}},
+      {[](nlohmann::json& e) { e["springs"][1] = e["springs"][0]; },
+       {base + "springs[1].joints[0].node", "earlier spring"}},
       {[](nlohmann::json& e) { e["springs"][0]["joints"] = 4; }, {base + "springs[0].joints", "array"}},
   };
   for (size_t i = 0; i < cases.size(); ++i) {

@@ -159,7 +159,8 @@ TEST(SpringBoneProperties, AResetAfterATeleportDoesNotWhipTheChain) {
   };
   auto turn = [&] {
     double worst = 0;
-    for (const auto& b : m.bones) worst = std::max<double>(worst, locals[b.joint].rotation.angularDistance(Quat::Identity()));
+    for (const auto& b : m.bones)
+      worst = std::max<double>(worst, locals[b.joint].rotation.angularDistance(Quat::Identity()));
     return worst;
   };
   for (const bool with_reset : {false, true}) {
@@ -213,7 +214,8 @@ TEST(SpringBoneProperties, TheDemoCharactersTailSwingsAndDemoBakesIt) {
   EXPECT_EQ(written.springs, c.springs);
   const int tail1 = written.skeleton.find("Tail1");
   bool tail_track = false;
-  for (const Track& tr : written.clips[0].tracks) tail_track = tail_track || (tr.target == tail1 && tr.path == TrackPath::Rotation);
+  for (const Track& tr : written.clips[0].tracks)
+    tail_track = tail_track || (tr.target == tail1 && tr.path == TrackPath::Rotation);
   EXPECT_TRUE(tail_track);
 }
 

@@ -40,6 +40,24 @@ struct Simulated {
   std::vector<float> times;
 };
 
+// A simulated file: its clip and the key times of the spring bones' tracks.
+Simulated baked_result(const std::string& file, int clip) {
+  Simulated s;
+  s.scene = load_scene(file);
+  s.clip = clip;
+  const SpringBoneModel model(s.scene);
+  for (const Track& tr : s.scene.clips[s.clip].tracks)
+    if (!model.bones.empty() && tr.path == TrackPath::Rotation && tr.target == model.bones.front().joint)
+      s.times = tr.times;
+  return s;
+}
+
+int validator_errors(const std::string& file) {
+  const nlohmann::json v = nlohmann::json::parse(
+      command_stdout("node " + shell_quote(source_path("tools/reference/validate.mjs")) + " " + shell_quote(file)));
+  return v["numErrors"].get<int>();
+}
+
 // `springs add` with `add_args` on the Fox, then `simulate` by `clip` for 5 s at 60 Hz.
 Simulated simulate_fox(TempDir& d, const std::string& add_args, const std::string& clip, std::string* sprung_out,
                        const std::string& simulate_args = "") {
@@ -49,14 +67,9 @@ Simulated simulate_fox(TempDir& d, const std::string& add_args, const std::strin
   r = run_cli("simulate " + shell_quote(sprung) + " --clip " + clip + " --fps 60 --duration 5 " + simulate_args +
               " --out " + shell_quote(baked));
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  Simulated s;
-  s.scene = load_scene(baked);
-  s.clip = s.scene.find_clip(clip);
-  const SpringBoneModel model(s.scene);
-  for (const Track& tr : s.scene.clips[s.clip].tracks)
-    if (tr.path == TrackPath::Rotation && tr.target == model.bones.front().joint) s.times = tr.times;
   *sprung_out = sprung;
-  return s;
+  const Scene out = load_scene(baked);
+  return baked_result(baked, out.find_clip(clip));
 }
 
 // Every spring node's world matrix at every frame against three-vrm's (the worst difference:
@@ -69,10 +82,10 @@ Agreement against_three_vrm(const Simulated& sim, const std::string& sprung, int
   nlohmann::json spec = {{"clip", clip_index}, {"fps", 60}, {"frames", sim.times.size()}};
   write_json(d.file("spec.json"), spec);
   int code = 0;
-  const nlohmann::json ref = nlohmann::json::parse(
-      command_stdout("node " + shell_quote(source_path("tools/reference/springbone_sim.mjs")) + " " +
-                         shell_quote(sprung) + " " + shell_quote(d.file("spec.json")),
-                     &code));
+  const nlohmann::json ref =
+      nlohmann::json::parse(command_stdout("node " + shell_quote(source_path("tools/reference/springbone_sim.mjs")) +
+                                               " " + shell_quote(sprung) + " " + shell_quote(d.file("spec.json")),
+                                           &code));
   EXPECT_EQ(code, 0);
   const double size = bbox_diagonal(rest_pose(sim.scene));
   Agreement a;
@@ -88,8 +101,10 @@ Agreement against_three_vrm(const Simulated& sim, const std::string& sprung, int
       const auto& r = ref["frames"][f][k];
       for (int c = 0; c < 16; ++c) {
         const double diff = std::abs(m(c % 4, c / 4) - r[c].get<double>());
-        if (c >= 12) a.position = std::max(a.position, diff / size);
-        else if (c % 4 < 3) a.rotation = std::max(a.rotation, diff);
+        if (c >= 12)
+          a.position = std::max(a.position, diff / size);
+        else if (c % 4 < 3)
+          a.rotation = std::max(a.rotation, diff);
       }
     }
     ++a.frames;
@@ -122,8 +137,9 @@ TEST(SpringBoneReference, TheFoxsTailAgreesWithThreeVrmUnderWalkAndRun) {
   for (const std::string clip : {"Walk", "Run"}) {
     TempDir d;
     std::string sprung;
-    const Simulated sim = simulate_fox(
-        d, "--chain b_Tail01_012 b_Tail02_013 b_Tail03_014 --stiffness 1.2 --drag 0.4 --gravity-power 0.3", clip, &sprung);
+    const Simulated sim =
+        simulate_fox(d, "--chain b_Tail01_012 b_Tail02_013 b_Tail03_014 --stiffness 1.2 --drag 0.4 --gravity-power 0.3",
+                     clip, &sprung);
     ASSERT_EQ(sim.times.size(), 301u);
     const Agreement a = against_three_vrm(sim, sprung, base.find_clip(clip), d);
     EXPECT_EQ(a.frames, 301u);
@@ -200,18 +216,45 @@ TEST(SpringBoneReference, TheDemoCharactersTailAgreesWithThreeVrm) {
   TempDir d;
   ASSERT_EQ(run_cli("demo --out " + shell_quote(d.path().string())).exit_code, 0);
   const std::string character = d.file("character.glb"), baked = d.file("baked.glb");
-  ASSERT_EQ(run_cli("simulate " + shell_quote(character) + " --fps 60 --duration 5 --out " + shell_quote(baked)).exit_code,
-            0);
-  Simulated sim;
-  sim.scene = load_scene(baked);
-  sim.clip = 0;
-  const SpringBoneModel model(sim.scene);
-  ASSERT_EQ(model.bones.size(), 3u);
-  for (const Track& tr : sim.scene.clips[0].tracks)
-    if (tr.path == TrackPath::Rotation && tr.target == model.bones.front().joint) sim.times = tr.times;
+  ASSERT_EQ(
+      run_cli("simulate " + shell_quote(character) + " --fps 60 --duration 5 --out " + shell_quote(baked)).exit_code,
+      0);
+  const Simulated sim = baked_result(baked, 0);
+  ASSERT_EQ(SpringBoneModel(sim.scene).bones.size(), 3u);
   ASSERT_EQ(sim.times.size(), 301u);
   const Agreement a = against_three_vrm(sim, character, 0, d);
   EXPECT_EQ(a.frames, 301u);
+  EXPECT_LT(a.position, 1e-4);
+  EXPECT_LT(a.rotation, 1e-4);
+}
+
+TEST(SpringBoneReference, CesiumMansArmsAsASpringRigAgreeWithThreeVrm) {
+  // `springs add` on another character: both of CesiumMan's arms made springs (the walk's arm
+  // swing replaced by simulated dangling), a sphere on the torso; the file is valid glTF.
+  ANIMKIT_REQUIRE_REFERENCE_TOOL();
+  TempDir d;
+  const std::string one = d.file("one.glb"), both = d.file("both.glb"), baked = d.file("baked.glb");
+  const std::string cesium = gltf_asset("CesiumMan.glb");
+  ASSERT_EQ(run_cli("springs add " + shell_quote(cesium) +
+                    " --chain Skeleton_arm_joint_L__4_ Skeleton_arm_joint_L__3_ Skeleton_arm_joint_L__2_"
+                    " --gravity-power 2 --stiffness 0.5 --hit-radius 0.05 --sphere torso_joint_3:0.12 --out " +
+                    shell_quote(one))
+                .exit_code,
+            0);
+  ASSERT_EQ(run_cli("springs add " + shell_quote(one) +
+                    " --chain Skeleton_arm_joint_R Skeleton_arm_joint_R__2_ Skeleton_arm_joint_R__3_"
+                    " --gravity-power 2 --stiffness 0.5 --out " +
+                    shell_quote(both))
+                .exit_code,
+            0);
+  ASSERT_EQ(run_cli("simulate " + shell_quote(both) + " --fps 60 --duration 3 --out " + shell_quote(baked)).exit_code,
+            0);
+  EXPECT_EQ(validator_errors(baked), 0);
+  const Simulated sim = baked_result(baked, 0);
+  ASSERT_EQ(SpringBoneModel(sim.scene).bones.size(), 4u);
+  ASSERT_EQ(sim.times.size(), 181u);
+  const Agreement a = against_three_vrm(sim, both, 0, d);
+  EXPECT_EQ(a.frames, 181u);
   EXPECT_LT(a.position, 1e-4);
   EXPECT_LT(a.rotation, 1e-4);
 }
@@ -230,11 +273,13 @@ TEST(SpringBoneReference, NodeConstraintsOfEveryKindAgreeWithThreeVrm) {
                                   shell_quote(constrained));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   ASSERT_EQ(load_scene(constrained).constraints.size(), 3u);
+  EXPECT_EQ(validator_errors(constrained), 0);
   const nlohmann::json info = nlohmann::json::parse(run_cli("info " + shell_quote(constrained) + " --json").out);
   ASSERT_EQ(info["constraints"].size(), 3u);
-  EXPECT_EQ(info["constraints"][0],
-            nlohmann::json({{"node", "b_Neck_04"}, {"kind", "aim"}, {"source", "b_LeftHand_011"}, {"weight", 0.8f}, {"axis", "+Y"}}));
-  std::string sprung;
+  EXPECT_EQ(
+      info["constraints"][0],
+      nlohmann::json(
+          {{"node", "b_Neck_04"}, {"kind", "aim"}, {"source", "b_LeftHand_011"}, {"weight", 0.8f}, {"axis", "+Y"}}));
   TempDir d2;
   // springs add on the constrained file (simulate_fox starts from the Fox: do it by hand).
   const std::string both = d2.file("both.glb"), baked = d2.file("baked.glb");
@@ -245,12 +290,7 @@ TEST(SpringBoneReference, NodeConstraintsOfEveryKindAgreeWithThreeVrm) {
   ASSERT_EQ(run_cli("simulate " + shell_quote(both) + " --clip Walk --fps 60 --duration 5 --out " + shell_quote(baked))
                 .exit_code,
             0);
-  Simulated sim;
-  sim.scene = load_scene(baked);
-  sim.clip = sim.scene.find_clip("Walk");
-  for (const Track& tr : sim.scene.clips[sim.clip].tracks)
-    if (tr.path == TrackPath::Rotation && tr.target == sim.scene.joint_of_node[node_index(base, "b_Neck_04")])
-      sim.times = tr.times;
+  const Simulated sim = baked_result(baked, base.find_clip("Walk"));
   ASSERT_EQ(sim.times.size(), 301u);
   const Agreement a = against_three_vrm(sim, both, base.find_clip("Walk"), d2);
   EXPECT_EQ(a.frames, 301u);
@@ -268,9 +308,9 @@ TEST(SpringBoneReference, NodeConstraintsOfEveryKindAgreeWithThreeVrm) {
     po.extrapolation = Extrapolation::Loop;
     pose_scene(base, &base.clips[base.find_clip("Walk")], t, po, wb, pb);
     po.extrapolation = Extrapolation::Clamp;
-    turned = std::max<double>(turned, (pa.node_world[neck].topLeftCorner<3, 3>() - pb.node_world[neck].topLeftCorner<3, 3>())
-                                          .cwiseAbs()
-                                          .maxCoeff());
+    turned = std::max<double>(
+        turned,
+        (pa.node_world[neck].topLeftCorner<3, 3>() - pb.node_world[neck].topLeftCorner<3, 3>()).cwiseAbs().maxCoeff());
   }
   EXPECT_GT(turned, 0.1);
 }

@@ -7,7 +7,8 @@
 //
 // Usage: node tools/reference/springbone_sim.mjs FILE.glb SPEC.json
 //   SPEC: {"clip": INDEX or null (the rest pose), "fps": 60, "frames": N}
-//   Frame f is the clip (looped) at start + f/fps; the chains are reset at frame 0 and stepped by 1/fps
+//   Frame f is the clip (looped over its keys' range) at start + f/fps; the chains are reset at
+//   frame 0 and stepped by 1/fps
 //   at every frame, the first included (animkit's bake_springs does the same).
 // Prints {"nodes": [spring node indices], "frames": [[16 numbers per node, column-major], ...]}.
 //
@@ -114,6 +115,18 @@ constraints.setInitState();
 
 const clip = spec.clip === null || spec.clip === undefined ? null : spec.clip;
 const start = clip === null ? 0 : Math.min(...asset.gltf.animations[clip].tracks.map((t) => t.times[0]));
+const end = clip === null ? 0 : Math.max(...asset.gltf.animations[clip].tracks.map((t) => t.times[t.times.length - 1]));
+// The clip loops over its keys' range [start, end] (animkit's Extrapolation::Loop; three.js's
+// LoopRepeat would loop over [0, end], which differs for a clip whose first key is after 0):
+// the looped time is computed here (in float, as animkit does) and played clamped.
+function looped(t) {
+  const f = Math.fround, d = f(f(end) - f(start));
+  if (!(d > 0)) return start;
+  let u = f(f(t) - f(start)) % d;
+  if (u < 0) u = f(u + d);
+  if (u === 0 && t > start) u = d;
+  return f(f(start) + f(u));
+}
 const nodes = [...new Set([...springNodes, ...constrainedNodes])].sort((a, b) => a - b);
 const frames = [];
 for (let f = 0; f < spec.frames; f++) {
@@ -124,9 +137,10 @@ for (let f = 0; f < spec.frames; f++) {
     mixer.stopAllAction();
     const action = mixer.clipAction(asset.gltf.animations[clip]);
     action.reset();
-    action.setLoop(THREE.LoopRepeat, Infinity);
+    action.setLoop(THREE.LoopOnce, 1);
+    action.clampWhenFinished = true;
     action.play();
-    mixer.setTime(t);
+    mixer.setTime(looped(t));
   }
   scene.updateMatrixWorld(true);
   constraints.update();

@@ -20,7 +20,7 @@ class NodeConstraintModel {
  public:
   struct Constraint {
     NodeConstraint::Kind kind = NodeConstraint::Kind::Rotation;
-    int joint = -1, source = -1, parent = -1;  ///< skeleton joints
+    int joint = -1, source = -1, parent = -1;         ///< skeleton joints
     Eigen::Vector3d axis = Eigen::Vector3d::UnitX();  ///< the roll axis, or the signed aim axis
     double weight = 1;
     Eigen::Quaterniond rest, source_rest;

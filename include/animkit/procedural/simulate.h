@@ -10,10 +10,10 @@
 namespace animkit::procedural {
 
 struct SimulateOptions {
-  double fps = 60;       ///< simulation and key rate
-  double duration = 0;   ///< seconds from the clip's start; 0: the clip's duration
-  double warmup = 0;     ///< seconds simulated on the first frame before the first key (chains settle)
-  std::string name;      ///< the baked clip's name (default: the clip's)
+  double fps = 60;      ///< simulation and key rate
+  double duration = 0;  ///< seconds from the clip's start; 0: the clip's duration
+  double warmup = 0;    ///< seconds simulated on the first frame before the first key (chains settle)
+  std::string name;     ///< the baked clip's name (default: the clip's)
 };
 
 /// `clip` (nullptr: the rest pose, which then needs a duration) with a LINEAR rotation track for

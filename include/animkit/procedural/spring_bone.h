@@ -29,8 +29,8 @@ class SpringBoneModel {
     Eigen::Vector3d child_offset;  ///< that position (the bone's rest length and direction)
     Eigen::Vector3d rest_axis;     ///< the axis through the rest local matrix, normalised (in the parent's space)
     Eigen::Quaterniond rest_rotation;
-    Eigen::Matrix4d rest_local;             ///< the bone's rest local matrix
-    Eigen::Matrix3d rest_inverse_linear;    ///< its inverse: linear part and translation
+    Eigen::Matrix4d rest_local;           ///< the bone's rest local matrix
+    Eigen::Matrix3d rest_inverse_linear;  ///< its inverse: linear part and translation
     Eigen::Vector3d rest_inverse_translation;
     unsigned first_collider = 0, colliders = 0;  ///< range in collider_list
     unsigned first_refresh = 0, refreshes = 0;   ///< range in refresh_list
@@ -69,7 +69,7 @@ class SpringBoneModel {
 };
 
 struct SpringBoneState {
-  std::vector<Eigen::Vector3d> current_tail, previous_tail;  ///< per bone, in its center's space
+  std::vector<Eigen::Vector3d> current_tail, previous_tail;   ///< per bone, in its center's space
   std::vector<Eigen::Vector3d> collider_head, collider_tail;  ///< scratch: colliders in world space
   bool ready() const { return !current_tail.empty(); }
 };

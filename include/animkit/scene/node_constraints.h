@@ -10,7 +10,7 @@ namespace animkit {
 
 struct NodeConstraint {
   enum class Kind { Roll, Aim, Rotation };
-  int node = -1;    ///< the destination: the node whose rotation the constraint sets
+  int node = -1;  ///< the destination: the node whose rotation the constraint sets
   Kind kind = Kind::Rotation;
   int source = -1;  ///< the node it follows
   /// Roll: the axis rolled about (0 X, 1 Y, 2 Z). Aim: the axis pointed at the source

@@ -47,8 +47,9 @@ struct Reader {
     if (!v->is_number()) throw InputError(file, where, "must be a number");
     const double d = v->get<double>();
     if (!std::isfinite(d) || d < lo || d > hi)
-      throw InputError(file, where,
-                       std::to_string(d) + " is out of range (" + std::to_string(lo) + " to " + std::to_string(hi) + ")");
+      throw InputError(
+          file, where,
+          std::to_string(d) + " is out of range (" + std::to_string(lo) + " to " + std::to_string(hi) + ")");
     return static_cast<float>(d);
   }
   Vec3 vec3(const json& obj, const char* key, const Vec3& fallback, const std::string& path) const {
@@ -196,13 +197,15 @@ void check_spring_bones(const SpringBones& springs, const Scene& scene, const st
                          "gravityDir finite");
       if (k > 0 && !is_below(scene, j.node, s.joints[k - 1].node))
         throw InputError(file, jp + ".node",
-                         "node " + std::to_string(j.node) + " (\"" + scene.nodes[j.node].name + "\") is not below node " +
-                             std::to_string(s.joints[k - 1].node) + " (\"" + scene.nodes[s.joints[k - 1].node].name +
+                         "node " + std::to_string(j.node) + " (\"" + scene.nodes[j.node].name +
+                             "\") is not below node " + std::to_string(s.joints[k - 1].node) + " (\"" +
+                             scene.nodes[s.joints[k - 1].node].name +
                              "\"), the joint before it: a spring is a chain from a node down its children");
       if (!taken.insert(j.node).second)
         throw InputError(file, jp + ".node",
-                         "node " + std::to_string(j.node) + " is a joint of an earlier spring (a node moves with one "
-                         "spring at most)");
+                         "node " + std::to_string(j.node) +
+                             " is a joint of an earlier spring (a node moves with one "
+                             "spring at most)");
     }
     for (size_t k = 0; k < s.collider_groups.size(); ++k)
       if (s.collider_groups[k] < 0 || s.collider_groups[k] >= static_cast<int>(springs.groups.size()))
@@ -242,8 +245,8 @@ json spring_bones_json(const SpringBones& springs) {
     for (const SpringCollider& c : springs.colliders) {
       json shape = {{"offset", vec(c.offset)}, {"radius", c.radius}};
       if (c.shape == SpringCollider::Shape::Capsule) shape["tail"] = vec(c.tail);
-      cs.push_back({{"node", c.node},
-                    {"shape", {{c.shape == SpringCollider::Shape::Capsule ? "capsule" : "sphere", shape}}}});
+      cs.push_back(
+          {{"node", c.node}, {"shape", {{c.shape == SpringCollider::Shape::Capsule ? "capsule" : "sphere", shape}}}});
     }
   }
   if (!springs.groups.empty()) {
@@ -348,7 +351,8 @@ std::vector<NodeConstraint> read_node_constraints(const json& doc, const std::st
   return out;
 }
 
-void check_node_constraints(const std::vector<NodeConstraint>& constraints, const Scene& scene, const std::string& file) {
+void check_node_constraints(const std::vector<NodeConstraint>& constraints, const Scene& scene,
+                            const std::string& file) {
   const int n = static_cast<int>(scene.nodes.size());
   std::vector<int> of_node(n, -1);
   for (size_t i = 0; i < constraints.size(); ++i) {
@@ -356,7 +360,8 @@ void check_node_constraints(const std::vector<NodeConstraint>& constraints, cons
     if (c.node < 0 || c.node >= n || c.source < 0 || c.source >= n || c.source == c.node)
       throw InputError(file, constraint_path(c) + ".source", "must be another node of the scene");
     if (of_node[c.node] >= 0) throw InputError(file, constraint_path(c), "a node has one constraint at most");
-    if (!(c.weight >= 0 && c.weight <= 1)) throw InputError(file, constraint_path(c) + ".weight", "must be from 0 to 1");
+    if (!(c.weight >= 0 && c.weight <= 1))
+      throw InputError(file, constraint_path(c) + ".weight", "must be from 0 to 1");
     of_node[c.node] = static_cast<int>(i);
   }
   // What each constraint waits for (three-vrm's order): the constrained nodes on the way from
@@ -364,11 +369,13 @@ void check_node_constraints(const std::vector<NodeConstraint>& constraints, cons
   std::vector<char> state(constraints.size(), 0);  // 0 new, 1 in progress, 2 done
   std::function<void(size_t)> visit = [&](size_t i) {
     if (state[i] == 2) return;
-    if (state[i] == 1) throw InputError(file, constraint_path(constraints[i]) + ".source", "the constraints form a cycle");
+    if (state[i] == 1)
+      throw InputError(file, constraint_path(constraints[i]) + ".source", "the constraints form a cycle");
     state[i] = 1;
     const NodeConstraint& c = constraints[i];
     std::vector<int> deps = {c.source};
-    if (c.kind == NodeConstraint::Kind::Aim && scene.nodes[c.node].parent >= 0) deps.push_back(scene.nodes[c.node].parent);
+    if (c.kind == NodeConstraint::Kind::Aim && scene.nodes[c.node].parent >= 0)
+      deps.push_back(scene.nodes[c.node].parent);
     for (int d : deps)
       for (int a = d, guard = 0; a >= 0 && guard <= n; a = scene.nodes[a].parent, ++guard)
         if (of_node[a] >= 0) visit(static_cast<size_t>(of_node[a]));
@@ -377,7 +384,8 @@ void check_node_constraints(const std::vector<NodeConstraint>& constraints, cons
   for (size_t i = 0; i < constraints.size(); ++i) visit(i);
 }
 
-std::vector<std::pair<std::string, int>> read_vrm_humanoid(const json& doc, const std::string& file, const Scene& scene) {
+std::vector<std::pair<std::string, int>> read_vrm_humanoid(const json& doc, const std::string& file,
+                                                           const Scene& scene) {
   std::vector<std::pair<std::string, int>> out;
   const auto exts = doc.find("extensions");
   if (exts == doc.end() || !exts->is_object()) return out;

@@ -17,13 +17,15 @@ nlohmann::json spring_bones_json(const SpringBones& springs);
 
 /// Every node's extensions.VRMC_node_constraint, in node order (none: empty; a specVersion
 /// other than "1.0" is a warning and that node's constraint is left alone).
-std::vector<NodeConstraint> read_node_constraints(const nlohmann::json& doc, const std::string& file, const Scene& scene);
+std::vector<NodeConstraint> read_node_constraints(const nlohmann::json& doc, const std::string& file,
+                                                  const Scene& scene);
 
 /// Constraints against VRMC_node_constraint's rules: nodes that exist, a source that is
 /// another node, a node constrained once at most, weights from 0 to 1, no cycle (in three-vrm's
 /// order: a constraint waits for the constrained nodes above its source, and an aim for those
 /// above its node). InputError naming the JSON path.
-void check_node_constraints(const std::vector<NodeConstraint>& constraints, const Scene& scene, const std::string& file);
+void check_node_constraints(const std::vector<NodeConstraint>& constraints, const Scene& scene,
+                            const std::string& file);
 
 /// A VRM's humanoid bones (extensions.VRMC_vrm.humanoid.humanBones: {"hips": {"node": 3}, ...},
 /// or VRM 0.x's extensions.VRM.humanoid.humanBones: [{"bone": "hips", "node": 3}, ...]); empty

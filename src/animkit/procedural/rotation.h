@@ -13,7 +13,8 @@ inline Eigen::Quaterniond from_to(const Eigen::Vector3d& a, const Eigen::Vector3
   Eigen::Quaterniond q;
   if (r < 1e-8) {
     r = 0;
-    q = std::abs(a.x()) > std::abs(a.z()) ? Eigen::Quaterniond(r, -a.y(), a.x(), 0) : Eigen::Quaterniond(r, 0, -a.z(), a.y());
+    q = std::abs(a.x()) > std::abs(a.z()) ? Eigen::Quaterniond(r, -a.y(), a.x(), 0)
+                                          : Eigen::Quaterniond(r, 0, -a.z(), a.y());
   } else {
     const Eigen::Vector3d c = a.cross(b);
     q = Eigen::Quaterniond(r, c.x(), c.y(), c.z());

@@ -20,8 +20,9 @@ Clip bake_springs(const Scene& scene, const SpringBoneModel& model, const Clip* 
                           : "the scene has no clip: give a positive --duration to simulate its rest pose");
   const long frames = std::lround(duration * o.fps) + 1;
   if (static_cast<double>(frames) * std::max<size_t>(model.bones.size() + scene.constraints.size(), 1) > 64e6)
-    throw InputError("", "--fps", std::to_string(frames) + " frames of " + std::to_string(model.bones.size()) +
-                                      " spring bones is more than 64 million keys: lower --fps or --duration");
+    throw InputError("", "--fps",
+                     std::to_string(frames) + " frames of " + std::to_string(model.bones.size()) +
+                         " spring bones is more than 64 million keys: lower --fps or --duration");
   const float start = clip ? clip->start_time() : 0;
   Clip out;
   out.name = !o.name.empty() ? o.name : clip ? clip->name : "springs";
@@ -90,20 +91,21 @@ Clip bake_springs(const Scene& scene, const SpringBoneModel& model, const Clip* 
       }
     }
     for (size_t k : baked_body) {
-        Track& tr = out.tracks[k];
-        const Transform& x = locals[tr.target];
-        tr.times.push_back(t);
-        if (tr.path == TrackPath::Translation) tr.values.insert(tr.values.end(), {x.translation.x(), x.translation.y(), x.translation.z()});
-        if (tr.path == TrackPath::Scale) tr.values.insert(tr.values.end(), {x.scale.x(), x.scale.y(), x.scale.z()});
-        if (tr.path == TrackPath::Rotation) {
-          Quat q = x.rotation;
-          if (tr.values.size() >= 4) {
-            const float* p = &tr.values[tr.values.size() - 4];
-            if (p[0] * q.x() + p[1] * q.y() + p[2] * q.z() + p[3] * q.w() < 0) q.coeffs() = -q.coeffs();
-          }
-          tr.values.insert(tr.values.end(), {q.x(), q.y(), q.z(), q.w()});
+      Track& tr = out.tracks[k];
+      const Transform& x = locals[tr.target];
+      tr.times.push_back(t);
+      if (tr.path == TrackPath::Translation)
+        tr.values.insert(tr.values.end(), {x.translation.x(), x.translation.y(), x.translation.z()});
+      if (tr.path == TrackPath::Scale) tr.values.insert(tr.values.end(), {x.scale.x(), x.scale.y(), x.scale.z()});
+      if (tr.path == TrackPath::Rotation) {
+        Quat q = x.rotation;
+        if (tr.values.size() >= 4) {
+          const float* p = &tr.values[tr.values.size() - 4];
+          if (p[0] * q.x() + p[1] * q.y() + p[2] * q.z() + p[3] * q.w() < 0) q.coeffs() = -q.coeffs();
         }
+        tr.values.insert(tr.values.end(), {q.x(), q.y(), q.z(), q.w()});
       }
+    }
     step(model, state, dt, locals, world);
     for (size_t i = 0; i < baked.size(); ++i) {
       Track& tr = out.tracks[first + i];

@@ -203,7 +203,8 @@ void step(const SpringBoneModel& model, SpringBoneState& state, double dt, std::
     return;
   // Colliders that no spring moves, placed once for the step.
   for (size_t c = 0; c < model.colliders.size(); ++c)
-    if (!model.colliders[c].moving) place_collider(model.colliders[c], world, state.collider_head[c], state.collider_tail[c]);
+    if (!model.colliders[c].moving)
+      place_collider(model.colliders[c], world, state.collider_head[c], state.collider_tail[c]);
   for (size_t i = 0; i < model.bones.size(); ++i) {
     const SpringBoneModel::Bone& b = model.bones[i];
     const Affine P = affine_of(world, b.parent);
