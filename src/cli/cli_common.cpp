@@ -128,4 +128,18 @@ void require_finite_options(CLI::App& app) {
   }
 }
 
+void require_gltf_out(const std::string& out) {
+  const std::string ext = file_extension(out);
+  if (ext != ".gltf" && ext != ".glb" && ext != ".vrm")
+    throw InputError(out, "--out", "unknown output type \"" + ext + "\" (springs are written in .glb, .gltf and .vrm)");
+}
+
+int node_named(const Scene& s, const std::string& name, const std::string& option) {
+  for (size_t i = 0; i < s.nodes.size(); ++i)
+    if (s.nodes[i].name == name) return static_cast<int>(i);
+  std::vector<std::string> names;
+  for (const Node& n : s.nodes) names.push_back(n.name);
+  throw InputError(s.source, option, unknown_name_message("node", name, names));
+}
+
 }  // namespace animkit::cli

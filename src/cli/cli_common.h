@@ -44,6 +44,12 @@ void add_layer_options(CLI::App& app, LayerOptions* options);
 /// The layers parsed against `scene` and prepared (InputError naming --layer otherwise).
 std::unique_ptr<blend::LayerBlend> make_layer_blend(const Scene& scene, const LayerOptions& options);
 
+/// The index of the node named `name`; InputError naming `option` with the closest names.
+int node_named(const Scene& scene, const std::string& name, const std::string& option);
+
+/// InputError unless `out` ends in .glb, .gltf or .vrm (the verbs that write springs and constraints).
+void require_gltf_out(const std::string& out);
+
 /// What pose and render show of a scene with springs (unless --no-springs): `clip` (or the
 /// rest pose) with the springs simulated from its start for `duration` seconds at `fps`, baked
 /// into `storage`; `clip` itself when the scene has no springs or `off` is set.

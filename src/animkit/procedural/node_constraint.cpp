@@ -4,6 +4,7 @@
 
 #include "animkit/core/error.h"
 #include "animkit/procedural/rotation.h"
+#include "animkit/procedural/subtree.h"
 
 namespace animkit::procedural {
 namespace {
@@ -71,15 +72,10 @@ NodeConstraintModel::NodeConstraintModel(const Scene& scene) {
     constraints.push_back(all[i]);
   };
   for (size_t i = 0; i < all.size(); ++i) visit(i);
+  const std::vector<std::vector<int>> children = detail::children_of(parents);
   for (Constraint& k : constraints) {
     k.first_refresh = static_cast<unsigned>(refresh_list.size());
-    std::vector<char> inside(n, 0);
-    inside[k.joint] = 1;
-    for (size_t j = k.joint + 1; j < n; ++j)
-      if (parents[j] >= 0 && inside[parents[j]]) {
-        inside[j] = 1;
-        refresh_list.push_back(static_cast<int>(j));
-      }
+    detail::append_below(children, k.joint, nullptr, refresh_list);
     k.refreshes = static_cast<unsigned>(refresh_list.size()) - k.first_refresh;
   }
 }

@@ -5,6 +5,7 @@
 
 #include "animkit/core/error.h"
 #include "animkit/procedural/rotation.h"
+#include "animkit/procedural/subtree.h"
 
 namespace animkit::procedural {
 namespace {
@@ -113,6 +114,7 @@ SpringBoneModel::SpringBoneModel(const Scene& scene) {
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return bones[a].joint < bones[b].joint; });
   std::vector<Bone> sorted;
+  const std::vector<std::vector<int>> children = detail::children_of(parents);
   for (size_t i : order) {
     Bone b = bones[i];
     b.first_collider = static_cast<unsigned>(collider_list.size());
@@ -121,15 +123,7 @@ SpringBoneModel::SpringBoneModel(const Scene& scene) {
     // What to re-pose after the bone turns: the joints below it, not entering other bones
     // (they are posed at their own turn).
     b.first_refresh = static_cast<unsigned>(refresh_list.size());
-    std::vector<char> inside(joints, 0);
-    inside[b.joint] = 1;
-    for (size_t j = b.joint + 1; j < joints; ++j) {
-      const int p = parents[j];
-      if (p < 0 || !inside[p]) continue;
-      if (is_bone[j]) continue;
-      inside[j] = 1;
-      refresh_list.push_back(static_cast<int>(j));
-    }
+    detail::append_below(children, b.joint, &is_bone, refresh_list);
     b.refreshes = static_cast<unsigned>(refresh_list.size()) - b.first_refresh;
     sorted.push_back(b);
   }
