@@ -906,6 +906,15 @@ def build_cases(data_dir):
         elif what == 'deep':
             ph = '"@@SPRINGDEEP@@"'
             e['springs'][0]['joints'][0]['gravityDir'] = ph
+        elif what == 'many-springs':  # 20 000 two-node chains under one node: linear, not quadratic
+            n = len(doc['nodes'])
+            kids = []
+            for k in range(20000):
+                doc['nodes'].append({'name': 'a%d' % k, 'children': [n + 2 * k + 1], 'translation': [0, 0, 0.01]})
+                doc['nodes'].append({'name': 'b%d' % k, 'translation': [0, -0.1, 0]})
+                kids.append(n + 2 * k)
+            doc['nodes'][2].setdefault('children', []).extend(kids)
+            e['springs'] = [{'joints': [{'node': n + 2 * k, 'gravityPower': 1}, {'node': n + 2 * k + 1}]} for k in range(20000)]
         elif what == 'constraint-cycle':
             doc['nodes'][1].setdefault('extensions', {})['VRMC_node_constraint'] = {
                 'specVersion': '1.0', 'constraint': {'rotation': {'source': 0}}}
@@ -925,6 +934,8 @@ def build_cases(data_dir):
         if ph:
             return {ph: nested(20000, 'array')}
         return None
+    gl_variant('springs', 'SimpleSkin.gltf', 'many-springs', lambda doc, bufs: springs(doc, 'many-springs'), kind='seed',
+               verbs=gl_load)
     for what in ['reversed-chain', 'node=2^40', 'node=-1', 'radius=0', 'radius=1e39', 'drag=2', 'stiffness-string',
                  'gravity-dir-2', 'group=7', 'center-below', 'twice', 'both-shapes', 'springs-object', 'many-joints',
                  'deep', 'constraint-cycle', 'constraint-self', 'constraint-axis', 'constraint-weight']:
