@@ -234,12 +234,13 @@ inline std::string command_stdout(const std::string& command, int* exit_code = n
 inline CommandResult run_cli(const std::string& args) { return run_command(shell_quote(cli_path()) + " " + args); }
 
 // ------------------------------------------------------------------------------------------
-// The independent reference (tools/reference: three.js poser, Khronos validator).
+// The independent reference (tools/reference: three.js poser, Khronos validator, three-vrm's
+// spring-bone and node-constraint packages).
 
 /// Empty if `node` and tools/reference/node_modules are there; otherwise what is missing.
 inline std::string reference_tool_problem() {
   if (std::system("command -v node >/dev/null 2>&1") != 0) return "node (Node.js) is not on PATH";
-  for (const char* m : {"three", "gltf-validator"})
+  for (const char* m : {"three", "gltf-validator", "@pixiv/three-vrm-springbone", "@pixiv/three-vrm-node-constraint"})
     if (!fs::exists(source_path(std::string("tools/reference/node_modules/") + m + "/package.json")))
       return std::string("tools/reference/node_modules/") + m + " is missing";
   return {};
