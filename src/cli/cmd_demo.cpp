@@ -6,6 +6,7 @@
 #include "animkit/core/error.h"
 #include "animkit/io/gltf.h"
 #include "animkit/io/obj.h"
+#include "animkit/render/camera.h"
 #include "animkit/render/clip_video.h"
 #include "animkit/render/video.h"
 #include "animkit/scene/pose.h"
@@ -56,6 +57,7 @@ Runner add_demo(CLI::App& app) {
     if (const std::string why = render::ffmpeg_problem(); why.empty()) {
       render::ClipVideoOptions vo;
       vo.pose = po;
+      vo.framing = render::view_preset("side");  // from the side, so that the tail's swing shows
       render::write_clip_video(scene, &walk, gif, vo);
     } else {
       warn("not writing " + gif + ": " + why);
