@@ -29,8 +29,8 @@ class SpringBoneModel {
     Eigen::Vector3d child_offset;  ///< that position (the bone's rest length and direction)
     Eigen::Vector3d rest_axis;     ///< the axis through the rest local matrix, normalised (in the parent's space)
     Eigen::Quaterniond rest_rotation;
-    Eigen::Matrix4d rest_local;           ///< the bone's rest local matrix
-    Eigen::Matrix3d rest_inverse_linear;  ///< its inverse: linear part and translation
+    Eigen::Matrix3d rest_inverse_linear;  ///< the inverse of the bone's rest local matrix: linear part
+
     Eigen::Vector3d rest_inverse_translation;
     unsigned first_collider = 0, colliders = 0;  ///< range in collider_list
     unsigned first_refresh = 0, refreshes = 0;   ///< range in refresh_list
@@ -57,7 +57,6 @@ class SpringBoneModel {
   /// radius where a collider sits close to the bone). More rounds repeat push and length until
   /// no collider holds the tail (or the rounds run out).
   int collision_passes = 1;
-  size_t joint_count() const { return joints; }
 
   std::vector<Bone> bones;  ///< in evaluation order: parents before children
   std::vector<Collider> colliders;
@@ -65,7 +64,6 @@ class SpringBoneModel {
   std::vector<int> refresh_list;        ///< per bone, the joints below it to re-pose after it turns
   std::vector<int> path_list;
   std::vector<int> parents;  ///< the skeleton's
-  size_t joints = 0;
 };
 
 struct SpringBoneState {

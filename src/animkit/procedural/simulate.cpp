@@ -8,6 +8,18 @@
 #include "animkit/skeleton/skeleton.h"
 
 namespace animkit::procedural {
+namespace {
+// A rotation key at time t, on the hemisphere of the key before (so that LINEAR takes the
+// short way).
+void append_rotation(Track& tr, float t, Quat q) {
+  if (tr.values.size() >= 4) {
+    const float* p = &tr.values[tr.values.size() - 4];
+    if (p[0] * q.x() + p[1] * q.y() + p[2] * q.z() + p[3] * q.w() < 0) q.coeffs() = -q.coeffs();
+  }
+  tr.times.push_back(t);
+  tr.values.insert(tr.values.end(), {q.x(), q.y(), q.z(), q.w()});
+}
+}  // namespace
 
 Clip bake_springs(const Scene& scene, const SpringBoneModel& model, const Clip* clip, const SimulateOptions& o) {
   const Skeleton& s = scene.skeleton;
@@ -22,7 +34,8 @@ Clip bake_springs(const Scene& scene, const SpringBoneModel& model, const Clip* 
   if (static_cast<double>(frames) * std::max<size_t>(model.bones.size() + scene.constraints.size(), 1) > 64e6)
     throw InputError("", "--fps",
                      std::to_string(frames) + " frames of " + std::to_string(model.bones.size()) +
-                         " spring bones is more than 64 million keys: lower --fps or --duration");
+                         " spring bones and " + std::to_string(scene.constraints.size()) +
+                         " constrained nodes is more than 64 million keys: lower --fps or --duration");
   const float start = clip ? clip->start_time() : 0;
   Clip out;
   out.name = !o.name.empty() ? o.name : clip ? clip->name : "springs";
@@ -84,40 +97,33 @@ Clip bake_springs(const Scene& scene, const SpringBoneModel& model, const Clip* 
     const float t = static_cast<float>(start + f / o.fps);
     pose(t);
     if (f == 0) {
+      // Warm-up steps all run on the first frame: posed once, restored before each step.
+      const std::vector<Transform> locals0 = locals;
+      const std::vector<Mat4> world0 = world;
       reset(model, state, locals, world);
       for (long w = 0, n = std::lround(o.warmup * o.fps); w < n; ++w) {
         step(model, state, dt, locals, world);
-        pose(t);
+        locals = locals0;
+        world = world0;
       }
     }
     for (size_t k : baked_body) {
       Track& tr = out.tracks[k];
       const Transform& x = locals[tr.target];
-      tr.times.push_back(t);
-      if (tr.path == TrackPath::Translation)
-        tr.values.insert(tr.values.end(), {x.translation.x(), x.translation.y(), x.translation.z()});
-      if (tr.path == TrackPath::Scale) tr.values.insert(tr.values.end(), {x.scale.x(), x.scale.y(), x.scale.z()});
       if (tr.path == TrackPath::Rotation) {
-        Quat q = x.rotation;
-        if (tr.values.size() >= 4) {
-          const float* p = &tr.values[tr.values.size() - 4];
-          if (p[0] * q.x() + p[1] * q.y() + p[2] * q.z() + p[3] * q.w() < 0) q.coeffs() = -q.coeffs();
-        }
-        tr.values.insert(tr.values.end(), {q.x(), q.y(), q.z(), q.w()});
+        append_rotation(tr, t, x.rotation);
+        continue;
       }
+      const Vec3& v = tr.path == TrackPath::Translation ? x.translation : x.scale;
+      tr.times.push_back(t);
+      tr.values.insert(tr.values.end(), {v.x(), v.y(), v.z()});
     }
     step(model, state, dt, locals, world);
     for (size_t i = 0; i < baked.size(); ++i) {
       Track& tr = out.tracks[first + i];
-      Quat q = locals[baked[i]].rotation;
-      if (f > 0) {  // the hemisphere of the key before, so that LINEAR takes the short way
-        const float* p = &tr.values[tr.values.size() - 4];
-        if (p[0] * q.x() + p[1] * q.y() + p[2] * q.z() + p[3] * q.w() < 0) q.coeffs() = -q.coeffs();
-      }
       if (f > 0 && !(t > tr.times.back()))
         throw InputError("", "--fps", "the frame rate is too high for the clip's times in single precision");
-      tr.times.push_back(t);
-      tr.values.insert(tr.values.end(), {q.x(), q.y(), q.z(), q.w()});
+      append_rotation(tr, t, locals[baked[i]].rotation);
     }
   }
   for (size_t i = first; i < out.tracks.size(); ++i)

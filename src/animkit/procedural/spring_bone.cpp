@@ -41,7 +41,7 @@ bool is_below(const std::vector<int>& parents, int joint, int ancestor) {
 SpringBoneModel::SpringBoneModel(const Scene& scene) {
   const Skeleton& s = scene.skeleton;
   parents = s.parents;
-  joints = static_cast<size_t>(s.size());
+  const size_t joints = static_cast<size_t>(s.size());
   auto joint_of = [&](int node, const std::string& where) {
     const int j = node >= 0 && static_cast<size_t>(node) < scene.joint_of_node.size() ? scene.joint_of_node[node] : -1;
     if (j < 0) throw InputError(scene.source, where, "node " + std::to_string(node) + " is not in the skeleton");
@@ -89,8 +89,8 @@ SpringBoneModel::SpringBoneModel(const Scene& scene) {
       b.gravity_dir = jp.gravity_dir.cast<double>();
       b.drag = jp.drag_force;
       b.rest_rotation = s.rest[b.joint].rotation.cast<double>().normalized();
-      b.rest_local = trs(s.rest[b.joint]);
-      const Matrix4d rest_inverse = affine_inverse(b.rest_local);
+      const Matrix4d rest_local = trs(s.rest[b.joint]);
+      const Matrix4d rest_inverse = affine_inverse(rest_local);
       b.rest_inverse_linear = rest_inverse.topLeftCorner<3, 3>();
       b.rest_inverse_translation = rest_inverse.col(3).head<3>();
       // The child's rest position in the bone's space, through any joints between them.
@@ -101,7 +101,7 @@ SpringBoneModel::SpringBoneModel(const Scene& scene) {
       for (int a : path) m = m * trs(s.rest[a]);
       b.child_offset = origin(m);
       b.axis = normalized_or_zero(b.child_offset);
-      b.rest_axis = normalized_or_zero(b.rest_local.topLeftCorner<3, 3>() * b.axis);
+      b.rest_axis = normalized_or_zero(rest_local.topLeftCorner<3, 3>() * b.axis);
       b.first_path = static_cast<unsigned>(path_list.size());
       b.path = static_cast<unsigned>(path.size());
       path_list.insert(path_list.end(), path.begin(), path.end());
