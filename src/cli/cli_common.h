@@ -53,7 +53,9 @@ void require_gltf_out(const std::string& out);
 /// What pose and render show of a scene with springs (unless --no-springs): `clip` (or the
 /// rest pose) with the springs simulated from its start for `duration` seconds at `fps`, baked
 /// into `storage`; `clip` itself when the scene has no springs or `off` is set.
-const Clip* simulated_clip(const Scene& scene, const Clip* clip, double duration, double fps, bool off, Clip& storage);
+/// `loop`: past its end the clip loops (else it holds its last pose).
+const Clip* simulated_clip(const Scene& scene, const Clip* clip, double duration, double fps, bool off, Clip& storage,
+                           bool loop = true);
 
 /// Metres per unit from "m", "cm", "mm", "in" or a positive number; InputError naming
 /// `option` otherwise.

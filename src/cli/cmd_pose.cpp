@@ -88,8 +88,8 @@ Runner add_pose(CLI::App& app) {
     Clip simulated;
     if (!o->rest && !o->bind) {
       const double start = clip ? clip->start_time() : 0;
-      const Clip* sim = simulated_clip(s, clip, o->time - start, 60, o->no_springs, simulated);
-      if (sim != clip) opt.extrapolation = Extrapolation::Clamp;  // the simulation runs (looping the clip) to the time
+      const Clip* sim = simulated_clip(s, clip, o->time - start, 60, o->no_springs, simulated, o->loop);
+      if (sim != clip) opt.extrapolation = Extrapolation::Clamp;  // the simulation has run to the time
       clip = sim;
     }
     opt.skinning = o->skinning;

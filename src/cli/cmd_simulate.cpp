@@ -13,12 +13,14 @@
 
 namespace animkit::cli {
 
-const Clip* simulated_clip(const Scene& scene, const Clip* clip, double duration, double fps, bool off, Clip& storage) {
+const Clip* simulated_clip(const Scene& scene, const Clip* clip, double duration, double fps, bool off, Clip& storage,
+                           bool loop) {
   if (off || (scene.springs.springs.empty() && scene.constraints.empty())) return clip;
   const procedural::SpringBoneModel model(scene);
   procedural::SimulateOptions o;
   o.fps = fps;
   o.duration = std::max(duration, 1 / fps);
+  o.extrapolation = loop ? Extrapolation::Loop : Extrapolation::Clamp;
   storage = procedural::bake_springs(scene, model, clip, o);
   return &storage;
 }

@@ -127,6 +127,18 @@ TEST(SpringBoneFile, PoseAndRenderSimulateOnTheFly) {
   EXPECT_LT((tip(sprung, "") - tip(baked, "--no-springs")).norm(), 1e-4 * size);
   // --no-springs: the clip as it is, the tail elsewhere.
   EXPECT_GT((tip(sprung, "") - tip(sprung, "--no-springs")).norm(), 0.05 * size);
+  // Past the clip's end the body does what pose does without springs: holds its last pose, or
+  // with --loop replays the clip (the springs change only the spring bones).
+  for (const std::string loop : {"", " --loop"}) {
+    auto hips = [&](const std::string& extra) {
+      const nlohmann::json j = nlohmann::json::parse(
+          run_cli("pose " + shell_quote(sprung) + " --clip Run --time 3 --json" + loop + extra).out);
+      for (const auto& n : j["nodes"])
+        if (n["name"] == "b_Hip_01") return Vec3(n["world"][12], n["world"][13], n["world"][14]);
+      return Vec3(NAN, NAN, NAN);
+    };
+    EXPECT_LT((hips("") - hips(" --no-springs")).norm(), 1e-5 * size) << loop;
+  }
   // A render of the file runs the simulation too (and --no-springs skips it).
   for (const std::string flag : {"", " --no-springs"})
     EXPECT_EQ(run_cli("render " + shell_quote(sprung) + " --clip Run --time 0.5 --size 64x48 --out " +

@@ -50,7 +50,8 @@ Clip bake_springs(const Scene& scene, const SpringBoneModel& model, const Clip* 
     if (!spring[b.joint]) spring[b.joint] = 1, baked.push_back(b.joint);
   // Past the clip's end (it loops) the body is baked too, at the same keys: the clip's own
   // tracks would stop where it ends.
-  const bool bake_body = clip && duration > clip->duration() + 0.5 / o.fps;
+  const bool bake_body =
+      clip && o.extrapolation == Extrapolation::Loop && duration > clip->duration() + 0.5 / o.fps;
   std::vector<std::pair<int, int>> body;  // (joint, path) of the body tracks baked
   std::vector<size_t> baked_body;         // their indices in out.tracks
   if (clip)
@@ -88,7 +89,7 @@ Clip bake_springs(const Scene& scene, const SpringBoneModel& model, const Clip* 
   const double dt = 1 / o.fps;
   auto pose = [&](float t) {
     std::copy(s.rest.begin(), s.rest.end(), locals.begin());
-    if (clip) sample_clip(*clip, t, Extrapolation::Loop, cursor, locals, weights);
+    if (clip) sample_clip(*clip, t, o.extrapolation, cursor, locals, weights);
     local_matrices(locals, local_m);
     local_to_model(s.parents, local_m, world);
     apply_constraints(constraints, locals, world);
