@@ -500,16 +500,20 @@ class Exporter {
   void springs() {
     if (src_ ? s_.springs == src_->springs : s_.springs.empty()) return;
     json& exts = object_member(doc_, "extensions");
-    json& used = array_member(doc_, "extensionsUsed");
-    const auto listed = std::find(used.begin(), used.end(), json("VRMC_springBone"));
-    if (s_.springs.empty()) {
+    if (s_.springs.empty())
       exts.erase("VRMC_springBone");
-      if (listed != used.end()) used.erase(listed);
-    } else {
+    else
       exts["VRMC_springBone"] = detail::spring_bones_json(s_.springs);
-      if (listed == used.end()) used.push_back("VRMC_springBone");
-    }
     if (exts.empty()) doc_.erase("extensions");
+    list_extension("VRMC_springBone", !s_.springs.empty());
+  }
+
+  // `name` in extensionsUsed or not.
+  void list_extension(const char* name, bool in_use) {
+    json& used = array_member(doc_, "extensionsUsed");
+    const auto listed = std::find(used.begin(), used.end(), json(name));
+    if (!in_use && listed != used.end()) used.erase(listed);
+    if (in_use && listed == used.end()) used.push_back(name);
     if (used.empty()) doc_.erase("extensionsUsed");
   }
 
@@ -517,19 +521,24 @@ class Exporter {
   void constraints() {
     if (src_ ? s_.constraints == src_->constraints : s_.constraints.empty()) return;
     json& nodes = array_member(doc_, "nodes");
-    for (json& n : nodes)
-      if (n.is_object() && n.contains("extensions") && n["extensions"].is_object()) {
-        n["extensions"].erase("VRMC_node_constraint");
-        if (n["extensions"].empty()) n.erase("extensions");
-      }
+    // The constraints read are replaced (one the reader left alone, of another specVersion, stays).
+    if (src_)
+      for (const NodeConstraint& c : src_->constraints)
+        if (c.node >= 0 && static_cast<size_t>(c.node) < nodes.size() && nodes[c.node].contains("extensions")) {
+          json& e = nodes[c.node]["extensions"];
+          e.erase("VRMC_node_constraint");
+          if (e.empty()) nodes[c.node].erase("extensions");
+        }
+    bool any = false;
     for (const NodeConstraint& c : s_.constraints)
-      if (c.node >= 0 && static_cast<size_t>(c.node) < nodes.size())
+      if (c.node >= 0 && static_cast<size_t>(c.node) < nodes.size()) {
         object_member(nodes[c.node], "extensions")["VRMC_node_constraint"] = detail::node_constraint_json(c);
-    json& used = array_member(doc_, "extensionsUsed");
-    const auto listed = std::find(used.begin(), used.end(), json("VRMC_node_constraint"));
-    if (s_.constraints.empty() && listed != used.end()) used.erase(listed);
-    if (!s_.constraints.empty() && listed == used.end()) used.push_back("VRMC_node_constraint");
-    if (used.empty()) doc_.erase("extensionsUsed");
+        any = true;
+      }
+    for (const json& n : nodes)
+      any = any || (n.is_object() && n.contains("extensions") && n["extensions"].is_object() &&
+                    n["extensions"].contains("VRMC_node_constraint"));
+    list_extension("VRMC_node_constraint", any);
   }
 
   // ---- images --------------------------------------------------------------------------------
